@@ -1,0 +1,209 @@
+//! The paper's whole system: desired and avoided sensations and their four extremes.
+
+use crate::{check, Error, ExtremumMemory, Float, Forgetting, SoftmaxMean};
+
+/// Parameters of an [`Anticipator`], checked by [`Params::build`].
+///
+/// Defaults are the paper's section 3: k = 400, l = 0.1, γ = 0.9, with the `Discount` rule
+/// (the one that behaves as the paper's Fig. 10 describes; see [`Forgetting`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Params {
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_scale"))]
+    k: f64,
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_scale"))]
+    l: f64,
+    forgetting: Forgetting,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            k: 400.0,
+            l: 0.1,
+            forgetting: Forgetting::Discount { gamma: 0.9 },
+        }
+    }
+}
+
+impl Params {
+    /// The defaults (see the type's docs).
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// k > 0 (+∞ allowed), default 400: desired sensations weigh `e^{k·r}`, avoided ones
+    /// `e^{−k·r}`. Larger k trusts rare large rewards over frequent small ones (section 2).
+    pub fn k(mut self, k: f64) -> Self {
+        self.k = k;
+        self
+    }
+
+    /// l > 0 (+∞ allowed), default 0.1: the extremes weigh `e^{±l·S̄}` (eq. (7)). Choose
+    /// l·(range of S) ≫ 1 for sharp extremes; the paper uses 0.1 for S in 0–500.
+    pub fn l(mut self, l: f64) -> Self {
+        self.l = l;
+        self
+    }
+
+    /// The forgetting rule of both means, default `Discount { gamma: 0.9 }`; γ ∈ (0, 1].
+    pub fn forgetting(mut self, forgetting: Forgetting) -> Self {
+        self.forgetting = forgetting;
+        self
+    }
+
+    /// k as set.
+    pub fn get_k(&self) -> f64 {
+        self.k
+    }
+
+    /// l as set.
+    pub fn get_l(&self) -> f64 {
+        self.l
+    }
+
+    /// The forgetting rule as set.
+    pub fn get_forgetting(&self) -> Forgetting {
+        self.forgetting
+    }
+
+    /// Checks the parameters and builds a learner whose sensations have `storage.len()`
+    /// components. Errors name the bad parameter and its value.
+    pub fn build<F: Float, V>(self, storage: V) -> Result<Anticipator<F, V>, Error>
+    where
+        V: AsRef<[F]> + AsMut<[F]> + Clone,
+    {
+        let k: F = check::positive_scale("k", self.k)?;
+        let l: F = check::positive_scale("l", self.l)?;
+        let (k, l) = (k.to_f64(), l.to_f64());
+        Ok(Anticipator {
+            params: self,
+            desired: SoftmaxMean::new(k, self.forgetting, storage.clone())?,
+            avoided: SoftmaxMean::new(-k, self.forgetting, storage.clone())?,
+            desired_max: ExtremumMemory::new(l, storage.clone())?,
+            desired_min: ExtremumMemory::new(-l, storage.clone())?,
+            avoided_max: ExtremumMemory::new(l, storage.clone())?,
+            avoided_min: ExtremumMemory::new(-l, storage)?,
+        })
+    }
+}
+
+/// The learning system of the paper: from each (sensation S, reward r[, duration dt]) it
+/// updates the desired sensation `S̄^{k,γ}`, the avoided sensation `S̄^{−k,γ}` (eq. (6)),
+/// then, at the same step, the extremes each of them reaches, `Ŝ^{±k,γ,±l}` (eq. (7)).
+///
+/// ```
+/// use anticipate::Params;
+/// let mut robot = Params::new().build::<f64, _>([0.0; 1])?;
+/// for t in 0..2000 {
+///     let s = 250.0 + 200.0 * (t as f64 * 0.01).sin();          // sweeping distance
+///     let r = (-((s - 425.0) / 20.0_f64).powi(2)).exp();        // a reward near 425
+///     robot.update(&[s], r)?;
+/// }
+/// assert!((robot.desired_max()[0] - 425.0).abs() < 15.0);
+/// # Ok::<(), anticipate::Error>(())
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "F: Float + serde::Serialize, V: serde::Serialize",
+        deserialize = "F: Float + serde::Deserialize<'de>, V: serde::Deserialize<'de>"
+    ))
+)]
+pub struct Anticipator<F, V> {
+    params: Params,
+    desired: SoftmaxMean<F, V>,
+    avoided: SoftmaxMean<F, V>,
+    desired_max: ExtremumMemory<F, V>,
+    desired_min: ExtremumMemory<F, V>,
+    avoided_max: ExtremumMemory<F, V>,
+    avoided_min: ExtremumMemory<F, V>,
+}
+
+impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
+    /// Learns one sample of duration 1. On error nothing has changed.
+    pub fn update(&mut self, sensation: &[F], reward: F) -> Result<(), Error> {
+        check::sensation(sensation, self.dim())?;
+        check::reward(reward)?;
+        self.update_unchecked(sensation, reward, F::ONE);
+        Ok(())
+    }
+
+    /// Learns one sample that lasted `dt > 0`. On error nothing has changed.
+    pub fn update_dt(&mut self, sensation: &[F], reward: F, dt: F) -> Result<(), Error> {
+        check::sensation(sensation, self.dim())?;
+        check::reward(reward)?;
+        check::duration(dt)?;
+        self.update_unchecked(sensation, reward, dt);
+        Ok(())
+    }
+
+    fn update_unchecked(&mut self, sensation: &[F], reward: F, dt: F) {
+        // One rule for both means, so the decay γ^dt is computed once.
+        let decay = self.desired.rule().decay(dt);
+        self.desired.update_unchecked(sensation, reward, dt, decay);
+        self.avoided.update_unchecked(sensation, reward, dt, decay);
+        // Eq. (7) follows the means at the same step, so it sees S̄_t, not S̄_{t−1}.
+        self.desired_max.update_unchecked(self.desired.mean(), dt);
+        self.desired_min.update_unchecked(self.desired.mean(), dt);
+        self.avoided_max.update_unchecked(self.avoided.mean(), dt);
+        self.avoided_min.update_unchecked(self.avoided.mean(), dt);
+    }
+
+    /// The parameters it was built with.
+    pub fn params(&self) -> Params {
+        self.params
+    }
+
+    /// Number of components of a sensation.
+    pub fn dim(&self) -> usize {
+        self.desired.dim()
+    }
+
+    /// Samples learned so far.
+    pub fn samples(&self) -> u64 {
+        self.desired.samples()
+    }
+
+    /// The desired sensation `S̄^{k,γ}`.
+    pub fn desired(&self) -> &[F] {
+        self.desired.mean()
+    }
+
+    /// The avoided sensation `S̄^{−k,γ}`.
+    pub fn avoided(&self) -> &[F] {
+        self.avoided.mean()
+    }
+
+    /// The largest value the desired sensation reached, `Ŝ^{k,γ,l}`.
+    pub fn desired_max(&self) -> &[F] {
+        self.desired_max.value()
+    }
+
+    /// The smallest value the desired sensation reached, `Ŝ^{k,γ,−l}`.
+    pub fn desired_min(&self) -> &[F] {
+        self.desired_min.value()
+    }
+
+    /// The largest value the avoided sensation reached, `Ŝ^{−k,γ,l}`.
+    pub fn avoided_max(&self) -> &[F] {
+        self.avoided_max.value()
+    }
+
+    /// The smallest value the avoided sensation reached, `Ŝ^{−k,γ,−l}`.
+    pub fn avoided_min(&self) -> &[F] {
+        self.avoided_min.value()
+    }
+
+    /// The desired-sensation learner itself.
+    pub fn desired_mean(&self) -> &SoftmaxMean<F, V> {
+        &self.desired
+    }
+
+    /// The avoided-sensation learner itself.
+    pub fn avoided_mean(&self) -> &SoftmaxMean<F, V> {
+        &self.avoided
+    }
+}

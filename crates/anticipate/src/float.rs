@@ -1,0 +1,104 @@
+//! The one small float trait the learners are generic over.
+
+use core::fmt::{Debug, Display};
+use core::ops::{Add, Div, Mul, Neg, Sub};
+
+mod sealed {
+    pub trait Sealed {}
+    impl Sealed for f32 {}
+    impl Sealed for f64 {}
+}
+
+/// A floating-point type the learners can run on: `f32` or `f64`.
+///
+/// Every transcendental function goes through [`libm`], on every target, so a learner
+/// computes the same bits on a microcontroller as on a workstation.
+pub trait Float:
+    sealed::Sealed
+    + Copy
+    + PartialOrd
+    + Debug
+    + Display
+    + Default
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + 'static
+{
+    /// 0.
+    const ZERO: Self;
+    /// 1.
+    const ONE: Self;
+    /// +∞.
+    const INFINITY: Self;
+    /// −∞.
+    const NEG_INFINITY: Self;
+    /// Below this a normaliser's mass is re-anchored (see `normalizer.rs`).
+    const MASS_MIN: Self;
+    /// Above this a normaliser's mass is re-anchored.
+    const MASS_MAX: Self;
+
+    /// e^self.
+    fn exp(self) -> Self;
+    /// Natural logarithm.
+    fn ln(self) -> Self;
+    /// ln(1 + self), accurate near 0.
+    fn ln_1p(self) -> Self;
+    /// Neither infinite nor NaN.
+    fn is_finite(self) -> bool;
+    /// NaN.
+    fn is_nan(self) -> bool;
+    /// Nearest value of this type (`as` conversion).
+    fn from_f64(v: f64) -> Self;
+    /// Exact widening (or identity) to f64.
+    fn to_f64(self) -> f64;
+}
+
+macro_rules! impl_float {
+    ($t:ty, $exp:path, $ln:path, $ln1p:path, $min:expr, $max:expr) => {
+        impl Float for $t {
+            const ZERO: Self = 0.0;
+            const ONE: Self = 1.0;
+            const INFINITY: Self = <$t>::INFINITY;
+            const NEG_INFINITY: Self = <$t>::NEG_INFINITY;
+            const MASS_MIN: Self = $min;
+            const MASS_MAX: Self = $max;
+
+            #[inline]
+            fn exp(self) -> Self {
+                $exp(self)
+            }
+            #[inline]
+            fn ln(self) -> Self {
+                $ln(self)
+            }
+            #[inline]
+            fn ln_1p(self) -> Self {
+                $ln1p(self)
+            }
+            #[inline]
+            fn is_finite(self) -> bool {
+                <$t>::is_finite(self)
+            }
+            #[inline]
+            fn is_nan(self) -> bool {
+                <$t>::is_nan(self)
+            }
+            #[inline]
+            fn from_f64(v: f64) -> Self {
+                v as $t
+            }
+            #[inline]
+            fn to_f64(self) -> f64 {
+                self as f64
+            }
+        }
+    };
+}
+
+// The mass bounds leave ~8 decades of headroom to f32's normal range, so a sample's relative
+// weight (at most dt) can be added without underflow or overflow.
+impl_float!(f32, libm::expf, libm::logf, libm::log1pf, 1e-30, 1e30);
+impl_float!(f64, libm::exp, libm::log, libm::log1p, 1e-200, 1e200);

@@ -1,0 +1,132 @@
+//! The two forgetting rules, checked once and kept in the learner's precision.
+
+use crate::{Error, Float};
+
+/// How a learner partly forgets the past (section 2, "partly forget the past").
+///
+/// Both rules take γ ∈ (0, 1]; at γ = 1 both are eq. (4)/(5) with no forgetting at all.
+/// With a duration `dt` per sample, each sample weighs `dt·e^{k·r}`.
+///
+/// Which to pick: `Power` is the paper's eq. (6) exactly as printed. Its learning rate decays
+/// like t^−γ, so after a few sweeps the mean barely moves and settles between two rewards
+/// rather than oscillating between them. `Discount` keeps a constant memory length
+/// (1/(1−γ) samples, or τ time units): the mean keeps moving from reward to reward, as the
+/// paper describes for its Fig. 10, and what it learns from a continuous signal does not
+/// depend on the sampling rate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Forgetting {
+    /// Eq. (6) as written: `r̃_t = r̃_{t−1} + w_t`, `η_t = (w_t / r̃_t)^γ`.
+    Power {
+        /// γ ∈ (0, 1]; smaller forgets faster.
+        gamma: f64,
+    },
+    /// A leaky normaliser: `r̃_t = γ^dt·r̃_{t−1} + w_t`, `η_t = w_t / r̃_t`.
+    Discount {
+        /// γ ∈ (0, 1] per unit of time; smaller forgets faster.
+        gamma: f64,
+    },
+}
+
+impl Forgetting {
+    /// No forgetting: the exact weighted mean of eq. (4).
+    pub const NONE: Forgetting = Forgetting::Power { gamma: 1.0 };
+
+    /// `Discount` with a time constant τ > 0 instead of γ: γ = e^{−1/τ}, so the weight of a
+    /// sample falls by e after τ units of time.
+    pub fn discount_time_constant(tau: f64) -> Result<Forgetting, Error> {
+        if !(tau > 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "tau",
+                value: tau,
+                expected: "a time constant > 0",
+            });
+        }
+        Ok(Forgetting::Discount {
+            gamma: libm::exp(-1.0 / tau),
+        })
+    }
+
+    /// γ, whichever the rule.
+    pub fn gamma(self) -> f64 {
+        match self {
+            Forgetting::Power { gamma } | Forgetting::Discount { gamma } => gamma,
+        }
+    }
+
+    pub(crate) fn validate<F: Float>(self) -> Result<Rule<F>, Error> {
+        let gamma = self.gamma();
+        if !(gamma > 0.0 && gamma <= 1.0) {
+            return Err(Error::InvalidParameter {
+                name: "gamma",
+                value: gamma,
+                expected: "a number in (0, 1]",
+            });
+        }
+        let g = F::from_f64(gamma);
+        // γ so close to 0 that it is 0 in f32 would make every weight vanish.
+        if !(g > F::ZERO) {
+            return Err(Error::InvalidParameter {
+                name: "gamma",
+                value: gamma,
+                expected: "a number in (0, 1] representable in this precision",
+            });
+        }
+        Ok(match self {
+            Forgetting::Power { .. } => Rule::Power { gamma: g },
+            Forgetting::Discount { .. } => Rule::Discount {
+                gamma: g,
+                ln_gamma: g.ln(),
+            },
+        })
+    }
+}
+
+/// A validated [`Forgetting`] in the learner's precision.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub(crate) enum Rule<F> {
+    Power { gamma: F },
+    Discount { gamma: F, ln_gamma: F },
+}
+
+impl<F: Float> Rule<F> {
+    pub(crate) fn forgetting(self) -> Forgetting {
+        match self {
+            Rule::Power { gamma } => Forgetting::Power {
+                gamma: gamma.to_f64(),
+            },
+            Rule::Discount { gamma, .. } => Forgetting::Discount {
+                gamma: gamma.to_f64(),
+            },
+        }
+    }
+
+    /// The factor γ^dt by which the past normaliser decays before a sample of duration `dt`.
+    #[inline]
+    pub(crate) fn decay(self, dt: F) -> F {
+        match self {
+            Rule::Power { .. } => F::ONE,
+            Rule::Discount { gamma, .. } if dt == F::ONE => gamma,
+            Rule::Discount { ln_gamma, .. } => (dt * ln_gamma).exp(),
+        }
+    }
+
+    /// ln(γ^dt), for the rare log-domain path.
+    #[inline]
+    pub(crate) fn ln_decay(self, dt: F) -> F {
+        match self {
+            Rule::Power { .. } => F::ZERO,
+            Rule::Discount { ln_gamma, .. } => dt * ln_gamma,
+        }
+    }
+
+    /// The learning rate from the raw ratio `w_t / r̃_t`: eq. (6) raises it to γ.
+    #[inline]
+    pub(crate) fn rate(self, ratio: F) -> F {
+        match self {
+            Rule::Power { gamma } if gamma != F::ONE => (gamma * ratio.ln()).exp(),
+            _ => ratio,
+        }
+    }
+}

@@ -1,0 +1,77 @@
+//! `serde` feature: a learner restored from a snapshot continues bit-identically.
+#![cfg(feature = "serde")]
+
+use anticipate::{Anticipator, Forgetting, Params};
+
+fn sweep(t: usize) -> (f64, f64) {
+    let phase = (t * 7 + 100) % 1000;
+    let s = if phase <= 500 { phase } else { 1000 - phase } as f64;
+    (
+        s,
+        if (s - 75.0).abs() < 10.0 || (s - 425.0).abs() < 10.0 {
+            1.0
+        } else {
+            0.1
+        },
+    )
+}
+
+fn check<F: anticipate::Float + serde::Serialize + serde::de::DeserializeOwned>(
+    k: f64,
+    f: Forgetting,
+    cast: fn(f64) -> F,
+) {
+    let mut whole = Params::new()
+        .k(k)
+        .l(f64::INFINITY)
+        .forgetting(f)
+        .build::<F, _>(vec![cast(0.0); 3])
+        .unwrap();
+    let mut first = whole.clone();
+    for t in 0..1500 {
+        let (s, r) = sweep(t);
+        let x = [cast(s), cast(-s), cast(0.5 * s)];
+        whole.update_dt(&x, cast(r), cast(0.5)).unwrap();
+        if t < 700 {
+            first.update_dt(&x, cast(r), cast(0.5)).unwrap();
+        }
+    }
+    let json = serde_json::to_string(&first).unwrap();
+    let mut resumed: Anticipator<F, Vec<F>> = serde_json::from_str(&json).unwrap();
+    assert_eq!(resumed, first);
+    for t in 700..1500 {
+        let (s, r) = sweep(t);
+        resumed
+            .update_dt(&[cast(s), cast(-s), cast(0.5 * s)], cast(r), cast(0.5))
+            .unwrap();
+    }
+    assert_eq!(resumed, whole, "k = {k}, {f:?}");
+}
+
+#[test]
+fn restored_learner_continues_bit_identically() {
+    for f in [
+        Forgetting::Power { gamma: 0.9 },
+        Forgetting::Discount { gamma: 0.9 },
+    ] {
+        for k in [400.0, f64::INFINITY] {
+            check::<f64>(k, f, |v| v);
+            check::<f32>(k, f, |v| v as f32);
+        }
+    }
+}
+
+#[test]
+fn infinite_scales_survive_json() {
+    let a = Params::new()
+        .k(f64::INFINITY)
+        .build::<f64, _>(vec![0.0])
+        .unwrap();
+    let json = serde_json::to_string(&a).unwrap();
+    assert!(
+        json.contains("PlusInfinity") && json.contains("MinusInfinity"),
+        "{json}"
+    );
+    let b: Anticipator<f64, Vec<f64>> = serde_json::from_str(&json).unwrap();
+    assert_eq!(a, b);
+}

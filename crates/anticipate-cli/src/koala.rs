@@ -1,0 +1,609 @@
+//! The paper's robot experiment (section 3): run it, measure it, write its files.
+
+use crate::plot::{Chart, Mark, Series, Stroke, BLUE, GREEN, GREY, ORANGE, RED};
+use anticipate::{Forgetting, Params};
+use anticipate_sim::{Koala, KoalaParams, Sample};
+use anyhow::{Context, Result};
+use serde::Serialize;
+use std::io::Write;
+use std::path::Path;
+
+/// A forgetting rule by name, as on the command line and in the outputs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Rule {
+    /// Eq. (6) as printed: η = (e^{kr}/r̃)^γ.
+    Power,
+    /// A leaky normaliser: r̃ = γ·r̃ + e^{kr}.
+    Discount,
+}
+
+impl Rule {
+    /// The rule with this γ.
+    pub fn forgetting(self, gamma: f64) -> Forgetting {
+        match self {
+            Rule::Power => Forgetting::Power { gamma },
+            Rule::Discount => Forgetting::Discount { gamma },
+        }
+    }
+
+    /// Its name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Rule::Power => "power",
+            Rule::Discount => "discount",
+        }
+    }
+}
+
+/// One experiment: the simulated robot, its seed and length, the learner's parameters.
+#[derive(Clone, Debug)]
+pub struct Experiment {
+    /// The robot.
+    pub sim: KoalaParams,
+    /// The seed of the robot's noise.
+    pub seed: u64,
+    /// Steps to run.
+    pub steps: usize,
+    /// k of the desired sensation (the avoided one uses −k).
+    pub k: f64,
+    /// γ of both rules.
+    pub gamma: f64,
+    /// l of the maxima (the minima use −l).
+    pub l: f64,
+    /// The rules to run, each with its own learner on the same samples.
+    pub rules: Vec<Rule>,
+}
+
+/// The six learned sensations at one step.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Learned {
+    /// S̄^{k,γ}.
+    pub desired: f64,
+    /// S̄^{−k,γ}.
+    pub avoided: f64,
+    /// Ŝ^{k,γ,l}.
+    pub desired_max: f64,
+    /// Ŝ^{k,γ,−l}.
+    pub desired_min: f64,
+    /// Ŝ^{−k,γ,l}.
+    pub avoided_max: f64,
+    /// Ŝ^{−k,γ,−l}.
+    pub avoided_min: f64,
+}
+
+/// What is measured of one rule's run (all distances in S units).
+#[derive(Clone, Debug, Serialize)]
+pub struct Checks {
+    /// max(|desired_min − lowest box|, |desired_max − highest box|) at the end.
+    pub desired_extremes_error: f64,
+    /// The box the robot reached first.
+    pub first_box: f64,
+    /// |extreme on the first box's side − first box| at the end (desired_min if the first
+    /// box is the lowest, desired_max if the highest).
+    pub first_box_extreme_error: f64,
+    /// Complete passes after the first, checked below.
+    pub sweeps_checked: usize,
+    /// Of those, the passes in which the desired sensation came within 25 of every box.
+    pub sweeps_near_every_box: usize,
+    /// The worst pass: max over passes of max over boxes of the closest approach.
+    pub worst_sweep_distance: f64,
+    /// Every extreme stayed within the range its mean had covered so far, at every step.
+    pub extremes_within_mean_range: bool,
+    /// Share of the last quarter of the run the avoided sensation spent between the
+    /// outer boxes (more than one width inside them).
+    pub avoided_between_share: f64,
+    /// Share of the last quarter it spent behind the outer boxes (more than one width out).
+    pub avoided_behind_share: f64,
+}
+
+/// One rule's run: its trajectory and its checks.
+#[derive(Clone, Debug)]
+pub struct RuleRun {
+    /// The rule.
+    pub rule: Rule,
+    /// The learned sensations after each step.
+    pub trace: Vec<Learned>,
+    /// What was measured.
+    pub checks: Checks,
+}
+
+impl RuleRun {
+    /// The learned sensations at the end.
+    pub fn last(&self) -> Learned {
+        *self
+            .trace
+            .last()
+            .expect("an experiment has at least one step")
+    }
+}
+
+/// A whole experiment's results.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    /// What was run.
+    pub experiment: Experiment,
+    /// The robot's samples.
+    pub samples: Vec<Sample>,
+    /// One per rule, in the order asked.
+    pub runs: Vec<RuleRun>,
+}
+
+/// How close, in S units, the desired sensation must come to a box within a pass to count
+/// as visiting it (issue 3's criterion).
+pub const VISIT: f64 = 25.0;
+
+impl Experiment {
+    /// Runs it; `progress` is told the number of steps done now and then.
+    pub fn run(&self, mut progress: impl FnMut(usize)) -> Result<Outcome> {
+        anyhow::ensure!(
+            self.steps > 0,
+            "invalid --steps = 0: expected at least 1 step"
+        );
+        let robot =
+            Koala::new(self.sim.clone(), self.seed).context("invalid simulator parameter")?;
+        let samples: Vec<Sample> = robot.take(self.steps).collect();
+        let mut runs = Vec::new();
+        for &rule in &self.rules {
+            let mut learner = Params::new()
+                .k(self.k)
+                .l(self.l)
+                .forgetting(rule.forgetting(self.gamma))
+                .build::<f64, _>([0.0])
+                .context("invalid learner parameter")?;
+            let mut trace = Vec::with_capacity(samples.len());
+            for (i, s) in samples.iter().enumerate() {
+                learner
+                    .update(&[s.sensation], s.reward)
+                    .with_context(|| format!("step {}", s.t))?;
+                trace.push(Learned {
+                    desired: learner.desired()[0],
+                    avoided: learner.avoided()[0],
+                    desired_max: learner.desired_max()[0],
+                    desired_min: learner.desired_min()[0],
+                    avoided_max: learner.avoided_max()[0],
+                    avoided_min: learner.avoided_min()[0],
+                });
+                if i % 4096 == 0 {
+                    progress(i);
+                }
+            }
+            let checks = measure(&self.sim, &samples, &trace);
+            runs.push(RuleRun {
+                rule,
+                trace,
+                checks,
+            });
+        }
+        progress(self.steps);
+        Ok(Outcome {
+            experiment: self.clone(),
+            samples,
+            runs,
+        })
+    }
+}
+
+fn measure(sim: &KoalaParams, samples: &[Sample], trace: &[Learned]) -> Checks {
+    let lo = sim.boxes.iter().cloned().fold(f64::INFINITY, f64::min);
+    let hi = sim.boxes.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let end = trace[trace.len() - 1];
+    let first_box = samples
+        .iter()
+        .find_map(|s| {
+            sim.boxes
+                .iter()
+                .cloned()
+                .find(|b| (s.position - b).abs() <= sim.width)
+        })
+        .unwrap_or(f64::NAN);
+    let first_box_extreme_error = if first_box == lo {
+        (end.desired_min - lo).abs()
+    } else if first_box == hi {
+        (end.desired_max - hi).abs()
+    } else {
+        f64::NAN
+    };
+    // Passes 1.. that are complete: the last pass may be cut by the end of the run.
+    let last_sweep = samples[samples.len() - 1].sweep;
+    let (mut checked, mut near, mut worst) = (0, 0, 0.0f64);
+    for sweep in 1..last_sweep {
+        let in_sweep = samples.iter().zip(trace).filter(|(s, _)| s.sweep == sweep);
+        let mut closest = vec![f64::INFINITY; sim.boxes.len()];
+        for (_, l) in in_sweep {
+            for (c, b) in closest.iter_mut().zip(&sim.boxes) {
+                *c = c.min((l.desired - b).abs());
+            }
+        }
+        let far = closest.iter().cloned().fold(0.0, f64::max);
+        checked += 1;
+        if far <= VISIT {
+            near += 1;
+        }
+        worst = worst.max(far);
+    }
+    let mut within = true;
+    let (mut dlo, mut dhi, mut alo, mut ahi) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for l in trace {
+        dlo = dlo.min(l.desired);
+        dhi = dhi.max(l.desired);
+        alo = alo.min(l.avoided);
+        ahi = ahi.max(l.avoided);
+        let inside = |v: f64, a: f64, b: f64| v >= a && v <= b;
+        within &= inside(l.desired_max, dlo, dhi) && inside(l.desired_min, dlo, dhi);
+        within &= inside(l.avoided_max, alo, ahi) && inside(l.avoided_min, alo, ahi);
+    }
+    let tail = &trace[trace.len() * 3 / 4..];
+    let share = |f: &dyn Fn(f64) -> bool| {
+        tail.iter().filter(|l| f(l.avoided)).count() as f64 / tail.len().max(1) as f64
+    };
+    let w = sim.width;
+    Checks {
+        desired_extremes_error: (end.desired_min - lo)
+            .abs()
+            .max((end.desired_max - hi).abs()),
+        first_box,
+        first_box_extreme_error,
+        sweeps_checked: checked,
+        sweeps_near_every_box: near,
+        worst_sweep_distance: if checked == 0 { f64::NAN } else { worst },
+        extremes_within_mean_range: within,
+        avoided_between_share: share(&|a| a > lo + w && a < hi - w),
+        avoided_behind_share: share(&|a| a < lo - w || a > hi + w),
+    }
+}
+
+impl Outcome {
+    /// Writes trace.csv, summary.json and the figures into `dir` (created if need be).
+    pub fn write(&self, dir: &Path, plots: bool) -> Result<()> {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        self.write_trace(&dir.join("trace.csv"))?;
+        let summary = serde_json::to_string_pretty(&self.summary())?;
+        std::fs::write(dir.join("summary.json"), summary + "\n")
+            .with_context(|| format!("writing {}", dir.join("summary.json").display()))?;
+        if plots {
+            self.fig9().save(dir, "fig9")?;
+            for run in &self.runs {
+                self.fig10(run)
+                    .save(dir, &format!("fig10-{}", run.rule.name()))?;
+                self.fig11(run)
+                    .save(dir, &format!("fig11-{}", run.rule.name()))?;
+            }
+        }
+        Ok(())
+    }
+
+    fn write_trace(&self, path: &Path) -> Result<()> {
+        let file =
+            std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
+        let mut out = std::io::BufWriter::new(file);
+        let mut header = String::from("t,sweep,position,S,r");
+        for run in &self.runs {
+            for col in [
+                "desired",
+                "avoided",
+                "desired_max",
+                "desired_min",
+                "avoided_max",
+                "avoided_min",
+            ] {
+                header.push_str(&format!(",{}_{col}", run.rule.name()));
+            }
+        }
+        writeln!(
+            out,
+            "# seed={} steps={} k={} gamma={} l={}",
+            self.experiment.seed,
+            self.experiment.steps,
+            self.experiment.k,
+            self.experiment.gamma,
+            self.experiment.l
+        )?;
+        writeln!(out, "{header}")?;
+        for (i, s) in self.samples.iter().enumerate() {
+            write!(
+                out,
+                "{},{},{},{},{}",
+                s.t, s.sweep, s.position, s.sensation, s.reward
+            )?;
+            for run in &self.runs {
+                let l = run.trace[i];
+                write!(
+                    out,
+                    ",{},{},{},{},{},{}",
+                    l.desired,
+                    l.avoided,
+                    l.desired_max,
+                    l.desired_min,
+                    l.avoided_max,
+                    l.avoided_min
+                )?;
+            }
+            writeln!(out)?;
+        }
+        out.flush()
+            .with_context(|| format!("writing {}", path.display()))?;
+        Ok(())
+    }
+
+    /// The summary written to summary.json.
+    pub fn summary(&self) -> serde_json::Value {
+        let e = &self.experiment;
+        let mut rules = serde_json::Map::new();
+        for run in &self.runs {
+            let end = run.last();
+            rules.insert(
+                run.rule.name().into(),
+                serde_json::json!({
+                    "desired_max": end.desired_max,
+                    "desired_min": end.desired_min,
+                    "avoided_max": end.avoided_max,
+                    "avoided_min": end.avoided_min,
+                    "desired": end.desired,
+                    "avoided": end.avoided,
+                    "checks": run.checks,
+                }),
+            );
+        }
+        serde_json::json!({
+            "seed": e.seed,
+            "steps": e.steps,
+            "parameters": { "k": e.k, "gamma": e.gamma, "l": e.l },
+            "boxes": e.sim.boxes,
+            "simulator": {
+                "peak": e.sim.peak,
+                "width": e.sim.width,
+                "behind": e.sim.behind,
+                "range": [e.sim.range.0, e.sim.range.1],
+                "steps_per_sweep": e.sim.steps_per_sweep,
+                "start": e.sim.start,
+                "heading": format!("{:?}", e.sim.heading).to_lowercase(),
+                "sensor_noise": e.sim.sensor_noise,
+                "reward_noise": e.sim.reward_noise,
+            },
+            "rules": rules,
+        })
+    }
+
+    /// The terminal table: learned extremes against the true box positions.
+    pub fn table(&self) -> String {
+        let lo = self
+            .experiment
+            .sim
+            .boxes
+            .iter()
+            .cloned()
+            .fold(f64::INFINITY, f64::min);
+        let hi = self
+            .experiment
+            .sim
+            .boxes
+            .iter()
+            .cloned()
+            .fold(f64::NEG_INFINITY, f64::max);
+        let mut s = format!(
+            "seed {}, {} steps, k = ±{}, γ = {}, l = ±{}; boxes at {:?}\n",
+            self.experiment.seed,
+            self.experiment.steps,
+            self.experiment.k,
+            self.experiment.gamma,
+            self.experiment.l,
+            self.experiment.sim.boxes
+        );
+        s.push_str(&format!(
+            "{:<9} {:<12} {:>9} {:>9} {:>8}\n",
+            "rule", "extreme", "learned", "box", "error"
+        ));
+        for run in &self.runs {
+            let end = run.last();
+            for (name, v, target) in [
+                ("desired_min", end.desired_min, Some(lo)),
+                ("desired_max", end.desired_max, Some(hi)),
+                ("avoided_min", end.avoided_min, None),
+                ("avoided_max", end.avoided_max, None),
+            ] {
+                match target {
+                    Some(b) => s.push_str(&format!(
+                        "{:<9} {:<12} {:>9.1} {:>9.1} {:>8.1}\n",
+                        run.rule.name(),
+                        name,
+                        v,
+                        b,
+                        (v - b).abs()
+                    )),
+                    None => s.push_str(&format!(
+                        "{:<9} {:<12} {:>9.1} {:>9} {:>8}\n",
+                        run.rule.name(),
+                        name,
+                        v,
+                        "-",
+                        "-"
+                    )),
+                }
+            }
+            let c = &run.checks;
+            s.push_str(&format!(
+                "{:<9} desired came within {VISIT} of every box in {}/{} passes after the first\n",
+                run.rule.name(),
+                c.sweeps_near_every_box,
+                c.sweeps_checked
+            ));
+        }
+        s
+    }
+
+    fn box_marks(&self, horizontal: bool) -> Vec<Mark> {
+        self.experiment
+            .sim
+            .boxes
+            .iter()
+            .map(|&b| Mark {
+                at: b,
+                label: format!("box {b}"),
+                horizontal,
+            })
+            .collect()
+    }
+
+    /// The sensation axis, with room above the data for the legend.
+    fn s_range(&self) -> (f64, f64) {
+        let (near, far) = self.experiment.sim.range;
+        let pad = 0.05 * (far - near);
+        (near - pad, far + 5.0 * pad)
+    }
+
+    fn fig9(&self) -> Chart {
+        let sim = &self.experiment.sim;
+        let (x0, x1) = self.s_range();
+        let curve: Vec<(f64, f64)> = (0..=1000)
+            .map(|i| x0 + (x1 - x0) * i as f64 / 1000.0)
+            .map(|s| (s, sim.reward_at(s)))
+            .collect();
+        let rs = self.samples.iter().map(|s| s.reward);
+        let (rmin, rmax) = rs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
+            (a.min(r), b.max(r))
+        });
+        let pad = 0.08 * (rmax - rmin).max(1e-9);
+        Chart {
+            title: format!(
+                "Fig. 9: reward r against sensation S (seed {})",
+                self.experiment.seed
+            ),
+            x_label: "sensation S (distance to the landmark)".into(),
+            y_label: "reward r".into(),
+            x_range: (x0, x1),
+            y_range: (rmin - pad, rmax + pad),
+            series: vec![
+                Series {
+                    name: "samples (S, r)".into(),
+                    points: self
+                        .samples
+                        .iter()
+                        .map(|s| (s.sensation, s.reward))
+                        .collect(),
+                    stroke: Stroke::Points,
+                    color: GREY,
+                },
+                Series {
+                    name: "noiseless reward".into(),
+                    points: curve,
+                    stroke: Stroke::Solid,
+                    color: BLUE,
+                },
+            ],
+            marks: self.box_marks(false),
+        }
+    }
+
+    fn fig10(&self, run: &RuleRun) -> Chart {
+        let t = |i: usize| i as f64;
+        Chart {
+            title: format!(
+                "Fig. 10 ({} rule): k = ±{}, γ = {} (seed {})",
+                run.rule.name(),
+                self.experiment.k,
+                self.experiment.gamma,
+                self.experiment.seed
+            ),
+            x_label: "time step t".into(),
+            y_label: "sensation".into(),
+            x_range: (0.0, self.samples.len() as f64),
+            y_range: self.s_range(),
+            series: vec![
+                Series {
+                    name: "S_t".into(),
+                    points: self
+                        .samples
+                        .iter()
+                        .enumerate()
+                        .map(|(i, s)| (t(i), s.sensation))
+                        .collect(),
+                    stroke: Stroke::Dotted,
+                    color: GREY,
+                },
+                Series {
+                    name: format!("desired (k = {})", self.experiment.k),
+                    points: run
+                        .trace
+                        .iter()
+                        .enumerate()
+                        .map(|(i, l)| (t(i), l.desired))
+                        .collect(),
+                    stroke: Stroke::Solid,
+                    color: BLUE,
+                },
+                Series {
+                    name: format!("avoided (k = −{})", self.experiment.k),
+                    points: run
+                        .trace
+                        .iter()
+                        .enumerate()
+                        .map(|(i, l)| (t(i), l.avoided))
+                        .collect(),
+                    stroke: Stroke::Dashed,
+                    color: RED,
+                },
+            ],
+            marks: self.box_marks(true),
+        }
+    }
+
+    fn fig11(&self, run: &RuleRun) -> Chart {
+        let series = |name: String, f: fn(&Learned) -> f64, stroke, color| Series {
+            name,
+            points: run
+                .trace
+                .iter()
+                .enumerate()
+                .map(|(i, l)| (i as f64, f(l)))
+                .collect(),
+            stroke,
+            color,
+        };
+        let l = self.experiment.l;
+        Chart {
+            title: format!(
+                "Fig. 11 ({} rule): extremes, l = ±{} (seed {})",
+                run.rule.name(),
+                l,
+                self.experiment.seed
+            ),
+            x_label: "time step t".into(),
+            y_label: "sensation".into(),
+            x_range: (0.0, self.samples.len() as f64),
+            y_range: self.s_range(),
+            series: vec![
+                series(
+                    format!("desired max (l = {l})"),
+                    |l| l.desired_max,
+                    Stroke::Solid,
+                    BLUE,
+                ),
+                series(
+                    format!("desired min (l = −{l})"),
+                    |l| l.desired_min,
+                    Stroke::Solid,
+                    GREEN,
+                ),
+                series(
+                    format!("avoided max (l = {l})"),
+                    |l| l.avoided_max,
+                    Stroke::Dashed,
+                    RED,
+                ),
+                series(
+                    format!("avoided min (l = −{l})"),
+                    |l| l.avoided_min,
+                    Stroke::Dashed,
+                    ORANGE,
+                ),
+            ],
+            marks: self.box_marks(true),
+        }
+    }
+}

@@ -1,0 +1,216 @@
+//! Line charts as PNG and SVG, with an embedded font (no system fonts needed).
+
+use anyhow::{Context, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+use std::sync::OnceLock;
+
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stroke {
+    /// A continuous line.
+    Solid,
+    /// Dashes.
+    Dashed,
+    /// Small dots along the path.
+    Dotted,
+    /// One marker per point, unconnected.
+    Points,
+}
+
+/// One named series of a chart.
+#[derive(Clone, Debug)]
+pub struct Series {
+    /// Legend entry.
+    pub name: String,
+    /// The points, in drawing order.
+    pub points: Vec<(f64, f64)>,
+    /// How it is drawn.
+    pub stroke: Stroke,
+    /// Its colour.
+    pub color: RGBColor,
+}
+
+/// A reference line across the whole chart, with a label at its end.
+#[derive(Clone, Debug)]
+pub struct Mark {
+    /// Where: a y value for a horizontal mark, an x value for a vertical one.
+    pub at: f64,
+    /// The label.
+    pub label: String,
+    /// Horizontal (y = at) or vertical (x = at).
+    pub horizontal: bool,
+}
+
+/// A chart: title, axis labels, ranges, series and reference marks.
+#[derive(Clone, Debug)]
+pub struct Chart {
+    /// Title, above the chart.
+    pub title: String,
+    /// Label of the x axis.
+    pub x_label: String,
+    /// Label of the y axis.
+    pub y_label: String,
+    /// x range.
+    pub x_range: (f64, f64),
+    /// y range.
+    pub y_range: (f64, f64),
+    /// The series, drawn in order, listed in the legend.
+    pub series: Vec<Series>,
+    /// Reference lines (box positions).
+    pub marks: Vec<Mark>,
+}
+
+/// Grey. The colours are matplotlib's "tab10" palette, readable in print.
+pub const GREY: RGBColor = RGBColor(120, 120, 120);
+/// Blue.
+pub const BLUE: RGBColor = RGBColor(31, 119, 180);
+/// Red.
+pub const RED: RGBColor = RGBColor(214, 39, 40);
+/// Green.
+pub const GREEN: RGBColor = RGBColor(44, 160, 44);
+/// Orange.
+pub const ORANGE: RGBColor = RGBColor(255, 127, 14);
+
+/// Enough points for a smooth line at this width; more only make the SVG heavy.
+const MAX_POINTS: usize = 6000;
+
+fn register_font() {
+    static DONE: OnceLock<()> = OnceLock::new();
+    DONE.get_or_init(|| {
+        // The bytes are a valid TrueType font shipped by the `dejavu` crate.
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            dejavu::sans::regular(),
+        );
+    });
+}
+
+/// A tick label: integers without a decimal point (ab_glyph draws '.' at mid-height).
+fn tick(v: f64) -> String {
+    if v == v.round() && v.abs() < 1e15 {
+        format!("{v:.0}")
+    } else {
+        let s = format!("{v:.3}");
+        s.trim_end_matches('0').to_string()
+    }
+}
+
+impl Chart {
+    /// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg`.
+    pub fn save(&self, dir: &Path, stem: &str) -> Result<()> {
+        register_font();
+        let size = (1200, 600);
+        let png = dir.join(format!("{stem}.png"));
+        let svg = dir.join(format!("{stem}.svg"));
+        {
+            let root = BitMapBackend::new(&png, size).into_drawing_area();
+            self.draw(&root)
+                .with_context(|| format!("drawing {}", png.display()))?;
+            root.present()
+                .with_context(|| format!("writing {}", png.display()))?;
+        }
+        {
+            let root = SVGBackend::new(&svg, size).into_drawing_area();
+            self.draw(&root)
+                .with_context(|| format!("drawing {}", svg.display()))?;
+            root.present()
+                .with_context(|| format!("writing {}", svg.display()))?;
+        }
+        Ok(())
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let (x0, x1) = self.x_range;
+        let (y0, y1) = self.y_range;
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.title, ("sans-serif", 24))
+            .margin(15)
+            .x_label_area_size(50)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        chart
+            .configure_mesh()
+            .x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 18))
+            .light_line_style(RGBColor(235, 235, 235))
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
+            .draw()
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        for mark in &self.marks {
+            let style = ShapeStyle::from(&BLACK.mix(0.35)).stroke_width(1);
+            let line = if mark.horizontal {
+                vec![(x0, mark.at), (x1, mark.at)]
+            } else {
+                vec![(mark.at, y0), (mark.at, y1)]
+            };
+            chart
+                .draw_series(DashedLineSeries::new(line, 6, 6, style))
+                .map_err(|e| anyhow::anyhow!("{e}"))?;
+            // Text hangs below its anchor: lift it so it sits above the line.
+            let pos = if mark.horizontal {
+                (x0 + 0.005 * (x1 - x0), mark.at + 0.045 * (y1 - y0))
+            } else {
+                (mark.at, y1)
+            };
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    mark.label.clone(),
+                    pos,
+                    ("sans-serif", 14).into_font().color(&BLACK.mix(0.7)),
+                )))
+                .map_err(|e| anyhow::anyhow!("{e}"))?;
+        }
+        for s in &self.series {
+            let step = s.points.len().div_ceil(MAX_POINTS).max(1);
+            let pts: Vec<(f64, f64)> = s.points.iter().step_by(step).cloned().collect();
+            let color = s.color;
+            let style = ShapeStyle::from(&color).stroke_width(2);
+            let anno = match s.stroke {
+                Stroke::Solid => chart.draw_series(LineSeries::new(pts, style)),
+                Stroke::Dashed => chart.draw_series(DashedLineSeries::new(pts, 10, 6, style)),
+                Stroke::Dotted => chart.draw_series(DottedLineSeries::new(pts, 0, 4, move |c| {
+                    Circle::new(c, 1, ShapeStyle::from(&color.mix(0.7)).filled())
+                })),
+                Stroke::Points => chart.draw_series(
+                    pts.into_iter()
+                        .map(|p| Circle::new(p, 2, ShapeStyle::from(&color.mix(0.5)).filled())),
+                ),
+            }
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+            let legend_style = match s.stroke {
+                Stroke::Solid => style,
+                _ => ShapeStyle::from(&color).stroke_width(2),
+            };
+            let stroke = s.stroke;
+            anno.label(&s.name).legend(move |(x, y)| match stroke {
+                Stroke::Points => {
+                    PathElement::new(vec![(x + 8, y), (x + 10, y)], legend_style.stroke_width(5))
+                }
+                Stroke::Dotted | Stroke::Dashed => {
+                    PathElement::new(vec![(x, y), (x + 8, y)], legend_style)
+                }
+                Stroke::Solid => PathElement::new(vec![(x, y), (x + 20, y)], legend_style),
+            });
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.4))
+            .label_font(("sans-serif", 15))
+            .draw()
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        Ok(())
+    }
+}

@@ -1,0 +1,389 @@
+//! The robot of the paper's section 3 (Figs. 1, 9, 10).
+
+use core::fmt;
+use rand::SeedableRng;
+use rand_distr::{Distribution, Normal};
+use rand_pcg::Pcg64;
+
+/// Which way the robot first moves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Heading {
+    /// Towards the landmark: S decreases.
+    Forwards,
+    /// Away from the landmark: S increases.
+    Backwards,
+}
+
+/// The details of the robot experiment. The paper gives the boxes (S ≈ 75 and 425, Fig. 9),
+/// the range ("about 0–500", Figs. 9–10) and the alternating motion; the rest is open, and
+/// `docs/reproduction.md` measures how much each of them matters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KoalaParams {
+    /// Sensations at which a box stands on the robot's right. Default `[75, 425]` (Fig. 9).
+    pub boxes: Vec<f64>,
+    /// Peak reward when the robot is level with a box. Default 1: the reward is the right
+    /// sensor's reading normalised to [0, 1]; with k = 400 the weights span e^{400}.
+    pub peak: f64,
+    /// Half-width (standard deviation, in S units) of a box's reward bump. Default 20: the
+    /// peaks of Fig. 9 are narrow next to the 350 units between the boxes.
+    pub width: f64,
+    /// Reward level behind the outer boxes (S below the first or above the last box, beyond
+    /// one width), added to the bumps. Default 0: as between the boxes, nothing on the right.
+    /// A negative value makes "behind the boxes" worse than "between them".
+    pub behind: f64,
+    /// Sweep range of the true distance, `(near, far)`. Default `(0, 500)` (Fig. 10's axis).
+    pub range: (f64, f64),
+    /// Steps for one pass from one end of the range to the other. Default 200 (2.5 units a
+    /// step): several steps inside each bump, a memory of γ = 0.9 (~10 steps) far shorter
+    /// than a pass.
+    pub steps_per_sweep: usize,
+    /// Where the robot starts. Default 250, between the boxes, as the paper's robot "moving
+    /// alternatively forwards and backwards at the front of a box" has no reason to start at
+    /// an end.
+    pub start: f64,
+    /// Which way it first moves. Default forwards (towards the landmark).
+    pub heading: Heading,
+    /// Standard deviation of the distance sensor's noise, in S units. Default 2.
+    pub sensor_noise: f64,
+    /// Standard deviation of the reward's noise. Default 0.01 (1 % of the peak).
+    pub reward_noise: f64,
+}
+
+impl Default for KoalaParams {
+    fn default() -> Self {
+        KoalaParams {
+            boxes: vec![75.0, 425.0],
+            peak: 1.0,
+            width: 20.0,
+            behind: 0.0,
+            range: (0.0, 500.0),
+            steps_per_sweep: 200,
+            start: 250.0,
+            heading: Heading::Forwards,
+            sensor_noise: 2.0,
+            reward_noise: 0.01,
+        }
+    }
+}
+
+/// A parameter of [`KoalaParams`] is invalid: names it, its value, and what was expected.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParamError {
+    /// The parameter's name.
+    pub name: &'static str,
+    /// Its value, as given.
+    pub value: String,
+    /// What it should have been.
+    pub expected: String,
+}
+
+impl fmt::Display for ParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "invalid {} = {}: expected {}",
+            self.name, self.value, self.expected
+        )
+    }
+}
+
+impl std::error::Error for ParamError {}
+
+fn bad(name: &'static str, value: impl fmt::Debug, expected: impl Into<String>) -> ParamError {
+    ParamError {
+        name,
+        value: format!("{value:?}"),
+        expected: expected.into(),
+    }
+}
+
+impl KoalaParams {
+    /// Checks every parameter; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let (near, far) = self.range;
+        if !(near.is_finite() && far.is_finite() && near < far) {
+            return Err(bad("range", self.range, "two finite numbers, near < far"));
+        }
+        if self.boxes.is_empty() {
+            return Err(bad("boxes", &self.boxes, "at least one box position"));
+        }
+        for &b in &self.boxes {
+            if !(b >= near && b <= far) {
+                return Err(bad(
+                    "boxes",
+                    &self.boxes,
+                    format!("positions inside the sweep range [{near}, {far}]"),
+                ));
+            }
+        }
+        let finite = |name, v: f64| {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(bad(name, v, "a finite number"))
+            }
+        };
+        finite("peak", self.peak)?;
+        finite("behind", self.behind)?;
+        if !(self.width > 0.0 && self.width.is_finite()) {
+            return Err(bad("width", self.width, "a finite number > 0"));
+        }
+        if self.steps_per_sweep < 2 {
+            return Err(bad("steps_per_sweep", self.steps_per_sweep, "at least 2"));
+        }
+        if !(self.start >= near && self.start <= far) {
+            return Err(bad(
+                "start",
+                self.start,
+                format!("a position inside the sweep range [{near}, {far}]"),
+            ));
+        }
+        for (name, v) in [
+            ("sensor_noise", self.sensor_noise),
+            ("reward_noise", self.reward_noise),
+        ] {
+            if !(v >= 0.0 && v.is_finite()) {
+                return Err(bad(name, v, "a finite standard deviation ≥ 0"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The noiseless reward at true distance `s` (the curve of Fig. 9): a Gaussian bump of
+    /// height `peak` and deviation `width` per box, plus `behind` beyond the outer boxes.
+    pub fn reward_at(&self, s: f64) -> f64 {
+        let bumps = self
+            .boxes
+            .iter()
+            .map(|&b| self.peak * (-0.5 * ((s - b) / self.width).powi(2)).exp())
+            .fold(0.0, f64::max);
+        let lo = self.boxes.iter().cloned().fold(f64::INFINITY, f64::min);
+        let hi = self.boxes.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let behind = s < lo - self.width || s > hi + self.width;
+        bumps + if behind { self.behind } else { 0.0 }
+    }
+}
+
+/// One time step of the robot.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// Step index, from 0.
+    pub t: u64,
+    /// Pass index: 0 until the robot first turns round, then +1 at each turn.
+    pub sweep: u64,
+    /// True distance to the landmark.
+    pub position: f64,
+    /// The distance sensor's reading S (position plus noise).
+    pub sensation: f64,
+    /// The reward r from the right-hand sensor (plus noise).
+    pub reward: f64,
+}
+
+/// The robot: an endless iterator of [`Sample`]s, reproducible from its seed.
+#[derive(Clone, Debug)]
+pub struct Koala {
+    params: KoalaParams,
+    rng: Pcg64,
+    sensor: Normal<f64>,
+    reward: Normal<f64>,
+    t: u64,
+    sweep: u64,
+    position: f64,
+    direction: f64,
+}
+
+impl Koala {
+    /// A robot with these parameters and this seed.
+    pub fn new(params: KoalaParams, seed: u64) -> Result<Koala, ParamError> {
+        params.validate()?;
+        // validate() has checked both deviations are finite and ≥ 0, which Normal accepts.
+        let sensor = Normal::new(0.0, params.sensor_noise)
+            .map_err(|_| bad("sensor_noise", params.sensor_noise, "≥ 0"))?;
+        let reward = Normal::new(0.0, params.reward_noise)
+            .map_err(|_| bad("reward_noise", params.reward_noise, "≥ 0"))?;
+        let direction = match params.heading {
+            Heading::Forwards => -1.0,
+            Heading::Backwards => 1.0,
+        };
+        Ok(Koala {
+            position: params.start,
+            rng: Pcg64::seed_from_u64(seed),
+            sensor,
+            reward,
+            t: 0,
+            sweep: 0,
+            direction,
+            params,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &KoalaParams {
+        &self.params
+    }
+}
+
+impl Iterator for Koala {
+    type Item = Sample;
+
+    fn next(&mut self) -> Option<Sample> {
+        let p = &self.params;
+        let sample = Sample {
+            t: self.t,
+            sweep: self.sweep,
+            position: self.position,
+            sensation: self.position + self.sensor.sample(&mut self.rng),
+            reward: p.reward_at(self.position) + self.reward.sample(&mut self.rng),
+        };
+        // Move, turning round at either end of the range (a triangle wave).
+        let (near, far) = p.range;
+        let speed = (far - near) / p.steps_per_sweep as f64;
+        let mut next = self.position + self.direction * speed;
+        if next < near || next > far {
+            let edge = if next < near { near } else { far };
+            next = 2.0 * edge - next;
+            self.direction = -self.direction;
+            self.sweep += 1;
+        }
+        self.position = next.clamp(near, far);
+        self.t += 1;
+        Some(sample)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sweeps_the_range_back_and_forth() {
+        let robot = Koala::new(KoalaParams::default(), 1).unwrap();
+        let samples: Vec<Sample> = robot.take(1000).collect();
+        let min = samples
+            .iter()
+            .map(|s| s.position)
+            .fold(f64::INFINITY, f64::min);
+        let max = samples
+            .iter()
+            .map(|s| s.position)
+            .fold(f64::NEG_INFINITY, f64::max);
+        assert!(min < 2.6 && max > 497.4, "{min} {max}");
+        // From 250 forwards: 100 steps to 0, then 200 per pass.
+        assert_eq!(samples[99].sweep, 0);
+        assert_eq!(samples[101].sweep, 1);
+        assert_eq!(samples[301].sweep, 2);
+    }
+
+    #[test]
+    fn reward_peaks_at_the_boxes() {
+        let p = KoalaParams::default();
+        assert_eq!(p.reward_at(75.0), 1.0);
+        assert_eq!(p.reward_at(425.0), 1.0);
+        assert!(p.reward_at(250.0) < 1e-16, "8.75 widths from either box");
+        let behind = KoalaParams {
+            behind: -0.5,
+            ..p.clone()
+        };
+        // 65 units (3.25 widths) from the nearest box: the bump adds e^{-3.25²/2} ≈ 0.005.
+        assert!((behind.reward_at(10.0) + 0.5).abs() < 0.006);
+        assert!((behind.reward_at(490.0) + 0.5).abs() < 0.006);
+        assert!(
+            behind.reward_at(60.0) > 0.7,
+            "inside a box's width, not behind it"
+        );
+        assert!(behind.reward_at(250.0).abs() < 1e-16);
+    }
+
+    #[test]
+    fn same_seed_same_run_other_seed_other_run() {
+        let run = |seed| {
+            Koala::new(KoalaParams::default(), seed)
+                .unwrap()
+                .take(50)
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(run(3), run(3));
+        assert_ne!(run(3), run(4));
+    }
+
+    #[test]
+    fn value_stability() {
+        let s: Vec<Sample> = Koala::new(KoalaParams::default(), 42)
+            .unwrap()
+            .take(3)
+            .collect();
+        let got: Vec<(u64, u64)> = s
+            .iter()
+            .map(|s| (s.sensation.to_bits(), s.reward.to_bits()))
+            .collect();
+        assert_eq!(got, PINNED, "{s:?}");
+    }
+    // S = 246.789…, 249.819…, 248.883…; r = −0.01398…, 0.000382…, −0.00338….
+    const PINNED: [(u64, u64); 3] = [
+        (4642887165977908248, 13802588365420173320),
+        (4642993769124732570, 4555699701899353835),
+        (4642960837319012610, 13793334759062681823),
+    ];
+
+    #[test]
+    fn invalid_parameters_are_named() {
+        let e = |p: KoalaParams| p.validate().unwrap_err();
+        assert_eq!(
+            e(KoalaParams {
+                boxes: vec![75.0, 600.0],
+                ..Default::default()
+            })
+            .name,
+            "boxes"
+        );
+        assert_eq!(
+            e(KoalaParams {
+                width: 0.0,
+                ..Default::default()
+            })
+            .name,
+            "width"
+        );
+        assert_eq!(
+            e(KoalaParams {
+                range: (500.0, 0.0),
+                ..Default::default()
+            })
+            .name,
+            "range"
+        );
+        assert_eq!(
+            e(KoalaParams {
+                start: -1.0,
+                ..Default::default()
+            })
+            .name,
+            "start"
+        );
+        assert_eq!(
+            e(KoalaParams {
+                sensor_noise: f64::NAN,
+                ..Default::default()
+            })
+            .name,
+            "sensor_noise"
+        );
+        assert_eq!(
+            e(KoalaParams {
+                steps_per_sweep: 1,
+                ..Default::default()
+            })
+            .name,
+            "steps_per_sweep"
+        );
+        let msg = e(KoalaParams {
+            boxes: vec![600.0],
+            ..Default::default()
+        })
+        .to_string();
+        assert_eq!(
+            msg,
+            "invalid boxes = [600.0]: expected positions inside the sweep range [0, 500]"
+        );
+    }
+}

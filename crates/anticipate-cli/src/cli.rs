@@ -21,7 +21,25 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// The paper's robot experiment (section 3): figures 9–11, a trace and a summary.
+    // Negative values reach the checks, which name them, instead of reading as flags.
+    #[command(allow_negative_numbers = true)]
     Koala(KoalaArgs),
+    /// The reproduction study: the robot over many seeds, one open detail varied at a time.
+    Study(StudyArgs),
+}
+
+/// `anticipate study`.
+#[derive(Debug, Args)]
+pub struct StudyArgs {
+    /// Output folder (study.csv, study.md).
+    #[arg(long, default_value = "out/study")]
+    pub out: PathBuf,
+    /// Seeds 1..=N for every condition.
+    #[arg(long, default_value_t = 20)]
+    pub seeds: u64,
+    /// Passes per run.
+    #[arg(long, default_value_t = 20)]
+    pub sweeps: usize,
 }
 
 /// Both rules, or one.
@@ -92,7 +110,7 @@ pub struct KoalaArgs {
     #[arg(long, default_value_t = 20.0)]
     pub width: f64,
     /// Reward added behind the outer boxes.
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = 0.0)]
     pub behind: f64,
     /// Steps for one pass across the range.
     #[arg(long, default_value_t = 200)]
@@ -231,6 +249,21 @@ pub fn run(cli: Cli) -> Result<()> {
                 .write(&args.out, !args.no_plots)
                 .with_context(|| format!("writing into {}", args.out.display()))?;
             print!("{}", outcome.table());
+            println!("wrote {}", args.out.display());
+            Ok(())
+        }
+        Command::Study(args) => {
+            anyhow::ensure!(args.seeds > 0, "invalid --seeds = 0: expected at least 1");
+            anyhow::ensure!(
+                args.sweeps > 1,
+                "invalid --sweeps = {}: expected at least 2 passes",
+                args.sweeps
+            );
+            let bar = progress(crate::study::total(args.seeds), "experiments");
+            let table =
+                crate::study::run(args.seeds, args.sweeps, &args.out, |n| bar.set_position(n))?;
+            bar.finish_and_clear();
+            print!("{table}");
             println!("wrote {}", args.out.display());
             Ok(())
         }

@@ -90,12 +90,24 @@ pub struct Checks {
     pub worst_sweep_distance: f64,
     /// Every extreme stayed within the range its mean had covered so far, at every step.
     pub extremes_within_mean_range: bool,
-    /// Share of the last quarter of the run the avoided sensation spent between the
+    /// The first pass from which both desired extremes stay within 15 of their boxes to
+    /// the end (0 = from the very first pass); `None` if they never settle there.
+    pub desired_extremes_settled_pass: Option<u64>,
+    /// Share of the first quarter of the run the avoided sensation spent between the
     /// outer boxes (more than one width inside them).
-    pub avoided_between_share: f64,
-    /// Share of the last quarter it spent behind the outer boxes (more than one width out).
-    pub avoided_behind_share: f64,
+    pub avoided_between_share_first_quarter: f64,
+    /// The same share over the last quarter.
+    pub avoided_between_share_last_quarter: f64,
+    /// Share of the first quarter it spent behind the outer boxes (more than one width out).
+    pub avoided_behind_share_first_quarter: f64,
+    /// The same share over the last quarter.
+    pub avoided_behind_share_last_quarter: f64,
+    /// The avoided extremes (min, max) at the end of the first complete pass.
+    pub avoided_extremes_after_first_pass: Option<(f64, f64)>,
 }
+
+/// How close, in S units, a desired extreme must be to its box to count as learned.
+pub const LEARNED: f64 = 15.0;
 
 /// One rule's run: its trajectory and its checks.
 #[derive(Clone, Debug)]
@@ -238,11 +250,25 @@ fn measure(sim: &KoalaParams, samples: &[Sample], trace: &[Learned]) -> Checks {
         within &= inside(l.desired_max, dlo, dhi) && inside(l.desired_min, dlo, dhi);
         within &= inside(l.avoided_max, alo, ahi) && inside(l.avoided_min, alo, ahi);
     }
-    let tail = &trace[trace.len() * 3 / 4..];
-    let share = |f: &dyn Fn(f64) -> bool| {
-        tail.iter().filter(|l| f(l.avoided)).count() as f64 / tail.len().max(1) as f64
-    };
     let w = sim.width;
+    let quarter = trace.len().div_ceil(4);
+    let share = |part: &[Learned], f: &dyn Fn(f64) -> bool| {
+        part.iter().filter(|l| f(l.avoided)).count() as f64 / part.len().max(1) as f64
+    };
+    let between = |a: f64| a > lo + w && a < hi - w;
+    let behind = |a: f64| a < lo - w || a > hi + w;
+    let (head, tail) = (&trace[..quarter], &trace[trace.len() - quarter..]);
+    let learned = |l: &Learned| {
+        (l.desired_min - lo).abs() <= LEARNED && (l.desired_max - hi).abs() <= LEARNED
+    };
+    let settled_from = trace
+        .iter()
+        .rposition(|l| !learned(l))
+        .map_or(Some(0), |i| samples.get(i + 1).map(|s| s.sweep));
+    let first_pass_end = samples
+        .iter()
+        .position(|s| s.sweep == 2)
+        .map(|i| (trace[i - 1].avoided_min, trace[i - 1].avoided_max));
     Checks {
         desired_extremes_error: (end.desired_min - lo)
             .abs()
@@ -253,8 +279,12 @@ fn measure(sim: &KoalaParams, samples: &[Sample], trace: &[Learned]) -> Checks {
         sweeps_near_every_box: near,
         worst_sweep_distance: if checked == 0 { f64::NAN } else { worst },
         extremes_within_mean_range: within,
-        avoided_between_share: share(&|a| a > lo + w && a < hi - w),
-        avoided_behind_share: share(&|a| a < lo - w || a > hi + w),
+        desired_extremes_settled_pass: settled_from,
+        avoided_between_share_first_quarter: share(head, &between),
+        avoided_between_share_last_quarter: share(tail, &between),
+        avoided_behind_share_first_quarter: share(head, &behind),
+        avoided_behind_share_last_quarter: share(tail, &behind),
+        avoided_extremes_after_first_pass: first_pass_end,
     }
 }
 

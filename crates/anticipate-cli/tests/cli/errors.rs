@@ -1,0 +1,40 @@
+//! Bad flags: a clear error naming the flag and its value, and a non-zero exit.
+
+use crate::anticipate;
+
+fn fails_with(args: &[&str], needle: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let mut all = vec!["koala", "--out", dir.path().to_str().unwrap()];
+    all.extend_from_slice(args);
+    let o = anticipate(&all);
+    assert!(!o.status.success(), "{args:?} succeeded");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains(needle), "{args:?}: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(
+        !dir.path().join("summary.json").exists(),
+        "nothing is written on a bad flag"
+    );
+}
+
+#[test]
+fn bad_flags_are_named() {
+    fails_with(
+        &["--gamma", "0"],
+        "invalid --gamma = 0: expected a number in (0, 1]",
+    );
+    fails_with(&["--gamma", "1.5"], "--gamma = 1.5");
+    fails_with(&["--k", "abc"], "invalid value 'abc' for '--k <K>'");
+    fails_with(&["--k", "-5"], "invalid --k = -5");
+    fails_with(&["--l", "0"], "invalid --l = 0");
+    fails_with(
+        &["--boxes", "75,600"],
+        "invalid --boxes = [75.0, 600.0]: expected positions inside the sweep range [0, 500]",
+    );
+    fails_with(&["--boxes", "75,x"], "--boxes");
+    fails_with(&["--width", "0"], "invalid --width = 0.0");
+    fails_with(&["--steps", "0"], "--steps");
+    fails_with(&["--forgetting", "sometimes"], "--forgetting");
+    fails_with(&["--range", "500,0"], "--range");
+    fails_with(&["--reward-noise", "-1"], "--reward-noise");
+}

@@ -1,0 +1,19 @@
+//! End-to-end tests of the `anticipate` command and the robot experiment.
+//!
+//! - `koala`: the experiment's claims on seeded runs, with tolerances from
+//!   `docs/reproduction.md` (the study: `anticipate study`);
+//! - `files`: `anticipate koala` writes every file, and they parse;
+//! - `errors`: bad flags give a clear error and a non-zero exit.
+
+mod errors;
+mod files;
+mod koala;
+
+use std::process::{Command, Output};
+
+pub fn anticipate(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_anticipate"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}

@@ -35,6 +35,10 @@ pub trait Float:
     const INFINITY: Self;
     /// −∞.
     const NEG_INFINITY: Self;
+    /// At or below this, [`Float::exp`] returns exactly 0 (libm: −103.972084 for f32,
+    /// −745.134 for f64), so the call can be skipped without changing a bit. Its slow
+    /// underflow path is where f32 learners spent most of their time.
+    const EXP_IS_ZERO_BELOW: Self;
     /// Below this a normaliser's mass is re-anchored (see `normalizer.rs`).
     const MASS_MIN: Self;
     /// Above this a normaliser's mass is re-anchored.
@@ -57,12 +61,13 @@ pub trait Float:
 }
 
 macro_rules! impl_float {
-    ($t:ty, $exp:path, $ln:path, $ln1p:path, $min:expr, $max:expr) => {
+    ($t:ty, $exp:path, $ln:path, $ln1p:path, $zero:expr, $min:expr, $max:expr) => {
         impl Float for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
             const INFINITY: Self = <$t>::INFINITY;
             const NEG_INFINITY: Self = <$t>::NEG_INFINITY;
+            const EXP_IS_ZERO_BELOW: Self = $zero;
             const MASS_MIN: Self = $min;
             const MASS_MAX: Self = $max;
 
@@ -100,5 +105,31 @@ macro_rules! impl_float {
 
 // The mass bounds leave ~8 decades of headroom to f32's normal range, so a sample's relative
 // weight (at most dt) can be added without underflow or overflow.
-impl_float!(f32, libm::expf, libm::logf, libm::log1pf, 1e-30, 1e30);
-impl_float!(f64, libm::exp, libm::log, libm::log1p, 1e-200, 1e200);
+impl_float!(
+    f32,
+    libm::expf,
+    libm::logf,
+    libm::log1pf,
+    -104.0,
+    1e-30,
+    1e30
+);
+impl_float!(
+    f64,
+    libm::exp,
+    libm::log,
+    libm::log1p,
+    -746.0,
+    1e-200,
+    1e200
+);
+
+/// e^x, skipping the call where it is exactly 0.
+#[inline]
+pub(crate) fn exp_or_zero<F: Float>(x: F) -> F {
+    if x < F::EXP_IS_ZERO_BELOW {
+        F::ZERO
+    } else {
+        x.exp()
+    }
+}

@@ -111,3 +111,8 @@ pub use float::Float;
 pub use forgetting::Forgetting;
 pub use mean::SoftmaxMean;
 pub use spectrum::Spectrum;
+
+// The README's examples are tests too.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+struct ReadmeDoctests;

@@ -32,13 +32,19 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> NaiveMean<F, V> {
     pub fn update_dt(&mut self, x: &[F], key: F, dt: F) -> F {
         let w = dt * (self.k * key).exp();
         let gamma = F::from_f64(self.forgetting.gamma());
+        // γ^dt without an exp for the usual dt = 1, as the stable learner does.
+        let decay = if dt == F::ONE {
+            gamma
+        } else {
+            (dt * gamma.ln()).exp()
+        };
         let eta = match self.forgetting {
             Forgetting::Power { .. } => {
                 self.normalizer = self.normalizer + w;
                 (gamma * (w / self.normalizer).ln()).exp()
             }
             Forgetting::Discount { .. } => {
-                self.normalizer = (dt * gamma.ln()).exp() * self.normalizer + w;
+                self.normalizer = decay * self.normalizer + w;
                 w / self.normalizer
             }
         };

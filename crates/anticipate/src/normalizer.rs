@@ -8,6 +8,7 @@
 //! <https://arxiv.org/abs/1805.02867>. So each step costs one `exp` and never forms
 //! `e^{scale·key}` itself, yet it is exact: no term is dropped, only rescaled.
 
+use crate::float::exp_or_zero;
 use crate::forgetting::Rule;
 use crate::Float;
 
@@ -45,10 +46,10 @@ pub(crate) fn push<F: Float>(
     if d > F::ZERO {
         // Heavier than the lead: re-anchor there; the past is rescaled by e^{−d}.
         w = dt;
-        *mass = kept * (-d).exp() + dt;
+        *mass = kept * exp_or_zero(-d) + dt;
         *lead = key;
     } else {
-        w = dt * d.exp();
+        w = dt * exp_or_zero(d);
         *mass = kept + w;
     }
     if !(*mass >= F::MASS_MIN && *mass <= F::MASS_MAX) {

@@ -1,0 +1,203 @@
+//! Cost of an update, as ratios to baselines measured in the same run (issue 2):
+//! - one learner (D = 1) against one bare `exp` per update: target ≤ 2×;
+//! - the stable learner against the direct formula: target ≤ 1.5×;
+//! - a spectrum of 64 k against 64 separate learners: target < 1×.
+//!
+//! Run: `cargo bench -p anticipate-benches --bench update`.
+
+use anticipate::naive::NaiveMean;
+use anticipate::{Float, Forgetting, Params, SoftmaxMean, Spectrum};
+use anticipate_benches::{compare, keep, Ratio};
+
+const N: usize = 4096;
+
+/// A sweep like the robot's: S over 0–500, r bumps near 75 and 425, bounded by 1 so the
+/// direct formula stays finite (e^{400·1} < f64::MAX).
+fn data<F: Float>() -> Vec<(F, F)> {
+    (0..N)
+        .map(|i| {
+            let phase = (i * 5) % 1000;
+            let s = if phase <= 500 { phase } else { 1000 - phase } as f64;
+            let r = (-((s - 75.0) / 20.0).powi(2))
+                .exp()
+                .max((-((s - 425.0) / 20.0).powi(2)).exp());
+            let wobble = ((i * 2654435761) % 1000) as f64 * 1e-5;
+            (F::from_f64(s), F::from_f64(r * 0.5 + wobble))
+        })
+        .collect()
+}
+
+fn learner<F: Float>(f: Forgetting, k: f64, name: &str, rounds: usize, ops: usize) -> Ratio {
+    let d = data::<F>();
+    let mut m = SoftmaxMean::new(k, f, [F::ZERO]).unwrap();
+    let mut i = 0;
+    let kk = F::from_f64(k);
+    let mut acc = F::ZERO;
+    let mut j = 0;
+    compare(
+        name,
+        rounds,
+        ops,
+        |n| {
+            for _ in 0..n {
+                let (s, r) = d[i % N];
+                i += 1;
+                keep(m.update(&[s], r).unwrap());
+            }
+            keep(m.mean()[0]);
+        },
+        |n| {
+            for _ in 0..n {
+                let (_, r) = d[j % N];
+                j += 1;
+                // Arguments in exp's normal range (−10…10): no underflow path in the baseline.
+                acc = acc + keep(kk * r * F::from_f64(0.05) - F::from_f64(10.0)).exp();
+            }
+            keep(acc);
+        },
+    )
+}
+
+fn stable_vs_naive(f: Forgetting, rounds: usize, ops: usize) -> Ratio {
+    let d = data::<f64>();
+    let mut stable = SoftmaxMean::new(400.0, f, [0.0]).unwrap();
+    let mut naive = NaiveMean::new(400.0, f, [0.0]);
+    let (mut i, mut j) = (0, 0);
+    compare(
+        &format!("stable vs naive, f64, {f:?}"),
+        rounds,
+        ops,
+        |n| {
+            for _ in 0..n {
+                let (s, r) = d[i % N];
+                i += 1;
+                keep(stable.update(&[s], r).unwrap());
+            }
+        },
+        |n| {
+            for _ in 0..n {
+                let (s, r) = d[j % N];
+                j += 1;
+                keep(naive.update(&[s], r));
+            }
+        },
+    )
+}
+
+fn spectrum_vs_separate(f: Forgetting, rounds: usize, ops: usize) -> Ratio {
+    let d = data::<f64>();
+    let ks: [f64; 64] = core::array::from_fn(|i| -400.0 + 800.0 * i as f64 / 63.0);
+    let mut spectrum = Spectrum::new(ks, f, [0.0]).unwrap();
+    let mut singles: Vec<SoftmaxMean<f64, [f64; 1]>> = ks
+        .iter()
+        .map(|&k| SoftmaxMean::new(k, f, [0.0]).unwrap())
+        .collect();
+    let (mut i, mut j) = (0, 0);
+    compare(
+        &format!("spectrum of 64 vs 64 learners, f64, {f:?}"),
+        rounds,
+        ops,
+        |n| {
+            for _ in 0..n {
+                let (s, r) = d[i % N];
+                i += 1;
+                spectrum.update(&[s], r).unwrap();
+            }
+            keep(spectrum.mean(0));
+        },
+        |n| {
+            for _ in 0..n {
+                let (s, r) = d[j % N];
+                j += 1;
+                for m in singles.iter_mut() {
+                    keep(m.update(&[s], r).unwrap());
+                }
+            }
+        },
+    )
+}
+
+fn system(rounds: usize, ops: usize) -> Ratio {
+    let d = data::<f64>();
+    let mut a = Params::new().build::<f64, _>([0.0]).unwrap();
+    let mut m = SoftmaxMean::new(400.0, Forgetting::Discount { gamma: 0.9 }, [0.0]).unwrap();
+    let (mut i, mut j) = (0, 0);
+    compare(
+        "the paper's system (2 means + 4 extremes) vs one learner, f64",
+        rounds,
+        ops,
+        |n| {
+            for _ in 0..n {
+                let (s, r) = d[i % N];
+                i += 1;
+                a.update(&[s], r).unwrap();
+            }
+            keep(a.desired()[0]);
+        },
+        |n| {
+            for _ in 0..n {
+                let (s, r) = d[j % N];
+                j += 1;
+                keep(m.update(&[s], r).unwrap());
+            }
+        },
+    )
+}
+
+fn main() {
+    // `cargo bench -- --quick` for a smoke run; `cargo test --benches` runs nothing timed.
+    let quick = std::env::args().any(|a| a == "--quick" || a == "--test");
+    let (rounds, ops) = if quick { (3, 2_000) } else { (41, 200_000) };
+    let discount = Forgetting::Discount { gamma: 0.9 };
+    let power = Forgetting::Power { gamma: 0.9 };
+    let results = [
+        learner::<f64>(
+            discount,
+            400.0,
+            "one learner vs one exp, f64, discount",
+            rounds,
+            ops,
+        ),
+        learner::<f32>(
+            discount,
+            400.0,
+            "one learner vs one exp, f32, discount",
+            rounds,
+            ops,
+        ),
+        learner::<f64>(
+            power,
+            400.0,
+            "one learner vs one exp, f64, power (γ = 0.9)",
+            rounds,
+            ops,
+        ),
+        learner::<f32>(
+            power,
+            400.0,
+            "one learner vs one exp, f32, power (γ = 0.9)",
+            rounds,
+            ops,
+        ),
+        learner::<f64>(
+            Forgetting::NONE,
+            400.0,
+            "one learner vs one exp, f64, no forgetting",
+            rounds,
+            ops,
+        ),
+        stable_vs_naive(discount, rounds, ops),
+        stable_vs_naive(power, rounds, ops),
+        spectrum_vs_separate(discount, rounds, ops / 64),
+        spectrum_vs_separate(power, rounds, ops / 64),
+        system(rounds, ops / 4),
+    ];
+    println!("| comparison | subject ns/op | baseline ns/op | ratio (median) | ratio p10–p90 |");
+    println!("|---|---|---|---|---|");
+    for r in results {
+        println!(
+            "| {} | {:.2} | {:.2} | {:.2} | {:.2}–{:.2} |",
+            r.name, r.subject_ns, r.baseline_ns, r.median, r.spread.0, r.spread.1
+        );
+    }
+}

@@ -21,6 +21,8 @@ pub struct Condition {
     pub k: f64,
     /// γ of the learner.
     pub gamma: f64,
+    /// l of the extremes.
+    pub l: f64,
 }
 
 /// The study's conditions: the defaults first, then one change at a time.
@@ -32,6 +34,7 @@ pub fn conditions() -> Vec<Condition> {
         sim,
         k: 400.0,
         gamma: 0.9,
+        l: 0.1,
     };
     let mut out = vec![c("defaults", "-".into(), base.clone())];
     for peak in [0.01, 0.1, 10.0] {
@@ -128,6 +131,9 @@ pub fn conditions() -> Vec<Condition> {
             )
         });
     }
+    for l in [0.01, 1.0] {
+        out.push(Condition { l, ..c("l (paper: \"not a strong effect\")", l.to_string(), base.clone()) });
+    }
     out
 }
 
@@ -210,7 +216,7 @@ pub fn run(seeds: u64, sweeps: usize, dir: &Path, mut progress: impl FnMut(u64))
                 seed,
                 k: cond.k,
                 gamma: cond.gamma,
-                l: 0.1,
+                l: cond.l,
                 rules: vec![Rule::Power, Rule::Discount],
             };
             let outcome = e.run(|_| {})?;

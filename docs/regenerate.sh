@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Regenerates every figure and table of docs/reproduction.md (about 10 s after the build).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release -p anticipate-cli
+bin=target/release/anticipate
+tmp=$(mktemp -d)
+$bin study --out docs/study
+$bin koala --out "$tmp/default" > docs/figures/koala-default.txt
+cp "$tmp"/default/*.png docs/figures/
+$bin koala --forgetting discount --start 0 --heading backwards --out "$tmp/start0" > /dev/null
+cp "$tmp/start0/fig10-discount.png" docs/figures/fig10-discount-start0.png
+cp "$tmp/start0/fig11-discount.png" docs/figures/fig11-discount-start0.png
+$bin koala --forgetting discount --seed 19 --out "$tmp/seed19" > /dev/null
+cp "$tmp/seed19/fig10-discount.png" docs/figures/fig10-discount-seed19.png
+$bin koala --behind -0.5 --out "$tmp/behind" > /dev/null
+cp "$tmp/behind/fig10-discount.png" docs/figures/fig10-discount-behind.png
+cp "$tmp/behind/fig11-discount.png" docs/figures/fig11-discount-behind.png
+cp "$tmp/behind/fig11-power.png" docs/figures/fig11-power-behind.png
+sed -i "s|$tmp/default|out/koala|" docs/figures/koala-default.txt
+rm -rf "$tmp"

@@ -26,6 +26,62 @@ pub enum Command {
     Koala(KoalaArgs),
     /// The reproduction study: the robot over many seeds, one open detail varied at a time.
     Study(StudyArgs),
+    /// Learn where the rewards are from a log (CSV or JSON Lines), a file or a pipe.
+    #[command(allow_negative_numbers = true)]
+    Learn(LearnArgs),
+}
+
+/// `anticipate learn`: the paper's whole system (desired and avoided sensations, their
+/// extremes) over the chosen columns. Defaults are the paper's k, γ, l and the `discount` rule.
+#[derive(Debug, Args)]
+pub struct LearnArgs {
+    /// Input file; standard input if absent or `-`.
+    #[arg(long)]
+    pub input: Option<PathBuf>,
+    /// Input format; default: from the file name (.jsonl, .ndjson → jsonl), else csv.
+    #[arg(long, value_enum)]
+    pub format: Option<crate::input::Format>,
+    /// Sensation column(s), comma-separated.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        required = true,
+        value_name = "NAME[,NAME...]"
+    )]
+    pub sensation: Vec<String>,
+    /// Reward column.
+    #[arg(long, value_name = "NAME")]
+    pub reward: String,
+    /// Time-stamp column: each row then lasts the time since the previous one.
+    #[arg(long, value_name = "NAME")]
+    pub time: Option<String>,
+    /// k of the desired sensation; the avoided one uses −k.
+    #[arg(long, default_value_t = 400.0)]
+    pub k: f64,
+    /// γ of the forgetting rule, in (0, 1].
+    #[arg(long, default_value_t = 0.9)]
+    pub gamma: f64,
+    /// Forgetting rule.
+    #[arg(long, value_enum, default_value_t = Rule::Discount)]
+    pub forgetting: Rule,
+    /// l of the maxima; the minima use −l.
+    #[arg(long, default_value_t = 0.1)]
+    pub l: f64,
+    /// Write a CSV trace: one row per input row, the learned sensations after it.
+    #[arg(long, value_name = "PATH")]
+    pub trace: Option<PathBuf>,
+    /// Load the learner from PATH if it exists; save it there at the end (atomically).
+    #[arg(long, value_name = "PATH")]
+    pub state: Option<PathBuf>,
+    /// Also save the state every N rows (with --state).
+    #[arg(long, value_name = "N")]
+    pub checkpoint_every: Option<u64>,
+    /// After each row, print the learned sensations as one JSON line, flushed at once.
+    #[arg(long)]
+    pub online: bool,
+    /// Skip bad rows (reported on standard error) instead of stopping.
+    #[arg(long)]
+    pub skip_invalid: bool,
 }
 
 /// `anticipate study`.
@@ -250,6 +306,39 @@ pub fn run(cli: Cli) -> Result<()> {
                 .with_context(|| format!("writing into {}", args.out.display()))?;
             print!("{}", outcome.table());
             println!("wrote {}", args.out.display());
+            Ok(())
+        }
+        Command::Learn(args) => {
+            let options = crate::learn::Options {
+                input: args.input,
+                format: args.format,
+                columns: crate::input::Columns {
+                    sensation: args.sensation,
+                    reward: args.reward,
+                    time: args.time,
+                },
+                parameters: crate::learn::Parameters {
+                    k: args.k,
+                    gamma: args.gamma,
+                    forgetting: args.forgetting,
+                    l: args.l,
+                },
+                trace: args.trace,
+                state: args.state,
+                checkpoint_every: args.checkpoint_every,
+                online: args.online,
+                skip_invalid: args.skip_invalid,
+            };
+            if options.checkpoint_every.is_some() && options.state.is_none() {
+                anyhow::bail!("--checkpoint-every needs --state PATH");
+            }
+            let summary = crate::learn::run(&options, Box::new(std::io::stdout()))?;
+            let text = if options.online {
+                serde_json::to_string(&summary)?
+            } else {
+                serde_json::to_string_pretty(&summary)?
+            };
+            println!("{text}");
             Ok(())
         }
         Command::Study(args) => {

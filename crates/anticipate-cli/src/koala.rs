@@ -9,7 +9,7 @@ use std::io::Write;
 use std::path::Path;
 
 /// A forgetting rule by name, as on the command line and in the outputs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Rule {
     /// Eq. (6) as printed: η = (e^{kr}/r̃)^γ.

@@ -5,6 +5,8 @@
 #![deny(missing_docs)]
 
 pub mod cli;
+pub mod input;
 pub mod koala;
+pub mod learn;
 pub mod plot;
 pub mod study;

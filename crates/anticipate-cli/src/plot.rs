@@ -174,24 +174,35 @@ impl Chart {
         // A 2-px line is three 1-px lines one pixel apart: plotters' bitmap backend draws
         // steep segments of lines wider than 1 px outside the chart (plotters issue #549).
         let (w, h) = chart.plotting_area().dim_in_pixel();
-        let (px, py) = ((x1 - x0) / f64::from(w.max(1)), (y1 - y0) / f64::from(h.max(1)));
+        let (px, py) = (
+            (x1 - x0) / f64::from(w.max(1)),
+            (y1 - y0) / f64::from(h.max(1)),
+        );
         let shifts = [(0.0, 0.0), (px, 0.0), (0.0, py)];
         for s in &self.series {
             let step = s.points.len().div_ceil(MAX_POINTS).max(1);
             let pts: Vec<(f64, f64)> = s.points.iter().step_by(step).cloned().collect();
             let color = s.color;
             let style = ShapeStyle::from(&color).stroke_width(1);
-            let shifted = |(dx, dy): (f64, f64)| pts.iter().map(move |&(x, y)| (x + dx, y + dy)).collect::<Vec<_>>();
+            let shifted = |(dx, dy): (f64, f64)| {
+                pts.iter()
+                    .map(move |&(x, y)| (x + dx, y + dy))
+                    .collect::<Vec<_>>()
+            };
             let anno = match s.stroke {
                 Stroke::Solid => {
                     for &d in &shifts[1..] {
-                        chart.draw_series(LineSeries::new(shifted(d), style)).map_err(|e| anyhow::anyhow!("{e}"))?;
+                        chart
+                            .draw_series(LineSeries::new(shifted(d), style))
+                            .map_err(|e| anyhow::anyhow!("{e}"))?;
                     }
                     chart.draw_series(LineSeries::new(pts, style))
                 }
                 Stroke::Dashed => {
                     for &d in &shifts[1..] {
-                        chart.draw_series(DashedLineSeries::new(shifted(d), 10, 6, style)).map_err(|e| anyhow::anyhow!("{e}"))?;
+                        chart
+                            .draw_series(DashedLineSeries::new(shifted(d), 10, 6, style))
+                            .map_err(|e| anyhow::anyhow!("{e}"))?;
                     }
                     chart.draw_series(DashedLineSeries::new(pts, 10, 6, style))
                 }
@@ -199,7 +210,8 @@ impl Chart {
                     Circle::new(c, 1, ShapeStyle::from(&color.mix(0.7)).filled())
                 })),
                 Stroke::Points => chart.draw_series(
-                    pts.into_iter().map(|p| Circle::new(p, 2, ShapeStyle::from(&color.mix(0.5)).filled())),
+                    pts.into_iter()
+                        .map(|p| Circle::new(p, 2, ShapeStyle::from(&color.mix(0.5)).filled())),
                 ),
             }
             .map_err(|e| anyhow::anyhow!("{e}"))?;
@@ -207,8 +219,12 @@ impl Chart {
             let legend_style = ShapeStyle::from(&color).stroke_width(2);
             let stroke = s.stroke;
             anno.label(&s.name).legend(move |(x, y)| match stroke {
-                Stroke::Points => PathElement::new(vec![(x + 8, y), (x + 10, y)], legend_style.stroke_width(5)),
-                Stroke::Dotted | Stroke::Dashed => PathElement::new(vec![(x, y), (x + 8, y)], legend_style),
+                Stroke::Points => {
+                    PathElement::new(vec![(x + 8, y), (x + 10, y)], legend_style.stroke_width(5))
+                }
+                Stroke::Dotted | Stroke::Dashed => {
+                    PathElement::new(vec![(x, y), (x + 8, y)], legend_style)
+                }
                 Stroke::Solid => PathElement::new(vec![(x, y), (x + 20, y)], legend_style),
             });
         }

@@ -132,7 +132,14 @@ pub fn conditions() -> Vec<Condition> {
         });
     }
     for l in [0.01, 1.0] {
-        out.push(Condition { l, ..c("l (paper: \"not a strong effect\")", l.to_string(), base.clone()) });
+        out.push(Condition {
+            l,
+            ..c(
+                "l (paper: \"not a strong effect\")",
+                l.to_string(),
+                base.clone(),
+            )
+        });
     }
     out
 }

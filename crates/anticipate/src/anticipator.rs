@@ -84,6 +84,7 @@ impl Params {
             desired_min: ExtremumMemory::new(-l, storage.clone())?,
             avoided_max: ExtremumMemory::new(l, storage.clone())?,
             avoided_min: ExtremumMemory::new(-l, storage)?,
+            decay_memo: [F::ZERO; 2],
         })
     }
 }
@@ -120,6 +121,8 @@ pub struct Anticipator<F, V> {
     desired_min: ExtremumMemory<F, V>,
     avoided_max: ExtremumMemory<F, V>,
     avoided_min: ExtremumMemory<F, V>,
+    /// The last `[dt, γ^dt]` (see `Rule::decay_memo`); `[0, 0]` before any: never a dt.
+    decay_memo: [F; 2],
 }
 
 impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
@@ -142,7 +145,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
 
     fn update_unchecked(&mut self, sensation: &[F], reward: F, dt: F) {
         // One rule for both means, so the decay γ^dt is computed once.
-        let decay = self.desired.rule().decay(dt);
+        let decay = self.desired.rule().decay_memo(dt, &mut self.decay_memo);
         self.desired.update_unchecked(sensation, reward, dt, decay);
         self.avoided.update_unchecked(sensation, reward, dt, decay);
         // Eq. (7) follows the means at the same step, so it sees S̄_t, not S̄_{t−1}.
@@ -150,6 +153,28 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
         self.desired_min.update_unchecked(self.desired.mean(), dt);
         self.avoided_max.update_unchecked(self.avoided.mean(), dt);
         self.avoided_min.update_unchecked(self.avoided.mean(), dt);
+    }
+
+    /// Whether the state is one updates could have produced: every part consistent, of one
+    /// dimension, fed the same number of samples. Worth checking on a snapshot read from
+    /// outside.
+    pub fn is_consistent(&self) -> bool {
+        let d = self.dim();
+        let n = self.samples();
+        let extremes = [
+            &self.desired_max,
+            &self.desired_min,
+            &self.avoided_max,
+            &self.avoided_min,
+        ];
+        self.desired.is_consistent()
+            && self.avoided.is_consistent()
+            && self.avoided.dim() == d
+            && self.avoided.samples() == n
+            && self.decay_memo.iter().all(|v| v.is_finite())
+            && extremes
+                .iter()
+                .all(|e| e.is_consistent() && e.dim() == d && e.samples() == n)
     }
 
     /// The parameters it was built with.

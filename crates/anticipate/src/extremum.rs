@@ -94,6 +94,24 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> ExtremumMemory<F, V> {
         self.samples += 1;
     }
 
+    /// Whether the state is one an update could have produced (see
+    /// [`SoftmaxMean::is_consistent`](crate::SoftmaxMean::is_consistent)).
+    pub fn is_consistent(&self) -> bool {
+        let (l, m, v) = (
+            self.leads.as_ref(),
+            self.masses.as_ref(),
+            self.values.as_ref(),
+        );
+        self.scale != F::ZERO
+            && !self.scale.is_nan()
+            && l.len() == v.len()
+            && m.len() == v.len()
+            && (self.samples == 0
+                || (l.iter().all(|x| x.is_finite())
+                    && m.iter().all(|x| x.is_finite() && *x >= F::ZERO)
+                    && v.iter().all(|x| x.is_finite())))
+    }
+
     /// The remembered extremes, one per component.
     pub fn value(&self) -> &[F] {
         self.values.as_ref()

@@ -124,10 +124,13 @@ impl_float!(
     1e200
 );
 
-/// e^x, skipping the call where it is exactly 0.
+/// e^x, skipping the call where it is exactly 0, or exactly 1 (a key equal to the lead,
+/// as when a tracked mean has not moved).
 #[inline]
 pub(crate) fn exp_or_zero<F: Float>(x: F) -> F {
-    if x < F::EXP_IS_ZERO_BELOW {
+    if x == F::ZERO {
+        F::ONE
+    } else if x < F::EXP_IS_ZERO_BELOW {
         F::ZERO
     } else {
         x.exp()

@@ -112,6 +112,21 @@ impl<F: Float> Rule<F> {
         }
     }
 
+    /// γ^dt through a one-entry memo `[dt, γ^dt]`: a sensor of steady rate gives the same dt
+    /// every time, and then the exp is skipped (the value is the same bits either way).
+    #[inline]
+    pub(crate) fn decay_memo(self, dt: F, memo: &mut [F; 2]) -> F {
+        match self {
+            Rule::Discount { .. } if dt != F::ONE => {
+                if dt != memo[0] {
+                    *memo = [dt, self.decay(dt)];
+                }
+                memo[1]
+            }
+            _ => self.decay(dt),
+        }
+    }
+
     /// ln(γ^dt), for the rare log-domain path.
     #[inline]
     pub(crate) fn ln_decay(self, dt: F) -> F {

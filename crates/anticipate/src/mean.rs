@@ -117,6 +117,16 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
         self.rule.forgetting()
     }
 
+    /// Whether the state is one an update could have produced: finite lead, mean and
+    /// scale-or-∞, a mass ≥ 0. Worth checking on a snapshot read from outside.
+    pub fn is_consistent(&self) -> bool {
+        !self.scale.is_nan()
+            && self.lead.is_finite()
+            && self.mass.is_finite()
+            && self.mass >= F::ZERO
+            && (self.samples == 0 || self.mean().iter().all(|v| v.is_finite()))
+    }
+
     /// `ln r̃_t`, the log of the (decayed) normaliser; `None` before any sample, or when the
     /// scale is infinite or zero (where the normaliser is kept relative to the best key).
     pub fn log_normalizer(&self) -> Option<F> {

@@ -75,3 +75,27 @@ fn infinite_scales_survive_json() {
     let b: Anticipator<f64, Vec<f64>> = serde_json::from_str(&json).unwrap();
     assert_eq!(a, b);
 }
+
+#[test]
+fn tampered_snapshots_are_detected() {
+    let mut a = Params::new().build::<f64, _>(vec![0.0, 0.0]).unwrap();
+    for t in 0..50 {
+        let (s, r) = sweep(t);
+        a.update(&[s, -s], r).unwrap();
+    }
+    assert!(a.is_consistent());
+    let json = serde_json::to_string(&a).unwrap();
+    // A negative mass, a mean of the wrong dimension, a sample count out of step.
+    let mass = json.find("\"mass\":").unwrap() + "\"mass\":".len();
+    let negative = format!("{}-{}", &json[..mass], &json[mass..]);
+    let b: Anticipator<f64, Vec<f64>> = serde_json::from_str(&negative).unwrap();
+    assert!(!b.is_consistent());
+    let mut v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    v["avoided"]["mean"] = serde_json::json!([1.0]);
+    let c: Anticipator<f64, Vec<f64>> = serde_json::from_value(v.clone()).unwrap();
+    assert!(!c.is_consistent());
+    let mut v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    v["desired_max"]["samples"] = serde_json::json!(7);
+    let d: Anticipator<f64, Vec<f64>> = serde_json::from_value(v).unwrap();
+    assert!(!d.is_consistent());
+}

@@ -178,6 +178,13 @@ fn same_seed_same_outcome() {
 fn the_reports_study_table_is_current() {
     let dir = tempfile::tempdir().unwrap();
     let table = anticipate_cli::study::run(20, 20, dir.path(), |_| {}).unwrap();
-    let committed = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/study/study.md")).unwrap();
-    assert!(table == committed, "docs/study/study.md is stale: run docs/regenerate.sh");
+    let committed = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../docs/study/study.md"
+    ))
+    .unwrap();
+    assert!(
+        table == committed,
+        "docs/study/study.md is stale: run docs/regenerate.sh"
+    );
 }

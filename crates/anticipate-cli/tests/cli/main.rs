@@ -1,13 +1,18 @@
 //! End-to-end tests of the `anticipate` command and the robot experiment.
 //!
+//! - `arbitrary`: no input makes `learn` panic (property tests);
+//!
 //! - `koala`: the experiment's claims on seeded runs, with tolerances from
 //!   `docs/reproduction.md` (the study: `anticipate study`);
 //! - `files`: `anticipate koala` writes every file, and they parse;
-//! - `errors`: bad flags give a clear error and a non-zero exit.
+//! - `errors`: bad flags give a clear error and a non-zero exit;
+//! - `learn`: learning from logs and pipes, checkpoints, resuming, bad input, signals.
 
+mod arbitrary;
 mod errors;
 mod files;
 mod koala;
+mod learn;
 
 use std::process::{Command, Output};
 

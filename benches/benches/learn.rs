@@ -1,0 +1,164 @@
+//! `anticipate learn` throughput on a 10 million-row CSV file, as a ratio to the bare
+//! parse of the same file with the csv crate (every record read, the same three fields
+//! parsed to f64), timed in alternating rounds in one run (issue 4: target ≥ 50 %).
+//! Also the peak memory after 1 and after 10 million rows: constant if streamed.
+//!
+//! Run: `cargo bench -p anticipate-benches --bench learn` (writes the file once, ~330 MB,
+//! under target/bench-data).
+
+use anticipate_benches::{compare, keep};
+use anticipate_cli::input::{Columns, Format};
+use anticipate_cli::koala::Rule;
+use anticipate_cli::learn::{run_on, Options, Parameters};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+fn data_file(rows: usize) -> PathBuf {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/bench-data");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!("learn-{rows}.csv"));
+    if !path.exists() {
+        let tmp = path.with_extension("tmp");
+        let mut w = std::io::BufWriter::new(std::fs::File::create(&tmp).unwrap());
+        writeln!(w, "t,x,reward").unwrap();
+        for i in 0..rows {
+            let phase = (i * 5 + 250) % 1000;
+            let x = if phase <= 500 { phase } else { 1000 - phase } as f64
+                + ((i * 7919) % 100) as f64 * 0.01;
+            let r = (-((x - 75.0) / 20.0).powi(2))
+                .exp()
+                .max((-((x - 425.0) / 20.0).powi(2)).exp());
+            writeln!(w, "{:.2},{x:.2},{r:.6}", i as f64 * 0.01).unwrap();
+        }
+        w.flush().unwrap();
+        drop(w);
+        std::fs::rename(&tmp, &path).unwrap();
+    }
+    path
+}
+
+fn options() -> Options {
+    Options {
+        input: None,
+        format: Some(Format::Csv),
+        columns: Columns {
+            sensation: vec!["x".into()],
+            reward: "reward".into(),
+            time: Some("t".into()),
+        },
+        parameters: Parameters {
+            k: 400.0,
+            gamma: 0.9,
+            forgetting: Rule::Discount,
+            l: 0.1,
+        },
+        trace: None,
+        state: None,
+        checkpoint_every: None,
+        online: false,
+        skip_invalid: false,
+    }
+}
+
+fn learn(path: &Path) {
+    let file = std::fs::File::open(path).unwrap();
+    let summary = run_on(
+        &options(),
+        "bench",
+        Box::new(file),
+        Box::new(std::io::sink()),
+    )
+    .unwrap();
+    keep(summary);
+}
+
+fn bare_parse(path: &Path) {
+    let mut reader =
+        csv::ReaderBuilder::new()
+            .has_headers(true)
+            .from_reader(std::io::BufReader::with_capacity(
+                1 << 16,
+                std::fs::File::open(path).unwrap(),
+            ));
+    let mut record = csv::ByteRecord::new();
+    let mut sum = 0.0;
+    while reader.read_byte_record(&mut record).unwrap() {
+        for field in record.iter() {
+            sum += std::str::from_utf8(field).unwrap().parse::<f64>().unwrap();
+        }
+    }
+    keep(sum);
+}
+
+/// Our reader alone: the rows `learn` would see, without learning them.
+fn reader_only(path: &Path) {
+    use anticipate_cli::input::{CsvRows, Row, Rows};
+    let file = std::io::BufReader::with_capacity(1 << 16, std::fs::File::open(path).unwrap());
+    let mut rows = CsvRows::new(file, &options().columns).unwrap();
+    let mut row = Row::default();
+    let mut sum = 0.0;
+    while rows.next_row(&mut row).unwrap() {
+        sum += row.reward + row.sensation[0] + row.time.unwrap_or(0.0);
+    }
+    keep(sum);
+}
+
+fn peak_rss_kib() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse().ok())
+        })
+        .unwrap_or(0)
+}
+
+fn main() {
+    let quick = std::env::args().any(|a| a == "--quick" || a == "--test");
+    let (rows, rounds) = if quick { (100_000, 3) } else { (10_000_000, 5) };
+    let small = data_file(rows / 10);
+    let big = data_file(rows);
+    learn(&small);
+    let rss_small = peak_rss_kib();
+    let r = compare(
+        "learn vs bare csv parse",
+        rounds,
+        1,
+        |_| learn(&big),
+        |_| bare_parse(&big),
+    );
+    let reader = compare(
+        "our reader alone vs bare csv parse",
+        rounds,
+        1,
+        |_| reader_only(&big),
+        |_| bare_parse(&big),
+    );
+    let rss_big = peak_rss_kib();
+    let per_row = |ns: f64| ns / rows as f64;
+    println!("| comparison | subject ns/row | bare parse ns/row | throughput, learn / bare (median) | p10–p90 |");
+    println!("|---|---|---|---|---|");
+    println!(
+        "| {} rows: {} | {:.1} | {:.1} | {:.0} % | {:.0}–{:.0} % |",
+        rows,
+        r.name,
+        per_row(r.subject_ns),
+        per_row(r.baseline_ns),
+        100.0 / r.median,
+        100.0 / r.spread.1,
+        100.0 / r.spread.0
+    );
+    println!(
+        "| {} rows: {} | {:.1} | {:.1} | {:.0} % | {:.0}–{:.0} % |",
+        rows,
+        reader.name,
+        per_row(reader.subject_ns),
+        per_row(reader.baseline_ns),
+        100.0 / reader.median,
+        100.0 / reader.spread.1,
+        100.0 / reader.spread.0
+    );
+    println!();
+    println!("peak resident memory: {rss_small} KiB after {} rows, {rss_big} KiB after {rows} rows (both runs, the bare parse included)", rows / 10);
+}

@@ -1,0 +1,101 @@
+//! No input makes `learn` panic: arbitrary bytes give a summary or an error.
+
+use anticipate_cli::input::{Columns, Format};
+use anticipate_cli::koala::Rule;
+use anticipate_cli::learn::{run_on, Options, Parameters};
+use proptest::prelude::*;
+
+fn options(format: Format, time: bool, skip_invalid: bool) -> Options {
+    Options {
+        input: None,
+        format: Some(format),
+        columns: Columns {
+            sensation: vec!["x".into(), "y".into()],
+            reward: "r".into(),
+            time: time.then(|| "t".into()),
+        },
+        parameters: Parameters {
+            k: 400.0,
+            gamma: 0.9,
+            forgetting: Rule::Discount,
+            l: 0.1,
+        },
+        trace: None,
+        state: None,
+        checkpoint_every: None,
+        online: true,
+        skip_invalid,
+    }
+}
+
+fn check(bytes: Vec<u8>, format: Format, time: bool, skip: bool) -> Result<(), TestCaseError> {
+    let result = std::panic::catch_unwind(|| {
+        run_on(
+            &options(format, time, skip),
+            "fuzz",
+            Box::new(std::io::Cursor::new(bytes)),
+            Box::new(std::io::sink()),
+        )
+    });
+    prop_assert!(result.is_ok(), "panicked");
+    if let Ok(Ok(summary)) = result {
+        // A summary's learned values are finite numbers.
+        for what in [
+            "desired",
+            "avoided",
+            "desired_max",
+            "desired_min",
+            "avoided_max",
+            "avoided_min",
+        ] {
+            for c in ["x", "y"] {
+                let v = &summary["learned"][what][c];
+                prop_assert!(v.as_f64().is_some_and(f64::is_finite), "{what}.{c} = {v}");
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Text that looks like a log: header words, numbers, separators, bad tokens.
+fn loglike() -> impl Strategy<Value = Vec<u8>> {
+    let token = prop_oneof![
+        Just("x".to_string()),
+        Just("y".to_string()),
+        Just("r".to_string()),
+        Just("t".to_string()),
+        Just(",".to_string()),
+        Just("\n".to_string()),
+        Just("\"".to_string()),
+        Just("NaN".to_string()),
+        Just("inf".to_string()),
+        Just("-".to_string()),
+        Just("{".to_string()),
+        Just("}".to_string()),
+        Just(":".to_string()),
+        Just("\"x\"".to_string()),
+        Just("\"r\"".to_string()),
+        Just("1e308".to_string()),
+        (-1e6..1e6f64).prop_map(|v| v.to_string()),
+        (0u32..1000).prop_map(|v| v.to_string()),
+    ];
+    prop::collection::vec(token, 0..120).prop_map(|t| {
+        let mut s = String::from("x,y,r,t\n");
+        s.push_str(&t.concat());
+        s.into_bytes()
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    #[test]
+    fn arbitrary_bytes_never_panic(bytes in prop::collection::vec(any::<u8>(), 0..400), jsonl in any::<bool>(), time in any::<bool>(), skip in any::<bool>()) {
+        check(bytes, if jsonl { Format::Jsonl } else { Format::Csv }, time, skip)?;
+    }
+
+    #[test]
+    fn loglike_text_never_panics(bytes in loglike(), time in any::<bool>(), skip in any::<bool>()) {
+        check(bytes, Format::Csv, time, skip)?;
+    }
+}

@@ -1,0 +1,33 @@
+//! Reading and learning any bytes, as CSV or JSON Lines, with or without time stamps:
+//! a summary or an error, never a panic.
+#![no_main]
+
+use anticipate_cli::input::{Columns, Format};
+use anticipate_cli::koala::Rule;
+use anticipate_cli::learn::{run_on, Options, Parameters};
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let Some((&flags, bytes)) = data.split_first() else { return };
+    let options = Options {
+        input: None,
+        format: Some(if flags & 1 == 0 { Format::Csv } else { Format::Jsonl }),
+        columns: Columns {
+            sensation: vec!["x".into(), "y".into()],
+            reward: "r".into(),
+            time: (flags & 2 != 0).then(|| "t".into()),
+        },
+        parameters: Parameters {
+            k: 400.0,
+            gamma: 0.9,
+            forgetting: if flags & 4 == 0 { Rule::Discount } else { Rule::Power },
+            l: 0.1,
+        },
+        trace: None,
+        state: None,
+        checkpoint_every: None,
+        online: flags & 8 != 0,
+        skip_invalid: flags & 16 != 0,
+    };
+    let _ = run_on(&options, "fuzz", Box::new(std::io::Cursor::new(bytes.to_vec())), Box::new(std::io::sink()));
+});

@@ -205,6 +205,7 @@ impl KoalaArgs {
         );
         let sim = KoalaParams {
             boxes: self.boxes.clone(),
+            heights: Vec::new(),
             peak: self.peak,
             width: self.width,
             behind: self.behind,

@@ -21,6 +21,9 @@ pub enum Heading {
 pub struct KoalaParams {
     /// Sensations at which a box stands on the robot's right. Default `[75, 425]` (Fig. 9).
     pub boxes: Vec<f64>,
+    /// Relative height of each box's bump, multiplying `peak`; empty (the default): all 1.
+    /// Lets a corridor hold rewards of different sizes.
+    pub heights: Vec<f64>,
     /// Peak reward when the robot is level with a box. Default 1: the reward is the right
     /// sensor's reading normalised to [0, 1]; with k = 400 the weights span e^{400}.
     pub peak: f64,
@@ -53,6 +56,7 @@ impl Default for KoalaParams {
     fn default() -> Self {
         KoalaParams {
             boxes: vec![75.0, 425.0],
+            heights: Vec::new(),
             peak: 1.0,
             width: 20.0,
             behind: 0.0,
@@ -116,6 +120,9 @@ impl KoalaParams {
                 ));
             }
         }
+        if !self.heights.is_empty() && (self.heights.len() != self.boxes.len() || self.heights.iter().any(|h| !h.is_finite())) {
+            return Err(bad("heights", &self.heights, format!("one finite height per box ({} boxes), or none", self.boxes.len())));
+        }
         let finite = |name, v: f64| {
             if v.is_finite() {
                 Ok(())
@@ -155,7 +162,8 @@ impl KoalaParams {
         let bumps = self
             .boxes
             .iter()
-            .map(|&b| self.peak * (-0.5 * ((s - b) / self.width).powi(2)).exp())
+            .enumerate()
+            .map(|(i, &b)| self.peak * self.heights.get(i).copied().unwrap_or(1.0) * (-0.5 * ((s - b) / self.width).powi(2)).exp())
             .fold(0.0, f64::max);
         let lo = self.boxes.iter().cloned().fold(f64::INFINITY, f64::min);
         let hi = self.boxes.iter().cloned().fold(f64::NEG_INFINITY, f64::max);

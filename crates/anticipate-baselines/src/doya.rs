@@ -38,16 +38,34 @@ impl DoyaTd {
     /// A network over the box `lo`–`hi`; `None` for an empty box, fewer than 2 centres, or
     /// M^D over `max_bases`.
     pub fn new(lo: Vec<f64>, hi: Vec<f64>, p: DoyaParams, max_bases: usize) -> Option<DoyaTd> {
-        if lo.len() != hi.len() || lo.is_empty() || p.centers < 2 || lo.iter().zip(&hi).any(|(a, b)| !(a < b)) {
+        if lo.len() != hi.len()
+            || lo.is_empty()
+            || p.centers < 2
+            || lo.iter().zip(&hi).any(|(a, b)| !(a < b))
+        {
             return None;
         }
         let n = p.centers.checked_pow(u32::try_from(lo.len()).ok()?)?;
         if n > max_bases {
             return None;
         }
-        let spacing = lo.iter().zip(&hi).map(|(a, b)| (b - a) / (p.centers - 1) as f64).collect();
+        let spacing = lo
+            .iter()
+            .zip(&hi)
+            .map(|(a, b)| (b - a) / (p.centers - 1) as f64)
+            .collect();
         let factors = vec![0.0; p.centers * lo.len()];
-        Some(DoyaTd { lo, spacing, p, weights: vec![0.0; n], traces: vec![0.0; n], previous: None, basis: vec![0.0; n], previous_basis: vec![0.0; n], factors })
+        Some(DoyaTd {
+            lo,
+            spacing,
+            p,
+            weights: vec![0.0; n],
+            traces: vec![0.0; n],
+            previous: None,
+            basis: vec![0.0; n],
+            previous_basis: vec![0.0; n],
+            factors,
+        })
     }
 
     /// Number of basis functions, M^D.
@@ -124,7 +142,13 @@ mod tests {
     use super::*;
 
     fn params() -> DoyaParams {
-        DoyaParams { centers: 11, width: 1.0, tau: 5.0, kappa: 0.5, eta: 0.5 }
+        DoyaParams {
+            centers: 11,
+            width: 1.0,
+            tau: 5.0,
+            kappa: 0.5,
+            eta: 0.5,
+        }
     }
 
     /// A constant reward r gives V = ∫ e^{−s/τ} r ds = τ·r everywhere the state goes
@@ -145,15 +169,30 @@ mod tests {
     /// A reward at one end of a sweep: V peaks there and decays away from it with τ·speed.
     #[test]
     fn value_peaks_where_the_reward_is() {
-        let mut net = DoyaTd::new(vec![0.0], vec![10.0], DoyaParams { tau: 1.0, ..params() }, 1000).unwrap();
+        let mut net = DoyaTd::new(
+            vec![0.0],
+            vec![10.0],
+            DoyaParams {
+                tau: 1.0,
+                ..params()
+            },
+            1000,
+        )
+        .unwrap();
         for t in 0..60_000 {
             let x = 5.0 + 4.5 * (t as f64 * 0.01).sin();
             let r = (-((x - 8.0) / 0.5).powi(2)).exp();
             net.update(&[x], r, 0.1);
         }
-        let best = (0..=100).map(|i| i as f64 / 10.0).max_by(|a, b| net.value(&[*a]).total_cmp(&net.value(&[*b]))).unwrap();
+        let best = (0..=100)
+            .map(|i| i as f64 / 10.0)
+            .max_by(|a, b| net.value(&[*a]).total_cmp(&net.value(&[*b])))
+            .unwrap();
         assert!((best - 8.0).abs() < 1.0, "V peaks at {best}");
         assert!(net.value(&[8.0]) > 3.0 * net.value(&[2.0]).abs());
-        assert!(DoyaTd::new(vec![0.0; 6], vec![1.0; 6], params(), 100_000).is_none(), "11^6 bases over the cap");
+        assert!(
+            DoyaTd::new(vec![0.0; 6], vec![1.0; 6], params(), 100_000).is_none(),
+            "11^6 bases over the cap"
+        );
     }
 }

@@ -14,11 +14,20 @@ impl Grid {
     /// A grid of `bins` per dimension over the box `lo`–`hi`; `None` if the box is empty,
     /// `bins` is 0, or B^D overflows usize.
     pub fn new(lo: Vec<f64>, hi: Vec<f64>, bins: usize) -> Option<Grid> {
-        if lo.len() != hi.len() || lo.is_empty() || bins == 0 || lo.iter().zip(&hi).any(|(a, b)| !(a < b)) {
+        if lo.len() != hi.len()
+            || lo.is_empty()
+            || bins == 0
+            || lo.iter().zip(&hi).any(|(a, b)| !(a < b))
+        {
             return None;
         }
         let cells = bins.checked_pow(u32::try_from(lo.len()).ok()?)?;
-        Some(Grid { lo, hi, bins, cells })
+        Some(Grid {
+            lo,
+            hi,
+            bins,
+            cells,
+        })
     }
 
     /// Cells a table over this grid needs: B^D.
@@ -76,7 +85,10 @@ mod tests {
         assert_eq!(g.index(&[-5.0, 7.0]), 20, "clamped");
         assert_eq!(g.bin0(g.index(&[6.0, 0.5])), 3);
         assert_eq!(g.center(0, 0), 1.0);
-        assert!(Grid::new(vec![0.0; 40], vec![1.0; 40], 100).is_none(), "100^40 overflows");
+        assert!(
+            Grid::new(vec![0.0; 40], vec![1.0; 40], 100).is_none(),
+            "100^40 overflows"
+        );
         assert!(Grid::new(vec![1.0], vec![1.0], 5).is_none());
     }
 }

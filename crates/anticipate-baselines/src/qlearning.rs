@@ -13,7 +13,12 @@ pub struct QLearning {
 impl QLearning {
     /// `states × actions` values, all 0; α ∈ (0, 1], γ ∈ [0, 1].
     pub fn new(states: usize, actions: usize, alpha: f64, gamma: f64) -> QLearning {
-        QLearning { q: vec![0.0; states * actions], actions, alpha, gamma }
+        QLearning {
+            q: vec![0.0; states * actions],
+            actions,
+            alpha,
+            gamma,
+        }
     }
 
     /// One transition: action `a` in `s` gave reward r and led to `next` (`None`: terminal).
@@ -30,7 +35,10 @@ impl QLearning {
 
     /// max_a Q(s, a): the state's value under the greedy policy.
     pub fn value(&self, s: usize) -> f64 {
-        self.q[s * self.actions..(s + 1) * self.actions].iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+        self.q[s * self.actions..(s + 1) * self.actions]
+            .iter()
+            .cloned()
+            .fold(f64::NEG_INFINITY, f64::max)
     }
 
     /// Bytes of learned state: one f64 per state and action.
@@ -64,9 +72,17 @@ mod tests {
         }
         let v = |s: i32| gamma.powi(3 - s);
         for s in 0..4 {
-            assert!((q.q(s, 1) - v(s as i32)).abs() < 1e-6, "Q({s}, right) = {}", q.q(s, 1));
+            assert!(
+                (q.q(s, 1) - v(s as i32)).abs() < 1e-6,
+                "Q({s}, right) = {}",
+                q.q(s, 1)
+            );
             let left = gamma * v((s as i32 - 1).max(0));
-            assert!((q.q(s, 0) - left).abs() < 1e-6, "Q({s}, left) = {} vs {left}", q.q(s, 0));
+            assert!(
+                (q.q(s, 0) - left).abs() < 1e-6,
+                "Q({s}, left) = {} vs {left}",
+                q.q(s, 0)
+            );
         }
     }
 }

@@ -13,7 +13,11 @@ pub struct TabularTd {
 impl TabularTd {
     /// `states` values, all 0; step size α ∈ (0, 1], discount γ ∈ [0, 1].
     pub fn new(states: usize, alpha: f64, gamma: f64) -> TabularTd {
-        TabularTd { values: vec![0.0; states], alpha, gamma }
+        TabularTd {
+            values: vec![0.0; states],
+            alpha,
+            gamma,
+        }
     }
 
     /// One transition s → s′ (`None`: terminal) with reward r.
@@ -65,7 +69,11 @@ mod tests {
                 s = next;
             }
             if episode >= 19_900 {
-                let rms = ((1..=5).map(|i| (td.value(i) - i as f64 / 6.0).powi(2)).sum::<f64>() / 5.0).sqrt();
+                let rms = ((1..=5)
+                    .map(|i| (td.value(i) - i as f64 / 6.0).powi(2))
+                    .sum::<f64>()
+                    / 5.0)
+                    .sqrt();
                 rms_last_100 += rms / 100.0;
             }
         }

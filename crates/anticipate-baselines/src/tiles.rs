@@ -18,11 +18,27 @@ pub struct TileCoder {
 impl TileCoder {
     /// A coder over `lo`–`hi` with `tilings` tilings of `tiles` tiles per dimension, using at
     /// most `memory` weights. `None` for an empty box or a zero count.
-    pub fn new(lo: Vec<f64>, hi: Vec<f64>, tilings: usize, tiles: usize, memory: usize) -> Option<TileCoder> {
-        if lo.len() != hi.len() || lo.is_empty() || tilings == 0 || tiles == 0 || memory == 0 || lo.iter().zip(&hi).any(|(a, b)| !(a < b)) {
+    pub fn new(
+        lo: Vec<f64>,
+        hi: Vec<f64>,
+        tilings: usize,
+        tiles: usize,
+        memory: usize,
+    ) -> Option<TileCoder> {
+        if lo.len() != hi.len()
+            || lo.is_empty()
+            || tilings == 0
+            || tiles == 0
+            || memory == 0
+            || lo.iter().zip(&hi).any(|(a, b)| !(a < b))
+        {
             return None;
         }
-        let width: Vec<f64> = lo.iter().zip(&hi).map(|(a, b)| (b - a) / tiles as f64).collect();
+        let width: Vec<f64> = lo
+            .iter()
+            .zip(&hi)
+            .map(|(a, b)| (b - a) / tiles as f64)
+            .collect();
         // One more tile per dimension than the range needs: offsets push points past the end.
         let side = tiles + 1;
         let per_tiling = side.checked_pow(u32::try_from(lo.len()).ok()?);
@@ -30,7 +46,14 @@ impl TileCoder {
             Some(total) if total <= memory => (per_tiling, total),
             _ => (None, memory),
         };
-        Some(TileCoder { lo, width, tilings, side, per_tiling, size })
+        Some(TileCoder {
+            lo,
+            width,
+            tilings,
+            side,
+            per_tiling,
+            size,
+        })
     }
 
     /// Number of tilings (active tiles per point).
@@ -94,7 +117,14 @@ impl LinearTd {
     /// Weights all 0; α is the step for one whole feature vector (split among tilings).
     pub fn new(coder: TileCoder, alpha: f64, gamma: f64) -> LinearTd {
         let n = coder.tilings();
-        LinearTd { weights: vec![0.0; coder.size()], coder, alpha, gamma, active: vec![0; n], next: vec![0; n] }
+        LinearTd {
+            weights: vec![0.0; coder.size()],
+            coder,
+            alpha,
+            gamma,
+            active: vec![0; n],
+            next: vec![0; n],
+        }
     }
 
     /// V(x).
@@ -143,7 +173,10 @@ mod tests {
         let mut sorted = a.to_vec();
         sorted.dedup();
         assert_eq!(sorted.len(), 8, "one distinct tile per tiling");
-        assert!(a.iter().zip(&b).filter(|(x, y)| x == y).count() >= 6, "{a:?} {b:?}");
+        assert!(
+            a.iter().zip(&b).filter(|(x, y)| x == y).count() >= 6,
+            "{a:?} {b:?}"
+        );
         assert_eq!(a.iter().zip(&far).filter(|(x, y)| x == y).count(), 0);
         let h = TileCoder::new(vec![0.0; 6], vec![1.0; 6], 8, 10, 4096).unwrap();
         assert!(h.hashed() && h.size() == 4096);
@@ -159,7 +192,10 @@ mod tests {
             let x = rng.random::<f64>() * std::f64::consts::TAU;
             td.update(&[x], x.sin(), None);
         }
-        let worst = (0..=100).map(|i| i as f64 * std::f64::consts::TAU / 100.0).map(|x| (td.value(&[x]) - x.sin()).abs()).fold(0.0, f64::max);
+        let worst = (0..=100)
+            .map(|i| i as f64 * std::f64::consts::TAU / 100.0)
+            .map(|x| (td.value(&[x]) - x.sin()).abs())
+            .fold(0.0, f64::max);
         // Resolution: 80 tile pieces over 2π; measured 0.043 at the worst point.
         assert!(worst < 0.1, "max error {worst}");
     }

@@ -26,6 +26,8 @@ pub enum Command {
     Koala(KoalaArgs),
     /// The reproduction study: the robot over many seeds, one open detail varied at a time.
     Study(StudyArgs),
+    /// The comparison with discretized TD, Q-learning, tile coding and Doya's continuous TD.
+    Compare(CompareArgs),
     /// Learn where the rewards are from a log (CSV or JSON Lines), a file or a pipe.
     #[command(allow_negative_numbers = true)]
     Learn(LearnArgs),
@@ -82,6 +84,26 @@ pub struct LearnArgs {
     /// Skip bad rows (reported on standard error) instead of stopping.
     #[arg(long)]
     pub skip_invalid: bool,
+}
+
+/// `anticipate compare`.
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// Output folder (compare.csv, compare.md, figures).
+    #[arg(long, default_value = "out/compare")]
+    pub out: PathBuf,
+    /// Seeds 1..=N for every task and setting.
+    #[arg(long, default_value_t = 10)]
+    pub seeds: u64,
+    /// Samples per run.
+    #[arg(long, default_value_t = 4000)]
+    pub budget: usize,
+    /// Largest sensation dimension (robot + D−1 noise dimensions).
+    #[arg(long, default_value_t = 6)]
+    pub max_dims: usize,
+    /// One setting per method: a fast smoke run.
+    #[arg(long)]
+    pub quick: bool,
 }
 
 /// `anticipate study`.
@@ -340,6 +362,43 @@ pub fn run(cli: Cli) -> Result<()> {
                 serde_json::to_string_pretty(&summary)?
             };
             println!("{text}");
+            Ok(())
+        }
+        Command::Compare(args) => {
+            anyhow::ensure!(args.seeds > 0, "invalid --seeds = 0: expected at least 1");
+            anyhow::ensure!(
+                args.budget >= crate::compare::EVERY,
+                "invalid --budget = {}: expected at least {}",
+                args.budget,
+                crate::compare::EVERY
+            );
+            anyhow::ensure!(
+                (1..=8).contains(&args.max_dims),
+                "invalid --max-dims = {}: expected 1 to 8",
+                args.max_dims
+            );
+            let bar = progress(0, "runs");
+            let c = crate::compare::run(
+                args.seeds,
+                args.budget,
+                args.max_dims,
+                args.quick,
+                |done, total| {
+                    bar.set_length(total);
+                    bar.set_position(done);
+                },
+            )?;
+            bar.finish_and_clear();
+            std::fs::create_dir_all(&args.out)
+                .with_context(|| format!("creating {}", args.out.display()))?;
+            std::fs::write(args.out.join("compare.csv"), c.csv()).context("writing compare.csv")?;
+            let md = c.markdown();
+            std::fs::write(args.out.join("compare.md"), &md).context("writing compare.md")?;
+            for (stem, chart) in crate::compare::charts(&c) {
+                chart.save(&args.out, &stem)?;
+            }
+            print!("{md}");
+            println!("wrote {}", args.out.display());
             Ok(())
         }
         Command::Study(args) => {

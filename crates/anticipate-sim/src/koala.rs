@@ -120,8 +120,18 @@ impl KoalaParams {
                 ));
             }
         }
-        if !self.heights.is_empty() && (self.heights.len() != self.boxes.len() || self.heights.iter().any(|h| !h.is_finite())) {
-            return Err(bad("heights", &self.heights, format!("one finite height per box ({} boxes), or none", self.boxes.len())));
+        if !self.heights.is_empty()
+            && (self.heights.len() != self.boxes.len()
+                || self.heights.iter().any(|h| !h.is_finite()))
+        {
+            return Err(bad(
+                "heights",
+                &self.heights,
+                format!(
+                    "one finite height per box ({} boxes), or none",
+                    self.boxes.len()
+                ),
+            ));
         }
         let finite = |name, v: f64| {
             if v.is_finite() {
@@ -163,7 +173,11 @@ impl KoalaParams {
             .boxes
             .iter()
             .enumerate()
-            .map(|(i, &b)| self.peak * self.heights.get(i).copied().unwrap_or(1.0) * (-0.5 * ((s - b) / self.width).powi(2)).exp())
+            .map(|(i, &b)| {
+                self.peak
+                    * self.heights.get(i).copied().unwrap_or(1.0)
+                    * (-0.5 * ((s - b) / self.width).powi(2)).exp()
+            })
             .fold(0.0, f64::max);
         let lo = self.boxes.iter().cloned().fold(f64::INFINITY, f64::min);
         let hi = self.boxes.iter().cloned().fold(f64::NEG_INFINITY, f64::max);

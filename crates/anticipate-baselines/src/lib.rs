@@ -17,6 +17,8 @@
 #![deny(missing_docs)]
 #![deny(missing_debug_implementations)]
 #![forbid(unsafe_code)]
+// `!(a < b)` is how a NaN bound is refused along with an empty box.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod doya;
 mod grid;

@@ -77,9 +77,9 @@ impl TileCoder {
         for (t, slot) in out.iter_mut().enumerate().take(self.tilings) {
             let mut index: usize = 0;
             let mut hash: u64 = 0x9E37_79B9_7F4A_7C15 ^ t as u64;
-            for d in 0..self.lo.len() {
+            for (d, ((&xd, &lo), &width)) in x.iter().zip(&self.lo).zip(&self.width).enumerate() {
                 let offset = ((t * (2 * d + 1)) as f64 / n).fract();
-                let u = (x[d] - self.lo[d]) / self.width[d] + offset;
+                let u = (xd - lo) / width + offset;
                 let c = (u.floor().max(0.0) as usize).min(self.side - 1);
                 index = index * self.side + c;
                 hash = splitmix(hash ^ c as u64);

@@ -27,6 +27,11 @@ pub const MAX_ENTRIES: usize = 1 << 22;
 /// Doya's networks beyond this many bases are not run: the cost of an update grows like
 /// M^D (61 µs per update measured at 8000 bases).
 pub const DOYA_MAX_BASES: usize = 5000;
+/// Seeds of the generators beside the robot's own: the noise dimensions, the shift of each
+/// representation, and the probe points (the same for every run).
+const NOISE_STREAM: u64 = 0x0D15_C0DE;
+const SHIFT_STREAM: u64 = 0x5E1F_0FF5;
+const PROBE_SEED: u64 = 0x0090_BE55;
 /// Read-outs of maps average over this many fixed points of the extra dimensions.
 const PROBES: usize = 8;
 
@@ -184,7 +189,7 @@ pub fn settings(quick: bool) -> Vec<Setting> {
 
 /// A learner under comparison, behind one interface.
 enum Learner {
-    Ours(anticipate::Anticipator<f64, Vec<f64>>),
+    Ours(Box<anticipate::Anticipator<f64, Vec<f64>>>),
     Td(Grid, TabularTd),
     Q(Grid, QLearning),
     Tiles(LinearTd),
@@ -194,6 +199,8 @@ enum Learner {
 /// A setting that cannot run: the entries it would need.
 #[derive(Clone, Debug)]
 pub struct TooBig {
+    /// Why it is not run, with the cap it exceeds.
+    pub why: String,
     /// Entries (cells, weights, bases) it would need.
     pub entries: f64,
     /// Bytes that would take.
@@ -216,27 +223,29 @@ fn build(
         )
     };
     let span = range.1 - range.0;
-    let too_big = |per_dim: usize, per_entry: f64| {
+    let too_big = |per_dim: usize, per_entry: f64, why: String| {
         let entries = (per_dim as f64).powi(dims as i32);
         TooBig {
+            why,
             entries,
             bytes: entries * per_entry,
         }
     };
+    let memory_cap = || format!("memory: over the cap of {MAX_ENTRIES} entries");
     Ok(match *setting {
-        Setting::Anticipate { k, gamma } => Learner::Ours(
+        Setting::Anticipate { k, gamma } => Learner::Ours(Box::new(
             Params::new()
                 .k(k)
                 .l(0.1)
                 .forgetting(Forgetting::Discount { gamma })
                 .build(vec![0.0; dims])
                 .expect("valid settings"),
-        ),
+        )),
         Setting::TdReward { bins, alpha } | Setting::TdValue { bins, alpha } => {
             let (lo, hi) = window(span / bins as f64);
             let grid = Grid::new(lo, hi, bins)
                 .filter(|g| g.cells() <= MAX_ENTRIES)
-                .ok_or_else(|| too_big(bins, 8.0))?;
+                .ok_or_else(|| too_big(bins, 8.0, memory_cap()))?;
             let gamma = if matches!(setting, Setting::TdReward { .. }) {
                 0.0
             } else {
@@ -249,7 +258,7 @@ fn build(
             let (lo, hi) = window(span / bins as f64);
             let grid = Grid::new(lo, hi, bins)
                 .filter(|g| g.cells() * 2 <= MAX_ENTRIES)
-                .ok_or_else(|| too_big(bins, 16.0))?;
+                .ok_or_else(|| too_big(bins, 16.0, memory_cap()))?;
             let q = QLearning::new(grid.cells(), 2, alpha, 0.9);
             Learner::Q(grid, q)
         }
@@ -270,8 +279,13 @@ fn build(
                 eta: 0.1,
             };
             // Its cost per update grows like M^D too; capped lower than the tables.
-            let net =
-                DoyaTd::new(lo, hi, p, DOYA_MAX_BASES).ok_or_else(|| too_big(centers, 24.0))?;
+            let net = DoyaTd::new(lo, hi, p, DOYA_MAX_BASES).ok_or_else(|| {
+                too_big(
+                    centers,
+                    24.0,
+                    format!("compute: over the cap of {DOYA_MAX_BASES} bases"),
+                )
+            })?;
             Learner::Doya(net)
         }
     })
@@ -292,7 +306,7 @@ impl Learner {
         match self {
             // Six means, each a struct plus its Vecs: 2 of D (the two means) + 12 of D (leads,
             // masses and values of the four extremes).
-            Learner::Ours(a) => std::mem::size_of_val(a) + 14 * a.dim() * 8,
+            Learner::Ours(a) => std::mem::size_of_val(a.as_ref()) + 14 * a.dim() * 8,
             Learner::Td(_, td) => td.bytes(),
             Learner::Q(_, q) => q.bytes(),
             Learner::Tiles(td) => td.bytes(),
@@ -352,7 +366,7 @@ fn table_peaks(g: &Grid, values: &[f64]) -> Vec<f64> {
 /// as rewards of their own.
 pub fn peaks(xs: &[f64], m: &[f64]) -> Vec<f64> {
     let top = m.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-    if !(top > 0.0) {
+    if top.is_nan() || top <= 0.0 {
         return Vec::new();
     }
     // The lowest point between peak i and the first higher point in direction `step`, or the
@@ -434,7 +448,7 @@ pub struct Measured {
 /// Runs one setting on one task for `budget` samples.
 pub fn run_one(task: &Task, setting: &Setting, seed: u64, budget: usize) -> Result<Run> {
     let range = task.sim.range;
-    let shift = rand_pcg::Pcg64::seed_from_u64(seed ^ 0x5_41F7).random::<f64>();
+    let shift = rand_pcg::Pcg64::seed_from_u64(seed ^ SHIFT_STREAM).random::<f64>();
     let mut learner = match build(setting, task.dims, range, shift) {
         Ok(l) => l,
         Err(too_big) => {
@@ -451,7 +465,7 @@ pub fn run_one(task: &Task, setting: &Setting, seed: u64, budget: usize) -> Resu
         .take(budget + 1)
         .collect();
     // The extra dimensions: uniform noise, from a generator of their own.
-    let mut noise = rand_pcg::Pcg64::seed_from_u64(seed ^ 0xD15C_0_u64);
+    let mut noise = rand_pcg::Pcg64::seed_from_u64(seed ^ NOISE_STREAM);
     let xs: Vec<Vec<f64>> = samples
         .iter()
         .map(|s| {
@@ -460,7 +474,7 @@ pub fn run_one(task: &Task, setting: &Setting, seed: u64, budget: usize) -> Resu
             x
         })
         .collect();
-    let mut probe_rng = rand_pcg::Pcg64::seed_from_u64(0x9_0B_E5);
+    let mut probe_rng = rand_pcg::Pcg64::seed_from_u64(PROBE_SEED);
     let probes: Vec<Vec<f64>> = (0..if task.dims > 1 { PROBES } else { 1 })
         .map(|_| {
             (0..task.dims)
@@ -728,13 +742,14 @@ impl Comparison {
                 Some(t) => {
                     let _ = writeln!(
                         s,
-                        "| {} | {} | {} | {} | not run: needs {} ({:.3e} entries) | | | | | |",
+                        "| {} | {} | {} | {} | not run ({}): {:.3e} entries, {} | | | | | |",
                         b.task,
                         b.dims,
                         b.setting.method(),
                         b.setting.describe(),
-                        bytes(t.bytes),
-                        t.entries
+                        t.why,
+                        t.entries,
+                        bytes(t.bytes)
                     );
                 }
                 None => {
@@ -771,38 +786,6 @@ pub fn bytes(b: f64) -> String {
         format!("{:.1} kB", b / 1e3)
     } else {
         format!("{b:.0} B")
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn peaks_and_scores() {
-        let xs: Vec<f64> = (0..11).map(|i| i as f64 * 50.0).collect();
-        let m = [0.0, 0.9, 0.1, 0.0, 0.05, 0.0, 0.0, 0.3, 1.0, 0.2, 0.0];
-        assert_eq!(
-            peaks(&xs, &m),
-            vec![50.0, 400.0],
-            "0.05 rises only 0.05 above its bases"
-        );
-        // A ripple on the shoulder of a bump is not a peak of its own.
-        let shoulder = [0.0, 0.5, 0.45, 0.9, 1.0, 0.3, 0.0, 0.0, 0.0, 0.0, 0.0];
-        assert_eq!(peaks(&xs, &shoulder), vec![200.0]);
-        // Regression: a reward in the last cell of a shifted grid is a peak (its right side,
-        // which has no points, does not count).
-        assert_eq!(
-            peaks(
-                &xs,
-                &[0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.1, 0.8]
-            ),
-            vec![50.0, 500.0]
-        );
-        assert_eq!(peaks(&xs, &[0.0; 11]), Vec::<f64>::new());
-        assert_eq!(score(&[50.0, 400.0], &[60.0, 410.0], 500.0), (10.0, 0));
-        assert_eq!(score(&[50.0, 250.0], &[60.0, 410.0], 500.0), (160.0, 1));
-        assert_eq!(score(&[], &[60.0], 500.0), (500.0, 0));
     }
 }
 
@@ -947,4 +930,36 @@ pub fn charts(c: &Comparison) -> Vec<(String, crate::plot::Chart)> {
         },
     ));
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn peaks_and_scores() {
+        let xs: Vec<f64> = (0..11).map(|i| i as f64 * 50.0).collect();
+        let m = [0.0, 0.9, 0.1, 0.0, 0.05, 0.0, 0.0, 0.3, 1.0, 0.2, 0.0];
+        assert_eq!(
+            peaks(&xs, &m),
+            vec![50.0, 400.0],
+            "0.05 rises only 0.05 above its bases"
+        );
+        // A ripple on the shoulder of a bump is not a peak of its own.
+        let shoulder = [0.0, 0.5, 0.45, 0.9, 1.0, 0.3, 0.0, 0.0, 0.0, 0.0, 0.0];
+        assert_eq!(peaks(&xs, &shoulder), vec![200.0]);
+        // Regression: a reward in the last cell of a shifted grid is a peak (its right side,
+        // which has no points, does not count).
+        assert_eq!(
+            peaks(
+                &xs,
+                &[0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.1, 0.8]
+            ),
+            vec![50.0, 500.0]
+        );
+        assert_eq!(peaks(&xs, &[0.0; 11]), Vec::<f64>::new());
+        assert_eq!(score(&[50.0, 400.0], &[60.0, 410.0], 500.0), (10.0, 0));
+        assert_eq!(score(&[50.0, 250.0], &[60.0, 410.0], 500.0), (160.0, 1));
+        assert_eq!(score(&[], &[60.0], 500.0), (500.0, 0));
+    }
 }

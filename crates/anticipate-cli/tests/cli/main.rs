@@ -1,6 +1,7 @@
 //! End-to-end tests of the `anticipate` command and the robot experiment.
 //!
 //! - `arbitrary`: no input makes `learn` panic (property tests);
+//! - `compare`: the comparison with the discretized methods, on small seeded runs;
 //!
 //! - `koala`: the experiment's claims on seeded runs, with tolerances from
 //!   `docs/reproduction.md` (the study: `anticipate study`);
@@ -9,6 +10,7 @@
 //! - `learn`: learning from logs and pipes, checkpoints, resuming, bad input, signals.
 
 mod arbitrary;
+mod compare;
 mod errors;
 mod files;
 mod koala;

@@ -9,6 +9,9 @@ use anticipate_benches::{compare, keep};
 
 const N: usize = 4096;
 
+/// One transition (x, r, action, x′) into a learner.
+type Update = Box<dyn FnMut(&[f64], f64, usize, &[f64])>;
+
 /// A robot-like stream in D dimensions: the sweep in dimension 0, noise in the others.
 fn stream(dims: usize) -> Vec<(Vec<f64>, f64, usize)> {
     let mut state = 0x2545_F491_4F6C_DD1Du64;
@@ -45,8 +48,7 @@ fn main() {
                 .build::<f64, _>(vec![0.0; dims])
                 .unwrap()
         };
-        let mut methods: Vec<(&str, String, Box<dyn FnMut(&[f64], f64, usize, &[f64])>)> =
-            Vec::new();
+        let mut methods: Vec<(&str, String, Update)> = Vec::new();
         let grid = Grid::new(lo.clone(), hi.clone(), 50).unwrap();
         let mut td = TabularTd::new(grid.cells(), 0.1, 0.0);
         let g1 = grid.clone();

@@ -8,8 +8,7 @@
 
 use anticipate_benches::{compare, keep};
 use anticipate_cli::input::{Columns, Format};
-use anticipate_cli::koala::Rule;
-use anticipate_cli::learn::{run_on, Options, Parameters};
+use anticipate_cli::learn::{run_on, Options};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -38,25 +37,14 @@ fn data_file(rows: usize) -> PathBuf {
 }
 
 fn options() -> Options {
+    let columns = Columns {
+        sensation: vec!["x".into()],
+        reward: "reward".into(),
+        time: Some("t".into()),
+    };
     Options {
-        input: None,
         format: Some(Format::Csv),
-        columns: Columns {
-            sensation: vec!["x".into()],
-            reward: "reward".into(),
-            time: Some("t".into()),
-        },
-        parameters: Parameters {
-            k: 400.0,
-            gamma: 0.9,
-            forgetting: Rule::Discount,
-            l: 0.1,
-        },
-        trace: None,
-        state: None,
-        checkpoint_every: None,
-        online: false,
-        skip_invalid: false,
+        ..Options::new(columns)
     }
 }
 

@@ -9,25 +9,15 @@ use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
     let Some((&flags, bytes)) = data.split_first() else { return };
-    let options = Options {
-        input: None,
-        format: Some(if flags & 1 == 0 { Format::Csv } else { Format::Jsonl }),
-        columns: Columns {
-            sensation: vec!["x".into(), "y".into()],
-            reward: "r".into(),
-            time: (flags & 2 != 0).then(|| "t".into()),
-        },
-        parameters: Parameters {
-            k: 400.0,
-            gamma: 0.9,
-            forgetting: if flags & 4 == 0 { Rule::Discount } else { Rule::Power },
-            l: 0.1,
-        },
-        trace: None,
-        state: None,
-        checkpoint_every: None,
-        online: flags & 8 != 0,
-        skip_invalid: flags & 16 != 0,
+    let columns = Columns {
+        sensation: vec!["x".into(), "y".into()],
+        reward: "r".into(),
+        time: (flags & 2 != 0).then(|| "t".into()),
     };
+    let mut options = Options::new(columns);
+    options.format = Some(if flags & 1 == 0 { Format::Csv } else { Format::Jsonl });
+    options.parameters = Parameters { forgetting: if flags & 4 == 0 { Rule::Discount } else { Rule::Power }, ..options.parameters };
+    options.online = flags & 8 != 0;
+    options.skip_invalid = flags & 16 != 0;
     let _ = run_on(&options, "fuzz", Box::new(std::io::Cursor::new(bytes.to_vec())), Box::new(std::io::sink()));
 });

@@ -705,6 +705,36 @@ impl Comparison {
         best
     }
 
+    /// One table row of a summary.
+    fn row(&self, b: &Summary) -> String {
+        let head = format!(
+            "| {} | {} | {} | {} |",
+            b.task,
+            b.dims,
+            b.setting.method(),
+            b.setting.describe()
+        );
+        match &b.too_big {
+            Some(t) => format!(
+                "{head} not run ({}): {:.3e} entries, {} | | | | | |",
+                t.why,
+                t.entries,
+                bytes(t.bytes)
+            ),
+            None => format!(
+                "{head} {}/{} | {} | {:.1} / {:.1} | {:.1} | {} | {:.0} |",
+                b.anticipated,
+                self.seeds,
+                b.median_samples.map_or("-".into(), |v| v.to_string()),
+                b.error.0,
+                b.error.1,
+                b.spurious,
+                bytes(b.bytes),
+                b.ns
+            ),
+        }
+    }
+
     /// The markdown report: best settings per task, then the full sensitivity table.
     pub fn markdown(&self) -> String {
         let mut s = String::new();
@@ -717,60 +747,13 @@ impl Comparison {
         let _ = writeln!(s, "| task | D | method | setting | seeds anticipated | median samples to anticipate | error at end, mean / max | spurious | bytes | ns/update |");
         let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
         for b in self.best() {
-            let _ = writeln!(
-                s,
-                "| {} | {} | {} | {} | {}/{} | {} | {:.1} / {:.1} | {:.1} | {} | {:.0} |",
-                b.task,
-                b.dims,
-                b.setting.method(),
-                b.setting.describe(),
-                b.anticipated,
-                self.seeds,
-                b.median_samples.map_or("-".into(), |v| v.to_string()),
-                b.error.0,
-                b.error.1,
-                b.spurious,
-                bytes(b.bytes),
-                b.ns
-            );
+            let _ = writeln!(s, "{}", self.row(&b));
         }
         let _ = writeln!(s, "\n### Every setting (sensitivity)\n");
         let _ = writeln!(s, "| task | D | method | setting | seeds anticipated | median samples | error mean / max | spurious | bytes | ns/update |");
         let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
         for b in self.summaries() {
-            match &b.too_big {
-                Some(t) => {
-                    let _ = writeln!(
-                        s,
-                        "| {} | {} | {} | {} | not run ({}): {:.3e} entries, {} | | | | | |",
-                        b.task,
-                        b.dims,
-                        b.setting.method(),
-                        b.setting.describe(),
-                        t.why,
-                        t.entries,
-                        bytes(t.bytes)
-                    );
-                }
-                None => {
-                    let _ = writeln!(
-                        s,
-                        "| {} | {} | {} | {} | {}/{} | {} | {:.1} / {:.1} | {:.1} | {} | {:.0} |",
-                        b.task,
-                        b.dims,
-                        b.setting.method(),
-                        b.setting.describe(),
-                        b.anticipated,
-                        self.seeds,
-                        b.median_samples.map_or("-".into(), |v| v.to_string()),
-                        b.error.0,
-                        b.error.1,
-                        b.spurious,
-                        bytes(b.bytes),
-                        b.ns
-                    );
-                }
-            }
+            let _ = writeln!(s, "{}", self.row(&b));
         }
         s
     }

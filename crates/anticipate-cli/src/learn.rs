@@ -38,6 +38,30 @@ pub struct Options {
     pub skip_invalid: bool,
 }
 
+impl Options {
+    /// Learning `columns` from standard input with the paper's parameters (k = 400, γ = 0.9,
+    /// `discount`, l = 0.1) and nothing else: no trace, no state, no online output, stop on
+    /// the first bad row. The command line's defaults.
+    pub fn new(columns: Columns) -> Options {
+        Options {
+            input: None,
+            format: None,
+            columns,
+            parameters: Parameters {
+                k: 400.0,
+                gamma: 0.9,
+                forgetting: Rule::Discount,
+                l: 0.1,
+            },
+            trace: None,
+            state: None,
+            checkpoint_every: None,
+            online: false,
+            skip_invalid: false,
+        }
+    }
+}
+
 /// The learner's parameters, as recorded in a state file.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Parameters {

@@ -1,30 +1,20 @@
 //! No input makes `learn` panic: arbitrary bytes give a summary or an error.
 
 use anticipate_cli::input::{Columns, Format};
-use anticipate_cli::koala::Rule;
-use anticipate_cli::learn::{run_on, Options, Parameters};
+use anticipate_cli::learn::{run_on, Options};
 use proptest::prelude::*;
 
 fn options(format: Format, time: bool, skip_invalid: bool) -> Options {
+    let columns = Columns {
+        sensation: vec!["x".into(), "y".into()],
+        reward: "r".into(),
+        time: time.then(|| "t".into()),
+    };
     Options {
-        input: None,
         format: Some(format),
-        columns: Columns {
-            sensation: vec!["x".into(), "y".into()],
-            reward: "r".into(),
-            time: time.then(|| "t".into()),
-        },
-        parameters: Parameters {
-            k: 400.0,
-            gamma: 0.9,
-            forgetting: Rule::Discount,
-            l: 0.1,
-        },
-        trace: None,
-        state: None,
-        checkpoint_every: None,
         online: true,
         skip_invalid,
+        ..Options::new(columns)
     }
 }
 

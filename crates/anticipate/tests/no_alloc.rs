@@ -1,0 +1,52 @@
+//! Updates never allocate: a counting global allocator sees no allocation during a million
+//! updates of every learner, with array storage and with Vec storage alike.
+
+use anticipate::{ExtremumMemory, Forgetting, Params, SoftmaxMean, Spectrum};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards every call to the system allocator unchanged; only counts.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn updates_do_not_allocate() {
+    let f = Forgetting::Discount { gamma: 0.9 };
+    let mut fixed = Params::new().forgetting(f).build::<f32, _>([0.0f32; 3]).unwrap();
+    let mut dynamic = Params::new().forgetting(Forgetting::Power { gamma: 0.9 }).build::<f64, _>(vec![0.0; 3]).unwrap();
+    let mut mean = SoftmaxMean::new(400.0, f, vec![0.0; 3]).unwrap();
+    let mut extreme = ExtremumMemory::new(0.1, vec![0.0; 3]).unwrap();
+    let mut spectrum = Spectrum::new([-400.0, 0.0, 400.0], f, [0.0; 3]).unwrap();
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    for t in 0..1_000_000u32 {
+        let s = (t % 1000) as f64;
+        let r = if t % 97 == 0 { 1.0 } else { 0.0 };
+        let x = [s, -s, 0.5 * s];
+        fixed.update_dt(&[s as f32, -s as f32, 0.5 * s as f32], r as f32, 0.5).unwrap();
+        dynamic.update(&x, r).unwrap();
+        mean.update(&x, r).unwrap();
+        extreme.update(&x).unwrap();
+        spectrum.update_dt(&x, r, 2.0).unwrap();
+        // Errors do not allocate either.
+        assert!(dynamic.update(&[f64::NAN, 0.0, 0.0], r).is_err());
+    }
+    assert_eq!(ALLOCATIONS.load(Ordering::SeqCst), before, "an update allocated");
+}

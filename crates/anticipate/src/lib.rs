@@ -78,7 +78,7 @@
 //! # Features
 //!
 //! - `serde` (off by default): `Serialize`/`Deserialize` for [`SoftmaxMean`],
-//!   [`ExtremumMemory`], [`Anticipator`], [`Params`] and [`Forgetting`]. A restored learner
+//!   [`ExtremumMemory`], [`Anticipator`], [`Spectrum`] (any N), [`Params`] and [`Forgetting`]. A restored learner
 //!   continues bit-identically (with a format that round-trips floats exactly). Infinite
 //!   scales are written as enum variants, so JSON works too.
 //!
@@ -100,6 +100,8 @@ mod forgetting;
 mod mean;
 pub mod naive;
 mod normalizer;
+#[cfg(feature = "serde")]
+mod serde_array;
 #[cfg(feature = "serde")]
 mod serde_scale;
 mod spectrum;

@@ -4,35 +4,46 @@
 use crate::Float;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-#[derive(Serialize, Deserialize)]
-enum Scale {
+#[derive(Clone, Copy, Serialize, Deserialize)]
+pub(crate) enum Scale {
     Finite(f64),
     PlusInfinity,
     MinusInfinity,
+}
+
+impl Scale {
+    pub(crate) fn from_float<F: Float>(scale: F) -> Scale {
+        let v = scale.to_f64();
+        if v == f64::INFINITY {
+            Scale::PlusInfinity
+        } else if v == f64::NEG_INFINITY {
+            Scale::MinusInfinity
+        } else {
+            Scale::Finite(v)
+        }
+    }
+
+    pub(crate) fn into_float<F: Float>(self) -> Result<F, &'static str> {
+        match self {
+            Scale::Finite(v) if !v.is_nan() => Ok(F::from_f64(v)),
+            Scale::Finite(_) => Err("a scale cannot be NaN"),
+            Scale::PlusInfinity => Ok(F::INFINITY),
+            Scale::MinusInfinity => Ok(F::NEG_INFINITY),
+        }
+    }
 }
 
 pub(crate) fn serialize<F: Float, S: Serializer>(
     scale: &F,
     serializer: S,
 ) -> Result<S::Ok, S::Error> {
-    let v = scale.to_f64();
-    let repr = if v == f64::INFINITY {
-        Scale::PlusInfinity
-    } else if v == f64::NEG_INFINITY {
-        Scale::MinusInfinity
-    } else {
-        Scale::Finite(v)
-    };
-    repr.serialize(serializer)
+    Scale::from_float(*scale).serialize(serializer)
 }
 
 pub(crate) fn deserialize<'de, F: Float, D: Deserializer<'de>>(
     deserializer: D,
 ) -> Result<F, D::Error> {
-    Ok(match Scale::deserialize(deserializer)? {
-        Scale::Finite(v) if !v.is_nan() => F::from_f64(v),
-        Scale::Finite(_) => return Err(serde::de::Error::custom("a scale cannot be NaN")),
-        Scale::PlusInfinity => F::INFINITY,
-        Scale::MinusInfinity => F::NEG_INFINITY,
-    })
+    Scale::deserialize(deserializer)?
+        .into_float()
+        .map_err(serde::de::Error::custom)
 }

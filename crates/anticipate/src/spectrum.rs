@@ -12,10 +12,22 @@ use crate::{check, Error, Float, Forgetting};
 /// Equivalent to `N` [`SoftmaxMean`](crate::SoftmaxMean)s fed the same samples, bit for bit,
 /// but the input is checked and γ^dt computed once per sample, not once per k.
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "F: Float + serde::Serialize, V: serde::Serialize",
+        deserialize = "F: Float + serde::Deserialize<'de>, V: serde::Deserialize<'de>"
+    ))
+)]
 pub struct Spectrum<F, V, const N: usize> {
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::scales"))]
     scales: [F; N],
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array"))]
     leads: [F; N],
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array"))]
     masses: [F; N],
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array"))]
     means: [V; N],
     rule: Rule<F>,
     samples: u64,

@@ -30,8 +30,14 @@ static GLOBAL: Counting = Counting;
 #[test]
 fn updates_do_not_allocate() {
     let f = Forgetting::Discount { gamma: 0.9 };
-    let mut fixed = Params::new().forgetting(f).build::<f32, _>([0.0f32; 3]).unwrap();
-    let mut dynamic = Params::new().forgetting(Forgetting::Power { gamma: 0.9 }).build::<f64, _>(vec![0.0; 3]).unwrap();
+    let mut fixed = Params::new()
+        .forgetting(f)
+        .build::<f32, _>([0.0f32; 3])
+        .unwrap();
+    let mut dynamic = Params::new()
+        .forgetting(Forgetting::Power { gamma: 0.9 })
+        .build::<f64, _>(vec![0.0; 3])
+        .unwrap();
     let mut mean = SoftmaxMean::new(400.0, f, vec![0.0; 3]).unwrap();
     let mut extreme = ExtremumMemory::new(0.1, vec![0.0; 3]).unwrap();
     let mut spectrum = Spectrum::new([-400.0, 0.0, 400.0], f, [0.0; 3]).unwrap();
@@ -40,7 +46,9 @@ fn updates_do_not_allocate() {
         let s = (t % 1000) as f64;
         let r = if t % 97 == 0 { 1.0 } else { 0.0 };
         let x = [s, -s, 0.5 * s];
-        fixed.update_dt(&[s as f32, -s as f32, 0.5 * s as f32], r as f32, 0.5).unwrap();
+        fixed
+            .update_dt(&[s as f32, -s as f32, 0.5 * s as f32], r as f32, 0.5)
+            .unwrap();
         dynamic.update(&x, r).unwrap();
         mean.update(&x, r).unwrap();
         extreme.update(&x).unwrap();
@@ -48,5 +56,9 @@ fn updates_do_not_allocate() {
         // Errors do not allocate either.
         assert!(dynamic.update(&[f64::NAN, 0.0, 0.0], r).is_err());
     }
-    assert_eq!(ALLOCATIONS.load(Ordering::SeqCst), before, "an update allocated");
+    assert_eq!(
+        ALLOCATIONS.load(Ordering::SeqCst),
+        before,
+        "an update allocated"
+    );
 }

@@ -99,3 +99,43 @@ fn tampered_snapshots_are_detected() {
     let d: Anticipator<f64, Vec<f64>> = serde_json::from_value(v).unwrap();
     assert!(!d.is_consistent());
 }
+
+/// A spectrum of 64 k (more than serde's arrays of 32), with infinite k among them.
+#[test]
+fn spectrum_of_64_restores_bit_identically() {
+    use anticipate::Spectrum;
+    let mut ks = [0.0; 64];
+    for (i, k) in ks.iter_mut().enumerate() {
+        *k = -400.0 + 800.0 * i as f64 / 63.0;
+    }
+    ks[0] = f64::NEG_INFINITY;
+    ks[63] = f64::INFINITY;
+    let mut whole = Spectrum::new(ks, Forgetting::Discount { gamma: 0.9 }, [0.0f32; 2]).unwrap();
+    let mut first = whole.clone();
+    for t in 0..600 {
+        let (s, r) = sweep(t);
+        whole.update(&[s as f32, 1.0], r as f32).unwrap();
+        if t < 300 {
+            first.update(&[s as f32, 1.0], r as f32).unwrap();
+        }
+    }
+    let json = serde_json::to_string(&first).unwrap();
+    let mut resumed: Spectrum<f32, [f32; 2], 64> = serde_json::from_str(&json).unwrap();
+    assert_eq!(resumed, first);
+    for t in 300..600 {
+        let (s, r) = sweep(t);
+        resumed.update(&[s as f32, 1.0], r as f32).unwrap();
+    }
+    assert_eq!(resumed, whole);
+    // A wrong length is an error, not a panic.
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let mut short = v.clone();
+    short["leads"].as_array_mut().unwrap().pop();
+    assert!(serde_json::from_value::<Spectrum<f32, [f32; 2], 64>>(short).is_err());
+    let mut long = v;
+    long["masses"]
+        .as_array_mut()
+        .unwrap()
+        .push(serde_json::json!(1.0));
+    assert!(serde_json::from_value::<Spectrum<f32, [f32; 2], 64>>(long).is_err());
+}

@@ -216,18 +216,18 @@ fn measure(sim: &KoalaParams, samples: &[Sample], trace: &[Learned]) -> Checks {
     } else {
         f64::NAN
     };
-    // Passes 1.. that are complete: the last pass may be cut by the end of the run.
+    // Passes 1.. that are complete: the last pass may be cut by the end of the run. One scan:
+    // the closest approach to each box, per pass.
     let last_sweep = samples[samples.len() - 1].sweep;
-    let (mut checked, mut near, mut worst) = (0, 0, 0.0f64);
-    for sweep in 1..last_sweep {
-        let in_sweep = samples.iter().zip(trace).filter(|(s, _)| s.sweep == sweep);
-        let mut closest = vec![f64::INFINITY; sim.boxes.len()];
-        for (_, l) in in_sweep {
-            for (c, b) in closest.iter_mut().zip(&sim.boxes) {
-                *c = c.min((l.desired - b).abs());
-            }
+    let mut closest = vec![vec![f64::INFINITY; sim.boxes.len()]; last_sweep as usize + 1];
+    for (s, l) in samples.iter().zip(trace) {
+        for (c, b) in closest[s.sweep as usize].iter_mut().zip(&sim.boxes) {
+            *c = c.min((l.desired - b).abs());
         }
-        let far = closest.iter().cloned().fold(0.0, f64::max);
+    }
+    let (mut checked, mut near, mut worst) = (0, 0, 0.0f64);
+    for pass in closest.iter().take(last_sweep as usize).skip(1) {
+        let far = pass.iter().cloned().fold(0.0, f64::max);
         checked += 1;
         if far <= VISIT {
             near += 1;

@@ -456,17 +456,30 @@ fn open_rows(
 /// Runs `learn` on the input the options name (a file, or standard input); `stdout` takes
 /// the online lines. Returns the summary.
 pub fn run(options: &Options, stdout: Box<dyn Write + Send>) -> Result<serde_json::Value> {
+    let mut bar = None;
     let (name, reader): (String, Box<dyn Read + Send>) = match &options.input {
-        Some(p) if p.as_os_str() != "-" => (
-            p.display().to_string(),
-            Box::new(
-                std::fs::File::open(p)
-                    .with_context(|| format!("opening the input {}", p.display()))?,
-            ),
-        ),
+        Some(p) if p.as_os_str() != "-" => {
+            let file = std::fs::File::open(p)
+                .with_context(|| format!("opening the input {}", p.display()))?;
+            // Progress by bytes read; drawn only when standard error is a terminal.
+            let len = file.metadata().map(|m| m.len()).unwrap_or(0);
+            let b = crate::cli::progress(len, "learning");
+            if let Ok(style) = indicatif::ProgressStyle::with_template(
+                "{msg} [{bar:40}] {bytes}/{total_bytes} ({eta})",
+            ) {
+                b.set_style(style.progress_chars("=> "));
+            }
+            let reader = b.wrap_read(file);
+            bar = Some(b);
+            (p.display().to_string(), Box::new(reader))
+        }
         _ => ("<stdin>".to_string(), Box::new(std::io::stdin())),
     };
-    run_on(options, &name, reader, stdout)
+    let result = run_on(options, &name, reader, stdout);
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    result
 }
 
 /// Runs `learn` on `reader`, called `name` in messages.

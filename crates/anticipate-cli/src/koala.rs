@@ -314,14 +314,7 @@ impl Outcome {
         let mut out = std::io::BufWriter::new(file);
         let mut header = String::from("t,sweep,position,S,r");
         for run in &self.runs {
-            for col in [
-                "desired",
-                "avoided",
-                "desired_max",
-                "desired_min",
-                "avoided_max",
-                "avoided_min",
-            ] {
+            for col in anticipate::OUTPUTS {
                 header.push_str(&format!(",{}_{col}", run.rule.name()));
             }
         }

@@ -265,27 +265,11 @@ pub struct Learned {
 }
 
 /// The names of [`Learned::values`], in order.
-pub const LEARNED_NAMES: [&str; 6] = [
-    "desired",
-    "avoided",
-    "desired_max",
-    "desired_min",
-    "avoided_max",
-    "avoided_min",
-];
-
+pub const LEARNED_NAMES: [&str; 6] = anticipate::OUTPUTS;
 impl Learned {
     fn of(a: &Anticipator<f64, Vec<f64>>) -> Learned {
         Learned {
-            values: [
-                a.desired(),
-                a.avoided(),
-                a.desired_max(),
-                a.desired_min(),
-                a.avoided_max(),
-                a.avoided_min(),
-            ]
-            .map(|v| v.to_vec()),
+            values: a.outputs().map(|v| v.to_vec()),
         }
     }
 

@@ -2,6 +2,17 @@
 
 use crate::{check, Error, ExtremumMemory, Float, Forgetting, SoftmaxMean};
 
+/// Names of the six sensations an [`Anticipator`] learns, in the order of
+/// [`Anticipator::outputs`]: the names the command line and its files use.
+pub const OUTPUTS: [&str; 6] = [
+    "desired",
+    "avoided",
+    "desired_max",
+    "desired_min",
+    "avoided_max",
+    "avoided_min",
+];
+
 /// Parameters of an [`Anticipator`], checked by [`Params::build`].
 ///
 /// Defaults are the paper's section 3: k = 400, l = 0.1, γ = 0.9, with the `Discount` rule
@@ -190,6 +201,18 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
     /// Samples learned so far.
     pub fn samples(&self) -> u64 {
         self.desired.samples()
+    }
+
+    /// The six learned sensations, in the order of [`OUTPUTS`].
+    pub fn outputs(&self) -> [&[F]; 6] {
+        [
+            self.desired(),
+            self.avoided(),
+            self.desired_max(),
+            self.desired_min(),
+            self.avoided_max(),
+            self.avoided_min(),
+        ]
     }
 
     /// The desired sensation `S̄^{k,γ}`.

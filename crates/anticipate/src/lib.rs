@@ -106,7 +106,7 @@ mod serde_array;
 mod serde_scale;
 mod spectrum;
 
-pub use anticipator::{Anticipator, Params};
+pub use anticipator::{Anticipator, Params, OUTPUTS};
 pub use error::Error;
 pub use extremum::ExtremumMemory;
 pub use float::Float;

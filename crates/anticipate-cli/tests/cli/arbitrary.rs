@@ -30,14 +30,7 @@ fn check(bytes: Vec<u8>, format: Format, time: bool, skip: bool) -> Result<(), T
     prop_assert!(result.is_ok(), "panicked");
     if let Ok(Ok(summary)) = result {
         // A summary's learned values are finite numbers.
-        for what in [
-            "desired",
-            "avoided",
-            "desired_max",
-            "desired_min",
-            "avoided_max",
-            "avoided_min",
-        ] {
+        for what in anticipate::OUTPUTS {
             for c in ["x", "y"] {
                 let v = &summary["learned"][what][c];
                 prop_assert!(v.as_f64().is_some_and(f64::is_finite), "{what}.{c} = {v}");

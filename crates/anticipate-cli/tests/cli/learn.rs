@@ -92,17 +92,7 @@ fn trace_columns_in_order_and_numbers_read_back_exactly() {
     assert_eq!(rows[1][0], 0.5, "t is the time stamp");
     // The last row holds exactly the summary's numbers.
     let last = rows.last().unwrap();
-    for (i, what) in [
-        "desired",
-        "avoided",
-        "desired_max",
-        "desired_min",
-        "avoided_max",
-        "avoided_min",
-    ]
-    .iter()
-    .enumerate()
-    {
+    for (i, what) in anticipate::OUTPUTS.iter().enumerate() {
         assert_eq!(
             last[4 + 2 * i],
             summary["learned"][what]["x"].as_f64().unwrap(),

@@ -129,9 +129,7 @@ fn rebalance<F: Float>(lead: &mut F, mass: &mut F, scale: F) {
 /// `mean ← mean + η·(x − mean)`, component by component (eq. (3)).
 #[inline]
 pub(crate) fn blend<F: Float>(mean: &mut [F], x: &[F], eta: F) {
-    if eta == F::ONE {
-        mean.copy_from_slice(x);
-    } else if eta != F::ZERO {
+    if eta != F::ZERO {
         for (m, &xi) in mean.iter_mut().zip(x) {
             *m = toward(*m, xi, eta);
         }

@@ -1,7 +1,6 @@
 //! Serde for `[T; N]` of any N (serde's own impls stop at 32), as a tuple of N elements,
-//! without allocation; and for an array of scales, which may be ±∞ (see `serde_scale`).
+//! without allocation.
 
-use crate::Float;
 use core::fmt;
 use core::marker::PhantomData;
 use serde::de::{Error, SeqAccess, Visitor};
@@ -48,28 +47,4 @@ pub(crate) fn deserialize<'de, T: Deserialize<'de>, D: Deserializer<'de>, const 
     deserializer: D,
 ) -> Result<[T; N], D::Error> {
     deserializer.deserialize_tuple(N, ArrayVisitor::<T, N>(PhantomData))
-}
-
-/// An array of scales: each element as `serde_scale` writes one.
-pub(crate) mod scales {
-    use super::*;
-    use crate::serde_scale::Scale;
-
-    pub(crate) fn serialize<F: Float, S: Serializer, const N: usize>(
-        array: &[F; N],
-        serializer: S,
-    ) -> Result<S::Ok, S::Error> {
-        super::serialize(&array.map(Scale::from_float), serializer)
-    }
-
-    pub(crate) fn deserialize<'de, F: Float, D: Deserializer<'de>, const N: usize>(
-        deserializer: D,
-    ) -> Result<[F; N], D::Error> {
-        let scales: [Scale; N] = super::deserialize(deserializer)?;
-        let mut out = [F::ZERO; N];
-        for (o, s) in out.iter_mut().zip(scales) {
-            *o = s.into_float().map_err(D::Error::custom)?;
-        }
-        Ok(out)
-    }
 }

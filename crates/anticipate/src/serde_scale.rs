@@ -5,14 +5,14 @@ use crate::Float;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 #[derive(Clone, Copy, Serialize, Deserialize)]
-pub(crate) enum Scale {
+enum Scale {
     Finite(f64),
     PlusInfinity,
     MinusInfinity,
 }
 
 impl Scale {
-    pub(crate) fn from_float<F: Float>(scale: F) -> Scale {
+    fn from_float<F: Float>(scale: F) -> Scale {
         let v = scale.to_f64();
         if v == f64::INFINITY {
             Scale::PlusInfinity
@@ -23,7 +23,7 @@ impl Scale {
         }
     }
 
-    pub(crate) fn into_float<F: Float>(self) -> Result<F, &'static str> {
+    fn into_float<F: Float>(self) -> Result<F, &'static str> {
         match self {
             Scale::Finite(v) if !v.is_nan() => Ok(F::from_f64(v)),
             Scale::Finite(_) => Err("a scale cannot be NaN"),

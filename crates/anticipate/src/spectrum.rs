@@ -1,16 +1,14 @@
 //! Several desired (or avoided) sensations at once, one per k (section 2).
 
-use crate::forgetting::Rule;
-use crate::normalizer::{blend, push, start};
-use crate::{check, Error, Float, Forgetting};
+use crate::{check, Error, Float, Forgetting, SoftmaxMean};
 
 /// `N` softmax-weighted means of one sensation stream, one per value of k, sharing one
 /// forgetting rule: "a range of desired sensations, from the ones often obtained but
 /// predicting small rewards to the ones rarely obtained but predicting high reward"
 /// (section 2). Negative k give avoided sensations.
 ///
-/// Equivalent to `N` [`SoftmaxMean`](crate::SoftmaxMean)s fed the same samples, bit for bit,
-/// but the input is checked and γ^dt computed once per sample, not once per k.
+/// The same as `N` [`SoftmaxMean`]s fed the same samples, bit for bit, but the input is
+/// checked and γ^dt computed once per sample, not once per k.
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(
@@ -21,33 +19,21 @@ use crate::{check, Error, Float, Forgetting};
     ))
 )]
 pub struct Spectrum<F, V, const N: usize> {
-    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array::scales"))]
-    scales: [F; N],
     #[cfg_attr(feature = "serde", serde(with = "crate::serde_array"))]
-    leads: [F; N],
-    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array"))]
-    masses: [F; N],
-    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array"))]
-    means: [V; N],
-    rule: Rule<F>,
-    samples: u64,
+    means: [SoftmaxMean<F, V>; N],
 }
 
 impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> Spectrum<F, V, N> {
     /// One mean per entry of `ks`; `storage`'s length is the dimension.
     /// Errors: a NaN k, or γ outside (0, 1].
     pub fn new(ks: [f64; N], forgetting: Forgetting, storage: V) -> Result<Self, Error> {
-        let mut scales = [F::ZERO; N];
-        for (s, &k) in scales.iter_mut().zip(ks.iter()) {
-            *s = check::scale("k", k)?;
+        let mut means: [Option<SoftmaxMean<F, V>>; N] = core::array::from_fn(|_| None);
+        for (slot, &k) in means.iter_mut().zip(ks.iter()) {
+            *slot = Some(SoftmaxMean::new(k, forgetting, storage.clone())?);
         }
+        // Every slot was filled above, or the function returned an error.
         Ok(Spectrum {
-            scales,
-            leads: [F::ZERO; N],
-            masses: [F::ZERO; N],
-            means: core::array::from_fn(|_| storage.clone()),
-            rule: forgetting.validate()?,
-            samples: 0,
+            means: means.map(|m| m.expect("filled")),
         })
     }
 }
@@ -63,52 +49,33 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>, const N: usize> Spectrum<F, V, N> {
         check::sensation(sensation, self.dim())?;
         check::reward(reward)?;
         check::duration(dt)?;
-        let decay = self.rule.decay(dt);
-        for i in 0..N {
-            let eta = if self.samples == 0 {
-                start(
-                    &mut self.leads[i],
-                    &mut self.masses[i],
-                    self.scales[i],
-                    reward,
-                    dt,
-                );
-                F::ONE
-            } else {
-                let ratio = push(
-                    &mut self.leads[i],
-                    &mut self.masses[i],
-                    self.scales[i],
-                    reward,
-                    dt,
-                    decay,
-                    self.rule,
-                );
-                self.rule.rate(ratio)
-            };
-            blend(self.means[i].as_mut(), sensation, eta);
+        if let Some(first) = self.means.first() {
+            // One rule for all: γ^dt once per sample.
+            let decay = first.rule().decay(dt);
+            for m in &mut self.means {
+                m.update_unchecked(sensation, reward, dt, decay);
+            }
         }
-        self.samples += 1;
         Ok(())
     }
 
     /// The mean for the `i`-th k; `None` if `i ≥ N`.
     pub fn mean(&self, i: usize) -> Option<&[F]> {
-        self.means.get(i).map(|m| m.as_ref())
+        self.means.get(i).map(|m| m.mean())
     }
 
     /// The k of each mean, in the order given.
-    pub fn ks(&self) -> &[F; N] {
-        &self.scales
+    pub fn ks(&self) -> [F; N] {
+        core::array::from_fn(|i| self.means[i].scale())
     }
 
     /// Number of components.
     pub fn dim(&self) -> usize {
-        self.means.first().map_or(0, |m| m.as_ref().len())
+        self.means.first().map_or(0, |m| m.dim())
     }
 
     /// Samples learned so far.
     pub fn samples(&self) -> u64 {
-        self.samples
+        self.means.first().map_or(0, |m| m.samples())
     }
 }

@@ -130,12 +130,10 @@ fn spectrum_of_64_restores_bit_identically() {
     // A wrong length is an error, not a panic.
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
     let mut short = v.clone();
-    short["leads"].as_array_mut().unwrap().pop();
+    short["means"].as_array_mut().unwrap().pop();
     assert!(serde_json::from_value::<Spectrum<f32, [f32; 2], 64>>(short).is_err());
     let mut long = v;
-    long["masses"]
-        .as_array_mut()
-        .unwrap()
-        .push(serde_json::json!(1.0));
+    let extra = long["means"][0].clone();
+    long["means"].as_array_mut().unwrap().push(extra);
     assert!(serde_json::from_value::<Spectrum<f32, [f32; 2], 64>>(long).is_err());
 }

@@ -28,7 +28,8 @@ pub struct DoyaTd {
     p: DoyaParams,
     weights: Vec<f64>,
     traces: Vec<f64>,
-    previous: Option<(f64, f64)>,
+    /// V at the previous state, for the backward difference; `None` before the first step.
+    previous: Option<f64>,
     basis: Vec<f64>,
     previous_basis: Vec<f64>,
     factors: Vec<f64>,
@@ -116,7 +117,7 @@ impl DoyaTd {
         self.normalized_basis(x, &mut factors, &mut basis);
         self.factors = factors;
         let v: f64 = basis.iter().zip(&self.weights).map(|(b, w)| b * w).sum();
-        if let Some((v_prev, _)) = self.previous {
+        if let Some(v_prev) = self.previous {
             let delta = r + ((1.0 - dt / self.p.tau) * v - v_prev) / dt;
             let decay = 1.0 - dt / self.p.kappa;
             for k in 0..self.weights.len() {
@@ -126,7 +127,7 @@ impl DoyaTd {
         }
         // V at x with the updated weights, for the next step's difference.
         let v_now: f64 = basis.iter().zip(&self.weights).map(|(b, w)| b * w).sum();
-        self.previous = Some((v_now, r));
+        self.previous = Some(v_now);
         self.previous_basis.copy_from_slice(&basis);
         self.basis = basis;
     }

@@ -283,7 +283,7 @@ impl KoalaArgs {
 }
 
 /// A core parameter error, phrased with the flag's name.
-fn flag_error(e: anticipate::Error) -> String {
+pub(crate) fn flag_error(e: anticipate::Error) -> String {
     match e {
         anticipate::Error::InvalidParameter {
             name,
@@ -313,16 +313,7 @@ pub fn run(cli: Cli) -> Result<()> {
                 (experiment.steps * experiment.rules.len()) as u64,
                 "learning",
             );
-            let mut done_before = 0u64;
-            let mut last = 0u64;
-            let outcome = experiment.run(|i| {
-                let i = i as u64;
-                if i < last {
-                    done_before += last;
-                }
-                last = i;
-                bar.set_position(done_before + i);
-            })?;
+            let outcome = experiment.run(|done| bar.set_position(done as u64))?;
             bar.finish_and_clear();
             outcome
                 .write(&args.out, !args.no_plots)

@@ -146,7 +146,8 @@ pub struct Outcome {
 pub const VISIT: f64 = 25.0;
 
 impl Experiment {
-    /// Runs it; `progress` is told the number of steps done now and then.
+    /// Runs it; `progress` is told, now and then, the steps done over all rules (out of
+    /// `steps × rules`).
     pub fn run(&self, mut progress: impl FnMut(usize)) -> Result<Outcome> {
         anyhow::ensure!(
             self.steps > 0,
@@ -156,7 +157,7 @@ impl Experiment {
             Koala::new(self.sim.clone(), self.seed).context("invalid simulator parameter")?;
         let samples: Vec<Sample> = robot.take(self.steps).collect();
         let mut runs = Vec::new();
-        for &rule in &self.rules {
+        for (r, &rule) in self.rules.iter().enumerate() {
             let mut learner = Params::new()
                 .k(self.k)
                 .l(self.l)
@@ -177,7 +178,7 @@ impl Experiment {
                     avoided_min: learner.avoided_min()[0],
                 });
                 if i % 4096 == 0 {
-                    progress(i);
+                    progress(r * self.steps + i);
                 }
             }
             let checks = measure(&self.sim, &samples, &trace);
@@ -187,7 +188,7 @@ impl Experiment {
                 checks,
             });
         }
-        progress(self.steps);
+        progress(self.rules.len() * self.steps);
         Ok(Outcome {
             experiment: self.clone(),
             samples,
@@ -197,8 +198,7 @@ impl Experiment {
 }
 
 fn measure(sim: &KoalaParams, samples: &[Sample], trace: &[Learned]) -> Checks {
-    let lo = sim.boxes.iter().cloned().fold(f64::INFINITY, f64::min);
-    let hi = sim.boxes.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let (lo, hi) = sim.outer_boxes();
     let end = trace[trace.len() - 1];
     let first_box = samples
         .iter()
@@ -285,6 +285,27 @@ fn measure(sim: &KoalaParams, samples: &[Sample], trace: &[Learned]) -> Checks {
         avoided_behind_share_first_quarter: share(head, &behind),
         avoided_behind_share_last_quarter: share(tail, &behind),
         avoided_extremes_after_first_pass: first_pass_end,
+    }
+}
+
+/// One learned sensation of a run over time, as a chart series.
+fn trace_series(
+    run: &RuleRun,
+    name: String,
+    f: fn(&Learned) -> f64,
+    stroke: Stroke,
+    color: plotters::style::RGBColor,
+) -> Series {
+    Series {
+        name,
+        points: run
+            .trace
+            .iter()
+            .enumerate()
+            .map(|(i, l)| (i as f64, f(l)))
+            .collect(),
+        stroke,
+        color,
     }
 }
 
@@ -395,20 +416,7 @@ impl Outcome {
 
     /// The terminal table: learned extremes against the true box positions.
     pub fn table(&self) -> String {
-        let lo = self
-            .experiment
-            .sim
-            .boxes
-            .iter()
-            .cloned()
-            .fold(f64::INFINITY, f64::min);
-        let hi = self
-            .experiment
-            .sim
-            .boxes
-            .iter()
-            .cloned()
-            .fold(f64::NEG_INFINITY, f64::max);
+        let (lo, hi) = self.experiment.sim.outer_boxes();
         let mut s = format!(
             "seed {}, {} steps, k = ±{}, γ = {}, l = ±{}; boxes at {:?}\n",
             self.experiment.seed,
@@ -549,45 +557,27 @@ impl Outcome {
                     stroke: Stroke::Dotted,
                     color: GREY,
                 },
-                Series {
-                    name: format!("desired (k = {})", self.experiment.k),
-                    points: run
-                        .trace
-                        .iter()
-                        .enumerate()
-                        .map(|(i, l)| (t(i), l.desired))
-                        .collect(),
-                    stroke: Stroke::Solid,
-                    color: BLUE,
-                },
-                Series {
-                    name: format!("avoided (k = −{})", self.experiment.k),
-                    points: run
-                        .trace
-                        .iter()
-                        .enumerate()
-                        .map(|(i, l)| (t(i), l.avoided))
-                        .collect(),
-                    stroke: Stroke::Dashed,
-                    color: RED,
-                },
+                trace_series(
+                    run,
+                    format!("desired (k = {})", self.experiment.k),
+                    |l| l.desired,
+                    Stroke::Solid,
+                    BLUE,
+                ),
+                trace_series(
+                    run,
+                    format!("avoided (k = −{})", self.experiment.k),
+                    |l| l.avoided,
+                    Stroke::Dashed,
+                    RED,
+                ),
             ],
             marks: self.box_marks(true),
         }
     }
 
     fn fig11(&self, run: &RuleRun) -> Chart {
-        let series = |name: String, f: fn(&Learned) -> f64, stroke, color| Series {
-            name,
-            points: run
-                .trace
-                .iter()
-                .enumerate()
-                .map(|(i, l)| (i as f64, f(l)))
-                .collect(),
-            stroke,
-            color,
-        };
+        let series = |name, f, stroke, color| trace_series(run, name, f, stroke, color);
         let l = self.experiment.l;
         Chart {
             title: format!(

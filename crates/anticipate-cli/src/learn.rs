@@ -82,14 +82,7 @@ impl Parameters {
             .l(self.l)
             .forgetting(self.forgetting.forgetting(self.gamma))
             .build(vec![0.0; dim])
-            .map_err(|e| match e {
-                anticipate::Error::InvalidParameter {
-                    name,
-                    value,
-                    expected,
-                } => anyhow::anyhow!("invalid --{name} = {value}: expected {expected}"),
-                other => anyhow::anyhow!("{other}"),
-            })
+            .map_err(|e| anyhow::anyhow!("{}", crate::cli::flag_error(e)))
     }
 }
 

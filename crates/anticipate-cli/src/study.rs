@@ -162,8 +162,7 @@ pub struct Aggregate {
 
 impl Aggregate {
     fn add(&mut self, c: &Checks, end: &Learned, sim: &KoalaParams) {
-        let lo = sim.boxes.iter().cloned().fold(f64::INFINITY, f64::min);
-        let hi = sim.boxes.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let (lo, hi) = sim.outer_boxes();
         let w = sim.width;
         if end.avoided_min < lo - w && end.avoided_max > hi + w {
             self.avoided_extremes_behind_at_end += 1;

@@ -166,6 +166,13 @@ impl KoalaParams {
         Ok(())
     }
 
+    /// The lowest and highest box positions: where the two desired extremes should end.
+    pub fn outer_boxes(&self) -> (f64, f64) {
+        let lo = self.boxes.iter().cloned().fold(f64::INFINITY, f64::min);
+        let hi = self.boxes.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        (lo, hi)
+    }
+
     /// The noiseless reward at true distance `s` (the curve of Fig. 9): a Gaussian bump of
     /// height `peak` and deviation `width` per box, plus `behind` beyond the outer boxes.
     pub fn reward_at(&self, s: f64) -> f64 {
@@ -179,8 +186,7 @@ impl KoalaParams {
                     * (-0.5 * ((s - b) / self.width).powi(2)).exp()
             })
             .fold(0.0, f64::max);
-        let lo = self.boxes.iter().cloned().fold(f64::INFINITY, f64::min);
-        let hi = self.boxes.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let (lo, hi) = self.outer_boxes();
         let behind = s < lo - self.width || s > hi + self.width;
         bumps + if behind { self.behind } else { 0.0 }
     }

@@ -7,8 +7,8 @@
 //! under target/bench-data).
 
 use anticipate_benches::{compare, keep};
-use anticipate_cli::input::{Columns, Format};
-use anticipate_cli::learn::{run_on, Options};
+use anticipate_stream::input::{Columns, Format};
+use anticipate_stream::session::{run_on, Options};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -80,7 +80,7 @@ fn bare_parse(path: &Path) {
 
 /// Our reader alone: the rows `learn` would see, without learning them.
 fn reader_only(path: &Path) {
-    use anticipate_cli::input::{CsvRows, Row, Rows};
+    use anticipate_stream::input::{CsvRows, Row, Rows};
     let file = std::io::BufReader::with_capacity(1 << 16, std::fs::File::open(path).unwrap());
     let mut rows = CsvRows::new(file, &options().columns).unwrap();
     let mut row = Row::default();

@@ -2,9 +2,9 @@
 //! a summary or an error, never a panic.
 #![no_main]
 
-use anticipate_cli::input::{Columns, Format};
-use anticipate_cli::koala::Rule;
-use anticipate_cli::learn::{run_on, Options, Parameters};
+use anticipate::Forgetting;
+use anticipate_stream::input::{Columns, Format};
+use anticipate_stream::session::{run_on, Options};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
@@ -16,7 +16,12 @@ fuzz_target!(|data: &[u8]| {
     };
     let mut options = Options::new(columns);
     options.format = Some(if flags & 1 == 0 { Format::Csv } else { Format::Jsonl });
-    options.parameters = Parameters { forgetting: if flags & 4 == 0 { Rule::Discount } else { Rule::Power }, ..options.parameters };
+    let gamma = 0.9;
+    options.parameters = options.parameters.forgetting(if flags & 4 == 0 {
+        Forgetting::Discount { gamma }
+    } else {
+        Forgetting::Power { gamma }
+    });
     options.online = flags & 8 != 0;
     options.skip_invalid = flags & 16 != 0;
     let _ = run_on(&options, "fuzz", Box::new(std::io::Cursor::new(bytes.to_vec())), Box::new(std::io::sink()));

@@ -1,10 +1,14 @@
-//! Command-line arguments and their dispatch.
+//! The command line: flags, their conversion to the libraries' typed options (each
+//! `TryFrom`, naming the flag in its errors), and the dispatch.
 
-use crate::koala::{Experiment, Rule};
+use crate::terminal::{flag_error, progress, progress_bytes};
+use anticipate::{Forgetting, Params};
+use anticipate_experiments::{compare, koala::Experiment, study};
 use anticipate_sim::{Heading, KoalaParams};
+use anticipate_stream::input::{Columns, Format};
+use anticipate_stream::session;
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 
 /// Reward anticipation in continuous time and space, without discretization
@@ -40,9 +44,10 @@ pub struct LearnArgs {
     /// Input file; standard input if absent or `-`.
     #[arg(long)]
     pub input: Option<PathBuf>,
-    /// Input format; default: from the file name (.jsonl, .ndjson → jsonl), else csv.
+    /// Input format; default: from the file name (.jsonl, .ndjson and .json are JSON
+    /// Lines), else csv.
     #[arg(long, value_enum)]
-    pub format: Option<crate::input::Format>,
+    pub format: Option<FormatArg>,
     /// Sensation column(s), comma-separated.
     #[arg(
         long,
@@ -64,8 +69,8 @@ pub struct LearnArgs {
     #[arg(long, default_value_t = 0.9)]
     pub gamma: f64,
     /// Forgetting rule.
-    #[arg(long, value_enum, default_value_t = Rule::Discount)]
-    pub forgetting: Rule,
+    #[arg(long, value_enum, default_value_t = RuleArg::Discount)]
+    pub forgetting: RuleArg,
     /// l of the maxima; the minima use −l.
     #[arg(long, default_value_t = 0.1)]
     pub l: f64,
@@ -118,6 +123,42 @@ pub struct StudyArgs {
     /// Passes per run.
     #[arg(long, default_value_t = 20)]
     pub sweeps: usize,
+}
+
+/// `--format`: the names of [`Format`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum FormatArg {
+    /// Comma-separated values with a header row.
+    Csv,
+    /// One JSON object per line.
+    Jsonl,
+}
+
+impl From<FormatArg> for Format {
+    fn from(f: FormatArg) -> Format {
+        match f {
+            FormatArg::Csv => Format::Csv,
+            FormatArg::Jsonl => Format::Jsonl,
+        }
+    }
+}
+
+/// `--forgetting` of `learn`: a rule's name; γ comes from `--gamma`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum RuleArg {
+    /// Eq. (6) as printed.
+    Power,
+    /// The leaky normaliser.
+    Discount,
+}
+
+impl RuleArg {
+    fn with_gamma(self, gamma: f64) -> Forgetting {
+        match self {
+            RuleArg::Power => Forgetting::Power { gamma },
+            RuleArg::Discount => Forgetting::Discount { gamma },
+        }
+    }
 }
 
 /// Both rules, or one.
@@ -213,33 +254,44 @@ pub struct KoalaArgs {
     pub no_plots: bool,
 }
 
-impl KoalaArgs {
-    /// The experiment these arguments describe; errors name the flag and its value.
-    pub fn experiment(&self) -> Result<Experiment> {
+/// The learner's parameters from the flags, checked once; errors name the flag.
+fn params(k: f64, l: f64, forgetting: Forgetting) -> Result<Params> {
+    Params::new()
+        .k(k)
+        .l(l)
+        .forgetting(forgetting)
+        .validate()
+        .map_err(|e| anyhow::anyhow!("{}", flag_error(e)))
+}
+
+impl TryFrom<&KoalaArgs> for Experiment {
+    type Error = anyhow::Error;
+
+    fn try_from(args: &KoalaArgs) -> Result<Experiment> {
         anyhow::ensure!(
-            self.range.len() == 2,
+            args.range.len() == 2,
             "invalid --range {:?}: expected two numbers NEAR,FAR",
-            self.range
+            args.range
         );
         anyhow::ensure!(
-            !self.boxes.is_empty(),
+            !args.boxes.is_empty(),
             "invalid --boxes: expected at least one position"
         );
         let sim = KoalaParams {
-            boxes: self.boxes.clone(),
+            boxes: args.boxes.clone(),
             heights: Vec::new(),
-            peak: self.peak,
-            width: self.width,
-            behind: self.behind,
-            range: (self.range[0], self.range[1]),
-            steps_per_sweep: self.steps_per_sweep,
-            start: self.start,
-            heading: match self.heading {
+            peak: args.peak,
+            width: args.width,
+            behind: args.behind,
+            range: (args.range[0], args.range[1]),
+            steps_per_sweep: args.steps_per_sweep,
+            start: args.start,
+            heading: match args.heading {
                 HeadingArg::Forwards => Heading::Forwards,
                 HeadingArg::Backwards => Heading::Backwards,
             },
-            sensor_noise: self.sensor_noise,
-            reward_noise: self.reward_noise,
+            sensor_noise: args.sensor_noise,
+            reward_noise: args.reward_noise,
         };
         // The simulator's parameter names are the flags' names with '-' for '_'.
         sim.validate().map_err(|e| {
@@ -250,67 +302,71 @@ impl KoalaArgs {
                 e.expected
             )
         })?;
-        let rules = match self.forgetting {
-            Which::Power => vec![Rule::Power],
-            Which::Discount => vec![Rule::Discount],
-            Which::Both => vec![Rule::Power, Rule::Discount],
+        let gamma = args.gamma;
+        let rules = match args.forgetting {
+            Which::Power => vec![Forgetting::Power { gamma }],
+            Which::Discount => vec![Forgetting::Discount { gamma }],
+            Which::Both => vec![Forgetting::Power { gamma }, Forgetting::Discount { gamma }],
         };
-        for rule in &rules {
-            anticipate::Params::new()
-                .k(self.k)
-                .l(self.l)
-                .forgetting(rule.forgetting(self.gamma))
-                .build::<f64, _>([0.0])
-                .map_err(|e| anyhow::anyhow!("{}", flag_error(e)))?;
-        }
-        let steps = self
+        let learners = rules
+            .into_iter()
+            .map(|rule| params(args.k, args.l, rule))
+            .collect::<Result<Vec<_>>>()?;
+        let steps = args
             .steps
-            .unwrap_or(self.sweeps.saturating_mul(self.steps_per_sweep));
+            .unwrap_or(args.sweeps.saturating_mul(args.steps_per_sweep));
         anyhow::ensure!(
             steps > 0,
             "invalid --steps/--sweeps: the run would have 0 steps"
         );
         Ok(Experiment {
             sim,
-            seed: self.seed,
+            seed: args.seed,
             steps,
-            k: self.k,
-            gamma: self.gamma,
-            l: self.l,
-            rules,
+            learners,
         })
     }
 }
 
-/// A core parameter error, phrased with the flag's name.
-pub(crate) fn flag_error(e: anticipate::Error) -> String {
-    match e {
-        anticipate::Error::InvalidParameter {
-            name,
-            value,
-            expected,
-        } => format!("invalid --{name} = {value}: expected {expected}"),
-        other => other.to_string(),
-    }
-}
+impl TryFrom<LearnArgs> for session::Options {
+    type Error = anyhow::Error;
 
-/// A progress bar on standard error, drawn only when it is a terminal.
-pub fn progress(len: u64, what: &str) -> ProgressBar {
-    let bar = ProgressBar::new(len);
-    if let Ok(style) = ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} ({eta})") {
-        bar.set_style(style.progress_chars("=> "));
+    fn try_from(args: LearnArgs) -> Result<session::Options> {
+        anyhow::ensure!(
+            !args.sensation.is_empty(),
+            "invalid --sensation: name at least one column"
+        );
+        if args.checkpoint_every == Some(0) {
+            anyhow::bail!("invalid --checkpoint-every = 0: expected a number of rows ≥ 1");
+        }
+        if args.checkpoint_every.is_some() && args.state.is_none() {
+            anyhow::bail!("--checkpoint-every needs --state PATH");
+        }
+        Ok(session::Options {
+            input: args.input,
+            format: args.format.map(Format::from),
+            columns: Columns {
+                sensation: args.sensation,
+                reward: args.reward,
+                time: args.time,
+            },
+            parameters: params(args.k, args.l, args.forgetting.with_gamma(args.gamma))?,
+            trace: args.trace,
+            state: args.state,
+            checkpoint_every: args.checkpoint_every,
+            online: args.online,
+            skip_invalid: args.skip_invalid,
+        })
     }
-    bar.set_message(what.to_string());
-    bar
 }
 
 /// Runs the command.
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Koala(args) => {
-            let experiment = args.experiment()?;
+            let experiment = Experiment::try_from(&args)?;
             let bar = progress(
-                (experiment.steps * experiment.rules.len()) as u64,
+                (experiment.steps * experiment.learners.len()) as u64,
                 "learning",
             );
             let outcome = experiment.run(|done| bar.set_position(done as u64))?;
@@ -323,30 +379,19 @@ pub fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Learn(args) => {
-            let options = crate::learn::Options {
-                input: args.input,
-                format: args.format,
-                columns: crate::input::Columns {
-                    sensation: args.sensation,
-                    reward: args.reward,
-                    time: args.time,
-                },
-                parameters: crate::learn::Parameters {
-                    k: args.k,
-                    gamma: args.gamma,
-                    forgetting: args.forgetting,
-                    l: args.l,
-                },
-                trace: args.trace,
-                state: args.state,
-                checkpoint_every: args.checkpoint_every,
-                online: args.online,
-                skip_invalid: args.skip_invalid,
+            let options = session::Options::try_from(args)?;
+            let (name, reader, len) = session::open_input(&options)?;
+            // Progress by bytes read, on a file; drawn only when standard error is a terminal.
+            let bar = len.map(|len| progress_bytes(len, "learning"));
+            let reader = match &bar {
+                Some(b) => Box::new(b.wrap_read(reader)),
+                None => reader,
             };
-            if options.checkpoint_every.is_some() && options.state.is_none() {
-                anyhow::bail!("--checkpoint-every needs --state PATH");
+            let summary = session::run_on(&options, &name, reader, Box::new(std::io::stdout()));
+            if let Some(b) = bar {
+                b.finish_and_clear();
             }
-            let summary = crate::learn::run(&options, Box::new(std::io::stdout()))?;
+            let summary = summary?;
             let text = if options.online {
                 serde_json::to_string(&summary)?
             } else {
@@ -358,10 +403,10 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Compare(args) => {
             anyhow::ensure!(args.seeds > 0, "invalid --seeds = 0: expected at least 1");
             anyhow::ensure!(
-                args.budget >= crate::compare::EVERY,
+                args.budget >= compare::EVERY,
                 "invalid --budget = {}: expected at least {}",
                 args.budget,
-                crate::compare::EVERY
+                compare::EVERY
             );
             anyhow::ensure!(
                 (1..=8).contains(&args.max_dims),
@@ -369,7 +414,7 @@ pub fn run(cli: Cli) -> Result<()> {
                 args.max_dims
             );
             let bar = progress(0, "runs");
-            let c = crate::compare::run(
+            let c = compare::run(
                 args.seeds,
                 args.budget,
                 args.max_dims,
@@ -385,7 +430,7 @@ pub fn run(cli: Cli) -> Result<()> {
             std::fs::write(args.out.join("compare.csv"), c.csv()).context("writing compare.csv")?;
             let md = c.markdown();
             std::fs::write(args.out.join("compare.md"), &md).context("writing compare.md")?;
-            for (stem, chart) in crate::compare::charts(&c) {
+            for (stem, chart) in compare::charts(&c) {
                 chart.save(&args.out, &stem)?;
             }
             print!("{md}");
@@ -399,9 +444,8 @@ pub fn run(cli: Cli) -> Result<()> {
                 "invalid --sweeps = {}: expected at least 2 passes",
                 args.sweeps
             );
-            let bar = progress(crate::study::total(args.seeds), "experiments");
-            let table =
-                crate::study::run(args.seeds, args.sweeps, &args.out, |n| bar.set_position(n))?;
+            let bar = progress(study::total(args.seeds), "experiments");
+            let table = study::run(args.seeds, args.sweeps, &args.out, |n| bar.set_position(n))?;
             bar.finish_and_clear();
             print!("{table}");
             println!("wrote {}", args.out.display());

@@ -1,10 +1,13 @@
-//! `anticipate`: see `anticipate --help`.
+//! `anticipate`: see `anticipate --help`. Flags ([`cli`]) become the libraries' typed
+//! options, run, and their reports are written; the terminal ([`terminal`]) shows progress.
+
+mod cli;
+mod terminal;
 
 use clap::Parser;
 
 fn main() -> std::process::ExitCode {
-    let cli = anticipate_cli::cli::Cli::parse();
-    match anticipate_cli::cli::run(cli) {
+    match cli::run(cli::Cli::parse()) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");

@@ -78,6 +78,15 @@ impl Params {
         self.forgetting
     }
 
+    /// Checks the parameters as [`Params::build`] does for `f64`, without building: the
+    /// one check a program needs before it starts work. Errors name the parameter and value.
+    pub fn validate(self) -> Result<Params, Error> {
+        check::positive_scale::<f64>("k", self.k)?;
+        check::positive_scale::<f64>("l", self.l)?;
+        self.forgetting.validate::<f64>()?;
+        Ok(self)
+    }
+
     /// Checks the parameters and builds a learner whose sensations have `storage.len()`
     /// components. Errors name the bad parameter and its value.
     pub fn build<F: Float, V>(self, storage: V) -> Result<Anticipator<F, V>, Error>

@@ -54,6 +54,32 @@ impl Forgetting {
         }
     }
 
+    /// The rule's name: `"power"` or `"discount"`, as the command line and its files spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Forgetting::Power { .. } => "power",
+            Forgetting::Discount { .. } => "discount",
+        }
+    }
+
+    /// The rule called `name` (see [`Forgetting::name`]) with this γ; `None` for another name.
+    /// γ is checked when a learner is built.
+    pub fn from_name(name: &str, gamma: f64) -> Option<Forgetting> {
+        match name {
+            "power" => Some(Forgetting::Power { gamma }),
+            "discount" => Some(Forgetting::Discount { gamma }),
+            _ => None,
+        }
+    }
+
+    /// The same rule with another γ.
+    pub fn with_gamma(self, gamma: f64) -> Forgetting {
+        match self {
+            Forgetting::Power { .. } => Forgetting::Power { gamma },
+            Forgetting::Discount { .. } => Forgetting::Discount { gamma },
+        }
+    }
+
     pub(crate) fn validate<F: Float>(self) -> Result<Rule<F>, Error> {
         let gamma = self.gamma();
         if !(gamma > 0.0 && gamma <= 1.0) {

@@ -1,19 +1,17 @@
 //! End-to-end tests of the `anticipate` command and the robot experiment.
 //!
-//! - `arbitrary`: no input makes `learn` panic (property tests);
-//! - `compare`: the comparison with the discretized methods, on small seeded runs;
+//! The libraries' own behaviour is tested in their crates: the robot experiment's claims
+//! and the comparison in `anticipate-experiments`, the reader and the session (no input
+//! makes it panic) in `anticipate-stream`.
 //!
-//! - `koala`: the experiment's claims on seeded runs, with tolerances from
-//!   `docs/reproduction.md` (the study: `anticipate study`);
+//! - `compare`: `anticipate compare` writes its files, and they parse;
 //! - `files`: `anticipate koala` writes every file, and they parse;
 //! - `errors`: bad flags give a clear error and a non-zero exit;
 //! - `learn`: learning from logs and pipes, checkpoints, resuming, bad input, signals.
 
-mod arbitrary;
 mod compare;
 mod errors;
 mod files;
-mod koala;
 mod learn;
 
 use std::process::{Command, Output};

@@ -1,7 +1,8 @@
 //! The reproduction study: the robot experiment over many seeds, varying one detail the
 //! paper leaves open at a time, for both forgetting rules (`docs/reproduction.md`).
 
-use crate::koala::{Checks, Experiment, Learned, Rule, LEARNED, VISIT};
+use crate::koala::{Checks, Experiment, Learned, LEARNED, VISIT};
+use anticipate::{Forgetting, Params};
 use anticipate_sim::{Heading, KoalaParams};
 use anyhow::{Context, Result};
 use std::fmt::Write as _;
@@ -17,12 +18,18 @@ pub struct Condition {
     pub value: String,
     /// The robot.
     pub sim: KoalaParams,
-    /// k of the learner.
-    pub k: f64,
-    /// γ of the learner.
-    pub gamma: f64,
-    /// l of the extremes.
-    pub l: f64,
+    /// k, γ and l of the learners; each condition runs both forgetting rules with them.
+    pub params: Params,
+}
+
+impl Condition {
+    /// The learners of this condition: `power` then `discount`, with its k, γ and l.
+    pub fn learners(&self) -> Vec<Params> {
+        let gamma = self.params.get_forgetting().gamma();
+        [Forgetting::Power { gamma }, Forgetting::Discount { gamma }]
+            .map(|f| self.params.forgetting(f))
+            .to_vec()
+    }
 }
 
 /// The study's conditions: the defaults first, then one change at a time.
@@ -32,9 +39,7 @@ pub fn conditions() -> Vec<Condition> {
         factor,
         value,
         sim,
-        k: 400.0,
-        gamma: 0.9,
-        l: 0.1,
+        params: Params::new(),
     };
     let mut out = vec![c("defaults", "-".into(), base.clone())];
     for peak in [0.01, 0.1, 10.0] {
@@ -113,7 +118,7 @@ pub fn conditions() -> Vec<Condition> {
     ));
     for k in [40.0, 4000.0] {
         out.push(Condition {
-            k,
+            params: Params::new().k(k),
             ..c(
                 "k (paper: \"qualitatively similar\")",
                 k.to_string(),
@@ -123,7 +128,7 @@ pub fn conditions() -> Vec<Condition> {
     }
     for gamma in [0.5, 0.99] {
         out.push(Condition {
-            gamma,
+            params: Params::new().forgetting(Forgetting::Discount { gamma }),
             ..c(
                 "γ (paper: \"qualitatively similar\")",
                 gamma.to_string(),
@@ -133,7 +138,7 @@ pub fn conditions() -> Vec<Condition> {
     }
     for l in [0.01, 1.0] {
         out.push(Condition {
-            l,
+            params: Params::new().l(l),
             ..c(
                 "l (paper: \"not a strong effect\")",
                 l.to_string(),
@@ -220,10 +225,7 @@ pub fn run(seeds: u64, sweeps: usize, dir: &Path, mut progress: impl FnMut(u64))
                 steps: sweeps * cond.sim.steps_per_sweep,
                 sim: cond.sim.clone(),
                 seed,
-                k: cond.k,
-                gamma: cond.gamma,
-                l: cond.l,
-                rules: vec![Rule::Power, Rule::Discount],
+                learners: cond.learners(),
             };
             let outcome = e.run(|_| {})?;
             for (i, run) in outcome.runs.iter().enumerate() {
@@ -235,7 +237,7 @@ pub fn run(seeds: u64, sweeps: usize, dir: &Path, mut progress: impl FnMut(u64))
                     "{},{},{},{seed},{},{},{},{},{},{},{},{},{},{},{},{}",
                     csv_field(cond.factor),
                     csv_field(&cond.value),
-                    run.rule.name(),
+                    run.name(),
                     end.desired_min,
                     end.desired_max,
                     end.avoided_min,
@@ -254,7 +256,7 @@ pub fn run(seeds: u64, sweeps: usize, dir: &Path, mut progress: impl FnMut(u64))
             done += 1;
             progress(done);
         }
-        for (rule, a) in [Rule::Power, Rule::Discount].iter().zip(&agg) {
+        for (rule, a) in cond.learners().iter().zip(&agg) {
             let learned = a.errors.iter().filter(|&&e| e <= LEARNED).count();
             let settled = match (a.settled.iter().max(), a.never_settled) {
                 (_, n) if n > 0 => format!("never in {n}/{seeds}"),
@@ -266,7 +268,7 @@ pub fn run(seeds: u64, sweeps: usize, dir: &Path, mut progress: impl FnMut(u64))
                 "| {} | {} | {} | {:.1} / {:.1} | {learned}/{seeds} | {:.1} | {}/{} | {:.1} | {settled} | {:.2} | {:.2} | {}/{seeds} | {}/{seeds} |",
                 cond.factor,
                 cond.value,
-                rule.name(),
+                rule.get_forgetting().name(),
                 mean(&a.errors),
                 max(&a.errors),
                 max(&a.first_box_errors),

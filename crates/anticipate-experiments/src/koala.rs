@@ -1,40 +1,12 @@
 //! The paper's robot experiment (section 3): run it, measure it, write its files.
 
 use crate::plot::{Chart, Mark, Series, Stroke, BLUE, GREEN, GREY, ORANGE, RED};
-use anticipate::{Forgetting, Params};
+use anticipate::Params;
 use anticipate_sim::{Koala, KoalaParams, Sample};
 use anyhow::{Context, Result};
 use serde::Serialize;
 use std::io::Write;
 use std::path::Path;
-
-/// A forgetting rule by name, as on the command line and in the outputs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum Rule {
-    /// Eq. (6) as printed: η = (e^{kr}/r̃)^γ.
-    Power,
-    /// A leaky normaliser: r̃ = γ·r̃ + e^{kr}.
-    Discount,
-}
-
-impl Rule {
-    /// The rule with this γ.
-    pub fn forgetting(self, gamma: f64) -> Forgetting {
-        match self {
-            Rule::Power => Forgetting::Power { gamma },
-            Rule::Discount => Forgetting::Discount { gamma },
-        }
-    }
-
-    /// Its name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Rule::Power => "power",
-            Rule::Discount => "discount",
-        }
-    }
-}
 
 /// One experiment: the simulated robot, its seed and length, the learner's parameters.
 #[derive(Clone, Debug)]
@@ -45,14 +17,9 @@ pub struct Experiment {
     pub seed: u64,
     /// Steps to run.
     pub steps: usize,
-    /// k of the desired sensation (the avoided one uses −k).
-    pub k: f64,
-    /// γ of both rules.
-    pub gamma: f64,
-    /// l of the maxima (the minima use −l).
-    pub l: f64,
-    /// The rules to run, each with its own learner on the same samples.
-    pub rules: Vec<Rule>,
+    /// The learners to run, each on the same samples; they differ by their forgetting
+    /// rule, which names them in the outputs (`fig10-discount.png`, `power_desired`).
+    pub learners: Vec<Params>,
 }
 
 /// The six learned sensations at one step.
@@ -109,11 +76,11 @@ pub struct Checks {
 /// How close, in S units, a desired extreme must be to its box to count as learned.
 pub const LEARNED: f64 = 15.0;
 
-/// One rule's run: its trajectory and its checks.
+/// One learner's run: its trajectory and its checks.
 #[derive(Clone, Debug)]
 pub struct RuleRun {
-    /// The rule.
-    pub rule: Rule,
+    /// The learner's parameters.
+    pub params: Params,
     /// The learned sensations after each step.
     pub trace: Vec<Learned>,
     /// What was measured.
@@ -121,6 +88,11 @@ pub struct RuleRun {
 }
 
 impl RuleRun {
+    /// Its name in the outputs: the forgetting rule's.
+    pub fn name(&self) -> &'static str {
+        self.params.get_forgetting().name()
+    }
+
     /// The learned sensations at the end.
     pub fn last(&self) -> Learned {
         *self
@@ -151,17 +123,14 @@ impl Experiment {
     pub fn run(&self, mut progress: impl FnMut(usize)) -> Result<Outcome> {
         anyhow::ensure!(
             self.steps > 0,
-            "invalid --steps = 0: expected at least 1 step"
+            "an experiment of 0 steps: expected at least 1"
         );
         let robot =
             Koala::new(self.sim.clone(), self.seed).context("invalid simulator parameter")?;
         let samples: Vec<Sample> = robot.take(self.steps).collect();
         let mut runs = Vec::new();
-        for (r, &rule) in self.rules.iter().enumerate() {
-            let mut learner = Params::new()
-                .k(self.k)
-                .l(self.l)
-                .forgetting(rule.forgetting(self.gamma))
+        for (r, &params) in self.learners.iter().enumerate() {
+            let mut learner = params
                 .build::<f64, _>([0.0])
                 .context("invalid learner parameter")?;
             let mut trace = Vec::with_capacity(samples.len());
@@ -183,12 +152,12 @@ impl Experiment {
             }
             let checks = measure(&self.sim, &samples, &trace);
             runs.push(RuleRun {
-                rule,
+                params,
                 trace,
                 checks,
             });
         }
-        progress(self.rules.len() * self.steps);
+        progress(self.learners.len() * self.steps);
         Ok(Outcome {
             experiment: self.clone(),
             samples,
@@ -310,6 +279,12 @@ fn trace_series(
 }
 
 impl Outcome {
+    /// k, γ, l of the first learner: the experiment's parameters in its headers.
+    fn kgl(&self) -> (f64, f64, f64) {
+        let p = self.runs.first().map_or_else(Params::new, |r| r.params);
+        (p.get_k(), p.get_forgetting().gamma(), p.get_l())
+    }
+
     /// Writes trace.csv, summary.json and the figures into `dir` (created if need be).
     pub fn write(&self, dir: &Path, plots: bool) -> Result<()> {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
@@ -321,9 +296,9 @@ impl Outcome {
             self.fig9().save(dir, "fig9")?;
             for run in &self.runs {
                 self.fig10(run)
-                    .save(dir, &format!("fig10-{}", run.rule.name()))?;
+                    .save(dir, &format!("fig10-{}", run.name()))?;
                 self.fig11(run)
-                    .save(dir, &format!("fig11-{}", run.rule.name()))?;
+                    .save(dir, &format!("fig11-{}", run.name()))?;
             }
         }
         Ok(())
@@ -336,17 +311,14 @@ impl Outcome {
         let mut header = String::from("t,sweep,position,S,r");
         for run in &self.runs {
             for col in anticipate::OUTPUTS {
-                header.push_str(&format!(",{}_{col}", run.rule.name()));
+                header.push_str(&format!(",{}_{col}", run.name()));
             }
         }
+        let (k, gamma, l) = self.kgl();
         writeln!(
             out,
-            "# seed={} steps={} k={} gamma={} l={}",
-            self.experiment.seed,
-            self.experiment.steps,
-            self.experiment.k,
-            self.experiment.gamma,
-            self.experiment.l
+            "# seed={} steps={} k={k} gamma={gamma} l={l}",
+            self.experiment.seed, self.experiment.steps,
         )?;
         writeln!(out, "{header}")?;
         for (i, s) in self.samples.iter().enumerate() {
@@ -378,11 +350,12 @@ impl Outcome {
     /// The summary written to summary.json.
     pub fn summary(&self) -> serde_json::Value {
         let e = &self.experiment;
+        let (k, gamma, l) = self.kgl();
         let mut rules = serde_json::Map::new();
         for run in &self.runs {
             let end = run.last();
             rules.insert(
-                run.rule.name().into(),
+                run.name().into(),
                 serde_json::json!({
                     "desired_max": end.desired_max,
                     "desired_min": end.desired_min,
@@ -397,7 +370,7 @@ impl Outcome {
         serde_json::json!({
             "seed": e.seed,
             "steps": e.steps,
-            "parameters": { "k": e.k, "gamma": e.gamma, "l": e.l },
+            "parameters": { "k": k, "gamma": gamma, "l": l },
             "boxes": e.sim.boxes,
             "simulator": {
                 "peak": e.sim.peak,
@@ -417,14 +390,10 @@ impl Outcome {
     /// The terminal table: learned extremes against the true box positions.
     pub fn table(&self) -> String {
         let (lo, hi) = self.experiment.sim.outer_boxes();
+        let (k, gamma, l) = self.kgl();
         let mut s = format!(
-            "seed {}, {} steps, k = ±{}, γ = {}, l = ±{}; boxes at {:?}\n",
-            self.experiment.seed,
-            self.experiment.steps,
-            self.experiment.k,
-            self.experiment.gamma,
-            self.experiment.l,
-            self.experiment.sim.boxes
+            "seed {}, {} steps, k = ±{k}, γ = {gamma}, l = ±{l}; boxes at {:?}\n",
+            self.experiment.seed, self.experiment.steps, self.experiment.sim.boxes
         );
         s.push_str(&format!(
             "{:<9} {:<12} {:>9} {:>9} {:>8}\n",
@@ -441,7 +410,7 @@ impl Outcome {
                 match target {
                     Some(b) => s.push_str(&format!(
                         "{:<9} {:<12} {:>9.1} {:>9.1} {:>8.1}\n",
-                        run.rule.name(),
+                        run.name(),
                         name,
                         v,
                         b,
@@ -449,7 +418,7 @@ impl Outcome {
                     )),
                     None => s.push_str(&format!(
                         "{:<9} {:<12} {:>9.1} {:>9} {:>8}\n",
-                        run.rule.name(),
+                        run.name(),
                         name,
                         v,
                         "-",
@@ -460,7 +429,7 @@ impl Outcome {
             let c = &run.checks;
             s.push_str(&format!(
                 "{:<9} desired came within {VISIT} of every box in {}/{} passes after the first\n",
-                run.rule.name(),
+                run.name(),
                 c.sweeps_near_every_box,
                 c.sweeps_checked
             ));
@@ -533,12 +502,13 @@ impl Outcome {
 
     fn fig10(&self, run: &RuleRun) -> Chart {
         let t = |i: usize| i as f64;
+        let (k, gamma) = (run.params.get_k(), run.params.get_forgetting().gamma());
         Chart {
             title: format!(
                 "Fig. 10 ({} rule): k = ±{}, γ = {} (seed {})",
-                run.rule.name(),
-                self.experiment.k,
-                self.experiment.gamma,
+                run.name(),
+                k,
+                gamma,
                 self.experiment.seed
             ),
             x_label: "time step t".into(),
@@ -559,14 +529,14 @@ impl Outcome {
                 },
                 trace_series(
                     run,
-                    format!("desired (k = {})", self.experiment.k),
+                    format!("desired (k = {k})"),
                     |l| l.desired,
                     Stroke::Solid,
                     BLUE,
                 ),
                 trace_series(
                     run,
-                    format!("avoided (k = −{})", self.experiment.k),
+                    format!("avoided (k = −{k})"),
                     |l| l.avoided,
                     Stroke::Dashed,
                     RED,
@@ -578,11 +548,11 @@ impl Outcome {
 
     fn fig11(&self, run: &RuleRun) -> Chart {
         let series = |name, f, stroke, color| trace_series(run, name, f, stroke, color);
-        let l = self.experiment.l;
+        let l = run.params.get_l();
         Chart {
             title: format!(
                 "Fig. 11 ({} rule): extremes, l = ±{} (seed {})",
-                run.rule.name(),
+                run.name(),
                 l,
                 self.experiment.seed
             ),

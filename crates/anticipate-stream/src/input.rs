@@ -5,9 +5,7 @@ use std::fmt;
 use std::io::{BufRead, Read};
 
 /// The input formats.
-#[derive(
-    Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize,
-)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Format {
     /// Comma-separated values with a header row naming the columns.
@@ -17,6 +15,17 @@ pub enum Format {
 }
 
 impl Format {
+    /// Both formats, by name: `csv` and `jsonl`.
+    pub const ALL: [Format; 2] = [Format::Csv, Format::Jsonl];
+
+    /// Its name: `csv` or `jsonl`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Csv => "csv",
+            Format::Jsonl => "jsonl",
+        }
+    }
+
     /// The format a file name suggests: `.jsonl`/`.ndjson`/`.json` are JSON Lines, all else CSV.
     pub fn guess(name: &str) -> Format {
         let lower = name.to_ascii_lowercase();
@@ -25,6 +34,17 @@ impl Format {
         } else {
             Format::Csv
         }
+    }
+}
+
+impl std::str::FromStr for Format {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Format, String> {
+        Format::ALL
+            .into_iter()
+            .find(|f| f.name() == s)
+            .ok_or_else(|| format!("unknown format {s:?}: expected csv or jsonl"))
     }
 }
 

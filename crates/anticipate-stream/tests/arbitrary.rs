@@ -1,7 +1,7 @@
 //! No input makes `learn` panic: arbitrary bytes give a summary or an error.
 
-use anticipate_cli::input::{Columns, Format};
-use anticipate_cli::learn::{run_on, Options};
+use anticipate_stream::input::{Columns, Format};
+use anticipate_stream::session::{run_on, Options};
 use proptest::prelude::*;
 
 fn options(format: Format, time: bool, skip_invalid: bool) -> Options {

@@ -1,8 +1,7 @@
-//! `anticipate learn`: the paper's system learned from a log or a pipe, with checkpoints
-//! that never lose what was learned.
+//! The learning session behind `anticipate learn`: the paper's system learned from a log or
+//! a pipe, with checkpoints that never lose what was learned.
 
 use crate::input::{Columns, CsvRows, Format, InputError, JsonlRows, Row, Rows};
-use crate::koala::Rule;
 use anticipate::{Anticipator, Params};
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
@@ -25,7 +24,7 @@ pub struct Options {
     /// The columns to read.
     pub columns: Columns,
     /// The learner's parameters.
-    pub parameters: Parameters,
+    pub parameters: Params,
     /// Where to write the trace CSV.
     pub trace: Option<PathBuf>,
     /// Where to load and save the learner.
@@ -47,12 +46,7 @@ impl Options {
             input: None,
             format: None,
             columns,
-            parameters: Parameters {
-                k: 400.0,
-                gamma: 0.9,
-                forgetting: Rule::Discount,
-                l: 0.1,
-            },
+            parameters: Params::new(),
             trace: None,
             state: None,
             checkpoint_every: None,
@@ -62,28 +56,44 @@ impl Options {
     }
 }
 
-/// The learner's parameters, as recorded in a state file.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Parameters {
-    /// k of the desired sensation (−k for the avoided one).
-    pub k: f64,
-    /// γ.
-    pub gamma: f64,
-    /// The forgetting rule.
-    pub forgetting: Rule,
-    /// l of the maxima (−l for the minima).
-    pub l: f64,
+/// The parameters as a state file records them: `{"k", "gamma", "forgetting", "l"}`, the
+/// rule by name (see [`anticipate::Forgetting::name`]).
+mod params_in_file {
+    use anticipate::{Forgetting, Params};
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    #[derive(Serialize, Deserialize)]
+    struct InFile {
+        k: f64,
+        gamma: f64,
+        forgetting: String,
+        l: f64,
+    }
+
+    pub fn serialize<S: Serializer>(p: &Params, s: S) -> Result<S::Ok, S::Error> {
+        InFile {
+            k: p.get_k(),
+            gamma: p.get_forgetting().gamma(),
+            forgetting: p.get_forgetting().name().into(),
+            l: p.get_l(),
+        }
+        .serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Params, D::Error> {
+        let f = InFile::deserialize(d)?;
+        let rule = Forgetting::from_name(&f.forgetting, f.gamma).ok_or_else(|| {
+            serde::de::Error::custom(format!(
+                "unknown forgetting rule {:?}: expected power or discount",
+                f.forgetting
+            ))
+        })?;
+        Ok(Params::new().k(f.k).l(f.l).forgetting(rule))
+    }
 }
 
-impl Parameters {
-    fn build(&self, dim: usize) -> Result<Anticipator<f64, Vec<f64>>> {
-        Params::new()
-            .k(self.k)
-            .l(self.l)
-            .forgetting(self.forgetting.forgetting(self.gamma))
-            .build(vec![0.0; dim])
-            .map_err(|e| anyhow::anyhow!("{}", crate::cli::flag_error(e)))
-    }
+fn build(parameters: &Params, dim: usize) -> Result<Anticipator<f64, Vec<f64>>> {
+    Ok(parameters.build(vec![0.0; dim])?)
 }
 
 /// The first row of a timed input, held until the second gives its duration.
@@ -105,7 +115,8 @@ pub struct State {
     /// [`STATE_VERSION`].
     pub version: u32,
     /// The learner's parameters.
-    pub parameters: Parameters,
+    #[serde(with = "params_in_file")]
+    pub parameters: Params,
     /// The columns learned from.
     pub columns: Columns,
     /// Data rows consumed over all runs, skipped ones included.
@@ -121,8 +132,8 @@ pub struct State {
 }
 
 impl State {
-    fn new(parameters: Parameters, columns: Columns) -> Result<State> {
-        let learner = parameters.build(columns.sensation.len())?;
+    fn new(parameters: Params, columns: Columns) -> Result<State> {
+        let learner = build(&parameters, columns.sensation.len())?;
         Ok(State {
             format: STATE_FORMAT.into(),
             version: STATE_VERSION,
@@ -137,7 +148,7 @@ impl State {
     }
 
     /// Reads a state file, refusing one of another format, version, parameters or columns.
-    pub fn load(path: &Path, parameters: &Parameters, columns: &Columns) -> Result<State> {
+    pub fn load(path: &Path, parameters: &Params, columns: &Columns) -> Result<State> {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("reading the state file {}", path.display()))?;
         let value: serde_json::Value = serde_json::from_str(&text)
@@ -175,7 +186,7 @@ impl State {
         }
         let consistent = state.learner.is_consistent()
             && state.learner.dim() == columns.sensation.len()
-            && state.learner.params() == parameters.build(columns.sensation.len())?.params()
+            && state.learner.params() == *parameters
             && state.pending.as_ref().is_none_or(|p| {
                 p.sensation.len() == columns.sensation.len()
                     && p.time.is_finite()
@@ -212,13 +223,13 @@ impl State {
     }
 }
 
-fn describe(p: &Parameters) -> String {
+fn describe(p: &Params) -> String {
     format!(
         "k = {}, gamma = {}, forgetting = {}, l = {}",
-        p.k,
-        p.gamma,
-        p.forgetting.name(),
-        p.l
+        p.get_k(),
+        p.get_forgetting().gamma(),
+        p.get_forgetting().name(),
+        p.get_l()
     )
 }
 
@@ -398,10 +409,10 @@ fn push_number(buf: &mut String, v: f64) {
 pub fn summary(state: &State, rows_read: u64, rows_skipped: u64) -> serde_json::Value {
     serde_json::json!({
         "parameters": {
-            "k": state.parameters.k,
-            "gamma": state.parameters.gamma,
-            "forgetting": state.parameters.forgetting.name(),
-            "l": state.parameters.l,
+            "k": state.parameters.get_k(),
+            "gamma": state.parameters.get_forgetting().gamma(),
+            "forgetting": state.parameters.get_forgetting().name(),
+            "l": state.parameters.get_l(),
         },
         "columns": state.columns,
         "rows_read": rows_read,
@@ -430,33 +441,26 @@ fn open_rows(
     })
 }
 
-/// Runs `learn` on the input the options name (a file, or standard input); `stdout` takes
-/// the online lines. Returns the summary.
-pub fn run(options: &Options, stdout: Box<dyn Write + Send>) -> Result<serde_json::Value> {
-    let mut bar = None;
-    let (name, reader): (String, Box<dyn Read + Send>) = match &options.input {
+/// The input the options name, opened: its name for messages, the reader, and its length in
+/// bytes when it is a file (for a progress display). Standard input if `input` is `None` or
+/// `-`.
+pub fn open_input(options: &Options) -> Result<(String, Box<dyn Read + Send>, Option<u64>)> {
+    match &options.input {
         Some(p) if p.as_os_str() != "-" => {
             let file = std::fs::File::open(p)
                 .with_context(|| format!("opening the input {}", p.display()))?;
-            // Progress by bytes read; drawn only when standard error is a terminal.
-            let len = file.metadata().map(|m| m.len()).unwrap_or(0);
-            let b = crate::cli::progress(len, "learning");
-            if let Ok(style) = indicatif::ProgressStyle::with_template(
-                "{msg} [{bar:40}] {bytes}/{total_bytes} ({eta})",
-            ) {
-                b.set_style(style.progress_chars("=> "));
-            }
-            let reader = b.wrap_read(file);
-            bar = Some(b);
-            (p.display().to_string(), Box::new(reader))
+            let len = file.metadata().map(|m| m.len()).ok();
+            Ok((p.display().to_string(), Box::new(file), len))
         }
-        _ => ("<stdin>".to_string(), Box::new(std::io::stdin())),
-    };
-    let result = run_on(options, &name, reader, stdout);
-    if let Some(b) = bar {
-        b.finish_and_clear();
+        _ => Ok(("<stdin>".to_string(), Box::new(std::io::stdin()), None)),
     }
-    result
+}
+
+/// Runs `learn` on the input the options name (a file, or standard input); `stdout` takes
+/// the online lines. Returns the summary.
+pub fn run(options: &Options, stdout: Box<dyn Write + Send>) -> Result<serde_json::Value> {
+    let (name, reader, _) = open_input(options)?;
+    run_on(options, &name, reader, stdout)
 }
 
 /// Runs `learn` on `reader`, called `name` in messages.
@@ -467,10 +471,10 @@ pub fn run_on(
     stdout: Box<dyn Write + Send>,
 ) -> Result<serde_json::Value> {
     if options.columns.sensation.is_empty() {
-        bail!("invalid --sensation: name at least one column");
+        bail!("no sensation column: name at least one");
     }
     if let Some(0) = options.checkpoint_every {
-        bail!("invalid --checkpoint-every = 0: expected a number of rows ≥ 1");
+        bail!("checkpoints every 0 rows: expected a number of rows ≥ 1");
     }
     let state = match &options.state {
         Some(p) if p.exists() => State::load(p, &options.parameters, &options.columns)?,

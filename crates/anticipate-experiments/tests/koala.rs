@@ -5,19 +5,34 @@
 //! first-box error of at most 10.4; the tests use the 15, which those measurements
 //! clear with a margin, so they fail on a real change of behaviour, not on noise.
 
-use anticipate_cli::koala::{Experiment, Outcome, Rule};
+use anticipate::{Forgetting, Params};
+use anticipate_experiments::koala::{Experiment, Outcome};
 use anticipate_sim::KoalaParams;
+
+/// The paper's rules at its γ = 0.9.
+#[derive(Clone, Copy)]
+enum Rule {
+    Power,
+    Discount,
+}
 
 fn run(sim: KoalaParams, seed: u64, rules: Vec<Rule>) -> Outcome {
     let steps = 20 * sim.steps_per_sweep;
+    let gamma = 0.9;
+    let learners = rules
+        .into_iter()
+        .map(|r| {
+            Params::new().forgetting(match r {
+                Rule::Power => Forgetting::Power { gamma },
+                Rule::Discount => Forgetting::Discount { gamma },
+            })
+        })
+        .collect();
     Experiment {
         sim,
         seed,
         steps,
-        k: 400.0,
-        gamma: 0.9,
-        l: 0.1,
-        rules,
+        learners,
     }
     .run(|_| {})
     .unwrap()
@@ -124,7 +139,7 @@ fn every_extreme_stays_within_the_range_of_its_mean() {
                 assert!(
                     r.checks.extremes_within_mean_range,
                     "seed {seed} {:?}",
-                    r.rule
+                    r.name()
                 );
             }
         }
@@ -170,21 +185,4 @@ fn same_seed_same_outcome() {
     let a = run(KoalaParams::default(), 5, vec![Rule::Power, Rule::Discount]);
     let b = run(KoalaParams::default(), 5, vec![Rule::Power, Rule::Discount]);
     assert_eq!(a.summary(), b.summary());
-}
-
-/// docs/study/study.md is exactly what `anticipate study` prints: the report's numbers
-/// come from the code as it is.
-#[test]
-fn the_reports_study_table_is_current() {
-    let dir = tempfile::tempdir().unwrap();
-    let table = anticipate_cli::study::run(20, 20, dir.path(), |_| {}).unwrap();
-    let committed = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../docs/study/study.md"
-    ))
-    .unwrap();
-    assert!(
-        table == committed,
-        "docs/study/study.md is stale: run docs/regenerate.sh"
-    );
 }

@@ -1,0 +1,35 @@
+//! What the command shows on the terminal besides its results: progress bars and flag
+//! errors.
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// A core parameter error, phrased with the flag's name (`--k`, `--gamma`, `--l`).
+pub fn flag_error(e: anticipate::Error) -> String {
+    match e {
+        anticipate::Error::InvalidParameter {
+            name,
+            value,
+            expected,
+        } => format!("invalid --{name} = {value}: expected {expected}"),
+        other => other.to_string(),
+    }
+}
+
+/// A progress bar of `len` steps on standard error, drawn only when it is a terminal.
+pub fn progress(len: u64, what: &str) -> ProgressBar {
+    styled(len, what, "{msg} [{bar:40}] {pos}/{len} ({eta})")
+}
+
+/// A progress bar of `len` bytes read.
+pub fn progress_bytes(len: u64, what: &str) -> ProgressBar {
+    styled(len, what, "{msg} [{bar:40}] {bytes}/{total_bytes} ({eta})")
+}
+
+fn styled(len: u64, what: &str, template: &str) -> ProgressBar {
+    let bar = ProgressBar::new(len);
+    if let Ok(style) = ProgressStyle::with_template(template) {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_message(what.to_string());
+    bar
+}

@@ -1,0 +1,36 @@
+//! The experiments of `anticipate`, as library functions: each takes typed, checked
+//! options, runs, and returns a report value that writes its files.
+//!
+//! - [`koala`]: the paper's robot experiment (section 3): an [`koala::Experiment`] runs
+//!   the simulated robot with one learner per forgetting rule and returns an
+//!   [`koala::Outcome`] (the measures of issue 3, a trace, Figs. 9–11).
+//! - [`study`]: the reproduction study, the robot over many seeds with one open detail of
+//!   the paper varied at a time (`docs/reproduction.md`).
+//! - [`compare`]: the paper's learner against tabular TD(0), Q-learning, tile-coded linear
+//!   TD and Doya's continuous TD on the same seeded streams (`docs/comparison.md`).
+//! - [`plot`]: the line charts they draw, as PNG and SVG.
+//!
+//! ```
+//! use anticipate::{Forgetting, Params};
+//! use anticipate_experiments::koala::Experiment;
+//! use anticipate_sim::KoalaParams;
+//!
+//! let experiment = Experiment {
+//!     sim: KoalaParams::default(),
+//!     seed: 1,
+//!     steps: 2000,
+//!     learners: vec![Params::new().forgetting(Forgetting::Discount { gamma: 0.9 })],
+//! };
+//! let outcome = experiment.run(|_| {})?;
+//! // The paper's claim: the desired extremes find both boxes (75 and 425).
+//! assert!(outcome.runs[0].checks.desired_extremes_error < 15.0);
+//! # Ok::<(), anyhow::Error>(())
+//! ```
+
+#![deny(missing_docs)]
+#![deny(missing_debug_implementations)]
+
+pub mod compare;
+pub mod koala;
+pub mod plot;
+pub mod study;

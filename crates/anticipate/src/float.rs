@@ -50,6 +50,8 @@ pub trait Float:
     fn ln(self) -> Self;
     /// ln(1 + self), accurate near 0.
     fn ln_1p(self) -> Self;
+    /// Square root.
+    fn sqrt(self) -> Self;
     /// Neither infinite nor NaN.
     fn is_finite(self) -> bool;
     /// NaN.
@@ -61,7 +63,7 @@ pub trait Float:
 }
 
 macro_rules! impl_float {
-    ($t:ty, $exp:path, $ln:path, $ln1p:path, $zero:expr, $min:expr, $max:expr) => {
+    ($t:ty, $exp:path, $ln:path, $ln1p:path, $sqrt:path, $zero:expr, $min:expr, $max:expr) => {
         impl Float for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
@@ -82,6 +84,10 @@ macro_rules! impl_float {
             #[inline]
             fn ln_1p(self) -> Self {
                 $ln1p(self)
+            }
+            #[inline]
+            fn sqrt(self) -> Self {
+                $sqrt(self)
             }
             #[inline]
             fn is_finite(self) -> bool {
@@ -110,6 +116,7 @@ impl_float!(
     libm::expf,
     libm::logf,
     libm::log1pf,
+    libm::sqrtf,
     -104.0,
     1e-30,
     1e30
@@ -119,6 +126,7 @@ impl_float!(
     libm::exp,
     libm::log,
     libm::log1p,
+    libm::sqrt,
     -746.0,
     1e-200,
     1e200

@@ -97,6 +97,7 @@ mod error;
 mod extremum;
 mod float;
 mod forgetting;
+mod many;
 mod mean;
 pub mod naive;
 mod normalizer;
@@ -111,6 +112,7 @@ pub use error::Error;
 pub use extremum::ExtremumMemory;
 pub use float::Float;
 pub use forgetting::Forgetting;
+pub use many::{Anticipation, Kind, ManyParams, ManyRewards};
 pub use mean::SoftmaxMean;
 pub use spectrum::Spectrum;
 

@@ -88,6 +88,14 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
         eta
     }
 
+    /// Forgets every sample and takes a new scale, keeping the storage (no allocation).
+    pub(crate) fn reset(&mut self, scale: f64) {
+        self.scale = F::from_f64(scale);
+        self.lead = F::ZERO;
+        self.mass = F::ZERO;
+        self.samples = 0;
+    }
+
     pub(crate) fn rule(&self) -> Rule<F> {
         self.rule
     }

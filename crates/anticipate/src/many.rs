@@ -1,0 +1,789 @@
+//! As many rewards and punishments as there are: successive detections of desired and
+//! avoided sensations (the paper's Fig. 12), each kept as a sensation *vector* with its
+//! reward level.
+//!
+//! # The algorithm
+//!
+//! The paper's conclusion: "using successive detections of desired and avoided rewards,
+//! robots can anticipate as many rewards as we want" (Fig. 12). Its Figs. 5–6 show why the
+//! forgetting mean moves from one local maximum to the next: each time it leaves one, that
+//! one was a desired sensation. Here the detections are made explicit, one after the other,
+//! along the agent's own trajectory:
+//!
+//! 1. **Smoothing.** The sensation and the reward are smoothed together by the same
+//!    primitive with k = 0 (the plain mean of eqs. (2)–(3)) and a short leaky memory
+//!    (`smoothing` = γ_s, the `Discount` rule): reward noise then cannot make excursions,
+//!    and since both are smoothed alike, a smoothed reward stays paired with the smoothed
+//!    sensation it was received at.
+//! 2. **Alternating detection.** While the smoothed reward climbs, a *desired* candidate
+//!    (eq. (4), k > 0, no forgetting, restarted at each switch) follows the sensation of
+//!    the best reward of the climb, and its level (the same weighted mean of the reward).
+//!    Once the reward has fallen by `prominence` below that level *and* below half-way down
+//!    to the level the climb started from, the peak is detected; an *avoided* candidate
+//!    (k < 0) then follows the descent to its trough in the same way, and so on: a
+//!    hysteresis on the reward, with the paper's weighted means as the read-out of each
+//!    extreme.
+//! 3. **Keeping what is worth it.** A peak at least `prominence` above the typical reward
+//!    is an anticipated *reward*; a trough at least `prominence` below it an anticipated
+//!    *punishment*. The typical reward is the running median of the smoothed reward (a
+//!    stochastic-approximation estimate, Robbins & Monro 1951: a step towards each new
+//!    value of 8·`prominence`·dt/(8 + t)), so that a background of −1 per step, with goals
+//!    at 0, makes the goals rewards. A mean would do worse: rewards that occupy much of the time lift it.
+//!    Dips at the typical level are detected but not kept. Where rewards cover more than
+//!    half of the time (a corridor dense with bumps), the dips between them fall below the
+//!    median and are kept as weak punishments, as the paper's avoided sensation marks the
+//!    space between its two boxes (Fig. 10).
+//! 4. **Merging by the bump's width.** Each detection estimates the width σ of its bump
+//!    from the half-height fall (the sensation moved by d while the reward fell to a share
+//!    q of its height above the start: σ = d / √(−2 ln q), exact for a Gaussian profile
+//!    along a straight path, whatever the offset of the path from the centre). A detection
+//!    of level h joins an entry of level H (heights above the typical reward) when their
+//!    distance is at most σ·(`merge_widths` + √(2 ln(H/h))): the second term is how far
+//!    from the centre a graze of level h can be on a bump of height H. Joining is eq. (4)
+//!    again, with the detection's level as the key and k as the scale: the entry moves to
+//!    the strongest detection, and averages detections of equal level (two passes over one
+//!    peak under sensor noise).
+//! 5. **Memory.** A fixed capacity `N`; when it is full, a new entry replaces the weakest
+//!    one if it is stronger. Entries that are not confirmed again are kept (the paper's
+//!    point: remember what is not recent), with the time they were last confirmed;
+//!    `forget_after` drops those older than that.
+//!
+//! Where this departs from the text: the paper finds extremes of the forgetting means by
+//! eq. (7) per component, which in two dimensions pairs coordinates that never occurred
+//! together; here each extreme is the weighted mean of whole sensation vectors, and the
+//! forgetting of eq. (6) is replaced by the explicit restart of a candidate at each switch.
+
+use crate::{check, Error, Float, Forgetting, SoftmaxMean};
+
+/// An anticipated reward (a sensation to reach) or punishment (one to avoid).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Kind {
+    /// A peak of the reward: a desired sensation.
+    Reward,
+    /// A trough of the reward: an avoided sensation.
+    Punishment,
+}
+
+impl Kind {
+    /// `"reward"` or `"punishment"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Reward => "reward",
+            Kind::Punishment => "punishment",
+        }
+    }
+
+    /// +1 for a reward, −1 for a punishment: the sign of its k.
+    fn sign(self) -> f64 {
+        match self {
+            Kind::Reward => 1.0,
+            Kind::Punishment => -1.0,
+        }
+    }
+}
+
+/// Parameters of [`ManyRewards`], checked by [`ManyParams::build`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[non_exhaustive]
+pub struct ManyParams {
+    /// k > 0, default 400 (the paper's): the scale of the weights e^{±k·r} of the desired
+    /// and avoided candidates, and of the detections merged into an entry.
+    pub k: f64,
+    /// Reward units, > 0, default 0.1: how far the reward must fall after a peak (rise
+    /// after a trough) for it to count, and how far from the typical reward a peak or trough
+    /// must be to be kept. Below the smoothed reward noise it would count noise.
+    pub prominence: f64,
+    /// γ_s ∈ (0, 1), default 0.7: the leaky memory that smooths sensation and reward (a
+    /// sample's weight falls by γ_s per unit of time). Larger smooths more and lags more.
+    pub smoothing: f64,
+    /// The slack, in estimated bump widths, within which two detections of equal level are
+    /// one entry: a number > 0, default 1.
+    pub merge_widths: f64,
+    /// Entries not confirmed for longer than this (in units of time, the sum of the
+    /// durations) are forgotten: a number > 0, default +∞ (never).
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_scale"))]
+    pub forget_after: f64,
+}
+
+impl Default for ManyParams {
+    fn default() -> Self {
+        ManyParams {
+            k: 400.0,
+            prominence: 0.1,
+            smoothing: 0.7,
+            merge_widths: 1.0,
+            forget_after: f64::INFINITY,
+        }
+    }
+}
+
+impl ManyParams {
+    /// The defaults (see each field).
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Sets k.
+    pub fn k(mut self, k: f64) -> Self {
+        self.k = k;
+        self
+    }
+
+    /// Sets the prominence.
+    pub fn prominence(mut self, prominence: f64) -> Self {
+        self.prominence = prominence;
+        self
+    }
+
+    /// Sets the smoothing γ_s.
+    pub fn smoothing(mut self, smoothing: f64) -> Self {
+        self.smoothing = smoothing;
+        self
+    }
+
+    /// Sets the merge slack, in widths.
+    pub fn merge_widths(mut self, merge_widths: f64) -> Self {
+        self.merge_widths = merge_widths;
+        self
+    }
+
+    /// Sets the time after which an unconfirmed entry is forgotten.
+    pub fn forget_after(mut self, forget_after: f64) -> Self {
+        self.forget_after = forget_after;
+        self
+    }
+
+    /// Checks every parameter; errors name it and its value.
+    pub fn validate(self) -> Result<ManyParams, Error> {
+        let bad = |name, value, expected| Error::InvalidParameter {
+            name,
+            value,
+            expected,
+        };
+        if !(self.k > 0.0 && self.k.is_finite()) {
+            return Err(bad("k", self.k, "a finite number > 0"));
+        }
+        if !(self.prominence > 0.0 && self.prominence.is_finite()) {
+            return Err(bad("prominence", self.prominence, "a finite number > 0"));
+        }
+        if !(self.smoothing > 0.0 && self.smoothing < 1.0) {
+            return Err(bad("smoothing", self.smoothing, "a number in (0, 1)"));
+        }
+        if !(self.merge_widths > 0.0 && self.merge_widths.is_finite()) {
+            return Err(bad(
+                "merge_widths",
+                self.merge_widths,
+                "a finite number > 0",
+            ));
+        }
+        if !(self.forget_after > 0.0) {
+            return Err(bad(
+                "forget_after",
+                self.forget_after,
+                "a number > 0 (+∞ allowed)",
+            ));
+        }
+        Ok(self)
+    }
+
+    /// Checks the parameters and builds a learner of capacity `N` whose sensations have
+    /// `storage.len()` components.
+    pub fn build<F: Float, V, const N: usize>(
+        self,
+        storage: V,
+    ) -> Result<ManyRewards<F, V, N>, Error>
+    where
+        V: AsRef<[F]> + AsMut<[F]> + Clone,
+    {
+        let p = self.validate()?;
+        let smooth = Forgetting::Discount { gamma: p.smoothing };
+        Ok(ManyRewards {
+            params: p,
+            smooth_s: SoftmaxMean::new(0.0, smooth, storage.clone())?,
+            smooth_r: SoftmaxMean::new(0.0, smooth, [F::ZERO])?,
+            typical: F::ZERO,
+            climbing: true,
+            place: SoftmaxMean::new(p.k, Forgetting::NONE, storage.clone())?,
+            level: SoftmaxMean::new(p.k, Forgetting::NONE, [F::ZERO])?,
+            start_level: F::ZERO,
+            extreme: F::ZERO,
+            extreme_time: F::ZERO,
+            clock: F::ZERO,
+            pending: None,
+            entries: core::array::from_fn(|_| Anticipation::empty(p.k, storage.clone())),
+            scratch: storage,
+        })
+    }
+}
+
+/// One anticipated reward or punishment.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "F: Float + serde::Serialize, V: serde::Serialize",
+        deserialize = "F: Float + serde::Deserialize<'de>, V: serde::Deserialize<'de>"
+    ))
+)]
+pub struct Anticipation<F, V> {
+    /// Whether the slot holds an entry (slots are allocated once, when the learner is built).
+    used: bool,
+    kind: Kind,
+    /// The detections' sensations, weighted by e^{±k·level} (eq. (4)).
+    place: SoftmaxMean<F, V>,
+    /// The detections' [level, width], weighted the same way.
+    level: SoftmaxMean<F, [F; 2]>,
+    weight: F,
+    visits: u64,
+    last_seen: F,
+}
+
+impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipation<F, V> {
+    fn empty(k: f64, storage: V) -> Self {
+        Anticipation {
+            used: false,
+            kind: Kind::Reward,
+            place: SoftmaxMean::new(k, Forgetting::NONE, storage).expect("k was checked"),
+            level: SoftmaxMean::new(k, Forgetting::NONE, [F::ZERO; 2]).expect("k was checked"),
+            weight: F::ZERO,
+            visits: 0,
+            last_seen: F::ZERO,
+        }
+    }
+
+    /// Makes the slot a new entry, of the detection `m` at `x`.
+    fn start(&mut self, k: f64, x: &[F], m: &Measured<F>) {
+        self.used = true;
+        self.kind = m.kind;
+        let k = k * m.kind.sign();
+        self.place.reset(k);
+        self.level.reset(k);
+        self.weight = F::ZERO;
+        self.visits = 0;
+        self.last_seen = m.time;
+        self.confirm(x, m);
+    }
+
+    /// One more detection: eq. (4) with the detection's level as the key.
+    fn confirm(&mut self, x: &[F], m: &Measured<F>) {
+        self.place.update_unchecked(x, m.level, F::ONE, F::ONE);
+        self.level
+            .update_unchecked(&[m.level, m.width], m.level, F::ONE, F::ONE);
+        self.weight = self.weight + m.height;
+        self.visits += 1;
+        if m.time > self.last_seen {
+            self.last_seen = m.time;
+        }
+    }
+
+    /// Takes in the evidence of a weaker entry of the same bump, which then goes: the
+    /// stronger one's place and level stand (eq. (4) at k = 400 would give the weaker
+    /// detections no weight next to them).
+    fn absorb(&mut self, other: &mut Self) {
+        self.weight = self.weight + other.weight;
+        self.visits += other.visits;
+        if other.last_seen > self.last_seen {
+            self.last_seen = other.last_seen;
+        }
+        other.used = false;
+    }
+
+    /// A reward or a punishment.
+    pub fn kind(&self) -> Kind {
+        self.kind
+    }
+
+    /// Where it is: the sensation to reach (or avoid).
+    pub fn sensation(&self) -> &[F] {
+        self.place.mean()
+    }
+
+    /// Its reward level, in the reward's units.
+    pub fn reward(&self) -> F {
+        self.level.mean()[0]
+    }
+
+    /// The width σ of its bump, in sensation units, as estimated from the detections.
+    pub fn width(&self) -> F {
+        self.level.mean()[1]
+    }
+
+    /// The evidence for it: the sum over its detections of their height above the
+    /// typical reward (below, for a punishment).
+    pub fn weight(&self) -> F {
+        self.weight
+    }
+
+    /// How many detections confirmed it.
+    pub fn visits(&self) -> u64 {
+        self.visits
+    }
+
+    /// The time it was last confirmed (the sum of the durations up to that detection's
+    /// best sample; with durations of 1, the sample's index from 0).
+    pub fn last_seen(&self) -> F {
+        self.last_seen
+    }
+}
+
+/// Many anticipated rewards and punishments, up to `N` of them, each a sensation vector with
+/// its reward level (see the module docs for the algorithm).
+///
+/// ```
+/// use anticipate::{Kind, ManyParams};
+///
+/// // A corridor with four rewards of different sizes, swept back and forth.
+/// let bumps = [(60.0, 1.0), (190.0, 0.5), (320.0, 0.8), (450.0, 0.35)];
+/// let mut learner = ManyParams::new().build::<f64, _, 16>([0.0])?;
+/// for t in 0..800 {
+///     let phase = (t * 5) % 1000;
+///     let s = if phase <= 500 { phase } else { 1000 - phase } as f64;
+///     let r: f64 = bumps
+///         .iter()
+///         .map(|&(c, h)| h * (-0.5 * ((s - c) / 20.0_f64).powi(2)).exp())
+///         .fold(0.0, f64::max);
+///     learner.update(&[s], r)?;
+/// }
+/// let found: Vec<f64> = learner.ranked(Kind::Reward).map(|a| a.sensation()[0]).collect();
+/// assert_eq!(found.len(), 4);
+/// assert!((found[0] - 60.0).abs() < 10.0); // the largest first
+/// # Ok::<(), anticipate::Error>(())
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "F: Float + serde::Serialize, V: serde::Serialize",
+        deserialize = "F: Float + serde::Deserialize<'de>, V: serde::Deserialize<'de>"
+    ))
+)]
+pub struct ManyRewards<F, V, const N: usize> {
+    params: ManyParams,
+    smooth_s: SoftmaxMean<F, V>,
+    smooth_r: SoftmaxMean<F, [F; 1]>,
+    /// The typical reward: the running median of the smoothed reward.
+    typical: F,
+    /// Looking for a peak (desired candidate) or a trough (avoided candidate).
+    climbing: bool,
+    place: SoftmaxMean<F, V>,
+    level: SoftmaxMean<F, [F; 1]>,
+    /// The level of the extreme before this one (the trough a climb started from).
+    start_level: F,
+    /// The exact best (worst) smoothed reward of the current candidate, and when it was.
+    extreme: F,
+    extreme_time: F,
+    clock: F,
+    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array"))]
+    entries: [Anticipation<F, V>; N],
+    /// A detected extreme waiting for its width to be measured; its place is `scratch`.
+    pending: Option<Detection<F>>,
+    /// Room for one sensation, so that no update allocates.
+    scratch: V,
+}
+
+/// A detection with its width measured, as it joins an entry.
+struct Measured<F> {
+    kind: Kind,
+    level: F,
+    width: F,
+    /// |level − typical reward|.
+    height: F,
+    time: F,
+}
+
+/// An extreme detected but not yet measured.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+struct Detection<F> {
+    kind: Kind,
+    level: F,
+    /// The level of the extreme before it: the bottom of its bump.
+    base: F,
+    time: F,
+}
+
+impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F, V, N> {
+    /// Learns one sample of duration 1. On error nothing has changed.
+    pub fn update(&mut self, sensation: &[F], reward: F) -> Result<(), Error> {
+        self.update_dt(sensation, reward, F::ONE)
+    }
+
+    /// Learns one sample that lasted `dt > 0`. On error nothing has changed.
+    pub fn update_dt(&mut self, sensation: &[F], reward: F, dt: F) -> Result<(), Error> {
+        check::sensation(sensation, self.dim())?;
+        check::reward(reward)?;
+        check::duration(dt)?;
+        let decay = self.smooth_r.rule().decay(dt);
+        self.smooth_s
+            .update_unchecked(sensation, F::ZERO, dt, decay);
+        self.smooth_r
+            .update_unchecked(&[reward], F::ZERO, dt, decay);
+        self.clock = self.clock + dt;
+        let r = self.smooth_r.mean()[0];
+        if self.place.samples() == 0 {
+            self.typical = r;
+            self.start_level = r;
+            self.restart(r, dt);
+        } else {
+            self.follow(r, dt);
+            self.follow_median(r, dt);
+        }
+        self.forget();
+        Ok(())
+    }
+
+    /// Feeds the current candidate, or detects its extreme and starts the next one; then
+    /// measures the width of a detected extreme whose fall has reached half its height.
+    fn follow(&mut self, r: F, dt: F) {
+        let level = self.level.mean()[0];
+        let p = F::from_f64(self.params.prominence);
+        let passed = if self.climbing {
+            r <= level - p
+        } else {
+            r >= level + p
+        };
+        if passed {
+            if self.pending.is_some() {
+                // The next extreme came before the fall reached half height (two bumps close
+                // together): the width is measured down to this extreme instead.
+                let d = distance(self.scratch.as_ref(), self.place.mean());
+                self.settle(d, level);
+            }
+            self.detect(level);
+            self.climbing = !self.climbing;
+            self.start_level = level;
+            self.restart(r, dt);
+        } else {
+            let x = self.smooth_s.mean();
+            self.place.update_unchecked(x, r, dt, F::ONE);
+            self.level.update_unchecked(&[r], r, dt, F::ONE);
+            let better = if self.climbing {
+                r > self.extreme
+            } else {
+                r < self.extreme
+            };
+            if better {
+                self.extreme = r;
+                self.extreme_time = self.clock;
+            }
+        }
+        if let Some(d) = &self.pending {
+            let mid = half(d.level, d.base);
+            let fallen = match d.kind {
+                Kind::Reward => r <= mid,
+                Kind::Punishment => r >= mid,
+            };
+            if fallen {
+                let dist = distance(self.scratch.as_ref(), self.smooth_s.mean());
+                self.settle(dist, r);
+            }
+        }
+    }
+
+    /// The streaming median: a step towards each new value, never past it, shrinking like
+    /// 1/t (the Robbins–Monro schedule) so that it settles on the median of the whole run,
+    /// as eq. (2) settles on its mean.
+    fn follow_median(&mut self, r: F, dt: F) {
+        let p = F::from_f64(self.params.prominence);
+        let eight = F::from_f64(8.0);
+        let step = p * eight / (eight + self.clock) * dt;
+        let t = self.typical;
+        self.typical = if r > t {
+            if t + step < r {
+                t + step
+            } else {
+                r
+            }
+        } else if t - step > r {
+            t - step
+        } else {
+            r
+        };
+    }
+
+    /// Starts a candidate of the current direction at the current sample.
+    fn restart(&mut self, r: F, dt: F) {
+        let k = self.params.k * if self.climbing { 1.0 } else { -1.0 };
+        // Same storage, new scale: the candidate forgets the previous extreme.
+        self.place.reset(k);
+        self.level.reset(k);
+        self.place
+            .update_unchecked(self.smooth_s.mean(), r, dt, F::ONE);
+        self.level.update_unchecked(&[r], r, dt, F::ONE);
+        self.extreme = r;
+        self.extreme_time = self.clock;
+    }
+
+    /// The extreme of the candidate is passed: if it stands out from the typical reward,
+    /// it waits (in `pending`, its place in `scratch`) for its width to be measured.
+    fn detect(&mut self, level: F) {
+        let typical = self.typical;
+        let p = F::from_f64(self.params.prominence);
+        let kind = if self.climbing {
+            Kind::Reward
+        } else {
+            Kind::Punishment
+        };
+        let stands_out = match kind {
+            Kind::Reward => level >= typical + p,
+            Kind::Punishment => level <= typical - p,
+        };
+        if stands_out {
+            self.scratch.as_mut().copy_from_slice(self.place.mean());
+            self.pending = Some(Detection {
+                kind,
+                level,
+                base: self.start_level,
+                time: self.extreme_time,
+            });
+        }
+    }
+
+    /// The pending detection's width, from the distance `d` over which the reward went from
+    /// its level to `now` (for a Gaussian profile above the base, `now − base = (level −
+    /// base)·e^{−d²/2σ²}`); then it joins its entry, or makes one.
+    fn settle(&mut self, d: F, now: F) {
+        let Some(det) = self.pending.take() else {
+            return;
+        };
+        let span = det.level - det.base;
+        let q = if span == F::ZERO {
+            F::ZERO
+        } else {
+            (now - det.base) / span
+        };
+        let q = clamp(q, F::from_f64(0.01), F::from_f64(0.99));
+        let width = d / (-(F::ONE + F::ONE) * q.ln()).sqrt();
+        let typical = self.typical;
+        let m = Measured {
+            kind: det.kind,
+            level: det.level,
+            width,
+            height: abs(det.level - typical),
+            time: det.time,
+        };
+        match self.nearest(m.kind, m.height, width, typical, None) {
+            Some(i) => {
+                self.entries[i].confirm(self.scratch.as_ref(), &m);
+                self.merge_around(i, typical);
+            }
+            None => {
+                if let Some(i) = self.free_slot(m.height, typical) {
+                    self.entries[i].start(self.params.k, self.scratch.as_ref(), &m);
+                }
+            }
+        }
+    }
+
+    /// An entry that moved (towards the centre of its bump) may now be within the radius of
+    /// another entry of the same bump, made by earlier grazes: the weaker joins the stronger.
+    fn merge_around(&mut self, i: usize, typical: F) {
+        let e = &self.entries[i];
+        let (kind, height, width) = (e.kind, abs(e.reward() - typical), e.width());
+        self.scratch.as_mut().copy_from_slice(e.sensation());
+        while let Some(j) = self.nearest(kind, height, width, typical, Some(i)) {
+            let (a, b) = if i < j {
+                let (lo, hi) = self.entries.split_at_mut(j);
+                (&mut lo[i], &mut hi[0])
+            } else {
+                let (lo, hi) = self.entries.split_at_mut(i);
+                (&mut hi[0], &mut lo[j])
+            };
+            let (strong, weak) = if abs(b.reward() - typical) > abs(a.reward() - typical) {
+                (b, a)
+            } else {
+                (a, b)
+            };
+            strong.absorb(weak);
+            if !self.entries[i].used {
+                return;
+            }
+        }
+    }
+
+    /// The entry of this kind that a detection of `height` and `width` at `self.scratch`
+    /// belongs to, if any: the closest within the radius its bump predicts (`except` one).
+    fn nearest(
+        &self,
+        kind: Kind,
+        height: F,
+        width: F,
+        typical: F,
+        except: Option<usize>,
+    ) -> Option<usize> {
+        let slack = F::from_f64(self.params.merge_widths);
+        let mut best: Option<(usize, F)> = None;
+        for (i, e) in self.entries.iter().enumerate() {
+            if !e.used || e.kind != kind || except == Some(i) {
+                continue;
+            }
+            let other = abs(e.reward() - typical);
+            let (hi, lo) = if other > height {
+                (other, height)
+            } else {
+                (height, other)
+            };
+            let graze = if lo > F::ZERO {
+                ((F::ONE + F::ONE) * (hi / lo).ln()).sqrt()
+            } else {
+                F::INFINITY
+            };
+            let w = if e.width() > width { e.width() } else { width };
+            let radius = w * (slack + graze);
+            let d = distance(e.sensation(), self.scratch.as_ref());
+            if d <= radius && best.map_or(true, |(_, b)| d < b) {
+                best = Some((i, d));
+            }
+        }
+        best.map(|(i, _)| i)
+    }
+
+    /// A free slot for a new entry of `height`, or the weakest entry's if it is weaker.
+    fn free_slot(&self, height: F, typical: F) -> Option<usize> {
+        if let Some(i) = self.entries.iter().position(|e| !e.used) {
+            return Some(i);
+        }
+        let mut weakest: Option<(usize, F)> = None;
+        for (i, e) in self.entries.iter().enumerate() {
+            let s = abs(e.reward() - typical);
+            if weakest.map_or(true, |(_, b)| s < b) {
+                weakest = Some((i, s));
+            }
+        }
+        weakest.filter(|&(_, s)| height > s).map(|(i, _)| i)
+    }
+
+    /// Drops the entries not confirmed within `forget_after`.
+    fn forget(&mut self) {
+        let limit = self.params.forget_after;
+        if limit.is_finite() {
+            let now = self.clock.to_f64();
+            for e in &mut self.entries {
+                if e.used && now - e.last_seen.to_f64() > limit {
+                    e.used = false;
+                }
+            }
+        }
+    }
+}
+
+impl<F: Float, V: AsRef<[F]> + AsMut<[F]>, const N: usize> ManyRewards<F, V, N> {
+    /// The parameters it was built with.
+    pub fn params(&self) -> ManyParams {
+        self.params
+    }
+
+    /// Number of components of a sensation.
+    pub fn dim(&self) -> usize {
+        self.smooth_s.dim()
+    }
+
+    /// Samples learned so far.
+    pub fn samples(&self) -> u64 {
+        self.smooth_s.samples()
+    }
+
+    /// The typical reward: the running median of the smoothed reward; 0 before any.
+    pub fn typical_reward(&self) -> F {
+        self.typical
+    }
+
+    /// How many rewards and punishments it anticipates now.
+    pub fn len(&self) -> usize {
+        self.entries.iter().filter(|e| e.used).count()
+    }
+
+    /// Whether it anticipates nothing yet.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Every entry, in no particular order.
+    pub fn entries(&self) -> impl Iterator<Item = &Anticipation<F, V>> {
+        self.entries.iter().filter(|e| e.used)
+    }
+
+    /// The entries of one kind, the most extreme first: rewards from the highest level,
+    /// punishments from the lowest. No allocation.
+    pub fn ranked(&self, kind: Kind) -> impl Iterator<Item = &Anticipation<F, V>> {
+        let mut order: [usize; N] = core::array::from_fn(|i| i);
+        let mut n = 0;
+        for i in 0..N {
+            if self.entries[i].used && self.entries[i].kind == kind {
+                order[n] = i;
+                n += 1;
+            }
+        }
+        let key = |i: usize| {
+            let r = self.entries[i].reward();
+            if kind == Kind::Reward {
+                -r
+            } else {
+                r
+            }
+        };
+        // Insertion sort: N is small, and it needs no allocation.
+        for a in 1..n {
+            let mut b = a;
+            while b > 0 && key(order[b]) < key(order[b - 1]) {
+                order.swap(b, b - 1);
+                b -= 1;
+            }
+        }
+        order.into_iter().take(n).map(move |i| &self.entries[i])
+    }
+}
+
+fn abs<F: Float>(x: F) -> F {
+    if x < F::ZERO {
+        -x
+    } else {
+        x
+    }
+}
+
+fn half<F: Float>(a: F, b: F) -> F {
+    a / (F::ONE + F::ONE) + b / (F::ONE + F::ONE)
+}
+
+fn clamp<F: Float>(x: F, lo: F, hi: F) -> F {
+    if x < lo {
+        lo
+    } else if x > hi {
+        hi
+    } else {
+        x
+    }
+}
+
+/// Euclidean distance, scaled by the largest difference so that it is finite for any finite
+/// vectors (the squares of 1e200 would overflow).
+fn distance<F: Float>(a: &[F], b: &[F]) -> F {
+    let mut m = F::ZERO;
+    for (&x, &y) in a.iter().zip(b) {
+        let d = abs(x / (F::ONE + F::ONE) - y / (F::ONE + F::ONE));
+        if d > m {
+            m = d;
+        }
+    }
+    if m == F::ZERO {
+        return F::ZERO;
+    }
+    let mut sum = F::ZERO;
+    for (&x, &y) in a.iter().zip(b) {
+        let d = (x / (F::ONE + F::ONE) - y / (F::ONE + F::ONE)) / m;
+        sum = sum + d * d;
+    }
+    // The halves keep x − y finite; the factor 2 is put back at the end, finite unless the
+    // distance itself exceeds the type's range, where it saturates.
+    let out = m * sum.sqrt() * (F::ONE + F::ONE);
+    if out.is_finite() {
+        out
+    } else {
+        F::from_f64(f64::MAX)
+    }
+}

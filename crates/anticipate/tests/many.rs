@@ -1,0 +1,401 @@
+//! Many rewards and punishments (`ManyRewards`): the targets of issue 10 on streams made
+//! here, seeded (a PCG-style generator and Box–Muller, so the test depends on no crate).
+
+use anticipate::{Kind, ManyParams, ManyRewards};
+
+/// A small seeded generator: uniform in (0, 1) and standard normal.
+struct Noise(u64);
+
+impl Noise {
+    fn uniform(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((self.0 >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+
+    fn normal(&mut self) -> f64 {
+        let (a, b) = (self.uniform(), self.uniform());
+        (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
+    }
+}
+
+/// Gaussian bumps of width 20: the largest positive plus the most negative at each point,
+/// so that punishments exist beside rewards.
+fn reward(bumps: &[(&[f64], f64)], x: &[f64]) -> f64 {
+    let (mut pos, mut neg) = (0.0f64, 0.0f64);
+    for (c, h) in bumps {
+        let d2: f64 = c.iter().zip(x).map(|(a, b)| (a - b).powi(2)).sum();
+        let v = h * (-0.5 * d2 / 400.0).exp();
+        pos = pos.max(v);
+        neg = neg.min(v);
+    }
+    pos + neg
+}
+
+/// The robot's sweep over 0–500 at 2.5 a step, starting at `start` heading down.
+fn corridor(
+    bumps: &[(&[f64], f64)],
+    steps: usize,
+    start: f64,
+    sensor_noise: f64,
+    reward_noise: f64,
+    seed: u64,
+) -> ManyRewards<f64, [f64; 1], 16> {
+    let mut learner = ManyParams::new().build::<f64, _, 16>([0.0]).unwrap();
+    let mut noise = Noise(seed);
+    let (mut pos, mut dir) = (start, -1.0);
+    for _ in 0..steps {
+        pos += 2.5 * dir;
+        if pos <= 0.0 {
+            pos = -pos;
+            dir = 1.0;
+        }
+        if pos >= 500.0 {
+            pos = 1000.0 - pos;
+            dir = -1.0;
+        }
+        let r = reward(bumps, &[pos]) + reward_noise * noise.normal();
+        learner
+            .update(&[pos + sensor_noise * noise.normal()], r)
+            .unwrap();
+    }
+    learner
+}
+
+/// The entries the issue's read-out counts: |reward| ≥ 0.2.
+fn read_out<const N: usize>(l: &ManyRewards<f64, [f64; 1], N>, kind: Kind) -> Vec<(f64, f64)> {
+    l.ranked(kind)
+        .filter(|a| a.reward().abs() >= 0.2)
+        .map(|a| (a.sensation()[0], a.reward()))
+        .collect()
+}
+
+/// Every bump found within `tol`, with at least half its height, and nothing else.
+fn finds_exactly(found: &[(f64, f64)], bumps: &[(f64, f64)], tol: f64) -> bool {
+    found.len() == bumps.len()
+        && bumps.iter().all(|&(c, h)| {
+            found
+                .iter()
+                .any(|&(s, r)| (s - c).abs() <= tol && r.abs() >= 0.5 * h.abs())
+        })
+}
+
+#[test]
+fn one_pass_over_each_reward_is_enough_in_one_dimension() {
+    // Start at 500 heading down: each box is passed once in 200 steps.
+    let bumps: [(&[f64], f64); 2] = [(&[75.0], 1.0), (&[425.0], 1.0)];
+    let l = corridor(&bumps, 200, 500.0, 2.0, 0.01, 1);
+    let found = read_out(&l, Kind::Reward);
+    assert!(
+        finds_exactly(&found, &[(75.0, 1.0), (425.0, 1.0)], 10.0),
+        "{found:?}"
+    );
+}
+
+#[test]
+fn the_four_rewards_of_the_corridor_on_every_seed() {
+    let bumps: [(&[f64], f64); 4] = [
+        (&[60.0], 1.0),
+        (&[190.0], 0.5),
+        (&[320.0], 0.8),
+        (&[450.0], 0.35),
+    ];
+    let truth = [(60.0, 1.0), (190.0, 0.5), (320.0, 0.8), (450.0, 0.35)];
+    for seed in 1..=10 {
+        for reward_noise in [0.01, 0.05] {
+            let l = corridor(&bumps, 4000, 250.0, 2.0, reward_noise, seed);
+            let found = read_out(&l, Kind::Reward);
+            assert!(
+                finds_exactly(&found, &truth, 15.0),
+                "seed {seed}, noise {reward_noise}: {found:?}"
+            );
+            // The dips between them are at the background, not punishments worth reading.
+            assert!(read_out(&l, Kind::Punishment).is_empty(), "seed {seed}");
+            // Highest first.
+            assert!(found.windows(2).all(|w| w[0].1 >= w[1].1));
+        }
+    }
+}
+
+#[test]
+fn rewards_and_punishments_in_a_corridor() {
+    let bumps: [(&[f64], f64); 3] = [(&[100.0], 1.0), (&[250.0], -1.0), (&[400.0], 0.6)];
+    for seed in 1..=5 {
+        let l = corridor(&bumps, 2000, 0.0, 2.0, 0.02, seed);
+        let rewards = read_out(&l, Kind::Reward);
+        let punishments = read_out(&l, Kind::Punishment);
+        assert!(
+            finds_exactly(&rewards, &[(100.0, 1.0), (400.0, 0.6)], 10.0),
+            "seed {seed}: {rewards:?}"
+        );
+        assert!(
+            finds_exactly(&punishments, &[(250.0, -1.0)], 10.0),
+            "seed {seed}: {punishments:?}"
+        );
+    }
+}
+
+#[test]
+fn noise_alone_makes_no_entry() {
+    for seed in 1..=10 {
+        let l = corridor(&[], 20_000, 250.0, 2.0, 0.05, seed);
+        assert_eq!(l.len(), 0, "seed {seed}");
+    }
+}
+
+/// A point robot on a random-waypoint walk over [0, 500]², 2.5 a step.
+fn arena(
+    bumps: &[(&[f64], f64)],
+    steps: usize,
+    reward_noise: f64,
+    seed: u64,
+) -> ManyRewards<f64, [f64; 2], 16> {
+    let mut learner = ManyParams::new().build::<f64, _, 16>([0.0; 2]).unwrap();
+    let mut noise = Noise(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
+    let mut p = [250.0, 250.0];
+    let mut goal = [500.0 * noise.uniform(), 500.0 * noise.uniform()];
+    for _ in 0..steps {
+        let (dx, dy) = (goal[0] - p[0], goal[1] - p[1]);
+        let d = (dx * dx + dy * dy).sqrt();
+        if d < 2.5 {
+            goal = [500.0 * noise.uniform(), 500.0 * noise.uniform()];
+        } else {
+            p = [p[0] + 2.5 * dx / d, p[1] + 2.5 * dy / d];
+        }
+        let r = reward(bumps, &p) + reward_noise * noise.normal();
+        let s = [p[0] + 2.0 * noise.normal(), p[1] + 2.0 * noise.normal()];
+        learner.update(&s, r).unwrap();
+    }
+    learner
+}
+
+#[test]
+fn rewards_and_punishments_in_two_dimensions_as_vectors() {
+    // The issue's layout, where per-component extremes point at the punishment: rewards at
+    // (110, 390) and (400, 120), a punishment at (380, 400).
+    let bumps: [(&[f64], f64); 3] = [
+        (&[110.0, 390.0], 1.0),
+        (&[400.0, 120.0], 1.0),
+        (&[380.0, 400.0], -1.0),
+    ];
+    let mut good = 0;
+    for seed in 1..=10 {
+        let l = arena(&bumps, 20_000, 0.02, seed);
+        let near = |a: &anticipate::Anticipation<f64, [f64; 2]>, c: &[f64]| {
+            let s = a.sensation();
+            ((s[0] - c[0]).powi(2) + (s[1] - c[1]).powi(2)).sqrt() <= 20.0
+        };
+        let rewards: Vec<_> = l
+            .ranked(Kind::Reward)
+            .filter(|a| a.reward() >= 0.2)
+            .collect();
+        let punishments: Vec<_> = l
+            .ranked(Kind::Punishment)
+            .filter(|a| a.reward() <= -0.2)
+            .collect();
+        let ok = rewards.len() == 2
+            && punishments.len() == 1
+            && [&[110.0, 390.0][..], &[400.0, 120.0]]
+                .iter()
+                .all(|c| rewards.iter().any(|a| near(a, c) && a.reward() >= 0.5))
+            && near(punishments[0], &[380.0, 400.0]);
+        if ok {
+            good += 1;
+        }
+    }
+    // The issue's target: ≥ 9 of 10 seeds.
+    assert!(good >= 9, "{good}/10 seeds");
+}
+
+#[test]
+fn a_reward_no_longer_given_is_kept_with_its_last_confirmation() {
+    let bumps: [(&[f64], f64); 1] = [(&[200.0], 1.0)];
+    let mut l = corridor(&bumps, 800, 250.0, 0.0, 0.0, 1);
+    let seen = l.ranked(Kind::Reward).next().unwrap().last_seen();
+    // The sweep passes 200 for the last time at step 580 (250 → 0 → 500 → 0 → 200).
+    assert!((575.0..=590.0).contains(&seen), "{seen}");
+    // The reward stops; the robot keeps sweeping.
+    for t in 0..5000 {
+        l.update(&[(t % 500) as f64], 0.0).unwrap();
+    }
+    let kept = l.ranked(Kind::Reward).next().unwrap();
+    assert!((kept.sensation()[0] - 200.0).abs() < 5.0);
+    assert_eq!(kept.last_seen(), seen);
+
+    // With forget_after, it goes once it has not been confirmed for that long.
+    let mut forgetful = ManyParams::new()
+        .forget_after(1000.0)
+        .build::<f64, _, 4>([0.0])
+        .unwrap();
+    for t in 0..800 {
+        let phase = (t * 5 % 1000) as f64;
+        let s = if phase <= 500.0 {
+            phase
+        } else {
+            1000.0 - phase
+        };
+        forgetful.update(&[s], reward(&bumps, &[s])).unwrap();
+    }
+    assert_eq!(forgetful.len(), 1);
+    for t in 0..2000 {
+        forgetful.update(&[(t % 500) as f64], 0.0).unwrap();
+    }
+    assert_eq!(forgetful.len(), 0);
+}
+
+#[test]
+fn the_capacity_keeps_the_strongest() {
+    // Eight narrow bumps of rising height on a background of 0, a capacity of four: the
+    // four highest stay (the dips between them are at the typical reward, so not kept).
+    let centres = [30.0, 90.0, 150.0, 210.0, 270.0, 330.0, 390.0, 450.0];
+    let mut l = ManyParams::new().build::<f64, _, 4>([0.0]).unwrap();
+    for t in 0..8000 {
+        let phase = (t * 5 % 2000) as f64 / 2.0;
+        let s = if phase <= 500.0 {
+            phase
+        } else {
+            1000.0 - phase
+        };
+        let r = centres
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (0.3 + 0.1 * i as f64) * (-0.5 * ((s - c) / 8.0_f64).powi(2)).exp())
+            .fold(0.0, f64::max);
+        l.update(&[s], r).unwrap();
+    }
+    let mut kept: Vec<f64> = l.ranked(Kind::Reward).map(|a| a.sensation()[0]).collect();
+    kept.sort_by(f64::total_cmp);
+    assert_eq!(kept.len(), 4, "{kept:?}");
+    for (s, c) in kept.iter().zip(&centres[4..]) {
+        assert!((s - c).abs() < 10.0, "{kept:?}");
+    }
+}
+
+#[test]
+fn every_value_stays_finite_for_extreme_inputs() {
+    let mut l = ManyParams::new().build::<f64, _, 8>([0.0; 2]).unwrap();
+    let values = [1e300, -1e300, 0.0, 1e-300, 5e307, -5e307];
+    for (i, &a) in values.iter().cycle().take(600).enumerate() {
+        let b = values[(i * 7) % values.len()];
+        l.update_dt(
+            &[a, b],
+            values[(i * 3) % values.len()],
+            1e-3 + (i % 5) as f64,
+        )
+        .unwrap();
+        assert!(l.typical_reward().is_finite());
+        for e in l.entries() {
+            assert!(e.sensation().iter().all(|v| v.is_finite()), "{e:?}");
+            assert!(e.reward().is_finite() && e.width().is_finite() && e.weight().is_finite());
+        }
+    }
+    let mut f = ManyParams::new().build::<f32, _, 8>([0.0f32; 1]).unwrap();
+    for i in 0..600 {
+        let r = if i % 50 < 5 { 3e38f32 } else { -3e38 };
+        f.update(&[(i % 97) as f32 * 1e36], r).unwrap();
+        for e in f.entries() {
+            assert!(
+                e.sensation()[0].is_finite() && e.reward().is_finite(),
+                "{e:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn bad_input_is_refused_and_changes_nothing() {
+    let bumps: [(&[f64], f64); 1] = [(&[200.0], 1.0)];
+    let mut l = corridor(&bumps, 500, 250.0, 2.0, 0.01, 3);
+    let before = l.clone();
+    assert!(l.update(&[f64::NAN], 0.0).is_err());
+    assert!(l.update(&[1.0], f64::INFINITY).is_err());
+    assert!(l.update_dt(&[1.0], 0.0, 0.0).is_err());
+    assert!(l.update(&[1.0, 2.0], 0.0).is_err());
+    assert_eq!(l, before);
+}
+
+#[test]
+fn parameters_are_checked_by_name() {
+    let cases = [
+        (ManyParams::new().k(0.0), "k"),
+        (ManyParams::new().k(f64::INFINITY), "k"),
+        (ManyParams::new().prominence(-1.0), "prominence"),
+        (ManyParams::new().smoothing(1.0), "smoothing"),
+        (ManyParams::new().smoothing(f64::NAN), "smoothing"),
+        (ManyParams::new().merge_widths(0.0), "merge_widths"),
+        (ManyParams::new().forget_after(0.0), "forget_after"),
+    ];
+    for (p, name) in cases {
+        match p.validate() {
+            Err(anticipate::Error::InvalidParameter { name: n, .. }) => assert_eq!(n, name),
+            other => panic!("{name}: {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn irregular_durations_find_the_same_rewards() {
+    // The same sweep sampled with durations 0.5 and 1.5 in turn (positions advance by the
+    // duration): the rewards are found at the same places.
+    let bumps: [(&[f64], f64); 2] = [(&[120.0], 1.0), (&[380.0], 0.7)];
+    let mut l = ManyParams::new().build::<f64, _, 8>([0.0]).unwrap();
+    let (mut pos, mut dir, mut t) = (250.0, -1.0, 0u64);
+    while t < 3000 {
+        let dt = if t % 2 == 0 { 0.5 } else { 1.5 };
+        pos += 2.5 * dt * dir;
+        if pos <= 0.0 {
+            pos = -pos;
+            dir = 1.0;
+        }
+        if pos >= 500.0 {
+            pos = 1000.0 - pos;
+            dir = -1.0;
+        }
+        l.update_dt(&[pos], reward(&bumps, &[pos]), dt).unwrap();
+        t += 1;
+    }
+    let found = read_out(&l, Kind::Reward);
+    assert!(
+        finds_exactly(&found, &[(120.0, 1.0), (380.0, 0.7)], 10.0),
+        "{found:?}"
+    );
+}
+
+#[cfg(feature = "serde")]
+#[test]
+fn a_restored_learner_continues_bit_identically() {
+    let bumps: [(&[f64], f64); 2] = [(&[100.0], 1.0), (&[300.0], -0.8)];
+    let mut whole = ManyParams::new().build::<f64, _, 8>(vec![0.0]).unwrap();
+    let mut half = whole.clone();
+    let mut noise = Noise(9);
+    let samples: Vec<(f64, f64)> = (0..3000)
+        .map(|t| {
+            let phase = (t * 5 % 1000) as f64;
+            let s = if phase <= 500.0 {
+                phase
+            } else {
+                1000.0 - phase
+            };
+            (
+                s + 2.0 * noise.normal(),
+                reward(&bumps, &[s]) + 0.01 * noise.normal(),
+            )
+        })
+        .collect();
+    for (i, &(s, r)) in samples.iter().enumerate() {
+        whole.update(&[s], r).unwrap();
+        if i < 1234 {
+            half.update(&[s], r).unwrap();
+        }
+    }
+    let json = serde_json::to_string(&half).unwrap();
+    let mut resumed: ManyRewards<f64, Vec<f64>, 8> = serde_json::from_str(&json).unwrap();
+    assert_eq!(resumed, half);
+    for &(s, r) in &samples[1234..] {
+        resumed.update(&[s], r).unwrap();
+    }
+    assert_eq!(resumed, whole);
+    assert!(!whole.is_empty());
+}

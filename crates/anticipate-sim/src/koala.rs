@@ -1,8 +1,9 @@
 //! The robot of the paper's section 3 (Figs. 1, 9, 10).
 
+use crate::exp::exp;
+use crate::normal::standard_normal;
 use core::fmt;
 use rand::SeedableRng;
-use rand_distr::{Distribution, Normal};
 use rand_pcg::Pcg64;
 
 /// Which way the robot first moves.
@@ -181,9 +182,8 @@ impl KoalaParams {
             .iter()
             .enumerate()
             .map(|(i, &b)| {
-                self.peak
-                    * self.heights.get(i).copied().unwrap_or(1.0)
-                    * (-0.5 * ((s - b) / self.width).powi(2)).exp()
+                let z = (s - b) / self.width;
+                self.peak * self.heights.get(i).copied().unwrap_or(1.0) * exp(-0.5 * (z * z))
             })
             .fold(0.0, f64::max);
         let (lo, hi) = self.outer_boxes();
@@ -212,8 +212,6 @@ pub struct Sample {
 pub struct Koala {
     params: KoalaParams,
     rng: Pcg64,
-    sensor: Normal<f64>,
-    reward: Normal<f64>,
     t: u64,
     sweep: u64,
     position: f64,
@@ -224,11 +222,6 @@ impl Koala {
     /// A robot with these parameters and this seed.
     pub fn new(params: KoalaParams, seed: u64) -> Result<Koala, ParamError> {
         params.validate()?;
-        // validate() has checked both deviations are finite and ≥ 0, which Normal accepts.
-        let sensor = Normal::new(0.0, params.sensor_noise)
-            .map_err(|_| bad("sensor_noise", params.sensor_noise, "≥ 0"))?;
-        let reward = Normal::new(0.0, params.reward_noise)
-            .map_err(|_| bad("reward_noise", params.reward_noise, "≥ 0"))?;
         let direction = match params.heading {
             Heading::Forwards => -1.0,
             Heading::Backwards => 1.0,
@@ -236,8 +229,6 @@ impl Koala {
         Ok(Koala {
             position: params.start,
             rng: Pcg64::seed_from_u64(seed),
-            sensor,
-            reward,
             t: 0,
             sweep: 0,
             direction,
@@ -256,12 +247,15 @@ impl Iterator for Koala {
 
     fn next(&mut self) -> Option<Sample> {
         let p = &self.params;
+        // σ·z + 0 as rand_distr's Normal computed it (mean + σ·z), signed zeros included.
+        let sensor_noise = 0.0 + p.sensor_noise * standard_normal(&mut self.rng);
+        let reward_noise = 0.0 + p.reward_noise * standard_normal(&mut self.rng);
         let sample = Sample {
             t: self.t,
             sweep: self.sweep,
             position: self.position,
-            sensation: self.position + self.sensor.sample(&mut self.rng),
-            reward: p.reward_at(self.position) + self.reward.sample(&mut self.rng),
+            sensation: self.position + sensor_noise,
+            reward: p.reward_at(self.position) + reward_noise,
         };
         // Move, turning round at either end of the range (a triangle wave).
         let (near, far) = p.range;
@@ -352,6 +346,27 @@ mod tests {
         (4642993769124732570, 4555699701899353835),
         (4642960837319012610, 13793334759062681823),
     ];
+
+    /// 20 passes of two robots, as the `std_math` build of rand_distr 0.5.1 and glibc 2.36's
+    /// `exp` drew them (the maths of the recorded runs): the portable maths changed no bit.
+    #[test]
+    fn value_stability_over_twenty_passes() {
+        let fingerprint = |p: KoalaParams, seed| {
+            Koala::new(p, seed).unwrap().take(4001).fold(0_u64, |h, s| {
+                (h.rotate_left(5) ^ s.sensation.to_bits()).rotate_left(5) ^ s.reward.to_bits()
+            })
+        };
+        assert_eq!(
+            fingerprint(KoalaParams::default(), 42),
+            0xa477_129b_7e67_6b63
+        );
+        let corridor = KoalaParams {
+            boxes: vec![60.0, 190.0, 320.0, 450.0],
+            heights: vec![1.0, 0.5, 0.8, 0.35],
+            ..Default::default()
+        };
+        assert_eq!(fingerprint(corridor, 1), 0xa589_68cf_2f28_7a8e);
+    }
 
     #[test]
     fn invalid_parameters_are_named() {

@@ -4,8 +4,9 @@
 //! front of a landmark box. Its sensation S is the frontal distance reading; its reward
 //! comes from its right-hand sensor, which sees boxes on its right at S ≈ 75 and S ≈ 425
 //! (Fig. 9). [`KoalaParams`] holds every detail the paper leaves open, with defaults
-//! justified in its docs. Randomness comes only from a seeded [`rand_pcg::Pcg64`], so a run
-//! is reproducible from its seed on any platform.
+//! justified in its docs. Randomness comes only from a seeded [`rand_pcg::Pcg64`] and every
+//! function of a float comes from `libm` (the reward curve's `exp`, the normal noise's `exp`
+//! and `ln`), so a run is reproducible from its seed, to the bit, on any platform.
 //!
 //! ```
 //! use anticipate_sim::{Koala, KoalaParams};
@@ -19,6 +20,8 @@
 #![deny(missing_debug_implementations)]
 #![forbid(unsafe_code)]
 
+mod exp;
 mod koala;
+mod normal;
 
 pub use koala::{Heading, Koala, KoalaParams, ParamError, Sample};

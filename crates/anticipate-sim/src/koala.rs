@@ -73,6 +73,7 @@ impl Default for KoalaParams {
 
 /// A parameter of [`KoalaParams`] is invalid: names it, its value, and what was expected.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct ParamError {
     /// The parameter's name.
     pub name: &'static str,
@@ -92,7 +93,7 @@ impl fmt::Display for ParamError {
     }
 }
 
-impl std::error::Error for ParamError {}
+impl core::error::Error for ParamError {}
 
 fn bad(name: &'static str, value: impl fmt::Debug, expected: impl Into<String>) -> ParamError {
     ParamError {

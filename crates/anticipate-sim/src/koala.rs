@@ -23,10 +23,12 @@ pub struct KoalaParams {
     /// Sensations at which a box stands on the robot's right. Default `[75, 425]` (Fig. 9).
     pub boxes: Vec<f64>,
     /// Relative height of each box's bump, multiplying `peak`; empty (the default): all 1.
-    /// Lets a corridor hold rewards of different sizes.
+    /// Lets a corridor hold rewards of different sizes; a negative height makes its box a
+    /// punishment (see [`reward_at`](Self::reward_at) for how bumps combine).
     pub heights: Vec<f64>,
     /// Peak reward when the robot is level with a box. Default 1: the reward is the right
-    /// sensor's reading normalised to [0, 1]; with k = 400 the weights span e^{400}.
+    /// sensor's reading normalised to [0, 1]; with k = 400 the weights span e^{400}. Any
+    /// finite number; a negative peak makes every box a punishment.
     pub peak: f64,
     /// Half-width (standard deviation, in S units) of a box's reward bump. Default 20: the
     /// peaks of Fig. 9 are narrow next to the 350 units between the boxes.
@@ -168,7 +170,8 @@ impl KoalaParams {
         Ok(())
     }
 
-    /// The lowest and highest box positions: where the two desired extremes should end.
+    /// The lowest and highest box positions, punishments included: where the two desired
+    /// extremes should end when every box is a reward.
     pub fn outer_boxes(&self) -> (f64, f64) {
         let lo = self.boxes.iter().cloned().fold(f64::INFINITY, f64::min);
         let hi = self.boxes.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
@@ -176,9 +179,19 @@ impl KoalaParams {
     }
 
     /// The noiseless reward at true distance `s` (the curve of Fig. 9): a Gaussian bump of
-    /// height `peak` and deviation `width` per box, plus `behind` beyond the outer boxes.
+    /// signed height h_i = `peak`·`heights[i]` and deviation `width` per box, plus `behind`
+    /// beyond the outer boxes.
+    ///
+    /// Bumps combine as max(0, b_1, …, b_n) + min(0, b_1, …, b_n): the highest reward plus
+    /// the deepest punishment. With every h_i ≥ 0 it is the largest bump alone (the nearest
+    /// box's when heights are equal: the right-hand sensor reads the box it faces), the rule
+    /// from before punishments existed, to the bit. Punishments combine among themselves as
+    /// rewards do, and a reward and a punishment at one place cancel in part or in full. A sum
+    /// would let the tails of neighbouring bumps add up between the boxes, changing today's
+    /// rewards; the bump of largest |h_i| would jump where a reward's bump and a punishment's
+    /// cross in size.
     pub fn reward_at(&self, s: f64) -> f64 {
-        let bumps = self
+        let (reward, punishment) = self
             .boxes
             .iter()
             .enumerate()
@@ -186,10 +199,12 @@ impl KoalaParams {
                 let z = (s - b) / self.width;
                 self.peak * self.heights.get(i).copied().unwrap_or(1.0) * exp(-0.5 * (z * z))
             })
-            .fold(0.0, f64::max);
+            .fold((0.0, 0.0), |(hi, lo), bump| {
+                (f64::max(hi, bump), f64::min(lo, bump))
+            });
         let (lo, hi) = self.outer_boxes();
         let behind = s < lo - self.width || s > hi + self.width;
-        bumps + if behind { self.behind } else { 0.0 }
+        reward + punishment + if behind { self.behind } else { 0.0 }
     }
 }
 
@@ -347,6 +362,92 @@ mod tests {
         (4642993769124732570, 4555699701899353835),
         (4642960837319012610, 13793334759062681823),
     ];
+
+    /// Regression (issue 8, item 7): negative heights were accepted, then clipped to 0 by
+    /// `fold(0.0, f64::max)`, so a punishment was no reward at all.
+    #[test]
+    fn negative_heights_are_punishments() {
+        let p = KoalaParams {
+            heights: vec![1.0, -0.5],
+            ..Default::default()
+        };
+        assert!(p.validate().is_ok());
+        assert_eq!(p.reward_at(75.0), 1.0);
+        assert_eq!(p.reward_at(425.0), -0.5);
+        assert!(p.reward_at(250.0).abs() < 1e-16);
+        let all = KoalaParams {
+            peak: -2.0,
+            ..Default::default()
+        };
+        assert_eq!(all.reward_at(75.0), -2.0);
+        assert_eq!(all.reward_at(425.0), -2.0);
+        let robot = Koala::new(p, 1).unwrap();
+        let worst = robot.take(4000).map(|s| s.reward).fold(0.0, f64::min);
+        assert!(worst < -0.45, "the robot meets the punishment: {worst}");
+    }
+
+    /// max(0, b…) + min(0, b…): overlapping rewards do not add up, nor do overlapping
+    /// punishments; a reward and a punishment at one place cancel.
+    #[test]
+    fn bumps_combine_highest_reward_plus_deepest_punishment() {
+        let two = |heights: Vec<f64>| KoalaParams {
+            boxes: vec![100.0, 120.0],
+            heights,
+            ..Default::default()
+        };
+        let half_way = (-0.5_f64 * 0.5 * 0.5).exp(); // each bump 10 units = 0.5 widths away
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-15;
+        assert!(close(two(vec![1.0, 1.0]).reward_at(110.0), half_way));
+        assert!(close(two(vec![-1.0, -1.0]).reward_at(110.0), -half_way));
+        assert!(close(two(vec![1.0, -0.5]).reward_at(110.0), half_way / 2.0));
+        assert_eq!(two(vec![1.0, -1.0]).reward_at(110.0), 0.0);
+        assert_eq!(two(vec![-1.0, 1.0]).reward_at(110.0), 0.0);
+        // On the reward (the punishment one width away), and two widths past it.
+        let mixed = two(vec![1.0, -0.5]);
+        assert!(close(mixed.reward_at(100.0), 1.0 - 0.5 * (-0.5_f64).exp()));
+        assert!(close(
+            mixed.reward_at(140.0),
+            (-2.0_f64).exp() - 0.5 * (-0.5_f64).exp()
+        ));
+    }
+
+    /// Heights ≥ 0: the rule before punishments existed, `fold(0.0, f64::max)`, to the bit.
+    #[test]
+    fn non_negative_heights_keep_the_old_rule_to_the_bit() {
+        let old = |p: &KoalaParams, s: f64| {
+            let bumps = p
+                .boxes
+                .iter()
+                .enumerate()
+                .map(|(i, &b)| {
+                    let z = (s - b) / p.width;
+                    p.peak * p.heights.get(i).copied().unwrap_or(1.0) * exp(-0.5 * (z * z))
+                })
+                .fold(0.0, f64::max);
+            let (lo, hi) = p.outer_boxes();
+            bumps
+                + if s < lo - p.width || s > hi + p.width {
+                    p.behind
+                } else {
+                    0.0
+                }
+        };
+        for p in [
+            KoalaParams::default(),
+            KoalaParams {
+                boxes: vec![60.0, 190.0, 320.0, 450.0],
+                heights: vec![1.0, 0.5, 0.8, 0.0],
+                behind: -0.5,
+                width: 60.0,
+                ..Default::default()
+            },
+        ] {
+            for i in 0..=10_000 {
+                let s = -50.0 + 0.06 * i as f64;
+                assert_eq!(p.reward_at(s).to_bits(), old(&p, s).to_bits(), "S = {s}");
+            }
+        }
+    }
 
     /// 20 passes of two robots, as the `std_math` build of rand_distr 0.5.1 and glibc 2.36's
     /// `exp` drew them (the maths of the recorded runs): the portable maths changed no bit.

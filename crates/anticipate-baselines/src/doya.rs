@@ -1,18 +1,41 @@
 //! Continuous-time TD with a normalized Gaussian network (Doya 2000).
 
-/// Parameters of [`DoyaTd`].
+use crate::{check, Error};
+
+/// Parameters of [`DoyaTd`], checked by [`DoyaTd::new`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DoyaParams {
-    /// Basis centres per dimension, on a regular grid: M^D basis functions.
+    /// Basis centres per dimension, on a regular grid from `lo` to `hi`: M^D basis
+    /// functions. At least 2 (one at each end).
     pub centers: usize,
-    /// Width of each Gaussian, in units of the spacing of the centres.
+    /// Width of each Gaussian, in units of the spacing of the centres. A finite number > 0.
     pub width: f64,
-    /// τ, the time constant of the discounting: V(t) = ∫ e^{−(s−t)/τ} r(s) ds.
+    /// τ, the time constant of the discounting: V(t) = ∫ e^{−(s−t)/τ} r(s) ds. A finite
+    /// number > 0, in the units of the updates' Δt.
     pub tau: f64,
-    /// κ, the time constant of the eligibility traces.
+    /// κ, the time constant of the eligibility traces. A finite number > 0; the Euler step
+    /// of the traces decays them by 1 − Δt/κ, so Δt ≤ κ keeps them from changing sign.
     pub kappa: f64,
-    /// η, the learning rate.
+    /// η, the learning rate. A finite number > 0.
     pub eta: f64,
+}
+
+impl DoyaParams {
+    /// The time constants and rates of Doya (2000) are positive and finite; M ≥ 2 puts a
+    /// centre at each end of the box.
+    fn check(&self) -> Result<(), Error> {
+        if self.centers < 2 {
+            return Err(Error::InvalidParameter {
+                name: "centers",
+                value: self.centers as f64,
+                expected: "at least 2",
+            });
+        }
+        check::positive("width", self.width)?;
+        check::positive("tau", self.tau)?;
+        check::positive("kappa", self.kappa)?;
+        check::positive("eta", self.eta)
+    }
 }
 
 /// Doya (2000), *Reinforcement learning in continuous time and space*, Neural Computation
@@ -36,27 +59,26 @@ pub struct DoyaTd {
 }
 
 impl DoyaTd {
-    /// A network over the box `lo`–`hi`; `None` for an empty box, fewer than 2 centres, or
-    /// M^D over `max_bases`.
-    pub fn new(lo: Vec<f64>, hi: Vec<f64>, p: DoyaParams, max_bases: usize) -> Option<DoyaTd> {
-        if lo.len() != hi.len()
-            || lo.is_empty()
-            || p.centers < 2
-            || lo.iter().zip(&hi).any(|(a, b)| !(a < b))
-        {
-            return None;
-        }
-        let n = p.centers.checked_pow(u32::try_from(lo.len()).ok()?)?;
-        if n > max_bases {
-            return None;
-        }
+    /// A network over the box `lo`–`hi` (finite bounds, lo < hi in every dimension), with
+    /// parameters `p`, refused if M^D is over `max_bases` (its cost per update grows like
+    /// M^D).
+    pub fn new(
+        lo: Vec<f64>,
+        hi: Vec<f64>,
+        p: DoyaParams,
+        max_bases: usize,
+    ) -> Result<DoyaTd, Error> {
+        check::bounds(&lo, &hi)?;
+        p.check()?;
+        let n = check::entries("bases", p.centers, lo.len(), max_bases)?;
+        check::table("bases", n, 1)?;
         let spacing = lo
             .iter()
             .zip(&hi)
             .map(|(a, b)| (b - a) / (p.centers - 1) as f64)
             .collect();
         let factors = vec![0.0; p.centers * lo.len()];
-        Some(DoyaTd {
+        Ok(DoyaTd {
             lo,
             spacing,
             p,
@@ -192,8 +214,82 @@ mod tests {
         assert!((best - 8.0).abs() < 1.0, "V peaks at {best}");
         assert!(net.value(&[8.0]) > 3.0 * net.value(&[2.0]).abs());
         assert!(
-            DoyaTd::new(vec![0.0; 6], vec![1.0; 6], params(), 100_000).is_none(),
+            DoyaTd::new(vec![0.0; 6], vec![1.0; 6], params(), 100_000).is_err(),
             "11^6 bases over the cap"
         );
+    }
+
+    #[test]
+    fn refuses_bad_parameters() {
+        let e = |p: DoyaParams| DoyaTd::new(vec![0.0], vec![10.0], p, 1000).unwrap_err();
+        let name = |p| match e(p) {
+            Error::InvalidParameter { name, .. } => name,
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(
+            name(DoyaParams {
+                centers: 1,
+                ..params()
+            }),
+            "centers"
+        );
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            assert_eq!(
+                name(DoyaParams {
+                    width: bad,
+                    ..params()
+                }),
+                "width"
+            );
+            assert_eq!(
+                name(DoyaParams {
+                    tau: bad,
+                    ..params()
+                }),
+                "tau"
+            );
+            assert_eq!(
+                name(DoyaParams {
+                    kappa: bad,
+                    ..params()
+                }),
+                "kappa"
+            );
+            assert_eq!(
+                name(DoyaParams {
+                    eta: bad,
+                    ..params()
+                }),
+                "eta"
+            );
+        }
+        assert_eq!(
+            DoyaTd::new(vec![0.0, 1.0], vec![1.0], params(), 1000).unwrap_err(),
+            Error::InvalidDimensions { lo: 2, hi: 1 }
+        );
+        assert!(matches!(
+            DoyaTd::new(vec![0.0], vec![f64::NAN], params(), 1000),
+            Err(Error::InvalidBounds { dim: 0, .. })
+        ));
+    }
+
+    /// Regression (issue 8, item 7): the compare harness labelled every refusal "over the
+    /// cap"; only this one is, and it carries its numbers.
+    #[test]
+    fn over_the_cap_says_by_how_much() {
+        let e = DoyaTd::new(vec![0.0; 6], vec![1.0; 6], params(), 100_000).unwrap_err();
+        assert_eq!(
+            e,
+            Error::TooLarge {
+                what: "bases",
+                needed: 1_771_561.0,
+                max: 100_000
+            }
+        );
+        assert_eq!(
+            e.to_string(),
+            "1771561 bases needed: over the cap of 100000"
+        );
+        assert!(DoyaTd::new(vec![0.0; 6], vec![1.0; 6], params(), 1_771_561).is_ok());
     }
 }

@@ -1,5 +1,7 @@
 //! A uniform grid over a box of ℝ^D: the discretization of tabular methods.
 
+use crate::{check, Error};
+
 /// B bins per dimension over `[lo_d, hi_d]`: B^D cells. Points outside are clamped to the
 /// border cells.
 #[derive(Clone, Debug, PartialEq)]
@@ -11,18 +13,13 @@ pub struct Grid {
 }
 
 impl Grid {
-    /// A grid of `bins` per dimension over the box `lo`–`hi`; `None` if the box is empty,
-    /// `bins` is 0, or B^D overflows usize.
-    pub fn new(lo: Vec<f64>, hi: Vec<f64>, bins: usize) -> Option<Grid> {
-        if lo.len() != hi.len()
-            || lo.is_empty()
-            || bins == 0
-            || lo.iter().zip(&hi).any(|(a, b)| !(a < b))
-        {
-            return None;
-        }
-        let cells = bins.checked_pow(u32::try_from(lo.len()).ok()?)?;
-        Some(Grid {
+    /// A grid of `bins` ≥ 1 per dimension over the box `lo`–`hi` (finite bounds, lo < hi in
+    /// every dimension). Refused if B^D does not fit a usize.
+    pub fn new(lo: Vec<f64>, hi: Vec<f64>, bins: usize) -> Result<Grid, Error> {
+        check::bounds(&lo, &hi)?;
+        check::nonzero("bins", bins)?;
+        let cells = check::entries("cells", bins, lo.len(), usize::MAX)?;
+        Ok(Grid {
             lo,
             hi,
             bins,
@@ -86,9 +83,64 @@ mod tests {
         assert_eq!(g.bin0(g.index(&[6.0, 0.5])), 3);
         assert_eq!(g.center(0, 0), 1.0);
         assert!(
-            Grid::new(vec![0.0; 40], vec![1.0; 40], 100).is_none(),
+            Grid::new(vec![0.0; 40], vec![1.0; 40], 100).is_err(),
             "100^40 overflows"
         );
-        assert!(Grid::new(vec![1.0], vec![1.0], 5).is_none());
+        assert!(Grid::new(vec![1.0], vec![1.0], 5).is_err());
+    }
+
+    #[test]
+    fn refusals_name_the_bad_value() {
+        let e = |lo: Vec<f64>, hi: Vec<f64>, bins| Grid::new(lo, hi, bins).unwrap_err();
+        assert_eq!(
+            e(vec![0.0, 0.0], vec![1.0], 5),
+            Error::InvalidDimensions { lo: 2, hi: 1 }
+        );
+        assert_eq!(
+            e(vec![], vec![], 5),
+            Error::InvalidDimensions { lo: 0, hi: 0 }
+        );
+        assert_eq!(
+            e(vec![0.0, 2.0], vec![1.0, 1.0], 5),
+            Error::InvalidBounds {
+                dim: 1,
+                lo: 2.0,
+                hi: 1.0
+            }
+        );
+        assert!(matches!(
+            e(vec![f64::NAN], vec![1.0], 5),
+            Error::InvalidBounds { dim: 0, .. }
+        ));
+        assert!(matches!(
+            e(vec![0.0], vec![f64::INFINITY], 5),
+            Error::InvalidBounds { dim: 0, .. }
+        ));
+        assert!(
+            matches!(
+                e(vec![-1e308], vec![1e308], 5),
+                Error::InvalidBounds { dim: 0, .. }
+            ),
+            "a width of 2e308 overflows"
+        );
+        assert_eq!(
+            e(vec![0.0], vec![1.0], 0),
+            Error::InvalidParameter {
+                name: "bins",
+                value: 0.0,
+                expected: "at least 1"
+            }
+        );
+        match e(vec![0.0; 40], vec![1.0; 40], 100) {
+            Error::TooLarge { what, needed, max } => {
+                assert_eq!((what, max), ("cells", usize::MAX));
+                assert!((needed / 1e80 - 1.0).abs() < 1e-12, "{needed}");
+            }
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(
+            e(vec![0.0], vec![-1.0], 5).to_string(),
+            "invalid bounds [0, -1] along dimension 0: expected finite lo < hi"
+        );
     }
 }

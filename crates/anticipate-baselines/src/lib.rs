@@ -12,7 +12,27 @@
 //!   *Reinforcement learning in continuous time and space*, Neural Computation 12(1)).
 //!
 //! Every method exposes its memory in bytes and a value read-out at any point, from which
-//! the comparison finds where it anticipates the rewards.
+//! the comparison finds where it anticipates the rewards. Every constructor checks its
+//! parameters once, before allocating, and refuses a bad one with an [`Error`] that names it
+//! and its value, or, for a representation over its cap, the entries it would need.
+//!
+//! ```
+//! use anticipate_baselines::{Error, Grid, TabularTd};
+//! // The robot's sensation range in 50 cells, each with a running mean of its reward.
+//! let grid = Grid::new(vec![0.0], vec![500.0], 50)?;
+//! let mut td = TabularTd::new(grid.cells(), 0.1, 0.0)?;
+//! for _ in 0..100 {
+//!     td.update(grid.index(&[75.0]), 1.0, None);
+//! }
+//! assert!((td.value(grid.index(&[76.0])) - 1.0).abs() < 1e-4);
+//! // Three dimensions at the same resolution need 50³ cells; γ above 1 is refused.
+//! assert_eq!(Grid::new(vec![0.0; 3], vec![500.0; 3], 50)?.cells(), 125_000);
+//! assert!(matches!(
+//!     TabularTd::new(10, 0.1, 1.5),
+//!     Err(Error::InvalidParameter { name: "gamma", .. })
+//! ));
+//! # Ok::<(), Error>(())
+//! ```
 
 #![deny(missing_docs)]
 #![deny(missing_debug_implementations)]
@@ -20,13 +40,16 @@
 // `!(a < b)` is how a NaN bound is refused along with an empty box.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod check;
 mod doya;
+mod error;
 mod grid;
 mod qlearning;
 mod td;
 mod tiles;
 
 pub use doya::{DoyaParams, DoyaTd};
+pub use error::Error;
 pub use grid::Grid;
 pub use qlearning::QLearning;
 pub use td::TabularTd;

@@ -1,5 +1,7 @@
 //! Tabular Q-learning (Watkins 1989; Sutton & Barto 2018, §6.5).
 
+use crate::{check, Error};
+
 /// Q(s, a) ← Q(s, a) + α·[r + γ·max_a′ Q(s′, a′) − Q(s, a)] (eq. 6.8), off-policy: it learns
 /// the optimal values from any behaviour that visits every pair.
 #[derive(Clone, Debug, PartialEq)]
@@ -11,14 +13,20 @@ pub struct QLearning {
 }
 
 impl QLearning {
-    /// `states × actions` values, all 0; α ∈ (0, 1], γ ∈ [0, 1].
-    pub fn new(states: usize, actions: usize, alpha: f64, gamma: f64) -> QLearning {
-        QLearning {
-            q: vec![0.0; states * actions],
+    /// `states × actions` values (both ≥ 1), all 0; step size α ∈ (0, 1], discount
+    /// γ ∈ [0, 1]. Refused with the bad parameter named.
+    pub fn new(states: usize, actions: usize, alpha: f64, gamma: f64) -> Result<QLearning, Error> {
+        check::nonzero("states", states)?;
+        check::nonzero("actions", actions)?;
+        let values = check::table("values", states, actions)?;
+        check::step_size(alpha)?;
+        check::discount(gamma)?;
+        Ok(QLearning {
+            q: vec![0.0; values],
             actions,
             alpha,
             gamma,
-        }
+        })
     }
 
     /// One transition: action `a` in `s` gave reward r and led to `next` (`None`: terminal).
@@ -59,7 +67,7 @@ mod tests {
     fn chain_reaches_the_optimal_values() {
         let gamma: f64 = 0.9;
         let mut rng = rand_pcg::Pcg64::seed_from_u64(65);
-        let mut q = QLearning::new(5, 2, 0.1, gamma);
+        let mut q = QLearning::new(5, 2, 0.1, gamma).unwrap();
         for _ in 0..3000 {
             let mut s: usize = 0;
             while s != 4 {
@@ -83,6 +91,28 @@ mod tests {
                 "Q({s}, left) = {} vs {left}",
                 q.q(s, 0)
             );
+        }
+    }
+
+    #[test]
+    fn refuses_bad_parameters() {
+        let e = |states, actions, alpha, gamma| QLearning::new(states, actions, alpha, gamma);
+        let name = |r: Result<QLearning, Error>| match r {
+            Err(Error::InvalidParameter { name, .. }) => name,
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(name(e(0, 2, 0.1, 0.9)), "states");
+        assert_eq!(name(e(5, 0, 0.1, 0.9)), "actions");
+        assert_eq!(name(e(5, 2, 0.0, 0.9)), "alpha");
+        assert_eq!(name(e(5, 2, 1.01, 0.9)), "alpha");
+        assert_eq!(name(e(5, 2, 0.1, -0.5)), "gamma");
+        assert_eq!(name(e(5, 2, 0.1, f64::NAN)), "gamma");
+        match e(usize::MAX, 2, 0.1, 0.9) {
+            Err(Error::TooLarge { what, needed, max }) => {
+                assert_eq!((what, max), ("values", isize::MAX as usize / 8));
+                assert_eq!(needed, usize::MAX as f64 * 2.0);
+            }
+            other => panic!("{other:?}"),
         }
     }
 }

@@ -1,5 +1,7 @@
 //! Tabular TD(0) (Sutton & Barto 2018, §6.1).
 
+use crate::{check, Error};
+
 /// TD(0) over a finite set of states: V(s) ← V(s) + α·[r + γ·V(s′) − V(s)] (eq. 6.2), with
 /// V = 0 past a terminal transition. With γ = 0 it is the running estimate of the immediate
 /// reward of each state, E[r | s], an exponential average of step α.
@@ -11,13 +13,18 @@ pub struct TabularTd {
 }
 
 impl TabularTd {
-    /// `states` values, all 0; step size α ∈ (0, 1], discount γ ∈ [0, 1].
-    pub fn new(states: usize, alpha: f64, gamma: f64) -> TabularTd {
-        TabularTd {
+    /// `states` ≥ 1 values, all 0; step size α ∈ (0, 1], discount γ ∈ [0, 1] (γ = 1 for
+    /// episodic tasks only). Refused with the bad parameter named.
+    pub fn new(states: usize, alpha: f64, gamma: f64) -> Result<TabularTd, Error> {
+        check::nonzero("states", states)?;
+        check::table("values", states, 1)?;
+        check::step_size(alpha)?;
+        check::discount(gamma)?;
+        Ok(TabularTd {
             values: vec![0.0; states],
             alpha,
             gamma,
-        }
+        })
     }
 
     /// One transition s → s′ (`None`: terminal) with reward r.
@@ -52,7 +59,7 @@ mod tests {
     #[test]
     fn random_walk_reaches_the_true_values() {
         let mut rng = rand_pcg::Pcg64::seed_from_u64(62);
-        let mut td = TabularTd::new(7, 0.01, 1.0);
+        let mut td = TabularTd::new(7, 0.01, 1.0).unwrap();
         for s in 1..=5 {
             td.values[s] = 0.5; // the book's initial values
         }
@@ -84,12 +91,36 @@ mod tests {
 
     #[test]
     fn zero_gamma_estimates_the_immediate_reward() {
-        let mut td = TabularTd::new(2, 0.1, 0.0);
+        let mut td = TabularTd::new(2, 0.1, 0.0).unwrap();
         for _ in 0..200 {
             td.update(0, 3.0, Some(1));
             td.update(1, -1.0, Some(0));
         }
         assert!((td.value(0) - 3.0).abs() < 1e-6 && (td.value(1) + 1.0).abs() < 1e-6);
         assert_eq!(td.bytes(), 16);
+    }
+
+    #[test]
+    fn refuses_bad_parameters() {
+        let name = |states, alpha, gamma| match TabularTd::new(states, alpha, gamma) {
+            Err(Error::InvalidParameter { name, .. }) => name,
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(name(0, 0.1, 0.9), "states");
+        for alpha in [0.0, -0.1, 1.5, f64::NAN, f64::INFINITY] {
+            assert_eq!(name(5, alpha, 0.9), "alpha", "α = {alpha}");
+        }
+        for gamma in [-0.1, 1.1, f64::NAN] {
+            assert_eq!(name(5, 0.1, gamma), "gamma", "γ = {gamma}");
+        }
+        assert!(TabularTd::new(1, 1.0, 1.0).is_ok(), "both ends included");
+        assert!(matches!(
+            TabularTd::new(usize::MAX, 0.1, 0.9),
+            Err(Error::TooLarge { what: "values", .. })
+        ));
+        assert_eq!(
+            TabularTd::new(5, 2.0, 0.9).unwrap_err().to_string(),
+            "invalid parameter alpha = 2: expected a step size in (0, 1]"
+        );
     }
 }

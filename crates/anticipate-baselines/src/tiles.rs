@@ -1,5 +1,7 @@
 //! Tile coding (Sutton & Barto 2018, §9.5.4) and linear TD(0) on it (§9.3).
 
+use crate::{check, Error};
+
 /// `tilings` overlapping grids over a box of ℝ^D, each of `tiles` tiles per dimension and
 /// offset from the others by the asymmetric displacement (1, 3, 5, …)/tilings of a tile width
 /// that §9.5.4 recommends. A point activates one tile per tiling. When the tilings hold more
@@ -16,24 +18,21 @@ pub struct TileCoder {
 }
 
 impl TileCoder {
-    /// A coder over `lo`–`hi` with `tilings` tilings of `tiles` tiles per dimension, using at
-    /// most `memory` weights. `None` for an empty box or a zero count.
+    /// A coder over the box `lo`–`hi` (finite bounds, lo < hi in every dimension) with
+    /// `tilings` ≥ 1 tilings of `tiles` ≥ 1 tiles per dimension, using at most `memory` ≥ 1
+    /// weights (hashed into them when the tilings hold more tiles).
     pub fn new(
         lo: Vec<f64>,
         hi: Vec<f64>,
         tilings: usize,
         tiles: usize,
         memory: usize,
-    ) -> Option<TileCoder> {
-        if lo.len() != hi.len()
-            || lo.is_empty()
-            || tilings == 0
-            || tiles == 0
-            || memory == 0
-            || lo.iter().zip(&hi).any(|(a, b)| !(a < b))
-        {
-            return None;
-        }
+    ) -> Result<TileCoder, Error> {
+        check::bounds(&lo, &hi)?;
+        check::nonzero("tilings", tilings)?;
+        check::nonzero("tiles", tiles)?;
+        check::nonzero("memory", memory)?;
+        check::table("weights", memory, 1)?;
         let width: Vec<f64> = lo
             .iter()
             .zip(&hi)
@@ -41,12 +40,12 @@ impl TileCoder {
             .collect();
         // One more tile per dimension than the range needs: offsets push points past the end.
         let side = tiles + 1;
-        let per_tiling = side.checked_pow(u32::try_from(lo.len()).ok()?);
+        let per_tiling = check::entries("tiles", side, lo.len(), usize::MAX).ok();
         let (per_tiling, size) = match per_tiling.and_then(|p| p.checked_mul(tilings)) {
             Some(total) if total <= memory => (per_tiling, total),
             _ => (None, memory),
         };
-        Some(TileCoder {
+        Ok(TileCoder {
             lo,
             width,
             tilings,
@@ -114,17 +113,21 @@ pub struct LinearTd {
 }
 
 impl LinearTd {
-    /// Weights all 0; α is the step for one whole feature vector (split among tilings).
-    pub fn new(coder: TileCoder, alpha: f64, gamma: f64) -> LinearTd {
+    /// Weights all 0; α ∈ (0, 1] is the step for one whole feature vector, split among the
+    /// tilings: α = 1 moves V(x) all the way to its target (§9.5.4's one-trial learning, its
+    /// α = 1/n), if no two active tiles share a weight. Discount γ ∈ [0, 1].
+    pub fn new(coder: TileCoder, alpha: f64, gamma: f64) -> Result<LinearTd, Error> {
+        check::step_size(alpha)?;
+        check::discount(gamma)?;
         let n = coder.tilings();
-        LinearTd {
+        Ok(LinearTd {
             weights: vec![0.0; coder.size()],
             coder,
             alpha,
             gamma,
             active: vec![0; n],
             next: vec![0; n],
-        }
+        })
     }
 
     /// V(x).
@@ -186,7 +189,7 @@ mod tests {
     #[test]
     fn learns_a_smooth_function() {
         let coder = TileCoder::new(vec![0.0], vec![std::f64::consts::TAU], 8, 10, 1 << 16).unwrap();
-        let mut td = LinearTd::new(coder, 0.1, 0.0);
+        let mut td = LinearTd::new(coder, 0.1, 0.0).unwrap();
         let mut rng = rand_pcg::Pcg64::seed_from_u64(954);
         for _ in 0..50_000 {
             let x = rng.random::<f64>() * std::f64::consts::TAU;
@@ -198,5 +201,48 @@ mod tests {
             .fold(0.0, f64::max);
         // Resolution: 80 tile pieces over 2π; measured 0.043 at the worst point.
         assert!(worst < 0.1, "max error {worst}");
+    }
+
+    #[test]
+    fn refuses_bad_parameters() {
+        let coder = |lo: Vec<f64>, tilings, tiles, memory| {
+            TileCoder::new(lo, vec![1.0; 2], tilings, tiles, memory)
+        };
+        let name = |r: Result<TileCoder, Error>| match r {
+            Err(Error::InvalidParameter { name, .. }) => name,
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(name(coder(vec![0.0; 2], 0, 10, 100)), "tilings");
+        assert_eq!(name(coder(vec![0.0; 2], 8, 0, 100)), "tiles");
+        assert_eq!(name(coder(vec![0.0; 2], 8, 10, 0)), "memory");
+        assert_eq!(
+            coder(vec![0.0; 3], 8, 10, 100).unwrap_err(),
+            Error::InvalidDimensions { lo: 3, hi: 2 }
+        );
+        assert_eq!(
+            coder(vec![0.0, 1.0], 8, 10, 100).unwrap_err(),
+            Error::InvalidBounds {
+                dim: 1,
+                lo: 1.0,
+                hi: 1.0
+            }
+        );
+        assert!(matches!(
+            coder(vec![0.0; 2], 8, 10, usize::MAX),
+            Err(Error::TooLarge {
+                what: "weights",
+                ..
+            })
+        ));
+        let td =
+            |alpha, gamma| LinearTd::new(coder(vec![0.0; 2], 8, 10, 100).unwrap(), alpha, gamma);
+        let learner = |r: Result<LinearTd, Error>| match r {
+            Err(Error::InvalidParameter { name, .. }) => name,
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(learner(td(0.0, 0.0)), "alpha");
+        assert_eq!(learner(td(1.5, 0.0)), "alpha");
+        assert_eq!(learner(td(0.1, 2.0)), "gamma");
+        assert!(td(1.0, 1.0).is_ok());
     }
 }

@@ -116,7 +116,10 @@ impl DoyaTd {
             *slot = a;
             total += a;
         }
-        // Far outside every centre all a_k underflow: fall back to the nearest one's weight.
+        // Far outside every centre (some 27 σ from the nearest in one dimension, fewer in
+        // several) every a_k underflows to 0 and the normalization would be 0/0: all b_k are
+        // set to 0, so V = 0 there and the next step adds nothing to the traces. (The
+        // network's limit out there is the nearest centre's weight; this does not extend it.)
         if total > 0.0 {
             out.iter_mut().for_each(|b| *b /= total);
         } else {
@@ -291,5 +294,26 @@ mod tests {
             "1771561 bases needed: over the cap of 100000"
         );
         assert!(DoyaTd::new(vec![0.0; 6], vec![1.0; 6], params(), 1_771_561).is_ok());
+    }
+
+    /// The comment in `normalized_basis` says what happens where every a_k underflows.
+    #[test]
+    fn far_outside_every_centre_the_value_is_zero() {
+        let mut net = DoyaTd::new(vec![0.0], vec![10.0], params(), 1000).unwrap();
+        for t in 0..2000 {
+            net.update(&[5.0 + 4.0 * (t as f64 * 0.01).sin()], 2.0, 0.1);
+        }
+        assert!(net.value(&[10.0]) > 1.0, "learned inside");
+        assert!(
+            net.value(&[30.0]) > 1.0,
+            "20 widths out: still the nearest weight"
+        );
+        assert_eq!(net.value(&[1e4]), 0.0, "all a_k underflow");
+        net.update(&[1e4], 2.0, 0.1);
+        assert_eq!(net.previous, Some(0.0));
+        assert!(
+            net.previous_basis.iter().all(|&b| b == 0.0),
+            "the next step adds Δt·b = 0 to the traces"
+        );
     }
 }

@@ -80,7 +80,8 @@ impl TileCoder {
                 let offset = ((t * (2 * d + 1)) as f64 / n).fract();
                 let u = (xd - lo) / width + offset;
                 let c = (u.floor().max(0.0) as usize).min(self.side - 1);
-                index = index * self.side + c;
+                // Wraps only when the coder hashes, which leaves `index` unused.
+                index = index.wrapping_mul(self.side).wrapping_add(c);
                 hash = splitmix(hash ^ c as u64);
             }
             *slot = match self.per_tiling {
@@ -244,5 +245,17 @@ mod tests {
         assert_eq!(learner(td(1.5, 0.0)), "alpha");
         assert_eq!(learner(td(0.1, 2.0)), "gamma");
         assert!(td(1.0, 1.0).is_ok());
+    }
+
+    /// More tiles per tiling than a usize counts: hashed, as any coder over its memory.
+    /// Regression: `tiles` computed the unhashed index anyway and overflowed (a panic in
+    /// debug builds).
+    #[test]
+    fn tilings_too_many_to_count_are_hashed() {
+        let c = TileCoder::new(vec![0.0; 40], vec![1.0; 40], 4, 99, 1024).unwrap();
+        assert!(c.hashed() && c.size() == 1024);
+        let mut out = [0; 4];
+        c.tiles(&[0.5; 40], &mut out);
+        assert!(out.iter().all(|&i| i < 1024));
     }
 }

@@ -50,14 +50,14 @@ fn main() {
         };
         let mut methods: Vec<(&str, String, Update)> = Vec::new();
         let grid = Grid::new(lo.clone(), hi.clone(), 50).unwrap();
-        let mut td = TabularTd::new(grid.cells(), 0.1, 0.0);
+        let mut td = TabularTd::new(grid.cells(), 0.1, 0.0).unwrap();
         let g1 = grid.clone();
         methods.push((
             "td0-reward",
             "B=50".into(),
             Box::new(move |x, r, _, n| td.update(g1.index(x), r, Some(g1.index(n)))),
         ));
-        let mut q = QLearning::new(grid.cells(), 2, 0.1, 0.9);
+        let mut q = QLearning::new(grid.cells(), 2, 0.1, 0.9).unwrap();
         let g2 = grid.clone();
         methods.push((
             "q-learning",
@@ -68,7 +68,8 @@ fn main() {
             TileCoder::new(lo.clone(), hi.clone(), 8, 10, 1 << 22).unwrap(),
             0.1,
             0.0,
-        );
+        )
+        .unwrap();
         methods.push((
             "tile-coding",
             "8×10 tiles".into(),

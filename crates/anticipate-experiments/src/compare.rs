@@ -8,7 +8,9 @@
 //! and no read-out is farther than that from every bump.
 
 use anticipate::{Forgetting, Params};
-use anticipate_baselines::{DoyaParams, DoyaTd, Grid, LinearTd, QLearning, TabularTd, TileCoder};
+use anticipate_baselines::{
+    DoyaParams, DoyaTd, Error as BaselineError, Grid, LinearTd, QLearning, TabularTd, TileCoder,
+};
 use anticipate_sim::{Koala, KoalaParams};
 use anyhow::Result;
 use rand::{Rng, SeedableRng};
@@ -243,23 +245,32 @@ fn build(
         )),
         Setting::TdReward { bins, alpha } | Setting::TdValue { bins, alpha } => {
             let (lo, hi) = window(span / bins as f64);
-            let grid = Grid::new(lo, hi, bins)
-                .filter(|g| g.cells() <= MAX_ENTRIES)
-                .ok_or_else(|| too_big(bins, 8.0, memory_cap()))?;
+            let grid = match Grid::new(lo, hi, bins) {
+                Ok(g) if g.cells() <= MAX_ENTRIES => g,
+                Ok(_) | Err(BaselineError::TooLarge { .. }) => {
+                    return Err(too_big(bins, 8.0, memory_cap()))
+                }
+                Err(e) => panic!("invalid settings: {e}"),
+            };
             let gamma = if matches!(setting, Setting::TdReward { .. }) {
                 0.0
             } else {
                 0.9
             };
-            let td = TabularTd::new(grid.cells(), alpha, gamma);
+            let td = TabularTd::new(grid.cells(), alpha, gamma).expect("valid settings");
             Learner::Td(grid, td)
         }
         Setting::QLearning { bins, alpha } => {
             let (lo, hi) = window(span / bins as f64);
-            let grid = Grid::new(lo, hi, bins)
-                .filter(|g| g.cells() * 2 <= MAX_ENTRIES)
-                .ok_or_else(|| too_big(bins, 16.0, memory_cap()))?;
-            let q = QLearning::new(grid.cells(), 2, alpha, 0.9);
+            // Two actions: 2 entries a cell.
+            let grid = match Grid::new(lo, hi, bins) {
+                Ok(g) if g.cells() <= MAX_ENTRIES / 2 => g,
+                Ok(_) | Err(BaselineError::TooLarge { .. }) => {
+                    return Err(too_big(bins, 16.0, memory_cap()))
+                }
+                Err(e) => panic!("invalid settings: {e}"),
+            };
+            let q = QLearning::new(grid.cells(), 2, alpha, 0.9).expect("valid settings");
             Learner::Q(grid, q)
         }
         Setting::Tiles { tilings, tiles } => {
@@ -267,7 +278,7 @@ fn build(
             // Hashed into at most MAX_ENTRIES weights, as tiles3 does: it always runs.
             let coder =
                 TileCoder::new(lo, hi, tilings, tiles, MAX_ENTRIES).expect("valid settings");
-            Learner::Tiles(LinearTd::new(coder, 0.1, 0.0))
+            Learner::Tiles(LinearTd::new(coder, 0.1, 0.0).expect("valid settings"))
         }
         Setting::Doya { centers, tau } => {
             let (lo, hi) = window(span / (centers - 1) as f64);
@@ -279,12 +290,13 @@ fn build(
                 eta: 0.1,
             };
             // Its cost per update grows like M^D too; capped lower than the tables.
-            let net = DoyaTd::new(lo, hi, p, DOYA_MAX_BASES).ok_or_else(|| {
-                too_big(
+            let net = DoyaTd::new(lo, hi, p, DOYA_MAX_BASES).map_err(|e| match e {
+                BaselineError::TooLarge { .. } => too_big(
                     centers,
                     24.0,
                     format!("compute: over the cap of {DOYA_MAX_BASES} bases"),
-                )
+                ),
+                e => panic!("invalid settings: {e}"),
             })?;
             Learner::Doya(net)
         }

@@ -94,8 +94,7 @@ impl ArenaParams {
         }
         let inside = |p: [f64; 2]| p.iter().all(|v| *v >= 0.0 && *v <= size);
         for b in &self.bumps {
-            if !inside(b.center) || !b.height.is_finite() || !(b.width > 0.0 && b.width.is_finite())
-            {
+            if !(inside(b.center) && b.height.is_finite() && b.width > 0.0 && b.width.is_finite()) {
                 return Err(bad(
                     "bumps",
                     b,

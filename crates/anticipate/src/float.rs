@@ -3,18 +3,41 @@
 use core::fmt::{Debug, Display};
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
-mod sealed {
-    pub trait Sealed {}
-    impl Sealed for f32 {}
-    impl Sealed for f64 {}
+/// The tuning constants of the numerics, per precision. The trait is public only in name:
+/// its module is private, so users can neither name it nor implement [`Float`] (sealed).
+pub(crate) mod tuning {
+    pub trait Tuning {
+        /// At or below this, `Float::exp` returns exactly 0 (libm: −103.972084 for f32,
+        /// −745.134 for f64), so the call can be skipped without changing a bit. Its slow
+        /// underflow path is where f32 learners spent most of their time.
+        const EXP_IS_ZERO_BELOW: Self;
+        /// Below this a normaliser's mass is re-anchored (see `normalizer.rs`).
+        const MASS_MIN: Self;
+        /// Above this a normaliser's mass is re-anchored.
+        const MASS_MAX: Self;
+    }
+
+    // The mass bounds leave ~8 decades of headroom to f32's normal range, so a sample's
+    // relative weight (at most dt) can be added without underflow or overflow.
+    impl Tuning for f32 {
+        const EXP_IS_ZERO_BELOW: f32 = -104.0;
+        const MASS_MIN: f32 = 1e-30;
+        const MASS_MAX: f32 = 1e30;
+    }
+
+    impl Tuning for f64 {
+        const EXP_IS_ZERO_BELOW: f64 = -746.0;
+        const MASS_MIN: f64 = 1e-200;
+        const MASS_MAX: f64 = 1e200;
+    }
 }
 
-/// A floating-point type the learners can run on: `f32` or `f64`.
+/// A floating-point type the learners can run on: `f32` or `f64` (the trait is sealed).
 ///
 /// Every transcendental function goes through [`libm`], on every target, so a learner
 /// computes the same bits on a microcontroller as on a workstation.
 pub trait Float:
-    sealed::Sealed
+    tuning::Tuning
     + Copy
     + PartialOrd
     + Debug
@@ -35,14 +58,6 @@ pub trait Float:
     const INFINITY: Self;
     /// −∞.
     const NEG_INFINITY: Self;
-    /// At or below this, [`Float::exp`] returns exactly 0 (libm: −103.972084 for f32,
-    /// −745.134 for f64), so the call can be skipped without changing a bit. Its slow
-    /// underflow path is where f32 learners spent most of their time.
-    const EXP_IS_ZERO_BELOW: Self;
-    /// Below this a normaliser's mass is re-anchored (see `normalizer.rs`).
-    const MASS_MIN: Self;
-    /// Above this a normaliser's mass is re-anchored.
-    const MASS_MAX: Self;
 
     /// e^self.
     fn exp(self) -> Self;
@@ -61,15 +76,12 @@ pub trait Float:
 }
 
 macro_rules! impl_float {
-    ($t:ty, $exp:path, $ln:path, $ln1p:path, $zero:expr, $min:expr, $max:expr) => {
+    ($t:ty, $exp:path, $ln:path, $ln1p:path) => {
         impl Float for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
             const INFINITY: Self = <$t>::INFINITY;
             const NEG_INFINITY: Self = <$t>::NEG_INFINITY;
-            const EXP_IS_ZERO_BELOW: Self = $zero;
-            const MASS_MIN: Self = $min;
-            const MASS_MAX: Self = $max;
 
             #[inline]
             fn exp(self) -> Self {
@@ -103,26 +115,8 @@ macro_rules! impl_float {
     };
 }
 
-// The mass bounds leave ~8 decades of headroom to f32's normal range, so a sample's relative
-// weight (at most dt) can be added without underflow or overflow.
-impl_float!(
-    f32,
-    libm::expf,
-    libm::logf,
-    libm::log1pf,
-    -104.0,
-    1e-30,
-    1e30
-);
-impl_float!(
-    f64,
-    libm::exp,
-    libm::log,
-    libm::log1p,
-    -746.0,
-    1e-200,
-    1e200
-);
+impl_float!(f32, libm::expf, libm::logf, libm::log1pf);
+impl_float!(f64, libm::exp, libm::log, libm::log1p);
 
 /// e^x, skipping the call where it is exactly 0, or exactly 1 (a key equal to the lead,
 /// as when a tracked mean has not moved).

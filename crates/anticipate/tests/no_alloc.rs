@@ -1,25 +1,40 @@
 //! Updates never allocate: a counting global allocator sees no allocation during a million
 //! updates of every learner, with array storage and with Vec storage alike.
+//!
+//! Only the test's own thread is counted: the harness's threads may allocate meanwhile (a
+//! process-wide count failed once on a loaded machine, with no change to any update).
 
 use anticipate::{ExtremumMemory, Forgetting, Params, SoftmaxMean, Spectrum};
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // `const` and without destructor: reading it never allocates, so the allocator may.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() {
+    // During a thread's teardown the slot may be gone; those allocations are not ours.
+    let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
 
 // SAFETY: forwards every call to the system allocator unchanged; only counts.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -41,7 +56,11 @@ fn updates_do_not_allocate() {
     let mut mean = SoftmaxMean::new(400.0, f, vec![0.0; 3]).unwrap();
     let mut extreme = ExtremumMemory::new(0.1, vec![0.0; 3]).unwrap();
     let mut spectrum = Spectrum::new([-400.0, 0.0, 400.0], f, [0.0; 3]).unwrap();
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    // The counter sees this thread's allocations (or the test could not fail).
+    let probe = allocations();
+    drop(std::hint::black_box(vec![0u8; 16]));
+    assert_eq!(allocations(), probe + 1);
+    let before = allocations();
     for t in 0..1_000_000u32 {
         let s = (t % 1000) as f64;
         let r = if t % 97 == 0 { 1.0 } else { 0.0 };
@@ -56,9 +75,5 @@ fn updates_do_not_allocate() {
         // Errors do not allocate either.
         assert!(dynamic.update(&[f64::NAN, 0.0, 0.0], r).is_err());
     }
-    assert_eq!(
-        ALLOCATIONS.load(Ordering::SeqCst),
-        before,
-        "an update allocated"
-    );
+    assert_eq!(allocations(), before, "an update allocated");
 }

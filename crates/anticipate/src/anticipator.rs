@@ -1,17 +1,18 @@
 //! The paper's whole system: desired and avoided sensations and their four extremes.
 
-use crate::{check, Error, ExtremumMemory, Float, Forgetting, SoftmaxMean};
+use crate::{check, Error, ExtremumMemory, Float, Forgetting, Output, SoftmaxMean};
 
-/// Names of the six sensations an [`Anticipator`] learns, in the order of
-/// [`Anticipator::outputs`]: the names the command line and its files use.
-pub const OUTPUTS: [&str; 6] = [
-    "desired",
-    "avoided",
-    "desired_max",
-    "desired_min",
-    "avoided_max",
-    "avoided_min",
-];
+/// The [`Output::name`] of each of [`Output::ALL`]: the names of the six sensations an
+/// [`Anticipator`] learns, in the order of [`Anticipator::outputs`].
+pub const OUTPUTS: [&str; 6] = {
+    let mut names = [""; 6];
+    let mut i = 0;
+    while i < names.len() {
+        names[i] = Output::ALL[i].name();
+        i += 1;
+    }
+    names
+};
 
 /// Parameters of an [`Anticipator`], checked by [`Params::build`].
 ///
@@ -203,46 +204,51 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
         self.desired.samples()
     }
 
-    /// The six learned sensations, in the order of [`OUTPUTS`].
+    /// One of the six learned sensations.
+    pub fn get(&self, output: Output) -> &[F] {
+        match output {
+            Output::Desired => self.desired.mean(),
+            Output::Avoided => self.avoided.mean(),
+            Output::DesiredMax => self.desired_max.value(),
+            Output::DesiredMin => self.desired_min.value(),
+            Output::AvoidedMax => self.avoided_max.value(),
+            Output::AvoidedMin => self.avoided_min.value(),
+        }
+    }
+
+    /// The six learned sensations, in the order of [`Output::ALL`] (and of [`OUTPUTS`]).
     pub fn outputs(&self) -> [&[F]; 6] {
-        [
-            self.desired(),
-            self.avoided(),
-            self.desired_max(),
-            self.desired_min(),
-            self.avoided_max(),
-            self.avoided_min(),
-        ]
+        Output::ALL.map(|o| self.get(o))
     }
 
     /// The desired sensation `S̄^{k,γ}`.
     pub fn desired(&self) -> &[F] {
-        self.desired.mean()
+        self.get(Output::Desired)
     }
 
     /// The avoided sensation `S̄^{−k,γ}`.
     pub fn avoided(&self) -> &[F] {
-        self.avoided.mean()
+        self.get(Output::Avoided)
     }
 
     /// The largest value the desired sensation reached, `Ŝ^{k,γ,l}`.
     pub fn desired_max(&self) -> &[F] {
-        self.desired_max.value()
+        self.get(Output::DesiredMax)
     }
 
     /// The smallest value the desired sensation reached, `Ŝ^{k,γ,−l}`.
     pub fn desired_min(&self) -> &[F] {
-        self.desired_min.value()
+        self.get(Output::DesiredMin)
     }
 
     /// The largest value the avoided sensation reached, `Ŝ^{−k,γ,l}`.
     pub fn avoided_max(&self) -> &[F] {
-        self.avoided_max.value()
+        self.get(Output::AvoidedMax)
     }
 
     /// The smallest value the avoided sensation reached, `Ŝ^{−k,γ,−l}`.
     pub fn avoided_min(&self) -> &[F] {
-        self.avoided_min.value()
+        self.get(Output::AvoidedMin)
     }
 
     /// The desired-sensation learner itself.

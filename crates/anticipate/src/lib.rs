@@ -100,6 +100,7 @@ mod forgetting;
 mod mean;
 pub mod naive;
 mod normalizer;
+mod output;
 #[cfg(feature = "serde")]
 mod serde_array;
 #[cfg(feature = "serde")]
@@ -112,6 +113,7 @@ pub use extremum::ExtremumMemory;
 pub use float::Float;
 pub use forgetting::Forgetting;
 pub use mean::SoftmaxMean;
+pub use output::{Output, UnknownOutput};
 pub use spectrum::Spectrum;
 
 // The README's examples are tests too.

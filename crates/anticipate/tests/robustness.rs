@@ -1,6 +1,8 @@
 //! Extreme parameters and inputs, errors that leave the state untouched, snapshots.
 
-use anticipate::{Anticipator, Error, ExtremumMemory, Forgetting, Params, SoftmaxMean, Spectrum};
+use anticipate::{
+    Anticipator, Error, ExtremumMemory, Forgetting, Output, Params, SoftmaxMean, Spectrum,
+};
 
 fn sweep(t: usize) -> (f64, f64) {
     let phase = (t * 5 + 250) % 1000;
@@ -22,6 +24,26 @@ fn all_outputs<F: anticipate::Float>(a: &Anticipator<F, [F; 1]>) -> [F; 6] {
         a.avoided_max()[0],
         a.avoided_min()[0],
     ]
+}
+
+#[test]
+fn get_and_outputs_agree_with_the_named_accessors() {
+    let mut a = Params::new().build::<f64, _>([0.0f64]).unwrap();
+    for t in 0..1000 {
+        let (s, r) = sweep(t);
+        a.update(&[s], r).unwrap();
+    }
+    let named = all_outputs(&a);
+    // Six different values, so a swapped pair would show.
+    for i in 0..6 {
+        for j in i + 1..6 {
+            assert_ne!(named[i], named[j], "{named:?}");
+        }
+    }
+    for (i, o) in Output::ALL.into_iter().enumerate() {
+        assert_eq!(a.get(o), [named[i]], "{o}");
+        assert_eq!(a.outputs()[i], [named[i]], "{o}");
+    }
 }
 
 #[test]

@@ -18,14 +18,22 @@ pub const OUTPUTS: [&str; 6] = {
 ///
 /// Defaults are the paper's section 3: k = 400, l = 0.1, γ = 0.9, with the `Discount` rule
 /// (the one that behaves as the paper's Fig. 10 describes; see [`Forgetting`]).
+///
+/// Set them with the builder methods, read them as fields: `Params::new().k(4.0).k == 4.0`.
+/// Nothing is checked until [`build`](Params::build). The type is `#[non_exhaustive]`, so
+/// it is made with [`Params::new`] (or `Default`), not with a struct literal.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Params {
+    /// k, see [`Params::k()`].
     #[cfg_attr(feature = "serde", serde(with = "crate::serde_scale"))]
-    k: f64,
+    pub k: f64,
+    /// l, see [`Params::l()`].
     #[cfg_attr(feature = "serde", serde(with = "crate::serde_scale"))]
-    l: f64,
-    forgetting: Forgetting,
+    pub l: f64,
+    /// The forgetting rule, see [`Params::forgetting()`].
+    pub forgetting: Forgetting,
 }
 
 impl Default for Params {
@@ -62,21 +70,6 @@ impl Params {
     pub fn forgetting(mut self, forgetting: Forgetting) -> Self {
         self.forgetting = forgetting;
         self
-    }
-
-    /// k as set.
-    pub fn get_k(&self) -> f64 {
-        self.k
-    }
-
-    /// l as set.
-    pub fn get_l(&self) -> f64 {
-        self.l
-    }
-
-    /// The forgetting rule as set.
-    pub fn get_forgetting(&self) -> Forgetting {
-        self.forgetting
     }
 
     /// Checks the parameters and builds a learner whose sensations have `storage.len()`

@@ -1,5 +1,8 @@
 //! The paper's whole system: desired and avoided sensations and their four extremes.
 
+use crate::forgetting::{DecayMemo, Rule};
+#[cfg(feature = "serde")]
+use crate::snapshot::{self, AnticipatorSnapshot, SnapshotError, SnapshotField};
 use crate::{check, Error, ExtremumMemory, Float, Forgetting, Output, SoftmaxMean};
 
 /// The [`Output::name`] of each of [`Output::ALL`]: the names of the six sensations an
@@ -78,19 +81,24 @@ impl Params {
     where
         V: AsRef<[F]> + AsMut<[F]> + Clone,
     {
-        let k: F = check::positive_scale("k", self.k)?;
-        let l: F = check::positive_scale("l", self.l)?;
-        let (k, l) = (k.to_f64(), l.to_f64());
+        let (k, l, rule) = self.check::<F>()?;
         Ok(Anticipator {
             params: self,
-            desired: SoftmaxMean::new(k, self.forgetting, storage.clone())?,
-            avoided: SoftmaxMean::new(-k, self.forgetting, storage.clone())?,
-            desired_max: ExtremumMemory::new(l, storage.clone())?,
-            desired_min: ExtremumMemory::new(-l, storage.clone())?,
-            avoided_max: ExtremumMemory::new(l, storage.clone())?,
-            avoided_min: ExtremumMemory::new(-l, storage)?,
-            decay_memo: [F::ZERO; 2],
+            desired: SoftmaxMean::with_rule(k, rule, storage.clone()),
+            avoided: SoftmaxMean::with_rule(-k, rule, storage.clone()),
+            desired_max: ExtremumMemory::with_scale(l, storage.clone()),
+            desired_min: ExtremumMemory::with_scale(-l, storage.clone()),
+            avoided_max: ExtremumMemory::with_scale(l, storage.clone()),
+            avoided_min: ExtremumMemory::with_scale(-l, storage),
+            decay_memo: DecayMemo::default(),
         })
+    }
+
+    /// k, l and the rule in the learner's precision, or the first out of range.
+    fn check<F: Float>(self) -> Result<(F, F, Rule<F>), Error> {
+        let k = check::positive_scale("k", self.k)?;
+        let l = check::positive_scale("l", self.l)?;
+        Ok((k, l, self.forgetting.validate()?))
     }
 }
 
@@ -110,14 +118,6 @@ impl Params {
 /// # Ok::<(), anticipate::Error>(())
 /// ```
 #[derive(Clone, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(
-    feature = "serde",
-    serde(bound(
-        serialize = "F: Float + serde::Serialize, V: serde::Serialize",
-        deserialize = "F: Float + serde::Deserialize<'de>, V: serde::Deserialize<'de>"
-    ))
-)]
 pub struct Anticipator<F, V> {
     params: Params,
     desired: SoftmaxMean<F, V>,
@@ -126,8 +126,7 @@ pub struct Anticipator<F, V> {
     desired_min: ExtremumMemory<F, V>,
     avoided_max: ExtremumMemory<F, V>,
     avoided_min: ExtremumMemory<F, V>,
-    /// The last `[dt, γ^dt]` (see `Rule::decay_memo`); `[0, 0]` before any: never a dt.
-    decay_memo: [F; 2],
+    decay_memo: DecayMemo<F>,
 }
 
 impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
@@ -158,28 +157,6 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
         self.desired_min.update_unchecked(self.desired.mean(), dt);
         self.avoided_max.update_unchecked(self.avoided.mean(), dt);
         self.avoided_min.update_unchecked(self.avoided.mean(), dt);
-    }
-
-    /// Whether the state is one updates could have produced: every part consistent, of one
-    /// dimension, fed the same number of samples. Worth checking on a snapshot read from
-    /// outside.
-    pub fn is_consistent(&self) -> bool {
-        let d = self.dim();
-        let n = self.samples();
-        let extremes = [
-            &self.desired_max,
-            &self.desired_min,
-            &self.avoided_max,
-            &self.avoided_min,
-        ];
-        self.desired.is_consistent()
-            && self.avoided.is_consistent()
-            && self.avoided.dim() == d
-            && self.avoided.samples() == n
-            && self.decay_memo.iter().all(|v| v.is_finite())
-            && extremes
-                .iter()
-                .all(|e| e.is_consistent() && e.dim() == d && e.samples() == n)
     }
 
     /// The parameters it was built with.
@@ -252,5 +229,65 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
     /// The avoided-sensation learner itself.
     pub fn avoided_mean(&self) -> &SoftmaxMean<F, V> {
         &self.avoided
+    }
+}
+
+#[cfg(feature = "serde")]
+impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
+    /// What a snapshot stores: the parameters as given and the running state of each part.
+    pub(crate) fn snapshot(&self) -> AnticipatorSnapshot<F, &V> {
+        AnticipatorSnapshot {
+            version: snapshot::VERSION,
+            params: self.params,
+            desired: self.desired.state(),
+            avoided: self.avoided.state(),
+            desired_max: self.desired_max.state(),
+            desired_min: self.desired_min.state(),
+            avoided_max: self.avoided_max.state(),
+            avoided_min: self.avoided_min.state(),
+        }
+    }
+
+    /// The learner a snapshot stands for, rebuilt as [`Params::build`] builds it, if updates
+    /// could have produced it; errors name the first field that is out of range or
+    /// disagrees with another.
+    pub(crate) fn restore(snapshot: AnticipatorSnapshot<F, V>) -> Result<Self, SnapshotError> {
+        snapshot::check_version(snapshot.version)?;
+        let params = snapshot.params;
+        let (k, l, rule) =
+            snapshot::parameter(SnapshotField::part("params", None), params.check::<F>())?;
+        let part = |name| SnapshotField::part(name, None);
+        let learner = Anticipator {
+            params,
+            desired: SoftmaxMean::restore(k, rule, snapshot.desired, part("desired"))?,
+            avoided: SoftmaxMean::restore(-k, rule, snapshot.avoided, part("avoided"))?,
+            desired_max: ExtremumMemory::restore(l, snapshot.desired_max, part("desired_max"))?,
+            desired_min: ExtremumMemory::restore(-l, snapshot.desired_min, part("desired_min"))?,
+            avoided_max: ExtremumMemory::restore(l, snapshot.avoided_max, part("avoided_max"))?,
+            avoided_min: ExtremumMemory::restore(-l, snapshot.avoided_min, part("avoided_min"))?,
+            decay_memo: DecayMemo::default(),
+        };
+        // One dimension and one count for all, those of the desired sensation.
+        let field = |part_name, name| part(part_name).field(name);
+        let dim = (field("desired", "mean"), learner.dim() as u64);
+        let samples = (field("desired", "samples"), learner.samples());
+        snapshot::same(
+            (field("avoided", "mean"), learner.avoided.dim() as u64),
+            dim,
+        )?;
+        snapshot::same(
+            (field("avoided", "samples"), learner.avoided.samples()),
+            samples,
+        )?;
+        for (name, e) in [
+            ("desired_max", &learner.desired_max),
+            ("desired_min", &learner.desired_min),
+            ("avoided_max", &learner.avoided_max),
+            ("avoided_min", &learner.avoided_min),
+        ] {
+            snapshot::same((field(name, "values"), e.dim() as u64), dim)?;
+            snapshot::same((field(name, "samples"), e.samples()), samples)?;
+        }
+        Ok(learner)
     }
 }

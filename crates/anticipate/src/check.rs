@@ -58,3 +58,16 @@ pub(crate) fn positive_scale<F: Float>(name: &'static str, value: f64) -> Result
     }
     Ok(s)
 }
+
+/// A memory of extremes needs l ≠ 0: l = 0 would be a plain mean (eq. (7)).
+pub(crate) fn extremum_scale<F: Float>(l: f64) -> Result<F, Error> {
+    let scale = scale("l", l)?;
+    if scale == F::ZERO {
+        return Err(Error::InvalidParameter {
+            name: "l",
+            value: l,
+            expected: "a number ≠ 0 (> 0 for maxima, < 0 for minima)",
+        });
+    }
+    Ok(scale)
+}

@@ -2,6 +2,8 @@
 
 use crate::forgetting::Rule;
 use crate::normalizer::{push, start, toward};
+#[cfg(feature = "serde")]
+use crate::snapshot::{self, ExtremumState, SnapshotError, SnapshotField};
 use crate::{check, Error, Float};
 
 /// Eq. (7): for each component `j`, the mean of a trajectory `m_t[j]` weighted by
@@ -11,16 +13,7 @@ use crate::{check, Error, Float};
 /// It is the same primitive as [`SoftmaxMean`](crate::SoftmaxMean), with the tracked value as
 /// its own key, so each component has its own weight. Storage as for `SoftmaxMean`.
 #[derive(Clone, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(
-    feature = "serde",
-    serde(bound(
-        serialize = "F: Float + serde::Serialize, V: serde::Serialize",
-        deserialize = "F: Float + serde::Deserialize<'de>, V: serde::Deserialize<'de>"
-    ))
-)]
 pub struct ExtremumMemory<F, V> {
-    #[cfg_attr(feature = "serde", serde(with = "crate::serde_scale"))]
     scale: F,
     leads: V,
     masses: V,
@@ -32,21 +25,21 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone> ExtremumMemory<F, V> {
     /// A memory of the maxima (`l > 0`) or minima (`l < 0`); `storage`'s length is the
     /// dimension. Errors: `l` NaN or 0 (which would be a plain mean, not an extremum).
     pub fn new(l: f64, storage: V) -> Result<Self, Error> {
-        let scale = check::scale("l", l)?;
-        if scale == F::ZERO {
-            return Err(Error::InvalidParameter {
-                name: "l",
-                value: l,
-                expected: "a number ≠ 0 (> 0 for maxima, < 0 for minima)",
-            });
-        }
-        Ok(ExtremumMemory {
+        Ok(Self::with_scale(check::extremum_scale(l)?, storage))
+    }
+
+    /// [`ExtremumMemory::new`] of a checked scale.
+    pub(crate) fn with_scale(scale: F, storage: V) -> Self {
+        // The normalisers start at 0, as a mean's does; the values are the storage's.
+        let mut leads = storage.clone();
+        leads.as_mut().fill(F::ZERO);
+        ExtremumMemory {
             scale,
-            leads: storage.clone(),
-            masses: storage.clone(),
+            masses: leads.clone(),
+            leads,
             values: storage,
             samples: 0,
-        })
+        }
     }
 }
 
@@ -91,25 +84,8 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> ExtremumMemory<F, V> {
                 values[j] = toward(values[j], point[j], eta);
             }
         }
-        self.samples += 1;
-    }
-
-    /// Whether the state is one an update could have produced (see
-    /// [`SoftmaxMean::is_consistent`](crate::SoftmaxMean::is_consistent)).
-    pub fn is_consistent(&self) -> bool {
-        let (l, m, v) = (
-            self.leads.as_ref(),
-            self.masses.as_ref(),
-            self.values.as_ref(),
-        );
-        self.scale != F::ZERO
-            && !self.scale.is_nan()
-            && l.len() == v.len()
-            && m.len() == v.len()
-            && (self.samples == 0
-                || (l.iter().all(|x| x.is_finite())
-                    && m.iter().all(|x| x.is_finite() && *x >= F::ZERO)
-                    && v.iter().all(|x| x.is_finite())))
+        // Saturating: a restored count may be the largest, and updates never panic.
+        self.samples = self.samples.saturating_add(1);
     }
 
     /// The remembered extremes, one per component.
@@ -130,5 +106,55 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> ExtremumMemory<F, V> {
     /// Points taken so far.
     pub fn samples(&self) -> u64 {
         self.samples
+    }
+}
+
+#[cfg(feature = "serde")]
+impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> ExtremumMemory<F, V> {
+    /// The running state, for a snapshot.
+    pub(crate) fn state(&self) -> ExtremumState<&V> {
+        ExtremumState {
+            leads: &self.leads,
+            masses: &self.masses,
+            values: &self.values,
+            samples: self.samples,
+        }
+    }
+
+    /// The memory of a checked scale in the state `state`, if updates could have produced
+    /// that state; errors name the field, in the part `at`.
+    pub(crate) fn restore(
+        scale: F,
+        state: ExtremumState<V>,
+        at: SnapshotField,
+    ) -> Result<Self, SnapshotError> {
+        let ExtremumState {
+            leads,
+            masses,
+            values,
+            samples,
+        } = state;
+        let dim = (at.field("values"), values.as_ref().len() as u64);
+        for (name, v) in [("leads", &leads), ("masses", &masses)] {
+            snapshot::same((at.field(name), v.as_ref().len() as u64), dim)?;
+        }
+        if samples == 0 {
+            // As `with_scale` leaves them; the values are the storage's contents.
+            snapshot::zeros(at.field("leads"), leads.as_ref())?;
+            snapshot::zeros(at.field("masses"), masses.as_ref())?;
+        } else {
+            snapshot::finite(at.field("leads"), leads.as_ref())?;
+            for (j, &mass) in masses.as_ref().iter().enumerate() {
+                snapshot::mass(at.field("masses"), Some(j), mass, scale)?;
+            }
+            snapshot::finite(at.field("values"), values.as_ref())?;
+        }
+        Ok(ExtremumMemory {
+            scale,
+            leads,
+            masses,
+            values,
+            samples,
+        })
     }
 }

@@ -84,10 +84,26 @@ impl Forgetting {
 
 /// A validated [`Forgetting`] in the learner's precision.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) enum Rule<F> {
     Power { gamma: F },
     Discount { gamma: F, ln_gamma: F },
+}
+
+/// The last `dt` a [`Rule::decay_memo`] saw and its γ^dt; `dt = 0` (never a duration)
+/// before any.
+///
+/// A cache, not part of a learner's value: any two compare equal, so a learner restored
+/// from a snapshot (which does not store it) equals the one saved.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct DecayMemo<F> {
+    dt: F,
+    factor: F,
+}
+
+impl<F> PartialEq for DecayMemo<F> {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 impl<F: Float> Rule<F> {
@@ -112,16 +128,19 @@ impl<F: Float> Rule<F> {
         }
     }
 
-    /// γ^dt through a one-entry memo `[dt, γ^dt]`: a sensor of steady rate gives the same dt
-    /// every time, and then the exp is skipped (the value is the same bits either way).
+    /// γ^dt through a one-entry memo: a sensor of steady rate gives the same dt every time,
+    /// and then the exp is skipped (the value is the same bits either way).
     #[inline]
-    pub(crate) fn decay_memo(self, dt: F, memo: &mut [F; 2]) -> F {
+    pub(crate) fn decay_memo(self, dt: F, memo: &mut DecayMemo<F>) -> F {
         match self {
             Rule::Discount { .. } if dt != F::ONE => {
-                if dt != memo[0] {
-                    *memo = [dt, self.decay(dt)];
+                if dt != memo.dt {
+                    *memo = DecayMemo {
+                        dt,
+                        factor: self.decay(dt),
+                    };
                 }
-                memo[1]
+                memo.factor
             }
             _ => self.decay(dt),
         }

@@ -78,9 +78,18 @@
 //! # Features
 //!
 //! - `serde` (off by default): `Serialize`/`Deserialize` for [`SoftmaxMean`],
-//!   [`ExtremumMemory`], [`Anticipator`], [`Spectrum`] (any N), [`Params`] and [`Forgetting`]. A restored learner
-//!   continues bit-identically (with a format that round-trips floats exactly). Infinite
-//!   scales are written as enum variants, so JSON works too.
+//!   [`ExtremumMemory`], [`Anticipator`], [`Spectrum`] (any N), [`Params`], [`Forgetting`]
+//!   and [`Output`]. A learner is written as a *snapshot*: a `version` (now 1), its
+//!   parameters as given, and the running state of each part (`lead`, `mass`, `mean`,
+//!   `samples`; `leads`, `masses`, `values`, `samples` for an extremum memory). Nothing
+//!   derived is stored: on load, everything else is rebuilt as [`Params::build`] (or `new`)
+//!   builds it, and a value no learner could hold (a parameter out of range, a non-finite
+//!   or negative state, parts of different dimensions or sample counts) is refused with a
+//!   message naming the field, e.g. `snapshot field desired.mass = -0.5: expected a finite
+//!   number > 0`. A restored learner equals the one saved and continues bit-identically
+//!   (with a format that round-trips floats exactly). Infinite scales are written as enum
+//!   variants, so JSON works too, and so do formats without self-description. Snapshots of
+//!   anticipate 0.1, which had no `version`, are refused (`missing field version`).
 //!
 //! The crate is `#![no_std]` and needs no allocator; it builds for `thumbv7em-none-eabihf`.
 
@@ -105,6 +114,8 @@ mod output;
 mod serde_array;
 #[cfg(feature = "serde")]
 mod serde_scale;
+#[cfg(feature = "serde")]
+mod snapshot;
 mod spectrum;
 
 pub use anticipator::{Anticipator, Params, OUTPUTS};

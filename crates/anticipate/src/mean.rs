@@ -2,6 +2,8 @@
 
 use crate::forgetting::Rule;
 use crate::normalizer::{blend, push, start};
+#[cfg(feature = "serde")]
+use crate::snapshot::{self, MeanState, SnapshotError, SnapshotField};
 use crate::{check, Error, Float, Forgetting};
 
 /// An online mean of vectors `x_t` weighted by `dt_t·e^{scale·key_t}`, with partial
@@ -15,16 +17,7 @@ use crate::{check, Error, Float, Forgetting};
 /// `V` is the storage of the mean: `[F; D]` for a fixed dimension without allocation, or
 /// `Vec<F>` when the dimension is known only at run time. It is never resized.
 #[derive(Clone, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(
-    feature = "serde",
-    serde(bound(
-        serialize = "F: Float + serde::Serialize, V: serde::Serialize",
-        deserialize = "F: Float + serde::Deserialize<'de>, V: serde::Deserialize<'de>"
-    ))
-)]
 pub struct SoftmaxMean<F, V> {
-    #[cfg_attr(feature = "serde", serde(with = "crate::serde_scale"))]
     scale: F,
     rule: Rule<F>,
     lead: F,
@@ -39,14 +32,20 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
     ///
     /// Errors: `scale` NaN, or γ outside (0, 1].
     pub fn new(scale: f64, forgetting: Forgetting, storage: V) -> Result<Self, Error> {
-        Ok(SoftmaxMean {
-            scale: check::scale("k", scale)?,
-            rule: forgetting.validate()?,
+        let scale = check::scale("k", scale)?;
+        Ok(Self::with_rule(scale, forgetting.validate()?, storage))
+    }
+
+    /// [`SoftmaxMean::new`] of a checked scale and rule.
+    pub(crate) fn with_rule(scale: F, rule: Rule<F>, storage: V) -> Self {
+        SoftmaxMean {
+            scale,
+            rule,
             lead: F::ZERO,
             mass: F::ZERO,
             mean: storage,
             samples: 0,
-        })
+        }
     }
 
     /// Adds a sample of duration 1; returns the learning rate η_t used.
@@ -84,7 +83,8 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
             self.rule.rate(ratio)
         };
         blend(self.mean.as_mut(), x, eta);
-        self.samples += 1;
+        // Saturating: a restored count may be the largest, and updates never panic.
+        self.samples = self.samples.saturating_add(1);
         eta
     }
 
@@ -117,16 +117,6 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
         self.rule.forgetting()
     }
 
-    /// Whether the state is one an update could have produced: finite lead, mean and
-    /// scale-or-∞, a mass ≥ 0. Worth checking on a snapshot read from outside.
-    pub fn is_consistent(&self) -> bool {
-        !self.scale.is_nan()
-            && self.lead.is_finite()
-            && self.mass.is_finite()
-            && self.mass >= F::ZERO
-            && (self.samples == 0 || self.mean().iter().all(|v| v.is_finite()))
-    }
-
     /// `ln r̃_t`, the log of the (decayed) normaliser; `None` before any sample, or when the
     /// scale is infinite or zero (where the normaliser is kept relative to the best key).
     pub fn log_normalizer(&self) -> Option<F> {
@@ -134,5 +124,52 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
             return None;
         }
         Some(self.scale * self.lead + self.mass.ln())
+    }
+}
+
+#[cfg(feature = "serde")]
+impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
+    /// The running state, for a snapshot.
+    pub(crate) fn state(&self) -> MeanState<F, &V> {
+        MeanState {
+            lead: self.lead,
+            mass: self.mass,
+            mean: &self.mean,
+            samples: self.samples,
+        }
+    }
+
+    /// The mean of a checked scale and rule in the state `state`, if updates could have
+    /// produced that state; errors name the field, in the part `at`.
+    pub(crate) fn restore(
+        scale: F,
+        rule: Rule<F>,
+        state: MeanState<F, V>,
+        at: SnapshotField,
+    ) -> Result<Self, SnapshotError> {
+        let MeanState {
+            lead,
+            mass,
+            mean,
+            samples,
+        } = state;
+        if samples == 0 {
+            // As `with_rule` leaves them; the mean is the storage's contents.
+            let initial = "0 before any sample";
+            snapshot::value(at.field("lead"), lead, lead == F::ZERO, initial)?;
+            snapshot::value(at.field("mass"), mass, mass == F::ZERO, initial)?;
+        } else {
+            snapshot::value(at.field("lead"), lead, lead.is_finite(), "a finite number")?;
+            snapshot::mass(at.field("mass"), None, mass, scale)?;
+            snapshot::finite(at.field("mean"), mean.as_ref())?;
+        }
+        Ok(SoftmaxMean {
+            scale,
+            rule,
+            lead,
+            mass,
+            mean,
+            samples,
+        })
     }
 }

@@ -5,14 +5,14 @@ use crate::Float;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 #[derive(Clone, Copy, Serialize, Deserialize)]
-enum Scale {
+pub(crate) enum Scale {
     Finite(f64),
     PlusInfinity,
     MinusInfinity,
 }
 
 impl Scale {
-    fn from_float<F: Float>(scale: F) -> Scale {
+    pub(crate) fn from_float<F: Float>(scale: F) -> Scale {
         let v = scale.to_f64();
         if v == f64::INFINITY {
             Scale::PlusInfinity
@@ -20,6 +20,15 @@ impl Scale {
             Scale::MinusInfinity
         } else {
             Scale::Finite(v)
+        }
+    }
+
+    /// The scale as a number: NaN stays NaN, for the learner's own check to name it.
+    pub(crate) fn value(self) -> f64 {
+        match self {
+            Scale::Finite(v) => v,
+            Scale::PlusInfinity => f64::INFINITY,
+            Scale::MinusInfinity => f64::NEG_INFINITY,
         }
     }
 

@@ -1,5 +1,7 @@
 //! Several desired (or avoided) sensations at once, one per k (section 2).
 
+#[cfg(feature = "serde")]
+use crate::snapshot::{self, SnapshotError, SnapshotField, SpectrumSnapshot};
 use crate::{check, Error, Float, Forgetting, SoftmaxMean};
 
 /// `N` softmax-weighted means of one sensation stream, one per value of k, sharing one
@@ -10,16 +12,7 @@ use crate::{check, Error, Float, Forgetting, SoftmaxMean};
 /// The same as `N` [`SoftmaxMean`]s fed the same samples, bit for bit, but the input is
 /// checked and γ^dt computed once per sample, not once per k.
 #[derive(Clone, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(
-    feature = "serde",
-    serde(bound(
-        serialize = "F: Float + serde::Serialize, V: serde::Serialize",
-        deserialize = "F: Float + serde::Deserialize<'de>, V: serde::Deserialize<'de>"
-    ))
-)]
 pub struct Spectrum<F, V, const N: usize> {
-    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array"))]
     means: [SoftmaxMean<F, V>; N],
 }
 
@@ -31,9 +24,8 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> Spectrum<F, V
         for (slot, &k) in means.iter_mut().zip(ks.iter()) {
             *slot = Some(SoftmaxMean::new(k, forgetting, storage.clone())?);
         }
-        // Every slot was filled above, or the function returned an error.
         Ok(Spectrum {
-            means: means.map(|m| m.expect("filled")),
+            means: filled(means),
         })
     }
 }
@@ -77,5 +69,61 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>, const N: usize> Spectrum<F, V, N> {
     /// Samples learned so far.
     pub fn samples(&self) -> u64 {
         self.means.first().map_or(0, |m| m.samples())
+    }
+}
+
+/// The array of a loop that filled every slot or returned an error.
+fn filled<T, const N: usize>(slots: [Option<T>; N]) -> [T; N] {
+    slots.map(|m| m.expect("filled"))
+}
+
+#[cfg(feature = "serde")]
+impl<F: Float, V: AsRef<[F]> + AsMut<[F]>, const N: usize> Spectrum<F, V, N> {
+    /// What a snapshot stores: the one rule, each k, and the running state of each mean.
+    pub(crate) fn snapshot(&self) -> SpectrumSnapshot<F, &V, N> {
+        SpectrumSnapshot {
+            version: snapshot::VERSION,
+            forgetting: self
+                .means
+                .first()
+                .map_or(Forgetting::NONE, |m| m.forgetting()),
+            ks: self.ks().map(crate::serde_scale::Scale::from_float),
+            means: core::array::from_fn(|i| self.means[i].state()),
+        }
+    }
+
+    /// The spectrum a snapshot stands for, rebuilt as [`Spectrum::new`] builds it, if updates
+    /// could have produced it; errors name the first field out of range or in disagreement.
+    pub(crate) fn restore(snapshot: SpectrumSnapshot<F, V, N>) -> Result<Self, SnapshotError> {
+        snapshot::check_version(snapshot.version)?;
+        let rule = snapshot::parameter(
+            SnapshotField::part("forgetting", None),
+            snapshot.forgetting.validate(),
+        )?;
+        let mut means: [Option<SoftmaxMean<F, V>>; N] = core::array::from_fn(|_| None);
+        let parts = means.iter_mut().zip(snapshot.ks).zip(snapshot.means);
+        for (i, ((slot, k), state)) in parts.enumerate() {
+            let at = SnapshotField::part("means", Some(i));
+            let k = snapshot::parameter(
+                SnapshotField::part("ks", Some(i)),
+                check::scale("k", k.value()),
+            )?;
+            *slot = Some(SoftmaxMean::restore(k, rule, state, at)?);
+        }
+        let means = filled(means);
+        if let Some(first) = means.first() {
+            let field = |i, name| SnapshotField::part("means", Some(i)).field(name);
+            for (i, m) in means.iter().enumerate().skip(1) {
+                snapshot::same(
+                    (field(i, "mean"), m.dim() as u64),
+                    (field(0, "mean"), first.dim() as u64),
+                )?;
+                snapshot::same(
+                    (field(i, "samples"), m.samples()),
+                    (field(0, "samples"), first.samples()),
+                )?;
+            }
+        }
+        Ok(Spectrum { means })
     }
 }

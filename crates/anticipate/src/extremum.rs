@@ -1,7 +1,6 @@
 //! The memory of the extremes a trajectory reaches (eq. (7)).
 
-use crate::forgetting::Rule;
-use crate::normalizer::{push, start, toward};
+use crate::normalizer::{toward, Decay, Normalizer};
 #[cfg(feature = "serde")]
 use crate::snapshot::{self, ExtremumState, SnapshotError, SnapshotField};
 use crate::{check, Error, Float};
@@ -64,23 +63,23 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> ExtremumMemory<F, V> {
         let leads = self.leads.as_mut();
         let masses = self.masses.as_mut();
         let values = self.values.as_mut();
+        // Each component has a normaliser of its own, its (lead, mass) kept in two `V`s.
         if self.samples == 0 {
             for j in 0..values.len() {
-                start(&mut leads[j], &mut masses[j], self.scale, point[j], dt);
+                let mut normalizer = Normalizer::default();
+                normalizer.start(self.scale, point[j], dt);
+                (leads[j], masses[j]) = (normalizer.lead, normalizer.mass);
                 values[j] = point[j];
             }
         } else {
-            let none = Rule::Power { gamma: F::ONE };
             for j in 0..values.len() {
-                let eta = push(
-                    &mut leads[j],
-                    &mut masses[j],
-                    self.scale,
-                    point[j],
-                    dt,
-                    F::ONE,
-                    none,
-                );
+                let mut normalizer = Normalizer {
+                    lead: leads[j],
+                    mass: masses[j],
+                };
+                // Eq. (7) forgets nothing.
+                let eta = normalizer.push(self.scale, point[j], dt, Decay::NONE);
+                (leads[j], masses[j]) = (normalizer.lead, normalizer.mass);
                 values[j] = toward(values[j], point[j], eta);
             }
         }

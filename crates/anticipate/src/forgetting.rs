@@ -1,5 +1,6 @@
 //! The two forgetting rules, checked once and kept in the learner's precision.
 
+use crate::normalizer::Decay;
 use crate::{Error, Float};
 
 /// How a learner partly forgets the past (section 2, "partly forget the past").
@@ -118,40 +119,41 @@ impl<F: Float> Rule<F> {
         }
     }
 
-    /// The factor γ^dt by which the past normaliser decays before a sample of duration `dt`.
+    /// How the past normaliser decays before a sample of duration `dt`: by γ^dt under
+    /// `Discount`, not at all under `Power` (eq. (6) forgets through its exponent γ instead).
     #[inline]
-    pub(crate) fn decay(self, dt: F) -> F {
+    pub(crate) fn decay(self, dt: F) -> Decay<F> {
         match self {
-            Rule::Power { .. } => F::ONE,
-            Rule::Discount { gamma, .. } if dt == F::ONE => gamma,
-            Rule::Discount { ln_gamma, .. } => (dt * ln_gamma).exp(),
+            Rule::Power { .. } => Decay::NONE,
+            Rule::Discount { gamma, ln_gamma } => Decay {
+                factor: if dt == F::ONE {
+                    gamma
+                } else {
+                    (dt * ln_gamma).exp()
+                },
+                ln: dt * ln_gamma,
+            },
         }
     }
 
-    /// γ^dt through a one-entry memo: a sensor of steady rate gives the same dt every time,
-    /// and then the exp is skipped (the value is the same bits either way).
+    /// [`Rule::decay`] through a one-entry memo: a sensor of steady rate gives the same dt
+    /// every time, and then the exp is skipped (the value is the same bits either way).
     #[inline]
-    pub(crate) fn decay_memo(self, dt: F, memo: &mut DecayMemo<F>) -> F {
+    pub(crate) fn decay_memo(self, dt: F, memo: &mut DecayMemo<F>) -> Decay<F> {
         match self {
-            Rule::Discount { .. } if dt != F::ONE => {
+            Rule::Discount { ln_gamma, .. } if dt != F::ONE => {
                 if dt != memo.dt {
                     *memo = DecayMemo {
                         dt,
-                        factor: self.decay(dt),
+                        factor: self.decay(dt).factor,
                     };
                 }
-                memo.factor
+                Decay {
+                    factor: memo.factor,
+                    ln: dt * ln_gamma,
+                }
             }
             _ => self.decay(dt),
-        }
-    }
-
-    /// ln(γ^dt), for the rare log-domain path.
-    #[inline]
-    pub(crate) fn ln_decay(self, dt: F) -> F {
-        match self {
-            Rule::Power { .. } => F::ZERO,
-            Rule::Discount { ln_gamma, .. } => dt * ln_gamma,
         }
     }
 

@@ -1,7 +1,7 @@
 //! The primitive: an online softmax-weighted running mean (eqs. (3)–(6)).
 
 use crate::forgetting::Rule;
-use crate::normalizer::{blend, push, start};
+use crate::normalizer::{blend, Decay, Normalizer};
 #[cfg(feature = "serde")]
 use crate::snapshot::{self, MeanState, SnapshotError, SnapshotField};
 use crate::{check, Error, Float, Forgetting};
@@ -20,8 +20,7 @@ use crate::{check, Error, Float, Forgetting};
 pub struct SoftmaxMean<F, V> {
     scale: F,
     rule: Rule<F>,
-    lead: F,
-    mass: F,
+    normalizer: Normalizer<F>,
     mean: V,
     samples: u64,
 }
@@ -41,8 +40,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
         SoftmaxMean {
             scale,
             rule,
-            lead: F::ZERO,
-            mass: F::ZERO,
+            normalizer: Normalizer::default(),
             mean: storage,
             samples: 0,
         }
@@ -66,20 +64,13 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
     /// The update on checked inputs; `decay` is `rule.decay(dt)`, shared by callers that
     /// update several means with one sample.
     #[inline]
-    pub(crate) fn update_unchecked(&mut self, x: &[F], key: F, dt: F, decay: F) -> F {
+    pub(crate) fn update_unchecked(&mut self, x: &[F], key: F, dt: F, decay: Decay<F>) -> F {
+        // Eq. (3) with the rate of eq. (5) (`Discount`) or (6) (`Power`); η_0 = 1.
         let eta = if self.samples == 0 {
-            start(&mut self.lead, &mut self.mass, self.scale, key, dt);
+            self.normalizer.start(self.scale, key, dt);
             F::ONE
         } else {
-            let ratio = push(
-                &mut self.lead,
-                &mut self.mass,
-                self.scale,
-                key,
-                dt,
-                decay,
-                self.rule,
-            );
+            let ratio = self.normalizer.push(self.scale, key, dt, decay);
             self.rule.rate(ratio)
         };
         blend(self.mean.as_mut(), x, eta);
@@ -123,7 +114,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
         if self.samples == 0 || !self.scale.is_finite() {
             return None;
         }
-        Some(self.scale * self.lead + self.mass.ln())
+        Some(self.scale * self.normalizer.lead + self.normalizer.mass.ln())
     }
 }
 
@@ -132,8 +123,8 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
     /// The running state, for a snapshot.
     pub(crate) fn state(&self) -> MeanState<F, &V> {
         MeanState {
-            lead: self.lead,
-            mass: self.mass,
+            lead: self.normalizer.lead,
+            mass: self.normalizer.mass,
             mean: &self.mean,
             samples: self.samples,
         }
@@ -166,8 +157,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
         Ok(SoftmaxMean {
             scale,
             rule,
-            lead,
-            mass,
+            normalizer: Normalizer { lead, mass },
             mean,
             samples,
         })

@@ -9,119 +9,140 @@
 //! `e^{scale·key}` itself, yet it is exact: no term is dropped, only rescaled.
 
 use crate::float::exp_or_zero;
-use crate::forgetting::Rule;
 use crate::Float;
 
-/// Starts a normaliser at its first sample: `r̃_0 = dt·e^{scale·key}`, so `η_0 = 1`.
-#[inline]
-pub(crate) fn start<F: Float>(lead: &mut F, mass: &mut F, scale: F, key: F, dt: F) {
-    *lead = key;
-    *mass = dt;
-    if !(dt >= F::MASS_MIN && dt <= F::MASS_MAX) {
-        rebalance(lead, mass, scale);
-    }
+/// How much the past normaliser keeps before a sample: the factor `γ^dt` of the `Discount`
+/// rule (1 for `Power`, and for eq. (7), which forgets nothing), with its logarithm for the
+/// rare log-domain step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Decay<F> {
+    /// γ^dt.
+    pub(crate) factor: F,
+    /// ln(γ^dt) = dt·ln γ.
+    pub(crate) ln: F,
 }
 
-/// Adds one sample of key `key` and duration `dt` after decaying the past by `decay`
-/// (= γ^dt, or 1), and returns the ratio `w_t / r̃_t ∈ [0, 1]` of eqs. (4)–(5).
-#[inline]
-pub(crate) fn push<F: Float>(
-    lead: &mut F,
-    mass: &mut F,
-    scale: F,
-    key: F,
-    dt: F,
-    decay: F,
-    rule: Rule<F>,
-) -> F {
-    let (old_lead, old_mass) = (*lead, *mass);
-    // ∞·0 would be NaN: a key equal to the lead weighs the same, whatever the scale.
-    let d = if key == old_lead || scale == F::ZERO {
-        F::ZERO
-    } else {
-        scale * (key - old_lead)
+impl<F: Float> Decay<F> {
+    /// Keeps the whole past: eqs. (4), (6) and (7).
+    pub(crate) const NONE: Decay<F> = Decay {
+        factor: F::ONE,
+        ln: F::ZERO,
     };
-    let kept = old_mass * decay;
-    let w;
-    if d > F::ZERO {
-        // Heavier than the lead: re-anchor there; the past is rescaled by e^{−d}.
-        w = dt;
-        *mass = kept * exp_or_zero(-d) + dt;
-        *lead = key;
-    } else {
-        w = dt * exp_or_zero(d);
-        *mass = kept + w;
-    }
-    if !(*mass >= F::MASS_MIN && *mass <= F::MASS_MAX) {
-        return push_cold(lead, mass, old_lead, old_mass, scale, key, d, dt, w, rule);
-    }
-    // w = 0 only when the sample weighs nothing next to the past (d = −∞, or underflow).
-    if w == F::ZERO {
-        F::ZERO
-    } else {
-        w / *mass
-    }
 }
 
-/// The same step when the mass left its bounds: redone in the log domain, then re-anchored
-/// so that the mass is 1 again. Rare: only after long decay or extreme durations.
-#[cold]
-#[allow(clippy::too_many_arguments)]
-fn push_cold<F: Float>(
-    lead: &mut F,
-    mass: &mut F,
-    old_lead: F,
-    old_mass: F,
-    scale: F,
-    key: F,
-    d: F,
-    dt: F,
-    w: F,
-    rule: Rule<F>,
-) -> F {
-    if !scale.is_finite() || scale == F::ZERO {
-        // Shifting the lead cannot rescale these normalisers; the ratio is still right,
-        // only the mass is clamped to stay finite (it then stands for Σ dt past 1e30).
-        if *mass > F::MASS_MAX {
-            *mass = F::MASS_MAX;
+/// `r̃ = Σ_i decay_i · dt_i · e^{scale·key_i}`, kept as `ln r̃ = scale·lead + ln(mass)`.
+///
+/// The scale is not stored: the memories of eq. (7) share one scale over many components.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Normalizer<F> {
+    /// A key: the heaviest seen, or one the mass was re-anchored at.
+    pub(crate) lead: F,
+    /// The bounded mantissa; `r̃ = e^{scale·lead}·mass`.
+    pub(crate) mass: F,
+}
+
+impl<F: Float> Normalizer<F> {
+    /// Starts at the first sample: `r̃_0 = dt·e^{scale·key}`, so `η_0 = 1`.
+    #[inline]
+    pub(crate) fn start(&mut self, scale: F, key: F, dt: F) {
+        self.lead = key;
+        self.mass = dt;
+        if !(dt >= F::MASS_MIN && dt <= F::MASS_MAX) {
+            self.rebalance(scale);
         }
-        return if w == F::ZERO || *mass == F::ZERO {
+    }
+
+    /// Adds one sample of key `key` and duration `dt` after decaying the past by `decay`,
+    /// and returns the ratio `w_t / r̃_t ∈ [0, 1]` of eqs. (4)–(5) (`η_t` before eq. (6)'s
+    /// power γ).
+    #[inline]
+    pub(crate) fn push(&mut self, scale: F, key: F, dt: F, decay: Decay<F>) -> F {
+        let old = *self;
+        // ∞·0 would be NaN: a key equal to the lead weighs the same, whatever the scale.
+        let d = if key == old.lead || scale == F::ZERO {
             F::ZERO
         } else {
-            w / *mass
+            scale * (key - old.lead)
         };
+        let kept = old.mass * decay.factor;
+        let w;
+        if d > F::ZERO {
+            // Heavier than the lead: re-anchor there; the past is rescaled by e^{−d}.
+            w = dt;
+            self.mass = kept * exp_or_zero(-d) + dt;
+            self.lead = key;
+        } else {
+            w = dt * exp_or_zero(d);
+            self.mass = kept + w;
+        }
+        if !(self.mass >= F::MASS_MIN && self.mass <= F::MASS_MAX) {
+            return if scale.is_finite() && scale != F::ZERO {
+                let log_w = dt.ln() + d;
+                let log_kept = old.mass.ln() + decay.ln;
+                self.push_log(old.lead, scale, key, dt, log_w, log_kept)
+            } else {
+                self.saturate(w)
+            };
+        }
+        // w = 0 only when the sample weighs nothing next to the past (d = −∞, or underflow).
+        if w == F::ZERO {
+            F::ZERO
+        } else {
+            w / self.mass
+        }
     }
-    let log_w = dt.ln() + d;
-    let log_kept = old_mass.ln() + rule.ln_decay(dt);
-    let (hi, lo) = if log_w > log_kept {
-        (log_w, log_kept)
-    } else {
-        (log_kept, log_w)
-    };
-    if hi == F::NEG_INFINITY {
-        // Both terms vanish next to the old lead: the past decayed beyond any precision.
-        start(lead, mass, scale, key, dt);
-        return F::ONE;
-    }
-    let log_total = hi + (lo - hi).exp().ln_1p();
-    let new_lead = old_lead + log_total / scale;
-    if !new_lead.is_finite() {
-        start(lead, mass, scale, key, dt);
-        return F::ONE;
-    }
-    *lead = new_lead;
-    *mass = F::ONE;
-    (log_w - log_total).exp()
-}
 
-/// Moves the lead so that the mass is 1, keeping `scale·lead + ln(mass)`.
-#[inline]
-fn rebalance<F: Float>(lead: &mut F, mass: &mut F, scale: F) {
-    if scale.is_finite() && scale != F::ZERO {
-        let shifted = *lead + mass.ln() / scale;
-        if shifted.is_finite() {
-            *lead = shifted;
-            *mass = F::ONE;
+    /// The step when the mass left its bounds, redone in the log domain from the lead
+    /// before it (`old_lead`), the sample's `log_w = ln(dt) + scale·(key − old_lead)` and the
+    /// past's `log_kept = ln(old mass·γ^dt)`; then re-anchored so that the mass is 1 again.
+    /// Rare: only after long decay or extreme durations.
+    #[cold]
+    fn push_log(&mut self, old_lead: F, scale: F, key: F, dt: F, log_w: F, log_kept: F) -> F {
+        let (hi, lo) = if log_w > log_kept {
+            (log_w, log_kept)
+        } else {
+            (log_kept, log_w)
+        };
+        if hi == F::NEG_INFINITY {
+            // Both terms vanish next to the old lead: the past decayed beyond any precision.
+            self.start(scale, key, dt);
+            return F::ONE;
+        }
+        let log_total = hi + (lo - hi).exp().ln_1p();
+        let new_lead = old_lead + log_total / scale;
+        if !new_lead.is_finite() {
+            self.start(scale, key, dt);
+            return F::ONE;
+        }
+        self.lead = new_lead;
+        self.mass = F::ONE;
+        (log_w - log_total).exp()
+    }
+
+    /// The step when the mass left its bounds at a scale of 0 or ±∞, where shifting the lead
+    /// cannot rescale the normaliser: the ratio `w / mass` is still right, only the mass is
+    /// clamped to stay finite (it then stands for Σ dt past `MASS_MAX`).
+    #[cold]
+    fn saturate(&mut self, w: F) -> F {
+        if self.mass > F::MASS_MAX {
+            self.mass = F::MASS_MAX;
+        }
+        if w == F::ZERO || self.mass == F::ZERO {
+            F::ZERO
+        } else {
+            w / self.mass
+        }
+    }
+
+    /// Moves the lead so that the mass is 1, keeping `scale·lead + ln(mass)`.
+    #[inline]
+    fn rebalance(&mut self, scale: F) {
+        if scale.is_finite() && scale != F::ZERO {
+            let shifted = self.lead + self.mass.ln() / scale;
+            if shifted.is_finite() {
+                self.lead = shifted;
+                self.mass = F::ONE;
+            }
         }
     }
 }

@@ -107,6 +107,7 @@ mod extremum;
 mod float;
 mod forgetting;
 mod mean;
+#[cfg(feature = "naive")]
 pub mod naive;
 mod normalizer;
 mod output;

@@ -1,6 +1,6 @@
 //! The laws the paper states, as property tests, and the agreement with the direct formulas.
 
-use anticipate::naive::NaiveMean;
+use anticipate::naive::{NaiveExtremum, NaiveMean};
 use anticipate::{ExtremumMemory, Forgetting, Params, SoftmaxMean};
 use proptest::prelude::*;
 
@@ -21,6 +21,19 @@ fn batch_eq4(k: f64, xs: &[f64], rs: &[f64]) -> f64 {
     for (&x, &r) in xs.iter().zip(rs) {
         let w = (k * r - top).exp();
         num += w * x;
+        den += w;
+    }
+    num / den
+}
+
+/// Eq. (7) in batch form, `Σ dt_i·e^{l·m_i}·m_i / Σ dt_i·e^{l·m_i}`, computed stably (shift
+/// by the max score) in the test itself.
+fn batch_eq7(l: f64, ms: &[f64], dts: &[f64]) -> f64 {
+    let top = ms.iter().map(|m| l * m).fold(f64::NEG_INFINITY, f64::max);
+    let (mut num, mut den) = (0.0, 0.0);
+    for (&m, &dt) in ms.iter().zip(dts) {
+        let w = dt * (l * m - top).exp();
+        num += w * m;
         den += w;
     }
     num / den
@@ -156,6 +169,37 @@ proptest! {
         prop_assert_eq!(lo.value()[0], xs.iter().cloned().fold(f64::INFINITY, f64::min));
     }
 
+    /// Eq. (7) at finite l: each extreme of an `Anticipator` is the batch weighted mean of
+    /// the trajectory of the mean it tracks, that mean being its own key, at the same step
+    /// (the trajectory is recorded after each update). l·S reaches ±5000 here, far past
+    /// where `e^{l·S}` overflows.
+    #[test]
+    fn finite_l_is_batch_eq7(
+        s in prop::collection::vec((-500.0..500.0f64, -3.0..3.0f64, 0.1..2.0f64), 1..80),
+        k in 0.1..400.0f64,
+        l in 0.001..10.0f64,
+        f in forgetting(),
+    ) {
+        let mut a = Params::new().k(k).l(l).forgetting(f).build::<f64, _>([0.0]).unwrap();
+        let (mut desired, mut avoided, mut dts) = (Vec::new(), Vec::new(), Vec::new());
+        for &(x, r, dt) in &s {
+            a.update_dt(&[x], r, dt).unwrap();
+            desired.push(a.desired()[0]);
+            avoided.push(a.avoided()[0]);
+            dts.push(dt);
+        }
+        let expected = [
+            batch_eq7(l, &desired, &dts),
+            batch_eq7(-l, &desired, &dts),
+            batch_eq7(l, &avoided, &dts),
+            batch_eq7(-l, &avoided, &dts),
+        ];
+        let found = [a.desired_max()[0], a.desired_min()[0], a.avoided_max()[0], a.avoided_min()[0]];
+        for (e, x) in expected.into_iter().zip(found) {
+            prop_assert!(close(x, e, 1e-9, 500.0), "{x} vs {e}");
+        }
+    }
+
     /// The stable learner equals the direct formula wherever the latter is finite.
     #[test]
     fn stable_equals_naive(s in prop::collection::vec((-500.0..500.0f64, -1.7..1.7f64), 1..200), k in -400.0..400.0f64, f in forgetting()) {
@@ -166,6 +210,25 @@ proptest! {
             naive.update(&[x], r);
             prop_assert!(close(stable.mean()[0], naive.mean()[0], 1e-12, 500.0),
                 "{} vs {}", stable.mean()[0], naive.mean()[0]);
+        }
+    }
+
+    /// The same for eq. (7), per component, with durations: |l·m| < 500 keeps the naive
+    /// sums below f64's overflow for 200 points.
+    #[test]
+    fn stable_extremum_equals_naive(
+        s in prop::collection::vec((-500.0..500.0f64, -500.0..500.0f64, 0.1..2.0f64), 1..200),
+        l in prop_oneof![-1.0..-0.001f64, 0.001..1.0f64],
+    ) {
+        let mut stable = ExtremumMemory::new(l, [0.0; 2]).unwrap();
+        let mut naive = NaiveExtremum::<f64, 2>::new(l);
+        for &(x0, x1, dt) in &s {
+            stable.update_dt(&[x0, x1], dt).unwrap();
+            naive.update_dt(&[x0, x1], dt);
+            for j in 0..2 {
+                prop_assert!(close(stable.value()[j], naive.value()[j], 1e-12, 500.0),
+                    "component {j}: {} vs {}", stable.value()[j], naive.value()[j]);
+            }
         }
     }
 }

@@ -22,9 +22,18 @@ pub const OUTPUTS: [&str; 6] = {
 /// Defaults are the paper's section 3: k = 400, l = 0.1, γ = 0.9, with the `Discount` rule
 /// (the one that behaves as the paper's Fig. 10 describes; see [`Forgetting`]).
 ///
-/// Set them with the builder methods, read them as fields: `Params::new().k(4.0).k == 4.0`.
-/// Nothing is checked until [`build`](Params::build). The type is `#[non_exhaustive]`, so
-/// it is made with [`Params::new`] (or `Default`), not with a struct literal.
+/// Set them with the builder methods, read them (or set them) as fields. Nothing is
+/// checked until [`build`](Params::build). The type is `#[non_exhaustive]`, so it is made
+/// with [`Params::new`] (or `Default`), not with a struct literal.
+///
+/// ```
+/// use anticipate::{Forgetting, Params};
+/// let mut p = Params::new().k(4.0);
+/// assert_eq!((p.k, p.l, p.forgetting), (4.0, 0.1, Forgetting::Discount { gamma: 0.9 }));
+/// p.l = f64::INFINITY;
+/// assert!(p.build::<f32, _>([0.0; 2]).is_ok());
+/// assert!(p.k(-1.0).build::<f32, _>([0.0; 2]).is_err());
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]

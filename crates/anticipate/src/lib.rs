@@ -15,14 +15,18 @@
 //!   eqs. (4)–(6).
 //! - [`ExtremumMemory`] is the same primitive with the tracked value as its own key, per
 //!   component, and no forgetting: eq. (7).
-//! - [`Anticipator`] (built from [`Params`]) is the paper's whole system: desired and
-//!   avoided sensations and the four extremes (l > 0 and l < 0 of each), one update.
+//! - [`Anticipator`] (built from [`Params`], which are checked once, by
+//!   [`Params::build`]) is the paper's whole system: desired and avoided sensations and the
+//!   four extremes (l > 0 and l < 0 of each), one update. [`Output`] names the six
+//!   ([`Output::ALL`], [`Anticipator::get`]).
 //! - [`Spectrum`] holds several k at once (section 2: from frequent small rewards to rare
 //!   large ones).
-//! - [`naive`] has the direct formulas, for comparison only: they overflow.
+//! - All three share one normaliser, kept in the log domain (see *Numerics*), and one
+//!   [`Error`] type. [`Float`] is `f32` or `f64`.
+//! - `naive` (feature `naive`) has the direct formulas, for comparison only: they overflow.
 //!
 //! ```
-//! use anticipate::{Forgetting, Params};
+//! use anticipate::{Forgetting, Output, Params};
 //!
 //! // The paper's section 3: k = ±400, l = ±0.1, γ = 0.9.
 //! let mut learner = Params::new()
@@ -41,7 +45,7 @@
 //!     learner.update(&[s], r)?;
 //! }
 //! assert!((learner.desired_min()[0] - 75.0).abs() < 10.0);
-//! assert!((learner.desired_max()[0] - 425.0).abs() < 10.0);
+//! assert!((learner.get(Output::DesiredMax)[0] - 425.0).abs() < 10.0);
 //!
 //! // Bad input is refused and changes nothing.
 //! let before = learner.clone();
@@ -88,8 +92,10 @@
 //!   message naming the field, e.g. `snapshot field desired.mass = -0.5: expected a finite
 //!   number > 0`. A restored learner equals the one saved and continues bit-identically
 //!   (with a format that round-trips floats exactly). Infinite scales are written as enum
-//!   variants, so JSON works too, and so do formats without self-description. Snapshots of
-//!   anticipate 0.1, which had no `version`, are refused (`missing field version`).
+//!   variants, so JSON works too. Snapshots of anticipate 0.1, which had no `version`, are
+//!   refused (`missing field version`).
+//! - `naive` (off by default): the module `naive`, the paper's formulas with plain
+//!   exponentials (they overflow once `k·r` passes ~709 in f64), for tests and benchmarks.
 //!
 //! The crate is `#![no_std]` and needs no allocator; it builds for `thumbv7em-none-eabihf`.
 

@@ -260,20 +260,20 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
     /// The learner a snapshot stands for, rebuilt as [`Params::build`] builds it, if updates
     /// could have produced it; errors name the first field that is out of range or
     /// disagrees with another.
-    pub(crate) fn restore(snapshot: AnticipatorSnapshot<F, V>) -> Result<Self, SnapshotError> {
-        snapshot::check_version(snapshot.version)?;
-        let params = snapshot.params;
+    pub(crate) fn restore(saved: AnticipatorSnapshot<F, V>) -> Result<Self, SnapshotError> {
+        snapshot::check_version(saved.version)?;
+        let params = saved.params;
         let (k, l, rule) =
             snapshot::parameter(SnapshotField::part("params", None), params.check::<F>())?;
         let part = |name| SnapshotField::part(name, None);
         let learner = Anticipator {
             params,
-            desired: SoftmaxMean::restore(k, rule, snapshot.desired, part("desired"))?,
-            avoided: SoftmaxMean::restore(-k, rule, snapshot.avoided, part("avoided"))?,
-            desired_max: ExtremumMemory::restore(l, snapshot.desired_max, part("desired_max"))?,
-            desired_min: ExtremumMemory::restore(-l, snapshot.desired_min, part("desired_min"))?,
-            avoided_max: ExtremumMemory::restore(l, snapshot.avoided_max, part("avoided_max"))?,
-            avoided_min: ExtremumMemory::restore(-l, snapshot.avoided_min, part("avoided_min"))?,
+            desired: SoftmaxMean::restore(k, rule, saved.desired, part("desired"))?,
+            avoided: SoftmaxMean::restore(-k, rule, saved.avoided, part("avoided"))?,
+            desired_max: ExtremumMemory::restore(l, saved.desired_max, part("desired_max"))?,
+            desired_min: ExtremumMemory::restore(-l, saved.desired_min, part("desired_min"))?,
+            avoided_max: ExtremumMemory::restore(l, saved.avoided_max, part("avoided_max"))?,
+            avoided_min: ExtremumMemory::restore(-l, saved.avoided_min, part("avoided_min"))?,
             decay_memo: DecayMemo::default(),
         };
         // One dimension and one count for all, those of the desired sensation.

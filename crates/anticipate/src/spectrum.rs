@@ -94,14 +94,14 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>, const N: usize> Spectrum<F, V, N> {
 
     /// The spectrum a snapshot stands for, rebuilt as [`Spectrum::new`] builds it, if updates
     /// could have produced it; errors name the first field out of range or in disagreement.
-    pub(crate) fn restore(snapshot: SpectrumSnapshot<F, V, N>) -> Result<Self, SnapshotError> {
-        snapshot::check_version(snapshot.version)?;
+    pub(crate) fn restore(saved: SpectrumSnapshot<F, V, N>) -> Result<Self, SnapshotError> {
+        snapshot::check_version(saved.version)?;
         let rule = snapshot::parameter(
             SnapshotField::part("forgetting", None),
-            snapshot.forgetting.validate(),
+            saved.forgetting.validate(),
         )?;
         let mut means: [Option<SoftmaxMean<F, V>>; N] = core::array::from_fn(|_| None);
-        let parts = means.iter_mut().zip(snapshot.ks).zip(snapshot.means);
+        let parts = means.iter_mut().zip(saved.ks).zip(saved.means);
         for (i, ((slot, k), state)) in parts.enumerate() {
             let at = SnapshotField::part("means", Some(i));
             let k = snapshot::parameter(

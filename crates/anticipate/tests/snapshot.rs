@@ -356,41 +356,52 @@ fn refuses_extremum_leads_of_another_length() {
 }
 
 #[test]
-fn refuses_samples_out_of_step() {
+fn refuses_extremum_samples_out_of_step() {
     let m = edited(|v| v["desired_max"]["samples"] = json!(7));
     assert!(
         m.starts_with("snapshot field desired_max.samples has 7 samples, desired.samples 50"),
         "{m}"
     );
+}
+
+#[test]
+fn refuses_mean_samples_out_of_step() {
     let m = edited(|v| v["avoided"]["samples"] = json!(51));
     assert!(
         m.starts_with("snapshot field avoided.samples has 51 samples, desired.samples 50"),
         "{m}"
     );
 }
-
-#[test]
-fn refuses_a_state_before_any_sample_that_is_not_the_initial_one() {
+/// A learner before any sample, and its snapshot (which is read back).
+fn fresh() -> Value {
     let fresh = Params::new().build::<f64, _>(vec![0.0, 0.0]).unwrap();
     let v = serde_json::to_value(&fresh).unwrap();
     assert_eq!(
         serde_json::from_value::<Anticipator<f64, Vec<f64>>>(v.clone()).unwrap(),
         fresh
     );
-    let mut lead = v.clone();
-    lead["desired"]["lead"] = json!(3.0);
+    v
+}
+
+#[test]
+fn refuses_a_lead_before_any_sample() {
+    let mut v = fresh();
+    v["desired"]["lead"] = json!(3.0);
     assert_eq!(
-        refused_with(lead),
+        refused_with(v),
         "snapshot field desired.lead = 3: expected 0 before any sample"
-    );
-    let mut masses = v;
-    masses["avoided_max"]["masses"][0] = json!(1.0);
-    assert_eq!(
-        refused_with(masses),
-        "snapshot field avoided_max.masses[0] = 1: expected 0 before any sample"
     );
 }
 
+#[test]
+fn refuses_an_extremum_mass_before_any_sample() {
+    let mut v = fresh();
+    v["avoided_max"]["masses"][0] = json!(1.0);
+    assert_eq!(
+        refused_with(v),
+        "snapshot field avoided_max.masses[0] = 1: expected 0 before any sample"
+    );
+}
 #[test]
 fn refuses_a_bare_mean_with_gamma_out_of_range() {
     let m = SoftmaxMean::new(4.0, Forgetting::NONE, [0.0]).unwrap();
@@ -415,32 +426,43 @@ fn refuses_a_bare_extremum_memory_of_zero_l() {
     );
 }
 
-/// The spectrum's means are named by index, and all must agree with the first.
-#[test]
-fn refuses_a_spectrum_mean_out_of_step() {
+/// A spectrum of three k after 20 samples, and its snapshot.
+fn spectrum() -> Value {
     let mut s = Spectrum::new([-4.0, 0.0, 4.0], Forgetting::NONE, vec![0.0]).unwrap();
     for t in 0..20 {
         let (x, r) = sweep(t);
         s.update(&[x], r).unwrap();
     }
-    let v = serde_json::to_value(&s).unwrap();
-    let read = |v: Value| {
-        serde_json::from_value::<Spectrum<f64, Vec<f64>, 3>>(v)
-            .unwrap_err()
-            .to_string()
-    };
-    let mut samples = v.clone();
-    samples["means"][2]["samples"] = json!(3);
-    assert!(read(samples)
-        .starts_with("snapshot field means[2].samples has 3 samples, means[0].samples 20"),);
-    let mut mass = v;
-    mass["means"][1]["mass"] = json!(-1.0);
-    assert_eq!(
-        read(mass),
-        "snapshot field means[1].mass = -1: expected a finite number > 0"
+    serde_json::to_value(&s).unwrap()
+}
+
+fn spectrum_refused_with(v: Value) -> String {
+    serde_json::from_value::<Spectrum<f64, Vec<f64>, 3>>(v)
+        .unwrap_err()
+        .to_string()
+}
+
+/// The spectrum's means are named by index, and all must agree with the first.
+#[test]
+fn refuses_a_spectrum_mean_out_of_step() {
+    let mut v = spectrum();
+    v["means"][2]["samples"] = json!(3);
+    let m = spectrum_refused_with(v);
+    assert!(
+        m.starts_with("snapshot field means[2].samples has 3 samples, means[0].samples 20"),
+        "{m}"
     );
 }
 
+#[test]
+fn refuses_a_negative_mass_in_a_spectrum() {
+    let mut v = spectrum();
+    v["means"][1]["mass"] = json!(-1.0);
+    assert_eq!(
+        spectrum_refused_with(v),
+        "snapshot field means[1].mass = -1: expected a finite number > 0"
+    );
+}
 /// At k = +∞ every sample worse than the best weighs exactly 0, so under `Discount` the
 /// normaliser's mass decays to 0: a state updates produce, and one a snapshot restores.
 #[test]

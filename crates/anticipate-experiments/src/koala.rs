@@ -90,7 +90,7 @@ pub struct RuleRun {
 impl RuleRun {
     /// Its name in the outputs: the forgetting rule's.
     pub fn name(&self) -> &'static str {
-        self.params.get_forgetting().name()
+        self.params.forgetting.name()
     }
 
     /// The learned sensations at the end.
@@ -282,7 +282,7 @@ impl Outcome {
     /// k, γ, l of the first learner: the experiment's parameters in its headers.
     fn kgl(&self) -> (f64, f64, f64) {
         let p = self.runs.first().map_or_else(Params::new, |r| r.params);
-        (p.get_k(), p.get_forgetting().gamma(), p.get_l())
+        (p.k, p.forgetting.gamma(), p.l)
     }
 
     /// Writes trace.csv, summary.json and the figures into `dir` (created if need be).
@@ -502,7 +502,7 @@ impl Outcome {
 
     fn fig10(&self, run: &RuleRun) -> Chart {
         let t = |i: usize| i as f64;
-        let (k, gamma) = (run.params.get_k(), run.params.get_forgetting().gamma());
+        let (k, gamma) = (run.params.k, run.params.forgetting.gamma());
         Chart {
             title: format!(
                 "Fig. 10 ({} rule): k = ±{}, γ = {} (seed {})",
@@ -548,7 +548,7 @@ impl Outcome {
 
     fn fig11(&self, run: &RuleRun) -> Chart {
         let series = |name, f, stroke, color| trace_series(run, name, f, stroke, color);
-        let l = run.params.get_l();
+        let l = run.params.l;
         Chart {
             title: format!(
                 "Fig. 11 ({} rule): extremes, l = ±{} (seed {})",

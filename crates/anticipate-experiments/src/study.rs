@@ -25,7 +25,7 @@ pub struct Condition {
 impl Condition {
     /// The learners of this condition: `power` then `discount`, with its k, γ and l.
     pub fn learners(&self) -> Vec<Params> {
-        let gamma = self.params.get_forgetting().gamma();
+        let gamma = self.params.forgetting.gamma();
         [Forgetting::Power { gamma }, Forgetting::Discount { gamma }]
             .map(|f| self.params.forgetting(f))
             .to_vec()
@@ -268,7 +268,7 @@ pub fn run(seeds: u64, sweeps: usize, dir: &Path, mut progress: impl FnMut(u64))
                 "| {} | {} | {} | {:.1} / {:.1} | {learned}/{seeds} | {:.1} | {}/{} | {:.1} | {settled} | {:.2} | {:.2} | {}/{seeds} | {}/{seeds} |",
                 cond.factor,
                 cond.value,
-                rule.get_forgetting().name(),
+                rule.forgetting.name(),
                 mean(&a.errors),
                 max(&a.errors),
                 max(&a.first_box_errors),

@@ -12,7 +12,7 @@ use std::sync::{Arc, Mutex};
 /// The state file's format name and version: bumped whenever its layout changes.
 pub const STATE_FORMAT: &str = "anticipate-learn-state";
 /// See [`STATE_FORMAT`].
-pub const STATE_VERSION: u32 = 1;
+pub const STATE_VERSION: u32 = 2;
 
 /// What `learn` was asked to do.
 #[derive(Clone, Debug)]
@@ -72,10 +72,10 @@ mod params_in_file {
 
     pub fn serialize<S: Serializer>(p: &Params, s: S) -> Result<S::Ok, S::Error> {
         InFile {
-            k: p.get_k(),
-            gamma: p.get_forgetting().gamma(),
-            forgetting: p.get_forgetting().name().into(),
-            l: p.get_l(),
+            k: p.k,
+            gamma: p.forgetting.gamma(),
+            forgetting: p.forgetting.name().into(),
+            l: p.l,
         }
         .serialize(s)
     }
@@ -184,8 +184,8 @@ impl State {
                 columns
             );
         }
-        let consistent = state.learner.is_consistent()
-            && state.learner.dim() == columns.sensation.len()
+        // The learner itself was checked field by field when it was read.
+        let consistent = state.learner.dim() == columns.sensation.len()
             && state.learner.params() == *parameters
             && state.pending.as_ref().is_none_or(|p| {
                 p.sensation.len() == columns.sensation.len()
@@ -226,10 +226,10 @@ impl State {
 fn describe(p: &Params) -> String {
     format!(
         "k = {}, gamma = {}, forgetting = {}, l = {}",
-        p.get_k(),
-        p.get_forgetting().gamma(),
-        p.get_forgetting().name(),
-        p.get_l()
+        p.k,
+        p.forgetting.gamma(),
+        p.forgetting.name(),
+        p.l
     )
 }
 
@@ -409,10 +409,10 @@ fn push_number(buf: &mut String, v: f64) {
 pub fn summary(state: &State, rows_read: u64, rows_skipped: u64) -> serde_json::Value {
     serde_json::json!({
         "parameters": {
-            "k": state.parameters.get_k(),
-            "gamma": state.parameters.get_forgetting().gamma(),
-            "forgetting": state.parameters.get_forgetting().name(),
-            "l": state.parameters.get_l(),
+            "k": state.parameters.k,
+            "gamma": state.parameters.forgetting.gamma(),
+            "forgetting": state.parameters.forgetting.name(),
+            "l": state.parameters.l,
         },
         "columns": state.columns,
         "rows_read": rows_read,

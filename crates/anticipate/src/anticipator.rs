@@ -1,30 +1,51 @@
 //! The paper's whole system: desired and avoided sensations and their four extremes.
 
-use crate::{check, Error, ExtremumMemory, Float, Forgetting, SoftmaxMean};
+use crate::forgetting::{DecayMemo, Rule};
+#[cfg(feature = "serde")]
+use crate::snapshot::{self, AnticipatorSnapshot, SnapshotError, SnapshotField};
+use crate::{check, Error, ExtremumMemory, Float, Forgetting, Output, SoftmaxMean};
 
-/// Names of the six sensations an [`Anticipator`] learns, in the order of
-/// [`Anticipator::outputs`]: the names the command line and its files use.
-pub const OUTPUTS: [&str; 6] = [
-    "desired",
-    "avoided",
-    "desired_max",
-    "desired_min",
-    "avoided_max",
-    "avoided_min",
-];
+/// The [`Output::name`] of each of [`Output::ALL`]: the names of the six sensations an
+/// [`Anticipator`] learns, in the order of [`Anticipator::outputs`].
+pub const OUTPUTS: [&str; 6] = {
+    let mut names = [""; 6];
+    let mut i = 0;
+    while i < names.len() {
+        names[i] = Output::ALL[i].name();
+        i += 1;
+    }
+    names
+};
 
 /// Parameters of an [`Anticipator`], checked by [`Params::build`].
 ///
 /// Defaults are the paper's section 3: k = 400, l = 0.1, γ = 0.9, with the `Discount` rule
 /// (the one that behaves as the paper's Fig. 10 describes; see [`Forgetting`]).
+///
+/// Set them with the builder methods, read them (or set them) as fields. Nothing is
+/// checked until [`build`](Params::build). The type is `#[non_exhaustive]`, so it is made
+/// with [`Params::new`] (or `Default`), not with a struct literal.
+///
+/// ```
+/// use anticipate::{Forgetting, Params};
+/// let mut p = Params::new().k(4.0);
+/// assert_eq!((p.k, p.l, p.forgetting), (4.0, 0.1, Forgetting::Discount { gamma: 0.9 }));
+/// p.l = f64::INFINITY;
+/// assert!(p.build::<f32, _>([0.0; 2]).is_ok());
+/// assert!(p.k(-1.0).build::<f32, _>([0.0; 2]).is_err());
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Params {
+    /// k, see [`Params::k()`].
     #[cfg_attr(feature = "serde", serde(with = "crate::serde_scale"))]
-    k: f64,
+    pub k: f64,
+    /// l, see [`Params::l()`].
     #[cfg_attr(feature = "serde", serde(with = "crate::serde_scale"))]
-    l: f64,
-    forgetting: Forgetting,
+    pub l: f64,
+    /// The forgetting rule, see [`Params::forgetting()`].
+    pub forgetting: Forgetting,
 }
 
 impl Default for Params {
@@ -63,27 +84,10 @@ impl Params {
         self
     }
 
-    /// k as set.
-    pub fn get_k(&self) -> f64 {
-        self.k
-    }
-
-    /// l as set.
-    pub fn get_l(&self) -> f64 {
-        self.l
-    }
-
-    /// The forgetting rule as set.
-    pub fn get_forgetting(&self) -> Forgetting {
-        self.forgetting
-    }
-
     /// Checks the parameters as [`Params::build`] does for `f64`, without building: the
     /// one check a program needs before it starts work. Errors name the parameter and value.
     pub fn validate(self) -> Result<Params, Error> {
-        check::positive_scale::<f64>("k", self.k)?;
-        check::positive_scale::<f64>("l", self.l)?;
-        self.forgetting.validate::<f64>()?;
+        self.check::<f64>()?;
         Ok(self)
     }
 
@@ -93,19 +97,24 @@ impl Params {
     where
         V: AsRef<[F]> + AsMut<[F]> + Clone,
     {
-        let k: F = check::positive_scale("k", self.k)?;
-        let l: F = check::positive_scale("l", self.l)?;
-        let (k, l) = (k.to_f64(), l.to_f64());
+        let (k, l, rule) = self.check::<F>()?;
         Ok(Anticipator {
             params: self,
-            desired: SoftmaxMean::new(k, self.forgetting, storage.clone())?,
-            avoided: SoftmaxMean::new(-k, self.forgetting, storage.clone())?,
-            desired_max: ExtremumMemory::new(l, storage.clone())?,
-            desired_min: ExtremumMemory::new(-l, storage.clone())?,
-            avoided_max: ExtremumMemory::new(l, storage.clone())?,
-            avoided_min: ExtremumMemory::new(-l, storage)?,
-            decay_memo: [F::ZERO; 2],
+            desired: SoftmaxMean::with_rule(k, rule, storage.clone()),
+            avoided: SoftmaxMean::with_rule(-k, rule, storage.clone()),
+            desired_max: ExtremumMemory::with_scale(l, storage.clone()),
+            desired_min: ExtremumMemory::with_scale(-l, storage.clone()),
+            avoided_max: ExtremumMemory::with_scale(l, storage.clone()),
+            avoided_min: ExtremumMemory::with_scale(-l, storage),
+            decay_memo: DecayMemo::default(),
         })
+    }
+
+    /// k, l and the rule in the learner's precision, or the first out of range.
+    fn check<F: Float>(self) -> Result<(F, F, Rule<F>), Error> {
+        let k = check::positive_scale("k", self.k)?;
+        let l = check::positive_scale("l", self.l)?;
+        Ok((k, l, self.forgetting.validate()?))
     }
 }
 
@@ -125,14 +134,6 @@ impl Params {
 /// # Ok::<(), anticipate::Error>(())
 /// ```
 #[derive(Clone, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(
-    feature = "serde",
-    serde(bound(
-        serialize = "F: Float + serde::Serialize, V: serde::Serialize",
-        deserialize = "F: Float + serde::Deserialize<'de>, V: serde::Deserialize<'de>"
-    ))
-)]
 pub struct Anticipator<F, V> {
     params: Params,
     desired: SoftmaxMean<F, V>,
@@ -141,8 +142,7 @@ pub struct Anticipator<F, V> {
     desired_min: ExtremumMemory<F, V>,
     avoided_max: ExtremumMemory<F, V>,
     avoided_min: ExtremumMemory<F, V>,
-    /// The last `[dt, γ^dt]` (see `Rule::decay_memo`); `[0, 0]` before any: never a dt.
-    decay_memo: [F; 2],
+    decay_memo: DecayMemo<F>,
 }
 
 impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
@@ -175,28 +175,6 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
         self.avoided_min.update_unchecked(self.avoided.mean(), dt);
     }
 
-    /// Whether the state is one updates could have produced: every part consistent, of one
-    /// dimension, fed the same number of samples. Worth checking on a snapshot read from
-    /// outside.
-    pub fn is_consistent(&self) -> bool {
-        let d = self.dim();
-        let n = self.samples();
-        let extremes = [
-            &self.desired_max,
-            &self.desired_min,
-            &self.avoided_max,
-            &self.avoided_min,
-        ];
-        self.desired.is_consistent()
-            && self.avoided.is_consistent()
-            && self.avoided.dim() == d
-            && self.avoided.samples() == n
-            && self.decay_memo.iter().all(|v| v.is_finite())
-            && extremes
-                .iter()
-                .all(|e| e.is_consistent() && e.dim() == d && e.samples() == n)
-    }
-
     /// The parameters it was built with.
     pub fn params(&self) -> Params {
         self.params
@@ -212,46 +190,51 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
         self.desired.samples()
     }
 
-    /// The six learned sensations, in the order of [`OUTPUTS`].
+    /// One of the six learned sensations.
+    pub fn get(&self, output: Output) -> &[F] {
+        match output {
+            Output::Desired => self.desired.mean(),
+            Output::Avoided => self.avoided.mean(),
+            Output::DesiredMax => self.desired_max.value(),
+            Output::DesiredMin => self.desired_min.value(),
+            Output::AvoidedMax => self.avoided_max.value(),
+            Output::AvoidedMin => self.avoided_min.value(),
+        }
+    }
+
+    /// The six learned sensations, in the order of [`Output::ALL`] (and of [`OUTPUTS`]).
     pub fn outputs(&self) -> [&[F]; 6] {
-        [
-            self.desired(),
-            self.avoided(),
-            self.desired_max(),
-            self.desired_min(),
-            self.avoided_max(),
-            self.avoided_min(),
-        ]
+        Output::ALL.map(|o| self.get(o))
     }
 
     /// The desired sensation `S̄^{k,γ}`.
     pub fn desired(&self) -> &[F] {
-        self.desired.mean()
+        self.get(Output::Desired)
     }
 
     /// The avoided sensation `S̄^{−k,γ}`.
     pub fn avoided(&self) -> &[F] {
-        self.avoided.mean()
+        self.get(Output::Avoided)
     }
 
     /// The largest value the desired sensation reached, `Ŝ^{k,γ,l}`.
     pub fn desired_max(&self) -> &[F] {
-        self.desired_max.value()
+        self.get(Output::DesiredMax)
     }
 
     /// The smallest value the desired sensation reached, `Ŝ^{k,γ,−l}`.
     pub fn desired_min(&self) -> &[F] {
-        self.desired_min.value()
+        self.get(Output::DesiredMin)
     }
 
     /// The largest value the avoided sensation reached, `Ŝ^{−k,γ,l}`.
     pub fn avoided_max(&self) -> &[F] {
-        self.avoided_max.value()
+        self.get(Output::AvoidedMax)
     }
 
     /// The smallest value the avoided sensation reached, `Ŝ^{−k,γ,−l}`.
     pub fn avoided_min(&self) -> &[F] {
-        self.avoided_min.value()
+        self.get(Output::AvoidedMin)
     }
 
     /// The desired-sensation learner itself.
@@ -262,5 +245,65 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
     /// The avoided-sensation learner itself.
     pub fn avoided_mean(&self) -> &SoftmaxMean<F, V> {
         &self.avoided
+    }
+}
+
+#[cfg(feature = "serde")]
+impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
+    /// What a snapshot stores: the parameters as given and the running state of each part.
+    pub(crate) fn snapshot(&self) -> AnticipatorSnapshot<F, &V> {
+        AnticipatorSnapshot {
+            version: snapshot::VERSION,
+            params: self.params,
+            desired: self.desired.state(),
+            avoided: self.avoided.state(),
+            desired_max: self.desired_max.state(),
+            desired_min: self.desired_min.state(),
+            avoided_max: self.avoided_max.state(),
+            avoided_min: self.avoided_min.state(),
+        }
+    }
+
+    /// The learner a snapshot stands for, rebuilt as [`Params::build`] builds it, if updates
+    /// could have produced it; errors name the first field that is out of range or
+    /// disagrees with another.
+    pub(crate) fn restore(saved: AnticipatorSnapshot<F, V>) -> Result<Self, SnapshotError> {
+        snapshot::check_version(saved.version)?;
+        let params = saved.params;
+        let (k, l, rule) =
+            snapshot::parameter(SnapshotField::part("params", None), params.check::<F>())?;
+        let part = |name| SnapshotField::part(name, None);
+        let learner = Anticipator {
+            params,
+            desired: SoftmaxMean::restore(k, rule, saved.desired, part("desired"))?,
+            avoided: SoftmaxMean::restore(-k, rule, saved.avoided, part("avoided"))?,
+            desired_max: ExtremumMemory::restore(l, saved.desired_max, part("desired_max"))?,
+            desired_min: ExtremumMemory::restore(-l, saved.desired_min, part("desired_min"))?,
+            avoided_max: ExtremumMemory::restore(l, saved.avoided_max, part("avoided_max"))?,
+            avoided_min: ExtremumMemory::restore(-l, saved.avoided_min, part("avoided_min"))?,
+            decay_memo: DecayMemo::default(),
+        };
+        // One dimension and one count for all, those of the desired sensation.
+        let field = |part_name, name| part(part_name).field(name);
+        let dim = (field("desired", "mean"), learner.dim() as u64);
+        let samples = (field("desired", "samples"), learner.samples());
+        snapshot::same(
+            (field("avoided", "mean"), learner.avoided.dim() as u64),
+            dim,
+        )?;
+        snapshot::same(
+            (field("avoided", "samples"), learner.avoided.samples()),
+            samples,
+        )?;
+        for (name, e) in [
+            ("desired_max", &learner.desired_max),
+            ("desired_min", &learner.desired_min),
+            ("avoided_max", &learner.avoided_max),
+            ("avoided_min", &learner.avoided_min),
+        ] {
+            snapshot::same((field(name, "values"), e.dim() as u64), dim)?;
+            snapshot::same((field(name, "samples"), e.samples()), samples)?;
+        }
+        Ok(learner)
     }
 }

@@ -53,6 +53,7 @@
 //! together; here each extreme is the weighted mean of whole sensation vectors, and the
 //! forgetting of eq. (6) is replaced by the explicit restart of a candidate at each switch.
 
+use crate::normalizer::Decay;
 use crate::{check, Error, Float, Forgetting, SoftmaxMean};
 
 /// An anticipated reward (a sensation to reach) or punishment (one to avoid).
@@ -224,8 +225,8 @@ impl ManyParams {
 #[cfg_attr(
     feature = "serde",
     serde(bound(
-        serialize = "F: Float + serde::Serialize, V: serde::Serialize",
-        deserialize = "F: Float + serde::Deserialize<'de>, V: serde::Deserialize<'de>"
+        serialize = "F: Float + serde::Serialize, V: AsRef<[F]> + AsMut<[F]> + serde::Serialize",
+        deserialize = "F: Float + serde::Deserialize<'de>, V: AsRef<[F]> + AsMut<[F]> + serde::Deserialize<'de>"
     ))
 )]
 pub struct Anticipation<F, V> {
@@ -269,9 +270,9 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipation<F, V> {
 
     /// One more detection: eq. (4) with the detection's level as the key.
     fn confirm(&mut self, x: &[F], m: &Measured<F>) {
-        self.place.update_unchecked(x, m.level, F::ONE, F::ONE);
+        self.place.update_unchecked(x, m.level, F::ONE, Decay::NONE);
         self.level
-            .update_unchecked(&[m.level, m.width], m.level, F::ONE, F::ONE);
+            .update_unchecked(&[m.level, m.width], m.level, F::ONE, Decay::NONE);
         self.weight = self.weight + m.height;
         self.visits += 1;
         if m.time > self.last_seen {
@@ -357,8 +358,8 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipation<F, V> {
 #[cfg_attr(
     feature = "serde",
     serde(bound(
-        serialize = "F: Float + serde::Serialize, V: serde::Serialize",
-        deserialize = "F: Float + serde::Deserialize<'de>, V: serde::Deserialize<'de>"
+        serialize = "F: Float + serde::Serialize, V: AsRef<[F]> + AsMut<[F]> + serde::Serialize",
+        deserialize = "F: Float + serde::Deserialize<'de>, V: AsRef<[F]> + AsMut<[F]> + serde::Deserialize<'de>"
     ))
 )]
 pub struct ManyRewards<F, V, const N: usize> {
@@ -459,8 +460,8 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
             self.restart(r, dt);
         } else {
             let x = self.smooth_s.mean();
-            self.place.update_unchecked(x, r, dt, F::ONE);
-            self.level.update_unchecked(&[r], r, dt, F::ONE);
+            self.place.update_unchecked(x, r, dt, Decay::NONE);
+            self.level.update_unchecked(&[r], r, dt, Decay::NONE);
             let better = if self.climbing {
                 r > self.extreme
             } else {
@@ -512,8 +513,8 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
         self.place.reset(k);
         self.level.reset(k);
         self.place
-            .update_unchecked(self.smooth_s.mean(), r, dt, F::ONE);
-        self.level.update_unchecked(&[r], r, dt, F::ONE);
+            .update_unchecked(self.smooth_s.mean(), r, dt, Decay::NONE);
+        self.level.update_unchecked(&[r], r, dt, Decay::NONE);
         self.extreme = r;
         self.extreme_time = self.clock;
     }

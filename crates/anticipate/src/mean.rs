@@ -1,7 +1,9 @@
 //! The primitive: an online softmax-weighted running mean (eqs. (3)–(6)).
 
 use crate::forgetting::Rule;
-use crate::normalizer::{blend, push, start};
+use crate::normalizer::{blend, Decay, Normalizer};
+#[cfg(feature = "serde")]
+use crate::snapshot::{self, MeanState, SnapshotError, SnapshotField};
 use crate::{check, Error, Float, Forgetting};
 
 /// An online mean of vectors `x_t` weighted by `dt_t·e^{scale·key_t}`, with partial
@@ -15,20 +17,10 @@ use crate::{check, Error, Float, Forgetting};
 /// `V` is the storage of the mean: `[F; D]` for a fixed dimension without allocation, or
 /// `Vec<F>` when the dimension is known only at run time. It is never resized.
 #[derive(Clone, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(
-    feature = "serde",
-    serde(bound(
-        serialize = "F: Float + serde::Serialize, V: serde::Serialize",
-        deserialize = "F: Float + serde::Deserialize<'de>, V: serde::Deserialize<'de>"
-    ))
-)]
 pub struct SoftmaxMean<F, V> {
-    #[cfg_attr(feature = "serde", serde(with = "crate::serde_scale"))]
     scale: F,
     rule: Rule<F>,
-    lead: F,
-    mass: F,
+    normalizer: Normalizer<F>,
     mean: V,
     samples: u64,
 }
@@ -39,14 +31,19 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
     ///
     /// Errors: `scale` NaN, or γ outside (0, 1].
     pub fn new(scale: f64, forgetting: Forgetting, storage: V) -> Result<Self, Error> {
-        Ok(SoftmaxMean {
-            scale: check::scale("k", scale)?,
-            rule: forgetting.validate()?,
-            lead: F::ZERO,
-            mass: F::ZERO,
+        let scale = check::scale("k", scale)?;
+        Ok(Self::with_rule(scale, forgetting.validate()?, storage))
+    }
+
+    /// [`SoftmaxMean::new`] of a checked scale and rule.
+    pub(crate) fn with_rule(scale: F, rule: Rule<F>, storage: V) -> Self {
+        SoftmaxMean {
+            scale,
+            rule,
+            normalizer: Normalizer::default(),
             mean: storage,
             samples: 0,
-        })
+        }
     }
 
     /// Adds a sample of duration 1; returns the learning rate η_t used.
@@ -67,32 +64,25 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
     /// The update on checked inputs; `decay` is `rule.decay(dt)`, shared by callers that
     /// update several means with one sample.
     #[inline]
-    pub(crate) fn update_unchecked(&mut self, x: &[F], key: F, dt: F, decay: F) -> F {
+    pub(crate) fn update_unchecked(&mut self, x: &[F], key: F, dt: F, decay: Decay<F>) -> F {
+        // Eq. (3) with the rate of eq. (5) (`Discount`) or (6) (`Power`); η_0 = 1.
         let eta = if self.samples == 0 {
-            start(&mut self.lead, &mut self.mass, self.scale, key, dt);
+            self.normalizer.start(self.scale, key, dt);
             F::ONE
         } else {
-            let ratio = push(
-                &mut self.lead,
-                &mut self.mass,
-                self.scale,
-                key,
-                dt,
-                decay,
-                self.rule,
-            );
+            let ratio = self.normalizer.push(self.scale, key, dt, decay);
             self.rule.rate(ratio)
         };
         blend(self.mean.as_mut(), x, eta);
-        self.samples += 1;
+        // Saturating: a restored count may be the largest, and updates never panic.
+        self.samples = self.samples.saturating_add(1);
         eta
     }
 
     /// Forgets every sample and takes a new scale, keeping the storage (no allocation).
     pub(crate) fn reset(&mut self, scale: f64) {
         self.scale = F::from_f64(scale);
-        self.lead = F::ZERO;
-        self.mass = F::ZERO;
+        self.normalizer = Normalizer::default();
         self.samples = 0;
     }
 
@@ -125,22 +115,58 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
         self.rule.forgetting()
     }
 
-    /// Whether the state is one an update could have produced: finite lead, mean and
-    /// scale-or-∞, a mass ≥ 0. Worth checking on a snapshot read from outside.
-    pub fn is_consistent(&self) -> bool {
-        !self.scale.is_nan()
-            && self.lead.is_finite()
-            && self.mass.is_finite()
-            && self.mass >= F::ZERO
-            && (self.samples == 0 || self.mean().iter().all(|v| v.is_finite()))
-    }
-
     /// `ln r̃_t`, the log of the (decayed) normaliser; `None` before any sample, or when the
     /// scale is infinite or zero (where the normaliser is kept relative to the best key).
     pub fn log_normalizer(&self) -> Option<F> {
         if self.samples == 0 || !self.scale.is_finite() {
             return None;
         }
-        Some(self.scale * self.lead + self.mass.ln())
+        Some(self.scale * self.normalizer.lead + self.normalizer.mass.ln())
+    }
+}
+
+#[cfg(feature = "serde")]
+impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
+    /// The running state, for a snapshot.
+    pub(crate) fn state(&self) -> MeanState<F, &V> {
+        MeanState {
+            lead: self.normalizer.lead,
+            mass: self.normalizer.mass,
+            mean: &self.mean,
+            samples: self.samples,
+        }
+    }
+
+    /// The mean of a checked scale and rule in the state `state`, if updates could have
+    /// produced that state; errors name the field, in the part `at`.
+    pub(crate) fn restore(
+        scale: F,
+        rule: Rule<F>,
+        state: MeanState<F, V>,
+        at: SnapshotField,
+    ) -> Result<Self, SnapshotError> {
+        let MeanState {
+            lead,
+            mass,
+            mean,
+            samples,
+        } = state;
+        if samples == 0 {
+            // As `with_rule` leaves them; the mean is the storage's contents.
+            let initial = "0 before any sample";
+            snapshot::value(at.field("lead"), lead, lead == F::ZERO, initial)?;
+            snapshot::value(at.field("mass"), mass, mass == F::ZERO, initial)?;
+        } else {
+            snapshot::value(at.field("lead"), lead, lead.is_finite(), "a finite number")?;
+            snapshot::mass(at.field("mass"), None, mass, scale)?;
+            snapshot::finite(at.field("mean"), mean.as_ref())?;
+        }
+        Ok(SoftmaxMean {
+            scale,
+            rule,
+            normalizer: Normalizer { lead, mass },
+            mean,
+            samples,
+        })
     }
 }

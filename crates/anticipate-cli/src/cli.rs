@@ -1,9 +1,10 @@
 //! The command line: flags, their conversion to the libraries' typed options (each
 //! `TryFrom`, naming the flag in its errors), and the dispatch.
 
-use crate::terminal::{flag_error, progress, progress_bytes};
+use crate::terminal::{experiment_error, flag_error, progress, progress_bytes};
 use anticipate::{Forgetting, Params};
-use anticipate_experiments::{compare, koala::Experiment, study};
+use anticipate_experiments::koala::{Experiment, Folder};
+use anticipate_experiments::{compare, study};
 use anticipate_sim::{Heading, KoalaParams};
 use anticipate_stream::input::{Columns, Format};
 use anticipate_stream::session;
@@ -94,9 +95,10 @@ pub struct LearnArgs {
 /// `anticipate compare`.
 #[derive(Debug, Args)]
 pub struct CompareArgs {
-    /// Output folder (compare.csv, compare.md, figures).
-    #[arg(long, default_value = "out/compare")]
-    pub out: PathBuf,
+    /// Output folder (compare.csv, compare.md, figures) [default: out/compare, or
+    /// out/compare-quick with --quick].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Seeds 1..=N for every task and setting.
     #[arg(long, default_value_t = 10)]
     pub seeds: u64,
@@ -293,15 +295,7 @@ impl TryFrom<&KoalaArgs> for Experiment {
             sensor_noise: args.sensor_noise,
             reward_noise: args.reward_noise,
         };
-        // The simulator's parameter names are the flags' names with '-' for '_'.
-        sim.validate().map_err(|e| {
-            anyhow::anyhow!(
-                "invalid --{} = {}: expected {}",
-                e.name.replace('_', "-"),
-                e.value,
-                e.expected
-            )
-        })?;
+        sim.validate().map_err(|e| experiment_error(e.into()))?;
         let gamma = args.gamma;
         let rules = match args.forgetting {
             Which::Power => vec![Forgetting::Power { gamma }],
@@ -325,6 +319,36 @@ impl TryFrom<&KoalaArgs> for Experiment {
             steps,
             learners,
         })
+    }
+}
+
+impl CompareArgs {
+    /// The output folder: a quick run does not overwrite the full one's.
+    fn out(&self) -> PathBuf {
+        self.out.clone().unwrap_or_else(|| {
+            PathBuf::from(if self.quick {
+                "out/compare-quick"
+            } else {
+                "out/compare"
+            })
+        })
+    }
+}
+
+impl TryFrom<&CompareArgs> for compare::Options {
+    type Error = anyhow::Error;
+
+    fn try_from(args: &CompareArgs) -> Result<compare::Options> {
+        compare::Options::new(args.seeds, args.budget, args.max_dims, args.quick)
+            .map_err(experiment_error)
+    }
+}
+
+impl TryFrom<&StudyArgs> for study::Options {
+    type Error = anyhow::Error;
+
+    fn try_from(args: &StudyArgs) -> Result<study::Options> {
+        study::Options::new(args.seeds, args.sweeps).map_err(experiment_error)
     }
 }
 
@@ -365,14 +389,18 @@ pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Koala(args) => {
             let experiment = Experiment::try_from(&args)?;
+            let folder = Folder::prepare(&args.out, &experiment, !args.no_plots)
+                .map_err(experiment_error)?;
+            report_files("removed, from an earlier run", &folder.removed);
+            report_files("overwriting", &folder.overwritten);
             let bar = progress(
                 (experiment.steps * experiment.learners.len()) as u64,
                 "learning",
             );
-            let outcome = experiment.run(|done| bar.set_position(done as u64))?;
+            let outcome = experiment.run_into(&folder, |done| bar.set_position(done as u64));
             bar.finish_and_clear();
-            outcome
-                .write(&args.out, !args.no_plots)
+            let outcome = outcome
+                .map_err(experiment_error)
                 .with_context(|| format!("writing into {}", args.out.display()))?;
             print!("{}", outcome.table());
             println!("wrote {}", args.out.display());
@@ -401,55 +429,42 @@ pub fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Compare(args) => {
-            anyhow::ensure!(args.seeds > 0, "invalid --seeds = 0: expected at least 1");
-            anyhow::ensure!(
-                args.budget >= compare::EVERY,
-                "invalid --budget = {}: expected at least {}",
-                args.budget,
-                compare::EVERY
-            );
-            anyhow::ensure!(
-                (1..=8).contains(&args.max_dims),
-                "invalid --max-dims = {}: expected 1 to 8",
-                args.max_dims
-            );
+            let options = compare::Options::try_from(&args)?;
+            let out = args.out();
             let bar = progress(0, "runs");
-            let c = compare::run(
-                args.seeds,
-                args.budget,
-                args.max_dims,
-                args.quick,
-                |done, total| {
-                    bar.set_length(total);
-                    bar.set_position(done);
-                },
-            )?;
+            let c = compare::run(&options, |done, total| {
+                bar.set_length(total);
+                bar.set_position(done);
+            });
             bar.finish_and_clear();
-            std::fs::create_dir_all(&args.out)
-                .with_context(|| format!("creating {}", args.out.display()))?;
-            std::fs::write(args.out.join("compare.csv"), c.csv()).context("writing compare.csv")?;
-            let md = c.markdown();
-            std::fs::write(args.out.join("compare.md"), &md).context("writing compare.md")?;
-            for (stem, chart) in compare::charts(&c) {
-                chart.save(&args.out, &stem)?;
-            }
-            print!("{md}");
-            println!("wrote {}", args.out.display());
+            let c = c.map_err(experiment_error)?;
+            c.write(&out).map_err(experiment_error)?;
+            print!("{}", c.markdown());
+            println!("wrote {}", out.display());
             Ok(())
         }
         Command::Study(args) => {
-            anyhow::ensure!(args.seeds > 0, "invalid --seeds = 0: expected at least 1");
-            anyhow::ensure!(
-                args.sweeps > 1,
-                "invalid --sweeps = {}: expected at least 2 passes",
-                args.sweeps
-            );
-            let bar = progress(study::total(args.seeds), "experiments");
-            let table = study::run(args.seeds, args.sweeps, &args.out, |n| bar.set_position(n))?;
+            let options = study::Options::try_from(&args)?;
+            let bar = progress(options.total(), "experiments");
+            let study = study::run(&options, |n| bar.set_position(n));
             bar.finish_and_clear();
-            print!("{table}");
+            let study = study.map_err(experiment_error)?;
+            study.write(&args.out).map_err(experiment_error)?;
+            print!("{}", study.markdown);
             println!("wrote {}", args.out.display());
             Ok(())
         }
+    }
+}
+
+/// Says on standard error which files of an earlier run in the output folder changed.
+fn report_files(what: &str, paths: &[PathBuf]) {
+    if let Some(dir) = paths.first().and_then(|p| p.parent()) {
+        let names: Vec<String> = paths
+            .iter()
+            .filter_map(|p| p.file_name())
+            .map(|n| n.to_string_lossy().into_owned())
+            .collect();
+        eprintln!("{what} in {}: {}", dir.display(), names.join(", "));
     }
 }

@@ -15,6 +15,33 @@ pub fn flag_error(e: anticipate::Error) -> String {
     }
 }
 
+/// An experiment's error, its parameter named by the flag that sets it (`--max-dims` for
+/// `max_dims`: the libraries' parameter names are the flags' with `_` for `-`).
+pub fn experiment_error(e: anticipate_experiments::Error) -> anyhow::Error {
+    use anticipate_experiments::Error;
+    let flag = |name: &str| name.replace('_', "-");
+    anyhow::anyhow!(
+        "{}",
+        match e {
+            Error::InvalidOption {
+                name,
+                value,
+                expected,
+            } => format!("invalid --{} = {value}: expected {expected}", flag(name)),
+            Error::Simulator(e) => {
+                format!(
+                    "invalid --{} = {}: expected {}",
+                    flag(e.name),
+                    e.value,
+                    e.expected
+                )
+            }
+            Error::Learner(e) => flag_error(e),
+            other => other.to_string(),
+        }
+    )
+}
+
 /// A progress bar of `len` steps on standard error, drawn only when it is a terminal.
 pub fn progress(len: u64, what: &str) -> ProgressBar {
     styled(len, what, "{msg} [{bar:40}] {pos}/{len} ({eta})")

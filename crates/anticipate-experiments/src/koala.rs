@@ -1,12 +1,19 @@
 //! The paper's robot experiment (section 3): run it, measure it, write its files.
+//!
+//! An [`Experiment`] runs the robot with one learner per forgetting rule, all on the same
+//! samples, in one pass: each step updates every learner, feeds its measures (kept as
+//! running values, so memory does not grow with the run's length) and, when writing into a
+//! [`Folder`], appends one row to `trace.csv`. The figures keep every
+//! [`plot::stride`](crate::plot::stride)-th step, which is what they would draw anyway.
 
-use crate::plot::{Chart, Mark, Series, Stroke, BLUE, GREEN, GREY, ORANGE, RED};
-use anticipate::Params;
+use crate::error::{Error, Result};
+use crate::plot::{self, Chart, Mark, Series, Stroke, BLUE, GREEN, GREY, ORANGE, RED};
+use crate::table::CsvFile;
+use crate::values::{rule_name, Values};
+use anticipate::{Anticipator, Forgetting, Params};
 use anticipate_sim::{Koala, KoalaParams, Sample};
-use anyhow::{Context, Result};
 use serde::Serialize;
-use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// One experiment: the simulated robot, its seed and length, the learner's parameters.
 #[derive(Clone, Debug)]
@@ -37,6 +44,33 @@ pub struct Learned {
     pub avoided_max: f64,
     /// Ŝ^{−k,γ,−l}.
     pub avoided_min: f64,
+}
+
+impl Learned {
+    fn of(a: &Anticipator<f64, [f64; 1]>) -> Learned {
+        let [desired, avoided, desired_max, desired_min, avoided_max, avoided_min] =
+            a.outputs().map(|v| v[0]);
+        Learned {
+            desired,
+            avoided,
+            desired_max,
+            desired_min,
+            avoided_max,
+            avoided_min,
+        }
+    }
+
+    /// The six values in the order of [`anticipate::OUTPUTS`].
+    pub fn values(&self) -> [f64; 6] {
+        [
+            self.desired,
+            self.avoided,
+            self.desired_max,
+            self.desired_min,
+            self.avoided_max,
+            self.avoided_min,
+        ]
+    }
 }
 
 /// What is measured of one rule's run (all distances in S units).
@@ -76,29 +110,28 @@ pub struct Checks {
 /// How close, in S units, a desired extreme must be to its box to count as learned.
 pub const LEARNED: f64 = 15.0;
 
-/// One learner's run: its trajectory and its checks.
+/// One learner's run: its checks, where it ended, and the steps its figures draw.
 #[derive(Clone, Debug)]
 pub struct RuleRun {
     /// The learner's parameters.
     pub params: Params,
-    /// The learned sensations after each step.
-    pub trace: Vec<Learned>,
     /// What was measured.
     pub checks: Checks,
+    /// The learned sensations at the end.
+    pub end: Learned,
+    /// The learned sensations at every [`Outcome::stride`]-th step, from step 0.
+    pub drawn: Vec<Learned>,
 }
 
 impl RuleRun {
     /// Its name in the outputs: the forgetting rule's.
     pub fn name(&self) -> &'static str {
-        self.params.get_forgetting().name()
+        rule_name(&self.params)
     }
 
     /// The learned sensations at the end.
     pub fn last(&self) -> Learned {
-        *self
-            .trace
-            .last()
-            .expect("an experiment has at least one step")
+        self.end
     }
 }
 
@@ -107,158 +140,377 @@ impl RuleRun {
 pub struct Outcome {
     /// What was run.
     pub experiment: Experiment,
-    /// The robot's samples.
-    pub samples: Vec<Sample>,
     /// One per rule, in the order asked.
     pub runs: Vec<RuleRun>,
+    /// The figures draw every `stride`-th step ([`plot::stride`] of the steps).
+    pub stride: usize,
+    /// The robot's samples at those steps.
+    pub drawn: Vec<Sample>,
+    /// The lowest and highest reward of the whole run.
+    pub rewards: (f64, f64),
 }
 
 /// How close, in S units, the desired sensation must come to a box within a pass to count
 /// as visiting it (issue 3's criterion).
 pub const VISIT: f64 = 25.0;
 
-impl Experiment {
-    /// Runs it; `progress` is told, now and then, the steps done over all rules (out of
-    /// `steps × rules`).
-    pub fn run(&self, mut progress: impl FnMut(usize)) -> Result<Outcome> {
-        anyhow::ensure!(
-            self.steps > 0,
-            "an experiment of 0 steps: expected at least 1"
-        );
-        let robot =
-            Koala::new(self.sim.clone(), self.seed).context("invalid simulator parameter")?;
-        let samples: Vec<Sample> = robot.take(self.steps).collect();
-        let mut runs = Vec::new();
-        for (r, &params) in self.learners.iter().enumerate() {
-            let mut learner = params
-                .build::<f64, _>([0.0])
-                .context("invalid learner parameter")?;
-            let mut trace = Vec::with_capacity(samples.len());
-            for (i, s) in samples.iter().enumerate() {
-                learner
-                    .update(&[s.sensation], s.reward)
-                    .with_context(|| format!("step {}", s.t))?;
-                trace.push(Learned {
-                    desired: learner.desired()[0],
-                    avoided: learner.avoided()[0],
-                    desired_max: learner.desired_max()[0],
-                    desired_min: learner.desired_min()[0],
-                    avoided_max: learner.avoided_max()[0],
-                    avoided_min: learner.avoided_min()[0],
-                });
-                if i % 4096 == 0 {
-                    progress(r * self.steps + i);
-                }
-            }
-            let checks = measure(&self.sim, &samples, &trace);
-            runs.push(RuleRun {
-                params,
-                trace,
-                checks,
-            });
+/// The files `koala` writes, the figures with each of these extensions.
+const FIGURE_EXTENSIONS: [&str; 2] = ["png", "svg"];
+const TRACE: &str = "trace.csv";
+const SUMMARY: &str = "summary.json";
+
+/// A folder made ready for one experiment's files: created if need be, and without any
+/// file of a koala run that this one will not write (another run's figures would sit
+/// beside this one's otherwise).
+#[derive(Clone, Debug)]
+pub struct Folder {
+    dir: PathBuf,
+    plots: bool,
+    /// Files of an earlier run that this one does not write, removed.
+    pub removed: Vec<PathBuf>,
+    /// Files of an earlier run that this one will overwrite.
+    pub overwritten: Vec<PathBuf>,
+}
+
+/// The names of the files an experiment with these learners writes.
+fn file_names(learners: &[Params], plots: bool) -> Vec<String> {
+    let mut names = vec![TRACE.to_string(), SUMMARY.to_string()];
+    if plots {
+        let mut stems = vec!["fig9".to_string()];
+        for p in learners {
+            stems.push(format!("fig10-{}", rule_name(p)));
+            stems.push(format!("fig11-{}", rule_name(p)));
         }
-        progress(self.learners.len() * self.steps);
-        Ok(Outcome {
-            experiment: self.clone(),
-            samples,
-            runs,
+        for stem in stems {
+            names.extend(FIGURE_EXTENSIONS.iter().map(|e| format!("{stem}.{e}")));
+        }
+    }
+    names
+}
+
+impl Folder {
+    /// Makes `dir` ready for `experiment`'s files (figures only with `plots`): creates it,
+    /// removes the files of koala's own kind that this run would not write, and lists the
+    /// ones it will overwrite. No other file is touched.
+    pub fn prepare(dir: &Path, experiment: &Experiment, plots: bool) -> Result<Folder> {
+        std::fs::create_dir_all(dir).map_err(Error::io(dir))?;
+        let gamma = 0.9;
+        let every_rule = [Forgetting::Power { gamma }, Forgetting::Discount { gamma }]
+            .map(|f| Params::new().forgetting(f));
+        let ours = file_names(&experiment.learners, plots);
+        let (mut removed, mut overwritten) = (Vec::new(), Vec::new());
+        for name in file_names(&every_rule, true) {
+            let path = dir.join(&name);
+            if !path.is_file() {
+                continue;
+            }
+            if ours.contains(&name) {
+                overwritten.push(path);
+            } else {
+                std::fs::remove_file(&path).map_err(Error::io(&path))?;
+                removed.push(path);
+            }
+        }
+        Ok(Folder {
+            dir: dir.to_path_buf(),
+            plots,
+            removed,
+            overwritten,
         })
+    }
+
+    /// The folder.
+    pub fn dir(&self) -> &Path {
+        &self.dir
     }
 }
 
-fn measure(sim: &KoalaParams, samples: &[Sample], trace: &[Learned]) -> Checks {
-    let (lo, hi) = sim.outer_boxes();
-    let end = trace[trace.len() - 1];
-    let first_box = samples
-        .iter()
-        .find_map(|s| {
-            sim.boxes
+/// The measures of one rule's run, kept as running values over the steps.
+struct Measures<'a> {
+    sim: &'a KoalaParams,
+    outer: (f64, f64),
+    steps: usize,
+    quarter: usize,
+    first_box: Option<f64>,
+    /// The pass under way and the closest approach to each box in it.
+    pass: u64,
+    closest: Vec<f64>,
+    checked: usize,
+    near: usize,
+    worst: f64,
+    /// Lowest and highest desired and avoided means so far.
+    desired_range: (f64, f64),
+    avoided_range: (f64, f64),
+    within: bool,
+    between_head: usize,
+    between_tail: usize,
+    behind_head: usize,
+    behind_tail: usize,
+    /// The pass of the step after the last one at which the desired extremes were not
+    /// learned; `pending` while that step has not come yet.
+    settled: Option<u64>,
+    pending: bool,
+    previous: Option<Learned>,
+    first_pass_end: Option<(f64, f64)>,
+}
+
+impl<'a> Measures<'a> {
+    fn new(sim: &'a KoalaParams, steps: usize) -> Measures<'a> {
+        Measures {
+            sim,
+            outer: sim.outer_boxes(),
+            steps,
+            quarter: steps.div_ceil(4),
+            first_box: None,
+            pass: 0,
+            closest: vec![f64::INFINITY; sim.boxes.len()],
+            checked: 0,
+            near: 0,
+            worst: 0.0,
+            desired_range: (f64::INFINITY, f64::NEG_INFINITY),
+            avoided_range: (f64::INFINITY, f64::NEG_INFINITY),
+            within: true,
+            between_head: 0,
+            between_tail: 0,
+            behind_head: 0,
+            behind_tail: 0,
+            settled: Some(0),
+            pending: false,
+            previous: None,
+            first_pass_end: None,
+        }
+    }
+
+    /// Step `i`: the robot's sample and what the learner knows after it.
+    fn push(&mut self, i: usize, s: &Sample, l: &Learned) {
+        let sim = self.sim;
+        let (lo, hi) = self.outer;
+        if self.first_box.is_none() {
+            self.first_box = sim
+                .boxes
                 .iter()
                 .cloned()
-                .find(|b| (s.position - b).abs() <= sim.width)
-        })
-        .unwrap_or(f64::NAN);
-    let first_box_extreme_error = if first_box == lo {
-        (end.desired_min - lo).abs()
-    } else if first_box == hi {
-        (end.desired_max - hi).abs()
-    } else {
-        f64::NAN
-    };
-    // Passes 1.. that are complete: the last pass may be cut by the end of the run. One scan:
-    // the closest approach to each box, per pass.
-    let last_sweep = samples[samples.len() - 1].sweep;
-    let mut closest = vec![vec![f64::INFINITY; sim.boxes.len()]; last_sweep as usize + 1];
-    for (s, l) in samples.iter().zip(trace) {
-        for (c, b) in closest[s.sweep as usize].iter_mut().zip(&sim.boxes) {
+                .find(|b| (s.position - b).abs() <= sim.width);
+        }
+        // Passes 1.. that are complete: the pass under way at the end is not counted.
+        while s.sweep > self.pass {
+            if self.pass >= 1 {
+                let far = self.closest.iter().cloned().fold(0.0, f64::max);
+                self.checked += 1;
+                if far <= VISIT {
+                    self.near += 1;
+                }
+                self.worst = self.worst.max(far);
+            }
+            self.pass += 1;
+            self.closest.fill(f64::INFINITY);
+        }
+        for (c, b) in self.closest.iter_mut().zip(&sim.boxes) {
             *c = c.min((l.desired - b).abs());
         }
-    }
-    let (mut checked, mut near, mut worst) = (0, 0, 0.0f64);
-    for pass in closest.iter().take(last_sweep as usize).skip(1) {
-        let far = pass.iter().cloned().fold(0.0, f64::max);
-        checked += 1;
-        if far <= VISIT {
-            near += 1;
+        let (dlo, dhi) = &mut self.desired_range;
+        *dlo = dlo.min(l.desired);
+        *dhi = dhi.max(l.desired);
+        let (alo, ahi) = &mut self.avoided_range;
+        *alo = alo.min(l.avoided);
+        *ahi = ahi.max(l.avoided);
+        let inside = |v: f64, (a, b): (f64, f64)| v >= a && v <= b;
+        self.within &=
+            inside(l.desired_max, self.desired_range) && inside(l.desired_min, self.desired_range);
+        self.within &=
+            inside(l.avoided_max, self.avoided_range) && inside(l.avoided_min, self.avoided_range);
+        let w = sim.width;
+        let between = l.avoided > lo + w && l.avoided < hi - w;
+        let behind = l.avoided < lo - w || l.avoided > hi + w;
+        let (head, tail) = (i < self.quarter, i >= self.steps - self.quarter);
+        self.between_head += usize::from(head && between);
+        self.between_tail += usize::from(tail && between);
+        self.behind_head += usize::from(head && behind);
+        self.behind_tail += usize::from(tail && behind);
+        if self.pending {
+            self.settled = Some(s.sweep);
+            self.pending = false;
         }
-        worst = worst.max(far);
+        let learned =
+            (l.desired_min - lo).abs() <= LEARNED && (l.desired_max - hi).abs() <= LEARNED;
+        if !learned {
+            self.settled = None;
+            self.pending = true;
+        }
+        if s.sweep == 2 && self.first_pass_end.is_none() {
+            self.first_pass_end = self.previous.map(|p| (p.avoided_min, p.avoided_max));
+        }
+        self.previous = Some(*l);
     }
-    let mut within = true;
-    let (mut dlo, mut dhi, mut alo, mut ahi) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
-    for l in trace {
-        dlo = dlo.min(l.desired);
-        dhi = dhi.max(l.desired);
-        alo = alo.min(l.avoided);
-        ahi = ahi.max(l.avoided);
-        let inside = |v: f64, a: f64, b: f64| v >= a && v <= b;
-        within &= inside(l.desired_max, dlo, dhi) && inside(l.desired_min, dlo, dhi);
-        within &= inside(l.avoided_max, alo, ahi) && inside(l.avoided_min, alo, ahi);
+
+    fn finish(self) -> Checks {
+        let (lo, hi) = self.outer;
+        let end = self.previous.expect("an experiment has at least one step");
+        let first_box = self.first_box.unwrap_or(f64::NAN);
+        let first_box_extreme_error = if first_box == lo {
+            (end.desired_min - lo).abs()
+        } else if first_box == hi {
+            (end.desired_max - hi).abs()
+        } else {
+            f64::NAN
+        };
+        let share = |count: usize| count as f64 / self.quarter.max(1) as f64;
+        Checks {
+            desired_extremes_error: (end.desired_min - lo)
+                .abs()
+                .max((end.desired_max - hi).abs()),
+            first_box,
+            first_box_extreme_error,
+            sweeps_checked: self.checked,
+            sweeps_near_every_box: self.near,
+            worst_sweep_distance: if self.checked == 0 {
+                f64::NAN
+            } else {
+                self.worst
+            },
+            extremes_within_mean_range: self.within,
+            desired_extremes_settled_pass: self.settled,
+            avoided_between_share_first_quarter: share(self.between_head),
+            avoided_between_share_last_quarter: share(self.between_tail),
+            avoided_behind_share_first_quarter: share(self.behind_head),
+            avoided_behind_share_last_quarter: share(self.behind_tail),
+            avoided_extremes_after_first_pass: self.first_pass_end,
+        }
     }
-    let w = sim.width;
-    let quarter = trace.len().div_ceil(4);
-    let share = |part: &[Learned], f: &dyn Fn(f64) -> bool| {
-        part.iter().filter(|l| f(l.avoided)).count() as f64 / part.len().max(1) as f64
-    };
-    let between = |a: f64| a > lo + w && a < hi - w;
-    let behind = |a: f64| a < lo - w || a > hi + w;
-    let (head, tail) = (&trace[..quarter], &trace[trace.len() - quarter..]);
-    let learned = |l: &Learned| {
-        (l.desired_min - lo).abs() <= LEARNED && (l.desired_max - hi).abs() <= LEARNED
-    };
-    let settled_from = trace
-        .iter()
-        .rposition(|l| !learned(l))
-        .map_or(Some(0), |i| samples.get(i + 1).map(|s| s.sweep));
-    let first_pass_end = samples
-        .iter()
-        .position(|s| s.sweep == 2)
-        .map(|i| (trace[i - 1].avoided_min, trace[i - 1].avoided_max));
-    Checks {
-        desired_extremes_error: (end.desired_min - lo)
-            .abs()
-            .max((end.desired_max - hi).abs()),
-        first_box,
-        first_box_extreme_error,
-        sweeps_checked: checked,
-        sweeps_near_every_box: near,
-        worst_sweep_distance: if checked == 0 { f64::NAN } else { worst },
-        extremes_within_mean_range: within,
-        desired_extremes_settled_pass: settled_from,
-        avoided_between_share_first_quarter: share(head, &between),
-        avoided_between_share_last_quarter: share(tail, &between),
-        avoided_behind_share_first_quarter: share(head, &behind),
-        avoided_behind_share_last_quarter: share(tail, &behind),
-        avoided_extremes_after_first_pass: first_pass_end,
+}
+
+impl Experiment {
+    /// Checks what the learners and the robot do not check themselves.
+    fn validate(&self) -> Result<()> {
+        if self.steps == 0 {
+            return Err(Error::InvalidOption {
+                name: "steps",
+                value: "0".into(),
+                expected: "at least 1 step".into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Runs it, writing no file; `progress` is told, now and then, the steps done over all
+    /// rules (out of `steps × rules`).
+    pub fn run(&self, progress: impl FnMut(usize)) -> Result<Outcome> {
+        self.run_with(None, progress)
+    }
+
+    /// Runs it into `folder`: `trace.csv` is written as the run goes (one row per step:
+    /// the robot's sample, then each learner's six sensations, named `<rule>_<output>`),
+    /// then `summary.json` (seed, steps, parameters, the measures) and, if the folder was
+    /// prepared with plots, the figures.
+    pub fn run_into(&self, folder: &Folder, progress: impl FnMut(usize)) -> Result<Outcome> {
+        let mut header: Vec<String> = ["t", "sweep", "position", "S", "r"]
+            .map(String::from)
+            .to_vec();
+        for p in &self.learners {
+            for col in anticipate::OUTPUTS {
+                header.push(format!("{}_{col}", rule_name(p)));
+            }
+        }
+        let mut trace = CsvFile::create(&folder.dir.join(TRACE), &header)?;
+        let outcome = self.run_with(Some(&mut trace), progress)?;
+        trace.finish()?;
+        let path = folder.dir.join(SUMMARY);
+        let summary = serde_json::to_string_pretty(&outcome.summary())
+            .expect("a JSON value always serializes");
+        std::fs::write(&path, summary + "\n").map_err(Error::io(&path))?;
+        if folder.plots {
+            outcome.fig9().save(&folder.dir, "fig9")?;
+            for run in &outcome.runs {
+                outcome
+                    .fig10(run)
+                    .save(&folder.dir, &format!("fig10-{}", run.name()))?;
+                outcome
+                    .fig11(run)
+                    .save(&folder.dir, &format!("fig11-{}", run.name()))?;
+            }
+        }
+        Ok(outcome)
+    }
+
+    fn run_with(
+        &self,
+        mut trace: Option<&mut CsvFile>,
+        mut progress: impl FnMut(usize),
+    ) -> Result<Outcome> {
+        self.validate()?;
+        let robot = Koala::new(self.sim.clone(), self.seed)?;
+        let mut learners = self
+            .learners
+            .iter()
+            .map(|p| p.build::<f64, _>([0.0]))
+            .collect::<Result<Vec<_>, _>>()?;
+        let n = learners.len();
+        let stride = plot::stride(self.steps);
+        let mut measures: Vec<Measures> = (0..n)
+            .map(|_| Measures::new(&self.sim, self.steps))
+            .collect();
+        let mut drawn_learned = vec![Vec::new(); n];
+        let mut drawn = Vec::new();
+        let mut rewards = (f64::INFINITY, f64::NEG_INFINITY);
+        for (i, s) in robot.take(self.steps).enumerate() {
+            rewards = (rewards.0.min(s.reward), rewards.1.max(s.reward));
+            let draw = i % stride == 0;
+            if draw {
+                drawn.push(s);
+            }
+            if let Some(t) = trace.as_deref_mut() {
+                t.field(s.t)?;
+                t.field(s.sweep)?;
+                t.field(s.position)?;
+                t.field(s.sensation)?;
+                t.field(s.reward)?;
+            }
+            for r in 0..n {
+                learners[r].update(&[s.sensation], s.reward)?;
+                let l = Learned::of(&learners[r]);
+                measures[r].push(i, &s, &l);
+                if draw {
+                    drawn_learned[r].push(l);
+                }
+                if let Some(t) = trace.as_deref_mut() {
+                    for v in l.values() {
+                        t.field(v)?;
+                    }
+                }
+            }
+            if let Some(t) = trace.as_deref_mut() {
+                t.end_record()?;
+            }
+            if i % 4096 == 0 {
+                progress(i * n);
+            }
+        }
+        progress(n * self.steps);
+        let runs = self
+            .learners
+            .iter()
+            .zip(measures)
+            .zip(drawn_learned)
+            .map(|((&params, m), drawn)| RuleRun {
+                params,
+                end: m.previous.expect("an experiment has at least one step"),
+                checks: m.finish(),
+                drawn,
+            })
+            .collect();
+        Ok(Outcome {
+            experiment: self.clone(),
+            runs,
+            stride,
+            drawn,
+            rewards,
+        })
     }
 }
 
 /// One learned sensation of a run over time, as a chart series.
 fn trace_series(
+    outcome: &Outcome,
     run: &RuleRun,
     name: String,
     f: fn(&Learned) -> f64,
@@ -268,10 +520,10 @@ fn trace_series(
     Series {
         name,
         points: run
-            .trace
+            .drawn
             .iter()
             .enumerate()
-            .map(|(i, l)| (i as f64, f(l)))
+            .map(|(j, l)| ((j * outcome.stride) as f64, f(l)))
             .collect(),
         stroke,
         color,
@@ -281,70 +533,8 @@ fn trace_series(
 impl Outcome {
     /// k, γ, l of the first learner: the experiment's parameters in its headers.
     fn kgl(&self) -> (f64, f64, f64) {
-        let p = self.runs.first().map_or_else(Params::new, |r| r.params);
-        (p.get_k(), p.get_forgetting().gamma(), p.get_l())
-    }
-
-    /// Writes trace.csv, summary.json and the figures into `dir` (created if need be).
-    pub fn write(&self, dir: &Path, plots: bool) -> Result<()> {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-        self.write_trace(&dir.join("trace.csv"))?;
-        let summary = serde_json::to_string_pretty(&self.summary())?;
-        std::fs::write(dir.join("summary.json"), summary + "\n")
-            .with_context(|| format!("writing {}", dir.join("summary.json").display()))?;
-        if plots {
-            self.fig9().save(dir, "fig9")?;
-            for run in &self.runs {
-                self.fig10(run)
-                    .save(dir, &format!("fig10-{}", run.name()))?;
-                self.fig11(run)
-                    .save(dir, &format!("fig11-{}", run.name()))?;
-            }
-        }
-        Ok(())
-    }
-
-    fn write_trace(&self, path: &Path) -> Result<()> {
-        let file =
-            std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
-        let mut out = std::io::BufWriter::new(file);
-        let mut header = String::from("t,sweep,position,S,r");
-        for run in &self.runs {
-            for col in anticipate::OUTPUTS {
-                header.push_str(&format!(",{}_{col}", run.name()));
-            }
-        }
-        let (k, gamma, l) = self.kgl();
-        writeln!(
-            out,
-            "# seed={} steps={} k={k} gamma={gamma} l={l}",
-            self.experiment.seed, self.experiment.steps,
-        )?;
-        writeln!(out, "{header}")?;
-        for (i, s) in self.samples.iter().enumerate() {
-            write!(
-                out,
-                "{},{},{},{},{}",
-                s.t, s.sweep, s.position, s.sensation, s.reward
-            )?;
-            for run in &self.runs {
-                let l = run.trace[i];
-                write!(
-                    out,
-                    ",{},{},{},{},{},{}",
-                    l.desired,
-                    l.avoided,
-                    l.desired_max,
-                    l.desired_min,
-                    l.avoided_max,
-                    l.avoided_min
-                )?;
-            }
-            writeln!(out)?;
-        }
-        out.flush()
-            .with_context(|| format!("writing {}", path.display()))?;
-        Ok(())
+        let v = Values::of(&self.runs.first().map_or_else(Params::new, |r| r.params));
+        (v.k, v.gamma, v.l)
     }
 
     /// The summary written to summary.json.
@@ -464,10 +654,7 @@ impl Outcome {
             .map(|i| x0 + (x1 - x0) * i as f64 / 1000.0)
             .map(|s| (s, sim.reward_at(s)))
             .collect();
-        let rs = self.samples.iter().map(|s| s.reward);
-        let (rmin, rmax) = rs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
-            (a.min(r), b.max(r))
-        });
+        let (rmin, rmax) = self.rewards;
         let pad = 0.08 * (rmax - rmin).max(1e-9);
         Chart {
             title: format!(
@@ -481,11 +668,7 @@ impl Outcome {
             series: vec![
                 Series {
                     name: "samples (S, r)".into(),
-                    points: self
-                        .samples
-                        .iter()
-                        .map(|s| (s.sensation, s.reward))
-                        .collect(),
+                    points: self.drawn.iter().map(|s| (s.sensation, s.reward)).collect(),
                     stroke: Stroke::Points,
                     color: GREY,
                 },
@@ -501,8 +684,8 @@ impl Outcome {
     }
 
     fn fig10(&self, run: &RuleRun) -> Chart {
-        let t = |i: usize| i as f64;
-        let (k, gamma) = (run.params.get_k(), run.params.get_forgetting().gamma());
+        let t = |j: usize| (j * self.stride) as f64;
+        let Values { k, gamma, .. } = Values::of(&run.params);
         Chart {
             title: format!(
                 "Fig. 10 ({} rule): k = ±{}, γ = {} (seed {})",
@@ -513,21 +696,22 @@ impl Outcome {
             ),
             x_label: "time step t".into(),
             y_label: "sensation".into(),
-            x_range: (0.0, self.samples.len() as f64),
+            x_range: (0.0, self.experiment.steps as f64),
             y_range: self.s_range(),
             series: vec![
                 Series {
                     name: "S_t".into(),
                     points: self
-                        .samples
+                        .drawn
                         .iter()
                         .enumerate()
-                        .map(|(i, s)| (t(i), s.sensation))
+                        .map(|(j, s)| (t(j), s.sensation))
                         .collect(),
                     stroke: Stroke::Dotted,
                     color: GREY,
                 },
                 trace_series(
+                    self,
                     run,
                     format!("desired (k = {k})"),
                     |l| l.desired,
@@ -535,6 +719,7 @@ impl Outcome {
                     BLUE,
                 ),
                 trace_series(
+                    self,
                     run,
                     format!("avoided (k = −{k})"),
                     |l| l.avoided,
@@ -547,8 +732,8 @@ impl Outcome {
     }
 
     fn fig11(&self, run: &RuleRun) -> Chart {
-        let series = |name, f, stroke, color| trace_series(run, name, f, stroke, color);
-        let l = run.params.get_l();
+        let series = |name, f, stroke, color| trace_series(self, run, name, f, stroke, color);
+        let l = Values::of(&run.params).l;
         Chart {
             title: format!(
                 "Fig. 11 ({} rule): extremes, l = ±{} (seed {})",
@@ -558,7 +743,7 @@ impl Outcome {
             ),
             x_label: "time step t".into(),
             y_label: "sensation".into(),
-            x_range: (0.0, self.samples.len() as f64),
+            x_range: (0.0, self.experiment.steps as f64),
             y_range: self.s_range(),
             series: vec![
                 series(

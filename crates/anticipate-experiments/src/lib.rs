@@ -3,12 +3,17 @@
 //!
 //! - [`koala`]: the paper's robot experiment (section 3): an [`koala::Experiment`] runs
 //!   the simulated robot with one learner per forgetting rule and returns an
-//!   [`koala::Outcome`] (the measures of issue 3, a trace, Figs. 9–11).
+//!   [`koala::Outcome`] (the measures of issue 3, Figs. 9–11); run into a
+//!   [`koala::Folder`], it streams its trace to `trace.csv`.
 //! - [`study`]: the reproduction study, the robot over many seeds with one open detail of
 //!   the paper varied at a time (`docs/reproduction.md`).
 //! - [`compare`]: the paper's learner against tabular TD(0), Q-learning, tile-coded linear
 //!   TD and Doya's continuous TD on the same seeded streams (`docs/comparison.md`).
 //! - [`plot`]: the line charts they draw, as PNG and SVG.
+//! - [`Error`]: what can go wrong, with the path of a file that could not be written.
+//!
+//! Every CSV file they write has one header row and nothing else (no comment lines), so
+//! `anticipate learn` reads it as it is.
 //!
 //! ```
 //! use anticipate::{Forgetting, Params};
@@ -24,13 +29,18 @@
 //! let outcome = experiment.run(|_| {})?;
 //! // The paper's claim: the desired extremes find both boxes (75 and 425).
 //! assert!(outcome.runs[0].checks.desired_extremes_error < 15.0);
-//! # Ok::<(), anyhow::Error>(())
+//! # Ok::<(), anticipate_experiments::Error>(())
 //! ```
 
 #![deny(missing_docs)]
 #![deny(missing_debug_implementations)]
 
 pub mod compare;
+mod error;
 pub mod koala;
 pub mod plot;
 pub mod study;
+mod table;
+mod values;
+
+pub use error::{Error, Result};

@@ -1,6 +1,6 @@
 //! Line charts as PNG and SVG, with an embedded font (no system fonts needed).
 
-use anyhow::{Context, Result};
+use crate::error::{Error, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -76,6 +76,13 @@ pub const ORANGE: RGBColor = RGBColor(255, 127, 14);
 /// Enough points for a smooth line at this width; more only make the SVG heavy.
 const MAX_POINTS: usize = 6000;
 
+/// Of a series of `len` points, every `stride(len)`-th is drawn (from the first): at most
+/// [`MAX_POINTS`]. A long run keeps only those points, so its figures are the same as if
+/// it had kept them all.
+pub fn stride(len: usize) -> usize {
+    len.div_ceil(MAX_POINTS).max(1)
+}
+
 fn register_font() {
     static DONE: OnceLock<()> = OnceLock::new();
     DONE.get_or_init(|| {
@@ -105,28 +112,29 @@ impl Chart {
         let size = (1200, 600);
         let png = dir.join(format!("{stem}.png"));
         let svg = dir.join(format!("{stem}.svg"));
+        let failed = |path: &Path| {
+            let path = path.to_path_buf();
+            move |e: String| Error::Plot { path, message: e }
+        };
         {
             let root = BitMapBackend::new(&png, size).into_drawing_area();
-            self.draw(&root)
-                .with_context(|| format!("drawing {}", png.display()))?;
-            root.present()
-                .with_context(|| format!("writing {}", png.display()))?;
+            self.draw(&root).map_err(failed(&png))?;
+            root.present().map_err(|e| failed(&png)(e.to_string()))?;
         }
         {
             let root = SVGBackend::new(&svg, size).into_drawing_area();
-            self.draw(&root)
-                .with_context(|| format!("drawing {}", svg.display()))?;
-            root.present()
-                .with_context(|| format!("writing {}", svg.display()))?;
+            self.draw(&root).map_err(failed(&svg))?;
+            root.present().map_err(|e| failed(&svg)(e.to_string()))?;
         }
         Ok(())
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    /// Draws the chart; the error is the plotting library's message.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
     where
         DB::ErrorType: 'static,
     {
-        root.fill(&WHITE).map_err(|e| anyhow::anyhow!("{e}"))?;
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
         let (x0, x1) = self.x_range;
         let (y0, y1) = self.y_range;
         let mut chart = ChartBuilder::on(root)
@@ -135,7 +143,7 @@ impl Chart {
             .x_label_area_size(50)
             .y_label_area_size(70)
             .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(|e| anyhow::anyhow!("{e}"))?;
+            .map_err(|e| e.to_string())?;
         chart
             .configure_mesh()
             .x_desc(&self.x_label)
@@ -146,7 +154,7 @@ impl Chart {
             .x_label_formatter(&|v| tick(*v))
             .y_label_formatter(&|v| tick(*v))
             .draw()
-            .map_err(|e| anyhow::anyhow!("{e}"))?;
+            .map_err(|e| e.to_string())?;
         for mark in &self.marks {
             let style = ShapeStyle::from(&BLACK.mix(0.35)).stroke_width(1);
             let line = if mark.horizontal {
@@ -156,7 +164,7 @@ impl Chart {
             };
             chart
                 .draw_series(DashedLineSeries::new(line, 6, 6, style))
-                .map_err(|e| anyhow::anyhow!("{e}"))?;
+                .map_err(|e| e.to_string())?;
             // Text hangs below its anchor: lift it so it sits above the line.
             let pos = if mark.horizontal {
                 (x0 + 0.005 * (x1 - x0), mark.at + 0.045 * (y1 - y0))
@@ -169,7 +177,7 @@ impl Chart {
                     pos,
                     ("sans-serif", 14).into_font().color(&BLACK.mix(0.7)),
                 )))
-                .map_err(|e| anyhow::anyhow!("{e}"))?;
+                .map_err(|e| e.to_string())?;
         }
         // A 2-px line is three 1-px lines one pixel apart: plotters' bitmap backend draws
         // steep segments of lines wider than 1 px outside the chart (plotters issue #549).
@@ -180,7 +188,7 @@ impl Chart {
         );
         let shifts = [(0.0, 0.0), (px, 0.0), (0.0, py)];
         for s in &self.series {
-            let step = s.points.len().div_ceil(MAX_POINTS).max(1);
+            let step = stride(s.points.len());
             let pts: Vec<(f64, f64)> = s.points.iter().step_by(step).cloned().collect();
             let color = s.color;
             let style = ShapeStyle::from(&color).stroke_width(1);
@@ -194,7 +202,7 @@ impl Chart {
                     for &d in &shifts[1..] {
                         chart
                             .draw_series(LineSeries::new(shifted(d), style))
-                            .map_err(|e| anyhow::anyhow!("{e}"))?;
+                            .map_err(|e| e.to_string())?;
                     }
                     chart.draw_series(LineSeries::new(pts, style))
                 }
@@ -202,7 +210,7 @@ impl Chart {
                     for &d in &shifts[1..] {
                         chart
                             .draw_series(DashedLineSeries::new(shifted(d), 10, 6, style))
-                            .map_err(|e| anyhow::anyhow!("{e}"))?;
+                            .map_err(|e| e.to_string())?;
                     }
                     chart.draw_series(DashedLineSeries::new(pts, 10, 6, style))
                 }
@@ -214,7 +222,7 @@ impl Chart {
                         .map(|p| Circle::new(p, 2, ShapeStyle::from(&color.mix(0.5)).filled())),
                 ),
             }
-            .map_err(|e| anyhow::anyhow!("{e}"))?;
+            .map_err(|e| e.to_string())?;
             // Legend samples are short horizontal strokes, which the bug does not touch.
             let legend_style = ShapeStyle::from(&color).stroke_width(2);
             let stroke = s.stroke;
@@ -235,7 +243,7 @@ impl Chart {
             .border_style(BLACK.mix(0.4))
             .label_font(("sans-serif", 15))
             .draw()
-            .map_err(|e| anyhow::anyhow!("{e}"))?;
+            .map_err(|e| e.to_string())?;
         Ok(())
     }
 }

@@ -1,12 +1,13 @@
 //! The reproduction study: the robot experiment over many seeds, varying one detail the
 //! paper leaves open at a time, for both forgetting rules (`docs/reproduction.md`).
 
+use crate::error::{Error, Result};
 use crate::koala::{Checks, Experiment, Learned, LEARNED, VISIT};
+use crate::table::CsvFile;
+use crate::values::{rule_name, Values};
 use anticipate::{Forgetting, Params};
 use anticipate_sim::{Heading, KoalaParams};
-use anyhow::{Context, Result};
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::Path;
 
 /// One setting of the study: the defaults with one detail changed.
@@ -25,7 +26,7 @@ pub struct Condition {
 impl Condition {
     /// The learners of this condition: `power` then `discount`, with its k, γ and l.
     pub fn learners(&self) -> Vec<Params> {
-        let gamma = self.params.get_forgetting().gamma();
+        let gamma = Values::of(&self.params).gamma;
         [Forgetting::Power { gamma }, Forgetting::Discount { gamma }]
             .map(|f| self.params.forgetting(f))
             .to_vec()
@@ -200,23 +201,77 @@ fn max(v: &[f64]) -> f64 {
     v.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
 }
 
-/// Runs every condition for seeds `1..=seeds` and writes `study.csv` and `study.md` into
-/// `dir`; returns the markdown table.
-pub fn run(seeds: u64, sweeps: usize, dir: &Path, mut progress: impl FnMut(u64)) -> Result<String> {
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    let csv_path = dir.join("study.csv");
-    let mut csv = std::io::BufWriter::new(
-        std::fs::File::create(&csv_path)
-            .with_context(|| format!("creating {}", csv_path.display()))?,
-    );
-    writeln!(csv, "factor,value,rule,seed,desired_min,desired_max,avoided_min,avoided_max,desired_extremes_error,first_box_extreme_error,sweeps_near_every_box,sweeps_checked,worst_sweep_distance,settled_pass,avoided_between_first_quarter,avoided_behind_last_quarter")?;
+/// What to run: seeds `1..=seeds` of every condition, `sweeps` passes each.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Options {
+    seeds: u64,
+    sweeps: usize,
+}
+
+impl Options {
+    /// Checked options: at least 1 seed and 2 passes (the measures skip the first pass).
+    pub fn new(seeds: u64, sweeps: usize) -> Result<Options> {
+        if seeds == 0 {
+            return Err(Error::InvalidOption {
+                name: "seeds",
+                value: "0".into(),
+                expected: "at least 1".into(),
+            });
+        }
+        if sweeps < 2 {
+            return Err(Error::InvalidOption {
+                name: "sweeps",
+                value: sweeps.to_string(),
+                expected: "at least 2 passes".into(),
+            });
+        }
+        Ok(Options { seeds, sweeps })
+    }
+
+    /// Number of experiments [`run`] performs.
+    pub fn total(&self) -> u64 {
+        conditions().len() as u64 * self.seeds
+    }
+}
+
+/// One rule's run of one condition and seed: a row of `study.csv`.
+#[derive(Clone, Debug)]
+pub struct Row {
+    /// The condition's factor.
+    pub factor: &'static str,
+    /// The condition's value.
+    pub value: String,
+    /// The rule.
+    pub rule: &'static str,
+    /// The seed.
+    pub seed: u64,
+    /// The learned sensations at the end.
+    pub end: Learned,
+    /// The measures.
+    pub checks: Checks,
+}
+
+/// The study's results: one row per run, and the table of aggregates.
+#[derive(Clone, Debug)]
+pub struct Study {
+    /// Every run, in order.
+    pub rows: Vec<Row>,
+    /// The markdown table (`study.md`), one line per condition and rule.
+    pub markdown: String,
+}
+
+/// Runs every condition for the seeds; `progress` is told the experiments done (out of
+/// [`Options::total`]).
+pub fn run(options: &Options, mut progress: impl FnMut(u64)) -> Result<Study> {
+    let Options { seeds, sweeps } = *options;
+    let mut rows = Vec::new();
     let mut table = String::new();
-    writeln!(table, "Seeds 1–{seeds}, {sweeps} passes each; errors in S units; \"learned\": both desired extremes within {LEARNED} of the boxes at the end; \"near\": within {VISIT}; \"between\"/\"behind\": more than one bump width inside/outside the outer boxes.\n")?;
-    writeln!(table, "| factor | value | rule | extremes error, mean / max | seeds learned | first-box extreme error, max | passes near both boxes | worst pass distance | settled by pass (max) | avoided behind, last ¼ | avoided between, first ¼ | avoided extremes between after pass 1 | avoided extremes behind at end |")?;
-    writeln!(
+    let _ = writeln!(table, "Seeds 1–{seeds}, {sweeps} passes each; errors in S units; \"learned\": both desired extremes within {LEARNED} of the boxes at the end; \"near\": within {VISIT}; \"between\"/\"behind\": more than one bump width inside/outside the outer boxes.\n");
+    let _ = writeln!(table, "| factor | value | rule | extremes error, mean / max | seeds learned | first-box extreme error, max | passes near both boxes | worst pass distance | settled by pass (max) | avoided behind, last ¼ | avoided between, first ¼ | avoided extremes between after pass 1 | avoided extremes behind at end |");
+    let _ = writeln!(
         table,
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
-    )?;
+    );
     let mut done = 0;
     for cond in conditions() {
         let mut agg = [Aggregate::default(), Aggregate::default()];
@@ -229,29 +284,16 @@ pub fn run(seeds: u64, sweeps: usize, dir: &Path, mut progress: impl FnMut(u64))
             };
             let outcome = e.run(|_| {})?;
             for (i, run) in outcome.runs.iter().enumerate() {
-                let c = &run.checks;
                 let end = run.last();
-                agg[i].add(c, &end, &cond.sim);
-                writeln!(
-                    csv,
-                    "{},{},{},{seed},{},{},{},{},{},{},{},{},{},{},{},{}",
-                    csv_field(cond.factor),
-                    csv_field(&cond.value),
-                    run.name(),
-                    end.desired_min,
-                    end.desired_max,
-                    end.avoided_min,
-                    end.avoided_max,
-                    c.desired_extremes_error,
-                    c.first_box_extreme_error,
-                    c.sweeps_near_every_box,
-                    c.sweeps_checked,
-                    c.worst_sweep_distance,
-                    c.desired_extremes_settled_pass
-                        .map_or(String::from("never"), |p| p.to_string()),
-                    c.avoided_between_share_first_quarter,
-                    c.avoided_behind_share_last_quarter,
-                )?;
+                agg[i].add(&run.checks, &end, &cond.sim);
+                rows.push(Row {
+                    factor: cond.factor,
+                    value: cond.value.clone(),
+                    rule: run.name(),
+                    seed,
+                    end,
+                    checks: run.checks.clone(),
+                });
             }
             done += 1;
             progress(done);
@@ -263,12 +305,12 @@ pub fn run(seeds: u64, sweeps: usize, dir: &Path, mut progress: impl FnMut(u64))
                 (Some(p), _) => p.to_string(),
                 (None, _) => "-".into(),
             };
-            writeln!(
+            let _ = writeln!(
                 table,
                 "| {} | {} | {} | {:.1} / {:.1} | {learned}/{seeds} | {:.1} | {}/{} | {:.1} | {settled} | {:.2} | {:.2} | {}/{seeds} | {}/{seeds} |",
                 cond.factor,
                 cond.value,
-                rule.get_forgetting().name(),
+                rule_name(rule),
                 mean(&a.errors),
                 max(&a.errors),
                 max(&a.first_box_errors),
@@ -279,24 +321,52 @@ pub fn run(seeds: u64, sweeps: usize, dir: &Path, mut progress: impl FnMut(u64))
                 mean(&a.between_first),
                 a.avoided_extremes_between_after_first_pass,
                 a.avoided_extremes_behind_at_end,
-            )?;
+            );
         }
     }
-    csv.flush()?;
-    std::fs::write(dir.join("study.md"), &table)
-        .with_context(|| format!("writing {}", dir.join("study.md").display()))?;
-    Ok(table)
+    Ok(Study {
+        rows,
+        markdown: table,
+    })
 }
 
-/// Number of experiments `run` performs.
-pub fn total(seeds: u64) -> u64 {
-    conditions().len() as u64 * seeds
-}
-
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
+impl Study {
+    /// Writes `study.csv` (one row per run) and `study.md` (the table) into `dir`, created
+    /// if need be.
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        std::fs::create_dir_all(dir).map_err(Error::io(dir))?;
+        let header = "factor,value,rule,seed,desired_min,desired_max,avoided_min,avoided_max,desired_extremes_error,first_box_extreme_error,sweeps_near_every_box,sweeps_checked,worst_sweep_distance,settled_pass,avoided_between_first_quarter,avoided_behind_last_quarter";
+        let header: Vec<String> = header.split(',').map(String::from).collect();
+        let mut csv = CsvFile::create(&dir.join("study.csv"), &header)?;
+        for r in &self.rows {
+            let c = &r.checks;
+            csv.field(r.factor)?;
+            csv.field(&r.value)?;
+            csv.field(r.rule)?;
+            csv.field(r.seed)?;
+            for v in [
+                r.end.desired_min,
+                r.end.desired_max,
+                r.end.avoided_min,
+                r.end.avoided_max,
+                c.desired_extremes_error,
+                c.first_box_extreme_error,
+            ] {
+                csv.field(v)?;
+            }
+            csv.field(c.sweeps_near_every_box)?;
+            csv.field(c.sweeps_checked)?;
+            csv.field(c.worst_sweep_distance)?;
+            csv.field(
+                c.desired_extremes_settled_pass
+                    .map_or(String::from("never"), |p| p.to_string()),
+            )?;
+            csv.field(c.avoided_between_share_first_quarter)?;
+            csv.field(c.avoided_behind_share_last_quarter)?;
+            csv.end_record()?;
+        }
+        csv.finish()?;
+        let path = dir.join("study.md");
+        std::fs::write(&path, &self.markdown).map_err(Error::io(&path))
     }
 }

@@ -1,7 +1,7 @@
 //! `anticipate compare`: a small seeded run whose outputs parse and whose read-outs fall in
 //! the ranges docs/comparison.md measured.
 
-use anticipate_experiments::compare::{run, run_one, tasks, Setting};
+use anticipate_experiments::compare::{run, run_one, tasks, Options, Setting};
 
 /// On the robot (D = 1), every method at a good setting finds both boxes from one pass over
 /// each; the full run (docs/compare/compare.md) measured at most 7.5 of error for the
@@ -10,10 +10,7 @@ use anticipate_experiments::compare::{run, run_one, tasks, Setting};
 fn every_method_finds_the_two_boxes_of_the_robot() {
     let robot = &tasks(1)[0];
     for setting in [
-        Setting::Anticipate {
-            k: 40.0,
-            gamma: 0.9,
-        },
+        Setting::anticipate(40.0, 0.9),
         Setting::TdReward {
             bins: 50,
             alpha: 0.5,
@@ -57,16 +54,7 @@ fn every_method_finds_the_two_boxes_of_the_robot() {
 #[test]
 fn ours_finds_two_of_the_four_rewards_of_a_corridor() {
     let corridor = &tasks(1)[1];
-    let r = run_one(
-        corridor,
-        &Setting::Anticipate {
-            k: 40.0,
-            gamma: 0.9,
-        },
-        1,
-        4000,
-    )
-    .unwrap();
+    let r = run_one(corridor, &Setting::anticipate(40.0, 0.9), 1, 4000).unwrap();
     let m = r.result.unwrap();
     assert!(
         (m.readout[0] - 60.0).abs() < 5.0 && (m.readout[1] - 320.0).abs() < 5.0,
@@ -95,21 +83,13 @@ fn ours_finds_two_of_the_four_rewards_of_a_corridor() {
 fn memory_grows_as_the_representations_say() {
     let t = tasks(6);
     let (d1, d6) = (&t[0], &t[6]);
-    assert_eq!(d6.dims, 6);
+    assert_eq!(d6.dims(), 6);
     let ours = |task| {
-        run_one(
-            task,
-            &Setting::Anticipate {
-                k: 400.0,
-                gamma: 0.9,
-            },
-            1,
-            200,
-        )
-        .unwrap()
-        .result
-        .unwrap()
-        .bytes
+        run_one(task, &Setting::anticipate(400.0, 0.9), 1, 200)
+            .unwrap()
+            .result
+            .unwrap()
+            .bytes
     };
     assert!(ours(d6) < 2 * ours(d1), "{} vs {}", ours(d6), ours(d1));
     let table = |task| {
@@ -145,13 +125,46 @@ fn memory_grows_as_the_representations_say() {
 
 #[test]
 fn a_quick_run_is_deterministic() {
-    let a = run(2, 500, 2, true, |_, _| {}).unwrap();
-    let b = run(2, 500, 2, true, |_, _| {}).unwrap();
+    let options = Options::new(2, 500, 2, true).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let csv = |name: &str| {
+        let path = dir.path().join(name);
+        run(&options, |_, _| {}).unwrap().write_csv(&path).unwrap();
+        std::fs::read_to_string(path).unwrap()
+    };
+    let (a, b) = (csv("a.csv"), csv("b.csv"));
     // Everything but the timings is a function of the seeds.
-    let strip = |csv: String| {
+    let strip = |csv: &str| {
         csv.lines()
             .map(|l| l.rsplitn(3, ',').nth(2).unwrap_or(l).to_string())
             .collect::<Vec<_>>()
     };
-    assert_eq!(strip(a.csv()), strip(b.csv()));
+    assert_eq!(a.lines().count(), 1 + 3 * 6 * 2);
+    assert_eq!(strip(&a), strip(&b));
+}
+
+/// Regression: runs were grouped by `chunks(seeds)`, relying on each (task, setting)'s seeds
+/// being next to each other. Runs ordered by seed instead give the same summaries.
+#[test]
+fn summaries_group_runs_by_task_and_setting_whatever_their_order() {
+    let options = Options::new(2, 200, 1, true).unwrap();
+    let c = run(&options, |_, _| {}).unwrap();
+    let mut shuffled = c.clone();
+    shuffled.runs.sort_by_key(|r| r.seed);
+    assert_ne!(shuffled.runs[1].seed, c.runs[1].seed);
+    let key = |s: &anticipate_experiments::compare::Summary| {
+        (
+            s.task.to_string(),
+            s.setting.to_string(),
+            s.anticipated,
+            s.error.0.to_bits(),
+            s.error.1.to_bits(),
+        )
+    };
+    let mut a: Vec<_> = c.summaries().iter().map(key).collect();
+    let mut b: Vec<_> = shuffled.summaries().iter().map(key).collect();
+    assert_eq!(a.len(), 2 * 6, "2 tasks × 6 quick settings");
+    a.sort();
+    b.sort();
+    assert_eq!(a, b);
 }

@@ -59,6 +59,11 @@ fn koala_writes_every_file() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["seed"], 9);
+    assert_eq!(summary["steps"], 1200);
+    assert_eq!(
+        summary["parameters"],
+        serde_json::json!({"k": 400.0, "gamma": 0.9, "l": 0.1})
+    );
     assert_eq!(summary["boxes"], serde_json::json!([75.0, 425.0]));
     for rule in ["power", "discount"] {
         for field in ["desired_max", "desired_min", "avoided_max", "avoided_min"] {
@@ -76,10 +81,6 @@ fn koala_writes_every_file() {
     }
     let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
     let mut lines = trace.lines();
-    assert_eq!(
-        lines.next().unwrap(),
-        "# seed=9 steps=1200 k=400 gamma=0.9 l=0.1"
-    );
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     assert_eq!(header.len(), 5 + 12);
     assert_eq!(&header[..5], ["t", "sweep", "position", "S", "r"]);

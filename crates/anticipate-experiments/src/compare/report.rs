@@ -1,0 +1,259 @@
+//! The report: compare.csv (one row per run), compare.md (the best setting of each method
+//! per task, then every setting) and the figures.
+
+use super::{Comparison, Method, Setting, Summary, Task, EVERY, MAX_ENTRIES, TOLERANCE};
+use crate::error::{Error, Result};
+use crate::plot::{Chart, Mark, Series, Stroke, BLUE, GREEN, GREY, ORANGE, RED};
+use crate::table::CsvFile;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The columns of compare.csv.
+const HEADER: [&str; 12] = [
+    "task",
+    "dims",
+    "method",
+    "setting",
+    "seed",
+    "samples_to_anticipate",
+    "error",
+    "spurious",
+    "readout",
+    "bytes",
+    "ns_per_update",
+    "needs_bytes",
+];
+
+impl Comparison {
+    /// Writes compare.csv, compare.md and the figures (PNG and SVG) into `dir`, created if
+    /// need be.
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        std::fs::create_dir_all(dir).map_err(Error::io(dir))?;
+        self.write_csv(&dir.join("compare.csv"))?;
+        let path = dir.join("compare.md");
+        std::fs::write(&path, self.markdown()).map_err(Error::io(&path))?;
+        for (stem, chart) in self.charts() {
+            chart.save(dir, &stem)?;
+        }
+        Ok(())
+    }
+
+    /// Writes one CSV row per run into `path`.
+    pub fn write_csv(&self, path: &Path) -> Result<()> {
+        let mut csv = CsvFile::create(path, &HEADER.map(String::from))?;
+        for r in &self.runs {
+            csv.field(r.task)?;
+            csv.field(r.task.dims())?;
+            csv.field(r.setting.method())?;
+            csv.field(&r.setting)?;
+            csv.field(r.seed)?;
+            match &r.result {
+                Ok(m) => {
+                    let readout: Vec<String> =
+                        m.readout.iter().map(|v| format!("{v:.1}")).collect();
+                    csv.field(
+                        m.samples_to_anticipate
+                            .map_or(String::new(), |v| v.to_string()),
+                    )?;
+                    csv.field(format_args!("{:.2}", m.error))?;
+                    csv.field(m.spurious)?;
+                    csv.field(readout.join(" "))?;
+                    csv.field(m.bytes)?;
+                    csv.field(format_args!("{:.1}", m.ns_per_update))?;
+                    csv.field("")?;
+                }
+                Err(t) => {
+                    for _ in 0..6 {
+                        csv.field("")?;
+                    }
+                    csv.field(format_args!("{:.0}", t.bytes))?;
+                }
+            }
+            csv.end_record()?;
+        }
+        csv.finish()
+    }
+
+    /// One table row of a summary.
+    fn row(&self, b: &Summary) -> String {
+        let head = format!(
+            "| {} | {} | {} | {} |",
+            b.task,
+            b.task.dims(),
+            b.setting.method(),
+            b.setting
+        );
+        match &b.too_big {
+            Some(t) => format!(
+                "{head} not run ({}): {:.3e} entries, {} | | | | | |",
+                t.why,
+                t.entries,
+                bytes(t.bytes)
+            ),
+            None => format!(
+                "{head} {}/{} | {} | {:.1} / {:.1} | {:.1} | {} | {:.0} |",
+                b.anticipated,
+                self.seeds,
+                b.median_samples.map_or("-".into(), |v| v.to_string()),
+                b.error.0,
+                b.error.1,
+                b.spurious,
+                bytes(b.bytes),
+                b.ns
+            ),
+        }
+    }
+
+    /// The markdown report: best settings per task, then the full sensitivity table.
+    pub fn markdown(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "Seeds 1–{}, {} samples per run; read-outs every {EVERY} samples; anticipated = every bump within {TOLERANCE} and no spurious read-out.\n",
+            self.seeds, self.budget
+        );
+        let _ = writeln!(s, "### Best setting of each method, per task\n");
+        let _ = writeln!(s, "| task | D | method | setting | seeds anticipated | median samples to anticipate | error at end, mean / max | spurious | bytes | ns/update |");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+        for b in self.best() {
+            let _ = writeln!(s, "{}", self.row(&b));
+        }
+        let _ = writeln!(s, "\n### Every setting (sensitivity)\n");
+        let _ = writeln!(s, "| task | D | method | setting | seeds anticipated | median samples | error mean / max | spurious | bytes | ns/update |");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+        for b in self.summaries() {
+            let _ = writeln!(s, "{}", self.row(&b));
+        }
+        s
+    }
+
+    /// The figures, each with its file stem: error against samples on each D = 1 task, and
+    /// memory against D.
+    pub fn charts(&self) -> Vec<(String, Chart)> {
+        let colors = [
+            BLUE,
+            RED,
+            GREEN,
+            ORANGE,
+            GREY,
+            plotters::style::RGBColor(148, 103, 189),
+        ];
+        let color = |m: Method| colors[Method::ALL.iter().position(|x| *x == m).unwrap_or(0)];
+        let best = self.best();
+        let mut out = Vec::new();
+        for task in [Task::Robot { noise: 0 }, Task::Corridor] {
+            let series: Vec<Series> = best
+                .iter()
+                .filter(|b| b.task == task)
+                .map(|b| Series {
+                    name: format!("{} ({})", b.setting.method(), b.setting),
+                    points: b
+                        .curve
+                        .iter()
+                        .enumerate()
+                        .map(|(i, e)| (((i + 1) * EVERY).min(self.budget) as f64, *e))
+                        .collect(),
+                    stroke: if b.setting.method() == Method::Anticipate {
+                        Stroke::Solid
+                    } else {
+                        Stroke::Dashed
+                    },
+                    color: color(b.setting.method()),
+                })
+                .collect();
+            out.push((
+                format!("error-vs-samples-{task}"),
+                Chart {
+                    title: format!("{task}: location error of each method's read-out (best setting, mean of {} seeds)", self.seeds),
+                    x_label: "samples".into(),
+                    y_label: "worst distance from a reward to its read-out".into(),
+                    x_range: (0.0, self.budget as f64),
+                    y_range: (0.0, 400.0),
+                    series,
+                    marks: vec![Mark { at: TOLERANCE, label: format!("tolerance {TOLERANCE}"), horizontal: true }],
+                },
+            ));
+        }
+        // Memory against D: one setting of each method that the grid has, on the robot.
+        let all = self.summaries();
+        let mut series = Vec::new();
+        for setting in [
+            Setting::anticipate(400.0, 0.9),
+            Setting::TdReward {
+                bins: 25,
+                alpha: 0.5,
+            },
+            Setting::QLearning {
+                bins: 25,
+                alpha: 0.5,
+            },
+            Setting::Tiles {
+                tilings: 8,
+                tiles: 10,
+            },
+            Setting::Doya {
+                centers: 20,
+                tau: 2.0,
+            },
+        ] {
+            let points: Vec<(f64, f64)> = all
+                .iter()
+                .filter(|s| s.setting == setting && matches!(s.task, Task::Robot { .. }))
+                .map(|s| {
+                    (
+                        s.task.dims() as f64,
+                        s.too_big
+                            .as_ref()
+                            .map_or(s.bytes, |t| t.bytes)
+                            .max(1.0)
+                            .log10(),
+                    )
+                })
+                .collect();
+            if !points.is_empty() {
+                series.push(Series {
+                    name: format!("{} ({setting})", setting.method()),
+                    points,
+                    stroke: Stroke::Solid,
+                    color: color(setting.method()),
+                });
+            }
+        }
+        let top = series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.1))
+            .fold(1.0, f64::max);
+        let max_d = all.iter().map(|s| s.task.dims()).max().unwrap_or(1) as f64;
+        out.push((
+            "memory-vs-dims".into(),
+            Chart {
+                title: "Learned state against sensation dimensions (robot + D−1 noise dimensions)"
+                    .into(),
+                x_label: "sensation dimensions D".into(),
+                y_label: "log10(bytes of learned state)".into(),
+                x_range: (0.8, max_d + 0.2),
+                y_range: (0.0, top * 1.25),
+                series,
+                marks: vec![Mark {
+                    at: (MAX_ENTRIES as f64 * 8.0).log10(),
+                    label: "cap: not run above".into(),
+                    horizontal: true,
+                }],
+            },
+        ));
+        out
+    }
+}
+
+/// Bytes in a readable unit.
+pub fn bytes(b: f64) -> String {
+    if b >= 1e9 {
+        format!("{:.1} GB", b / 1e9)
+    } else if b >= 1e6 {
+        format!("{:.1} MB", b / 1e6)
+    } else if b >= 1e3 {
+        format!("{:.1} kB", b / 1e3)
+    } else {
+        format!("{b:.0} B")
+    }
+}

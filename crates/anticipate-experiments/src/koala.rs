@@ -775,3 +775,207 @@ impl Outcome {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The measures as they were computed before they became running values: from the
+    /// whole run held in memory (kept here as the reference).
+    fn measure_batch(sim: &KoalaParams, samples: &[Sample], trace: &[Learned]) -> Checks {
+        let (lo, hi) = sim.outer_boxes();
+        let end = trace[trace.len() - 1];
+        let first_box = samples
+            .iter()
+            .find_map(|s| {
+                sim.boxes
+                    .iter()
+                    .cloned()
+                    .find(|b| (s.position - b).abs() <= sim.width)
+            })
+            .unwrap_or(f64::NAN);
+        let first_box_extreme_error = if first_box == lo {
+            (end.desired_min - lo).abs()
+        } else if first_box == hi {
+            (end.desired_max - hi).abs()
+        } else {
+            f64::NAN
+        };
+        let last_sweep = samples[samples.len() - 1].sweep;
+        let mut closest = vec![vec![f64::INFINITY; sim.boxes.len()]; last_sweep as usize + 1];
+        for (s, l) in samples.iter().zip(trace) {
+            for (c, b) in closest[s.sweep as usize].iter_mut().zip(&sim.boxes) {
+                *c = c.min((l.desired - b).abs());
+            }
+        }
+        let (mut checked, mut near, mut worst) = (0, 0, 0.0f64);
+        for pass in closest.iter().take(last_sweep as usize).skip(1) {
+            let far = pass.iter().cloned().fold(0.0, f64::max);
+            checked += 1;
+            if far <= VISIT {
+                near += 1;
+            }
+            worst = worst.max(far);
+        }
+        let mut within = true;
+        let (mut dlo, mut dhi, mut alo, mut ahi) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for l in trace {
+            dlo = dlo.min(l.desired);
+            dhi = dhi.max(l.desired);
+            alo = alo.min(l.avoided);
+            ahi = ahi.max(l.avoided);
+            let inside = |v: f64, a: f64, b: f64| v >= a && v <= b;
+            within &= inside(l.desired_max, dlo, dhi) && inside(l.desired_min, dlo, dhi);
+            within &= inside(l.avoided_max, alo, ahi) && inside(l.avoided_min, alo, ahi);
+        }
+        let w = sim.width;
+        let quarter = trace.len().div_ceil(4);
+        let share = |part: &[Learned], f: &dyn Fn(f64) -> bool| {
+            part.iter().filter(|l| f(l.avoided)).count() as f64 / part.len().max(1) as f64
+        };
+        let between = |a: f64| a > lo + w && a < hi - w;
+        let behind = |a: f64| a < lo - w || a > hi + w;
+        let (head, tail) = (&trace[..quarter], &trace[trace.len() - quarter..]);
+        let learned = |l: &Learned| {
+            (l.desired_min - lo).abs() <= LEARNED && (l.desired_max - hi).abs() <= LEARNED
+        };
+        let settled_from = trace
+            .iter()
+            .rposition(|l| !learned(l))
+            .map_or(Some(0), |i| samples.get(i + 1).map(|s| s.sweep));
+        let first_pass_end = samples
+            .iter()
+            .position(|s| s.sweep == 2)
+            .map(|i| (trace[i - 1].avoided_min, trace[i - 1].avoided_max));
+        Checks {
+            desired_extremes_error: (end.desired_min - lo)
+                .abs()
+                .max((end.desired_max - hi).abs()),
+            first_box,
+            first_box_extreme_error,
+            sweeps_checked: checked,
+            sweeps_near_every_box: near,
+            worst_sweep_distance: if checked == 0 { f64::NAN } else { worst },
+            extremes_within_mean_range: within,
+            desired_extremes_settled_pass: settled_from,
+            avoided_between_share_first_quarter: share(head, &between),
+            avoided_between_share_last_quarter: share(tail, &between),
+            avoided_behind_share_first_quarter: share(head, &behind),
+            avoided_behind_share_last_quarter: share(tail, &behind),
+            avoided_extremes_after_first_pass: first_pass_end,
+        }
+    }
+
+    fn both_rules() -> Vec<Params> {
+        let gamma = 0.9;
+        [Forgetting::Power { gamma }, Forgetting::Discount { gamma }]
+            .map(|f| Params::new().forgetting(f))
+            .to_vec()
+    }
+
+    #[test]
+    fn running_measures_equal_the_measures_of_the_whole_run() {
+        let sims = [
+            KoalaParams::default(),
+            KoalaParams {
+                steps_per_sweep: 20,
+                reward_noise: 0.2,
+                ..Default::default()
+            },
+            KoalaParams {
+                start: 0.0,
+                heading: anticipate_sim::Heading::Backwards,
+                behind: -0.5,
+                ..Default::default()
+            },
+        ];
+        let mut compared = 0;
+        for sim in &sims {
+            for steps in [1, 2, 3, 5, 150, 401, 999, 4000] {
+                for seed in [1, 19] {
+                    let e = Experiment {
+                        sim: sim.clone(),
+                        seed,
+                        steps,
+                        learners: both_rules(),
+                    };
+                    let outcome = e.run(|_| {}).unwrap();
+                    let samples: Vec<Sample> =
+                        Koala::new(sim.clone(), seed).unwrap().take(steps).collect();
+                    for (p, run) in e.learners.iter().zip(&outcome.runs) {
+                        let mut a = p.build::<f64, _>([0.0]).unwrap();
+                        let trace: Vec<Learned> = samples
+                            .iter()
+                            .map(|s| {
+                                a.update(&[s.sensation], s.reward).unwrap();
+                                Learned::of(&a)
+                            })
+                            .collect();
+                        // Debug prints every f64 exactly, NaN included.
+                        assert_eq!(
+                            format!("{:?}", run.checks),
+                            format!("{:?}", measure_batch(sim, &samples, &trace)),
+                            "steps {steps} seed {seed} {sim:?}"
+                        );
+                        assert_eq!(run.end, trace[steps - 1]);
+                        compared += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(compared, 3 * 8 * 2 * 2);
+    }
+
+    /// The figures keep every stride-th step from step 0, at most the points a chart draws,
+    /// so a long run's memory does not grow with its length.
+    #[test]
+    fn a_long_run_keeps_only_the_steps_its_figures_draw() {
+        let steps = 20_001;
+        let e = Experiment {
+            sim: KoalaParams::default(),
+            seed: 3,
+            steps,
+            learners: both_rules(),
+        };
+        let outcome = e.run(|_| {}).unwrap();
+        assert_eq!(outcome.stride, 4);
+        assert_eq!(outcome.drawn.len(), 5001);
+        let samples: Vec<Sample> = Koala::new(KoalaParams::default(), 3)
+            .unwrap()
+            .take(steps)
+            .collect();
+        let kept: Vec<Sample> = samples.iter().step_by(4).cloned().collect();
+        assert_eq!(outcome.drawn, kept);
+        for run in &outcome.runs {
+            assert_eq!(run.drawn.len(), 5001);
+        }
+        let (lo, hi) = samples
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
+                (a.min(s.reward), b.max(s.reward))
+            });
+        assert_eq!(outcome.rewards, (lo, hi));
+        // At the default length every step is kept, as before.
+        assert_eq!(plot::stride(4000), 1);
+    }
+
+    #[test]
+    fn progress_counts_the_steps_of_every_rule_up_to_the_total() {
+        let e = Experiment {
+            sim: KoalaParams::default(),
+            seed: 1,
+            steps: 10_000,
+            learners: both_rules(),
+        };
+        let mut seen = Vec::new();
+        e.run(|done| seen.push(done)).unwrap();
+        assert!(seen.len() >= 3, "{seen:?}");
+        assert!(seen.windows(2).all(|w| w[0] <= w[1]), "{seen:?}");
+        assert_eq!(seen.last(), Some(&20_000));
+    }
+}

@@ -66,3 +66,26 @@ fn bad_compare_flags_are_named() {
         );
     }
 }
+
+/// Regression (issue 9): `compare --quick` wrote into the full run's default folder.
+#[test]
+fn a_quick_compare_has_a_default_folder_of_its_own() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_anticipate"))
+        .args([
+            "compare",
+            "--quick",
+            "--seeds",
+            "1",
+            "--budget",
+            "100",
+            "--max-dims",
+            "1",
+        ])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(dir.path().join("out/compare-quick/compare.csv").is_file());
+    assert!(!dir.path().join("out/compare").exists());
+}

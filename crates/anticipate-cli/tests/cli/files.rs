@@ -113,3 +113,130 @@ fn one_rule_only_and_no_plots() {
     assert!(summary["rules"]["power"].is_object());
     assert!(summary["rules"].get("discount").is_none());
 }
+
+/// The rows of a CSV file with a header, as columns by name.
+fn columns(path: &std::path::Path) -> std::collections::HashMap<String, Vec<f64>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    let mut out: std::collections::HashMap<String, Vec<f64>> =
+        header.iter().map(|h| (h.clone(), Vec::new())).collect();
+    for line in lines {
+        for (h, v) in header.iter().zip(line.split(',')) {
+            out.get_mut(h).unwrap().push(v.parse().unwrap());
+        }
+    }
+    out
+}
+
+/// Regression (issue 9): koala's trace began with a `# seed=…` line, which `learn` could
+/// not read. Now `learn` reads it as it is and, with the same (default) parameters,
+/// learns exactly koala's `discount` columns.
+#[test]
+fn learn_on_a_koala_trace_reproduces_its_discount_columns() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("k");
+    let o = anticipate(&[
+        "koala",
+        "--steps",
+        "3000",
+        "--seed",
+        "4",
+        "--no-plots",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let learned = dir.path().join("learned.csv");
+    let o = anticipate(&[
+        "learn",
+        "--input",
+        out.join("trace.csv").to_str().unwrap(),
+        "--sensation",
+        "S",
+        "--reward",
+        "r",
+        "--trace",
+        learned.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (koala, learn) = (columns(&out.join("trace.csv")), columns(&learned));
+    for name in anticipate::OUTPUTS {
+        let (k, l) = (
+            &koala[&format!("discount_{name}")],
+            &learn[&format!("{name}_S")],
+        );
+        assert_eq!(k.len(), 3000);
+        // Bit for bit: both files print numbers that read back exactly.
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(k), bits(l), "{name}");
+    }
+    // The power rule learns something else: the comparison can tell them apart.
+    assert_ne!(koala["power_desired"], learn["desired_S"]);
+}
+
+fn files_in(dir: &std::path::Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+/// Regression (issue 9): a run into a folder that held another run's files left them
+/// mixed (seed 1's fig10-power.* beside seed 2's discount figures). Each run now leaves a
+/// complete, self-consistent folder, says what it removed and overwrote, and touches no
+/// file that is not koala's.
+#[test]
+fn koala_into_a_used_folder_leaves_only_its_own_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("k");
+    let path = out.to_str().unwrap();
+    let o = anticipate(&["koala", "--steps", "400", "--seed", "1", "--out", path]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("overwriting"));
+    let mut all = files_in(&out);
+    assert_eq!(all.len(), 2 + 2 * 5, "{all:?}");
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let o = anticipate(&[
+        "koala",
+        "--steps",
+        "400",
+        "--seed",
+        "2",
+        "--forgetting",
+        "discount",
+        "--out",
+        path,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("removed")
+            && [
+                "fig10-power.png",
+                "fig10-power.svg",
+                "fig11-power.png",
+                "fig11-power.svg"
+            ]
+            .iter()
+            .all(|f| stderr.contains(f)),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("overwriting") && stderr.contains("fig10-discount.png"),
+        "{stderr}"
+    );
+    all.retain(|f| !f.contains("power"));
+    all.push("notes.txt".into());
+    all.sort();
+    assert_eq!(files_in(&out), all);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["seed"], 2);
+    // Without figures, no figure of an earlier run stays.
+    let o = anticipate(&["koala", "--steps", "400", "--no-plots", "--out", path]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(files_in(&out), ["notes.txt", "summary.json", "trace.csv"]);
+}

@@ -4,7 +4,29 @@
 //! samples, in one pass: each step updates every learner, feeds its measures (kept as
 //! running values, so memory does not grow with the run's length) and, when writing into a
 //! [`Folder`], appends one row to `trace.csv`. The figures keep every
-//! [`plot::stride`](crate::plot::stride)-th step, which is what they would draw anyway.
+//! [`plot::stride`]-th step, which is what they would draw anyway.
+//!
+//! ```
+//! use anticipate::Params;
+//! use anticipate_experiments::koala::{Experiment, Folder};
+//! use anticipate_sim::KoalaParams;
+//!
+//! let experiment = Experiment {
+//!     sim: KoalaParams::default(),
+//!     seed: 1,
+//!     steps: 1000,
+//!     learners: vec![Params::new()],
+//! };
+//! let dir = tempfile::tempdir().unwrap();
+//! let folder = Folder::prepare(dir.path(), &experiment, false)?;
+//! assert!(folder.removed.is_empty() && folder.overwritten.is_empty());
+//! let outcome = experiment.run_into(&folder, |_| {})?;
+//! let trace = std::fs::read_to_string(dir.path().join("trace.csv")).unwrap();
+//! assert_eq!(trace.lines().count(), 1 + 1000, "a header, then one row per step");
+//! assert!(trace.starts_with("t,sweep,position,S,r,discount_desired,"));
+//! print!("{}", outcome.table());
+//! # Ok::<(), anticipate_experiments::Error>(())
+//! ```
 
 use crate::error::{Error, Result};
 use crate::plot::{self, Chart, Mark, Series, Stroke, BLUE, GREEN, GREY, ORANGE, RED};

@@ -74,7 +74,7 @@ pub const GREEN: RGBColor = RGBColor(44, 160, 44);
 pub const ORANGE: RGBColor = RGBColor(255, 127, 14);
 
 /// Enough points for a smooth line at this width; more only make the SVG heavy.
-const MAX_POINTS: usize = 6000;
+pub const MAX_POINTS: usize = 6000;
 
 /// Of a series of `len` points, every `stride(len)`-th is drawn (from the first): at most
 /// [`MAX_POINTS`]. A long run keeps only those points, so its figures are the same as if

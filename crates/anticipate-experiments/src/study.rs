@@ -1,5 +1,17 @@
 //! The reproduction study: the robot experiment over many seeds, varying one detail the
 //! paper leaves open at a time, for both forgetting rules (`docs/reproduction.md`).
+//!
+//! [`Options`] (checked) → [`run`] → a [`Study`] → [`Study::write`] (study.csv, study.md).
+//!
+//! ```
+//! use anticipate_experiments::study::{self, Options};
+//!
+//! let options = Options::new(1, 2)?; // seed 1, 2 passes
+//! let study = study::run(&options, |_| {})?;
+//! // Both rules of every condition.
+//! assert_eq!(study.rows.len(), 2 * study::conditions().len());
+//! # Ok::<(), anticipate_experiments::Error>(())
+//! ```
 
 use crate::error::{Error, Result};
 use crate::koala::{Checks, Experiment, Learned, LEARNED, VISIT};

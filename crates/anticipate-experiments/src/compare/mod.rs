@@ -10,12 +10,16 @@
 //! [`Options`] (checked) → [`run`] → a [`Comparison`] (every [`Run`] of every [`Task`] and
 //! [`Setting`]) → [`Comparison::write`] (compare.csv, compare.md, the figures).
 //!
-//! ```no_run
+//! ```
 //! use anticipate_experiments::compare::{self, Options};
 //!
-//! let options = Options::new(2, 500, 2, true)?;
+//! // One seed, 100 samples, D = 1, one setting per method.
+//! let options = Options::new(1, 100, 1, true)?;
 //! let comparison = compare::run(&options, |_, _| {})?;
-//! comparison.write(std::path::Path::new("out/compare-quick"))?;
+//! assert_eq!(comparison.runs.len(), 2 * 6, "2 tasks × 6 methods");
+//! let dir = tempfile::tempdir().unwrap();
+//! comparison.write(dir.path())?;
+//! assert!(dir.path().join("compare.csv").is_file());
 //! # Ok::<(), anticipate_experiments::Error>(())
 //! ```
 //!

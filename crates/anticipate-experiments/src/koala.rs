@@ -194,14 +194,14 @@ pub struct Folder {
     pub overwritten: Vec<PathBuf>,
 }
 
-/// The names of the files an experiment with these learners writes.
-fn file_names(learners: &[Params], plots: bool) -> Vec<String> {
+/// The names of the files an experiment with learners of these rules writes.
+fn file_names(rules: impl IntoIterator<Item = &'static str>, plots: bool) -> Vec<String> {
     let mut names = vec![TRACE.to_string(), SUMMARY.to_string()];
     if plots {
         let mut stems = vec!["fig9".to_string()];
-        for p in learners {
-            stems.push(format!("fig10-{}", rule_name(p)));
-            stems.push(format!("fig11-{}", rule_name(p)));
+        for rule in rules {
+            stems.push(format!("fig10-{rule}"));
+            stems.push(format!("fig11-{rule}"));
         }
         for stem in stems {
             names.extend(FIGURE_EXTENSIONS.iter().map(|e| format!("{stem}.{e}")));
@@ -216,12 +216,15 @@ impl Folder {
     /// ones it will overwrite. No other file is touched.
     pub fn prepare(dir: &Path, experiment: &Experiment, plots: bool) -> Result<Folder> {
         std::fs::create_dir_all(dir).map_err(Error::io(dir))?;
-        let gamma = 0.9;
-        let every_rule = [Forgetting::Power { gamma }, Forgetting::Discount { gamma }]
-            .map(|f| Params::new().forgetting(f));
-        let ours = file_names(&experiment.learners, plots);
+        // Every rule's name (γ does not matter to it).
+        let every_rule = [
+            Forgetting::Power { gamma: 1.0 },
+            Forgetting::Discount { gamma: 1.0 },
+        ]
+        .map(Forgetting::name);
+        let ours = file_names(experiment.learners.iter().map(rule_name), plots);
         let (mut removed, mut overwritten) = (Vec::new(), Vec::new());
-        for name in file_names(&every_rule, true) {
+        for name in file_names(every_rule, true) {
             let path = dir.join(&name);
             if !path.is_file() {
                 continue;

@@ -3,13 +3,12 @@
 
 use crate::error::{Error, Result};
 use std::fmt::Display;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// A CSV file being written, one record at a time.
-pub(crate) struct CsvFile<W: Write = std::io::BufWriter<std::fs::File>> {
+pub(crate) struct CsvFile {
     path: PathBuf,
-    out: csv::Writer<W>,
+    out: csv::Writer<std::io::BufWriter<std::fs::File>>,
     field: String,
 }
 
@@ -29,9 +28,7 @@ impl CsvFile {
             .map_err(Error::csv(&out.path))?;
         Ok(out)
     }
-}
 
-impl<W: Write> CsvFile<W> {
     /// One field of the current record, as `{}` formats it.
     pub(crate) fn field(&mut self, v: impl Display) -> Result<()> {
         use std::fmt::Write as _;

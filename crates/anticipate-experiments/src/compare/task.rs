@@ -58,3 +58,20 @@ pub fn tasks(max_dims: usize) -> Vec<Task> {
     out.extend((2..=max_dims).map(|dims| Task::Robot { noise: dims - 1 }));
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The names are the tables' and the figures' file names: pinned.
+    #[test]
+    fn tasks_are_named_and_sized_as_the_tables_say() {
+        let t = tasks(3);
+        let names: Vec<String> = t.iter().map(Task::to_string).collect();
+        assert_eq!(names, ["robot", "corridor-4", "robot+1", "robot+2"]);
+        let dims: Vec<usize> = t.iter().map(Task::dims).collect();
+        assert_eq!(dims, [1, 1, 2, 3]);
+        assert_eq!(Task::Corridor.sim().boxes.len(), 4);
+        assert_eq!(tasks(1).len(), 2);
+    }
+}

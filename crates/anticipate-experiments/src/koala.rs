@@ -139,8 +139,8 @@ pub struct RuleRun {
     pub params: Params,
     /// What was measured.
     pub checks: Checks,
-    /// The learned sensations at the end.
-    pub end: Learned,
+    /// The learned sensations at the end ([`RuleRun::last`]).
+    end: Learned,
     /// The learned sensations at every [`Outcome::stride`]-th step, from step 0.
     pub drawn: Vec<Learned>,
 }
@@ -947,7 +947,7 @@ mod tests {
                             format!("{:?}", measure_batch(sim, &samples, &trace)),
                             "steps {steps} seed {seed} {sim:?}"
                         );
-                        assert_eq!(run.end, trace[steps - 1]);
+                        assert_eq!(run.last(), trace[steps - 1]);
                         compared += 1;
                     }
                 }

@@ -10,7 +10,7 @@ use anticipate_benches::{compare, keep, Ratio};
 const N: usize = 8192;
 
 /// A sweep over 0–500 at 2.5 a step past `bumps` evenly spaced rewards (narrow enough to be
-/// told apart), the first component informative, the others slow drifts.
+/// told apart), the first component informative, the others uniform noise over 0–500.
 fn data(bumps: usize, dims: usize) -> Vec<(Vec<f64>, f64)> {
     let spacing = 500.0 / bumps as f64;
     let width = spacing / 6.0;
@@ -25,7 +25,11 @@ fn data(bumps: usize, dims: usize) -> Vec<(Vec<f64>, f64)> {
                 })
                 .fold(0.0, f64::max);
             let mut x = vec![s];
-            x.extend((1..dims).map(|d| 250.0 + 100.0 * ((i * d) as f64 * 1e-3).sin()));
+            // A fixed hash of (i, d): the same noise in every run.
+            x.extend((1..dims).map(|d| {
+                let h = ((i * 31 + d) as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+                500.0 * (h >> 11) as f64 / (1u64 << 53) as f64
+            }));
             (x, r)
         })
         .collect()

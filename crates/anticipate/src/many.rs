@@ -214,7 +214,15 @@ impl ManyParams {
             clock: F::ZERO,
             pending: None,
             entries: core::array::from_fn(|_| Anticipation::empty(p.k, storage.clone())),
-            scratch: storage,
+            scratch: storage.clone(),
+            pending_spread: storage.clone(),
+            global: SoftmaxMean::new(0.0, Forgetting::NONE, storage.clone())?,
+            global_sq: SoftmaxMean::new(0.0, Forgetting::NONE, storage.clone())?,
+            origin: storage.clone(),
+            bump: SoftmaxMean::new(2.0, Forgetting::NONE, storage.clone())?,
+            bump_sq: SoftmaxMean::new(2.0, Forgetting::NONE, storage.clone())?,
+            bump_origin: storage.clone(),
+            squares: storage,
         })
     }
 }
@@ -237,16 +245,22 @@ pub struct Anticipation<F, V> {
     place: SoftmaxMean<F, V>,
     /// The detections' [level, width], weighted the same way.
     level: SoftmaxMean<F, [F; 2]>,
+    /// The detections' spread of each component over their bump, weighted the same way.
+    spread: SoftmaxMean<F, V>,
     weight: F,
     visits: u64,
     last_seen: F,
 }
 
 impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipation<F, V> {
-    fn empty(k: f64, storage: V) -> Self {
+    fn empty(k: f64, storage: V) -> Self
+    where
+        V: Clone,
+    {
         Anticipation {
             used: false,
             kind: Kind::Reward,
+            spread: SoftmaxMean::new(k, Forgetting::NONE, storage.clone()).expect("k was checked"),
             place: SoftmaxMean::new(k, Forgetting::NONE, storage).expect("k was checked"),
             level: SoftmaxMean::new(k, Forgetting::NONE, [F::ZERO; 2]).expect("k was checked"),
             weight: F::ZERO,
@@ -256,21 +270,24 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipation<F, V> {
     }
 
     /// Makes the slot a new entry, of the detection `m` at `x`.
-    fn start(&mut self, k: f64, x: &[F], m: &Measured<F>) {
+    fn start(&mut self, k: f64, x: &[F], spread: &[F], m: &Measured<F>) {
         self.used = true;
         self.kind = m.kind;
         let k = k * m.kind.sign();
         self.place.reset(k);
         self.level.reset(k);
+        self.spread.reset(k);
         self.weight = F::ZERO;
         self.visits = 0;
         self.last_seen = m.time;
-        self.confirm(x, m);
+        self.confirm(x, spread, m);
     }
 
     /// One more detection: eq. (4) with the detection's level as the key.
-    fn confirm(&mut self, x: &[F], m: &Measured<F>) {
+    fn confirm(&mut self, x: &[F], spread: &[F], m: &Measured<F>) {
         self.place.update_unchecked(x, m.level, F::ONE, Decay::NONE);
+        self.spread
+            .update_unchecked(spread, m.level, F::ONE, Decay::NONE);
         self.level
             .update_unchecked(&[m.level, m.width], m.level, F::ONE, Decay::NONE);
         self.weight = self.weight + m.height;
@@ -310,6 +327,13 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipation<F, V> {
     /// The width σ of its bump, in sensation units, as estimated from the detections.
     pub fn width(&self) -> F {
         self.level.mean()[1]
+    }
+
+    /// How far each component spreads over its bump (the detections' reward-weighted
+    /// standard deviation, weighted as the place is): small on the components that tell
+    /// where it is, about the whole run's spread on uninformative ones.
+    pub fn spread(&self) -> &[F] {
+        self.spread.mean()
     }
 
     /// The evidence for it: the sum over its detections of their height above the
@@ -380,10 +404,24 @@ pub struct ManyRewards<F, V, const N: usize> {
     clock: F,
     #[cfg_attr(feature = "serde", serde(with = "crate::serde_array"))]
     entries: [Anticipation<F, V>; N],
-    /// A detected extreme waiting for its width to be measured; its place is `scratch`.
+    /// A detected extreme waiting for its width to be measured; its place is `scratch`,
+    /// its spread per component `pending_spread`.
     pending: Option<Detection<F>>,
     /// Room for one sensation, so that no update allocates.
     scratch: V,
+    pending_spread: V,
+    /// Every smoothed sensation's mean and mean square about `origin` (eqs. (2)–(3)): the
+    /// spread of each component over the whole run.
+    global: SoftmaxMean<F, V>,
+    global_sq: SoftmaxMean<F, V>,
+    origin: V,
+    /// The current candidate's sensations weighted by how far the reward has risen (or
+    /// fallen) from the start of its climb: the spread of each component over one bump.
+    bump: SoftmaxMean<F, V>,
+    bump_sq: SoftmaxMean<F, V>,
+    bump_origin: V,
+    /// Room for the squares fed to the two mean squares.
+    squares: V,
 }
 
 /// A detection with its width measured, as it joins an entry.
@@ -425,6 +463,18 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
             .update_unchecked(&[reward], F::ZERO, dt, decay);
         self.clock = self.clock + dt;
         let r = self.smooth_r.mean()[0];
+        if self.global.samples() == 0 {
+            self.origin.as_mut().copy_from_slice(self.smooth_s.mean());
+        }
+        squares_about(
+            self.smooth_s.mean(),
+            self.origin.as_ref(),
+            self.squares.as_mut(),
+        );
+        self.global
+            .update_unchecked(self.smooth_s.mean(), F::ZERO, dt, Decay::NONE);
+        self.global_sq
+            .update_unchecked(self.squares.as_ref(), F::ZERO, dt, Decay::NONE);
         if self.place.samples() == 0 {
             self.typical = r;
             self.start_level = r;
@@ -451,7 +501,12 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
             if self.pending.is_some() {
                 // The next extreme came before the fall reached half height (two bumps close
                 // together): the width is measured down to this extreme instead.
-                let d = distance(self.scratch.as_ref(), self.place.mean());
+                let d = self.relevant_distance(
+                    self.scratch.as_ref(),
+                    self.place.mean(),
+                    self.pending_spread.as_ref(),
+                    self.pending_spread.as_ref(),
+                );
                 self.settle(d, level);
             }
             self.detect(level);
@@ -462,6 +517,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
             let x = self.smooth_s.mean();
             self.place.update_unchecked(x, r, dt, Decay::NONE);
             self.level.update_unchecked(&[r], r, dt, Decay::NONE);
+            self.feed_bump(r, dt);
             let better = if self.climbing {
                 r > self.extreme
             } else {
@@ -479,7 +535,12 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
                 Kind::Punishment => r >= mid,
             };
             if fallen {
-                let dist = distance(self.scratch.as_ref(), self.smooth_s.mean());
+                let dist = self.relevant_distance(
+                    self.scratch.as_ref(),
+                    self.smooth_s.mean(),
+                    self.pending_spread.as_ref(),
+                    self.pending_spread.as_ref(),
+                );
                 self.settle(dist, r);
             }
         }
@@ -515,8 +576,87 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
         self.place
             .update_unchecked(self.smooth_s.mean(), r, dt, Decay::NONE);
         self.level.update_unchecked(&[r], r, dt, Decay::NONE);
+        self.bump.reset(2.0);
+        self.bump_sq.reset(2.0);
+        self.bump_origin
+            .as_mut()
+            .copy_from_slice(self.smooth_s.mean());
+        self.feed_bump(r, dt);
         self.extreme = r;
         self.extreme_time = self.clock;
+    }
+
+    /// The candidate's sensation weighted by w², w the reward's height above the bottom of
+    /// its bump (the paper's reference [7] weighs sensations by the reward itself; squared,
+    /// a long stretch of background with a little noise does not add up to a bump): the
+    /// primitive with scale 2 and key ln w.
+    fn feed_bump(&mut self, r: F, dt: F) {
+        let base = self.base();
+        let w = if self.climbing { r - base } else { base - r };
+        let (tiny, huge) = (F::from_f64(1e-30), F::from_f64(1e30));
+        let key = clamp(w, tiny, huge).ln();
+        squares_about(
+            self.smooth_s.mean(),
+            self.bump_origin.as_ref(),
+            self.squares.as_mut(),
+        );
+        self.bump
+            .update_unchecked(self.smooth_s.mean(), key, dt, Decay::NONE);
+        self.bump_sq
+            .update_unchecked(self.squares.as_ref(), key, dt, Decay::NONE);
+    }
+
+    /// The bottom of the current candidate's bump: where its climb (fall) started, or the
+    /// typical reward if that is higher (lower). A climb out of a punishment starts at the
+    /// punishment's level, but the bump of the reward only rises from the background.
+    fn base(&self) -> F {
+        let (s, t) = (self.start_level, self.typical);
+        match (self.climbing, s > t) {
+            (true, true) | (false, false) => s,
+            _ => t,
+        }
+    }
+
+    /// The standard deviation of component `j`: over the current bump, or the whole run.
+    fn spread_of(mean: &SoftmaxMean<F, V>, sq: &SoftmaxMean<F, V>, origin: &[F], j: usize) -> F {
+        let m = mean.mean()[j] - origin[j];
+        let var = sq.mean()[j] - m * m;
+        if var > F::ZERO {
+            var.sqrt()
+        } else {
+            F::ZERO
+        }
+    }
+
+    /// Whether component `j` tells where a reward is. A component that spreads over a bump
+    /// about as much as over the whole run (an uninformative sensor) does not; the bar, a
+    /// quarter of the run's spread, sits between a bump's width and the spread of a few
+    /// noisy samples. Decided by the entries held (by visits, a majority under the bar)
+    /// once they have 3 visits between them, so that one wide graze cannot decide it;
+    /// before that by the two spreads `a` and `b` being compared.
+    fn relevant(&self, j: usize, a: F, b: F) -> bool {
+        let run = Self::spread_of(&self.global, &self.global_sq, self.origin.as_ref(), j);
+        let bar = run / F::from_f64(4.0);
+        let (mut under, mut all) = (0u64, 0u64);
+        for e in self.entries.iter().filter(|e| e.used) {
+            all = all.saturating_add(e.visits);
+            if e.spread.mean()[j] < bar {
+                under = under.saturating_add(e.visits);
+            }
+        }
+        if all >= 3 {
+            under > all / 2
+        } else {
+            a < bar && b < bar
+        }
+    }
+
+    /// The distance between `x` and `y` over the relevant components (all of them when
+    /// none is, as at the start of a run).
+    fn relevant_distance(&self, x: &[F], y: &[F], a: &[F], b: &[F]) -> F {
+        let d = x.len();
+        let any = (0..d).any(|j| self.relevant(j, a[j], b[j]));
+        distance_where(x, y, |j| !any || self.relevant(j, a[j], b[j]))
     }
 
     /// The extreme of the candidate is passed: if it stands out from the typical reward,
@@ -535,10 +675,14 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
         };
         if stands_out {
             self.scratch.as_mut().copy_from_slice(self.place.mean());
+            for j in 0..self.scratch.as_ref().len() {
+                self.pending_spread.as_mut()[j] =
+                    Self::spread_of(&self.bump, &self.bump_sq, self.bump_origin.as_ref(), j);
+            }
             self.pending = Some(Detection {
                 kind,
                 level,
-                base: self.start_level,
+                base: self.base(),
                 time: self.extreme_time,
             });
         }
@@ -569,12 +713,17 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
         };
         match self.nearest(m.kind, m.height, width, typical, None) {
             Some(i) => {
-                self.entries[i].confirm(self.scratch.as_ref(), &m);
+                self.entries[i].confirm(self.scratch.as_ref(), self.pending_spread.as_ref(), &m);
                 self.merge_around(i, typical);
             }
             None => {
                 if let Some(i) = self.free_slot(m.height, typical) {
-                    self.entries[i].start(self.params.k, self.scratch.as_ref(), &m);
+                    self.entries[i].start(
+                        self.params.k,
+                        self.scratch.as_ref(),
+                        self.pending_spread.as_ref(),
+                        &m,
+                    );
                 }
             }
         }
@@ -586,6 +735,9 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
         let e = &self.entries[i];
         let (kind, height, width) = (e.kind, abs(e.reward() - typical), e.width());
         self.scratch.as_mut().copy_from_slice(e.sensation());
+        self.pending_spread
+            .as_mut()
+            .copy_from_slice(e.spread.mean());
         while let Some(j) = self.nearest(kind, height, width, typical, Some(i)) {
             let (a, b) = if i < j {
                 let (lo, hi) = self.entries.split_at_mut(j);
@@ -635,7 +787,12 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
             };
             let w = if e.width() > width { e.width() } else { width };
             let radius = w * (slack + graze);
-            let d = distance(e.sensation(), self.scratch.as_ref());
+            let d = self.relevant_distance(
+                e.sensation(),
+                self.scratch.as_ref(),
+                e.spread.mean(),
+                self.pending_spread.as_ref(),
+            );
             if d <= radius && best.map_or(true, |(_, b)| d < b) {
                 best = Some((i, d));
             }
@@ -761,13 +918,26 @@ fn clamp<F: Float>(x: F, lo: F, hi: F) -> F {
     }
 }
 
-/// Euclidean distance, scaled by the largest difference so that it is finite for any finite
-/// vectors (the squares of 1e200 would overflow).
-fn distance<F: Float>(a: &[F], b: &[F]) -> F {
+/// `(x_j − o_j)²` into `out`, with the difference capped at 1e18 so that the square is
+/// finite in f32 as in f64 (a spread that large is "uninformative" either way).
+fn squares_about<F: Float>(x: &[F], o: &[F], out: &mut [F]) {
+    let cap = F::from_f64(1e18);
+    for ((q, &a), &b) in out.iter_mut().zip(x).zip(o) {
+        let d = a / (F::ONE + F::ONE) - b / (F::ONE + F::ONE);
+        let d = clamp(d + d, -cap, cap);
+        *q = d * d;
+    }
+}
+
+/// Euclidean distance over the components `keep` selects, scaled by the largest difference
+/// so that it is finite for any finite vectors (the squares of 1e200 would overflow); the
+/// halves keep x − y finite, and a distance beyond the type's range saturates.
+fn distance_where<F: Float>(a: &[F], b: &[F], keep: impl Fn(usize) -> bool) -> F {
+    let two = F::ONE + F::ONE;
     let mut m = F::ZERO;
-    for (&x, &y) in a.iter().zip(b) {
-        let d = abs(x / (F::ONE + F::ONE) - y / (F::ONE + F::ONE));
-        if d > m {
+    for (j, (&x, &y)) in a.iter().zip(b).enumerate() {
+        let d = abs(x / two - y / two);
+        if keep(j) && d > m {
             m = d;
         }
     }
@@ -775,13 +945,13 @@ fn distance<F: Float>(a: &[F], b: &[F]) -> F {
         return F::ZERO;
     }
     let mut sum = F::ZERO;
-    for (&x, &y) in a.iter().zip(b) {
-        let d = (x / (F::ONE + F::ONE) - y / (F::ONE + F::ONE)) / m;
-        sum = sum + d * d;
+    for (j, (&x, &y)) in a.iter().zip(b).enumerate() {
+        if keep(j) {
+            let d = (x / two - y / two) / m;
+            sum = sum + d * d;
+        }
     }
-    // The halves keep x − y finite; the factor 2 is put back at the end, finite unless the
-    // distance itself exceeds the type's range, where it saturates.
-    let out = m * sum.sqrt() * (F::ONE + F::ONE);
+    let out = m * sum.sqrt() * two;
     if out.is_finite() {
         out
     } else {

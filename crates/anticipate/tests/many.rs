@@ -151,8 +151,22 @@ fn arena(
     steps: usize,
     reward_noise: f64,
     seed: u64,
-) -> ManyRewards<f64, [f64; 2], 16> {
-    let mut learner = ManyParams::new().build::<f64, _, 16>([0.0; 2]).unwrap();
+) -> ManyRewards<f64, Vec<f64>, 16> {
+    arena_with(bumps, steps, reward_noise, seed, 0)
+}
+
+/// The same walk, with `extra` uninformative sensations (uniform over 0–500 at each step)
+/// after the position.
+fn arena_with(
+    bumps: &[(&[f64], f64)],
+    steps: usize,
+    reward_noise: f64,
+    seed: u64,
+    extra: usize,
+) -> ManyRewards<f64, Vec<f64>, 16> {
+    let mut learner = ManyParams::new()
+        .build::<f64, _, 16>(vec![0.0; 2 + extra])
+        .unwrap();
     let mut noise = Noise(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
     let mut p = [250.0, 250.0];
     let mut goal = [500.0 * noise.uniform(), 500.0 * noise.uniform()];
@@ -165,7 +179,8 @@ fn arena(
             p = [p[0] + 2.5 * dx / d, p[1] + 2.5 * dy / d];
         }
         let r = reward(bumps, &p) + reward_noise * noise.normal();
-        let s = [p[0] + 2.0 * noise.normal(), p[1] + 2.0 * noise.normal()];
+        let mut s = vec![p[0] + 2.0 * noise.normal(), p[1] + 2.0 * noise.normal()];
+        s.extend((0..extra).map(|_| 500.0 * noise.uniform()));
         learner.update(&s, r).unwrap();
     }
     learner
@@ -183,7 +198,40 @@ fn rewards_and_punishments_in_two_dimensions_as_vectors() {
     let mut good = 0;
     for seed in 1..=10 {
         let l = arena(&bumps, 20_000, 0.02, seed);
-        let near = |a: &anticipate::Anticipation<f64, [f64; 2]>, c: &[f64]| {
+        if arena_finds(&l, &bumps) {
+            good += 1;
+        }
+    }
+    // The target: ≥ 9 of 10 seeds.
+    assert!(good >= 9, "{good}/10 seeds");
+}
+
+#[test]
+fn uninformative_dimensions_do_not_split_or_move_the_entries() {
+    // The same layout with 1 to 4 sensations of pure noise beside the position: the
+    // rewards are found at the same places (on the informative components).
+    let bumps: [(&[f64], f64); 3] = [
+        (&[110.0, 390.0], 1.0),
+        (&[400.0, 120.0], 1.0),
+        (&[380.0, 400.0], -1.0),
+    ];
+    for extra in 1..=4 {
+        let mut good = 0;
+        for seed in 1..=10 {
+            let l = arena_with(&bumps, 20_000, 0.02, seed, extra);
+            if arena_finds(&l, &bumps) {
+                good += 1;
+            }
+        }
+        assert!(good >= 9, "{extra} extra dimensions: {good}/10 seeds");
+    }
+}
+
+/// Both rewards within 20 (on x, y) with at least half their height, the punishment within
+/// 20, and no other entry of |reward| ≥ 0.2.
+fn arena_finds(l: &ManyRewards<f64, Vec<f64>, 16>, bumps: &[(&[f64], f64)]) -> bool {
+    {
+        let near = |a: &anticipate::Anticipation<f64, Vec<f64>>, c: &[f64]| {
             let s = a.sensation();
             ((s[0] - c[0]).powi(2) + (s[1] - c[1]).powi(2)).sqrt() <= 20.0
         };
@@ -195,18 +243,16 @@ fn rewards_and_punishments_in_two_dimensions_as_vectors() {
             .ranked(Kind::Punishment)
             .filter(|a| a.reward() <= -0.2)
             .collect();
-        let ok = rewards.len() == 2
-            && punishments.len() == 1
-            && [&[110.0, 390.0][..], &[400.0, 120.0]]
-                .iter()
-                .all(|c| rewards.iter().any(|a| near(a, c) && a.reward() >= 0.5))
-            && near(punishments[0], &[380.0, 400.0]);
-        if ok {
-            good += 1;
-        }
+        let wanted = |sign: f64| bumps.iter().filter(move |(_, h)| h.signum() == sign);
+        rewards.len() == wanted(1.0).count()
+            && punishments.len() == wanted(-1.0).count()
+            && wanted(1.0).all(|(c, h)| rewards.iter().any(|a| near(a, c) && a.reward() >= 0.5 * h))
+            && wanted(-1.0).all(|(c, h)| {
+                punishments
+                    .iter()
+                    .any(|a| near(a, c) && a.reward() <= 0.5 * h)
+            })
     }
-    // The target: ≥ 9 of 10 seeds.
-    assert!(good >= 9, "{good}/10 seeds");
 }
 
 #[test]

@@ -4,7 +4,7 @@
 //! Only the test's own thread is counted: the harness's threads may allocate meanwhile (a
 //! process-wide count failed once on a loaded machine, with no change to any update).
 
-use anticipate::{ExtremumMemory, Forgetting, Params, SoftmaxMean, Spectrum};
+use anticipate::{ExtremumMemory, Forgetting, ManyParams, Params, SoftmaxMean, Spectrum};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
@@ -56,6 +56,7 @@ fn updates_do_not_allocate() {
     let mut mean = SoftmaxMean::new(400.0, f, vec![0.0; 3]).unwrap();
     let mut extreme = ExtremumMemory::new(0.1, vec![0.0; 3]).unwrap();
     let mut spectrum = Spectrum::new([-400.0, 0.0, 400.0], f, [0.0; 3]).unwrap();
+    let mut many = ManyParams::new().build::<f64, _, 8>(vec![0.0; 3]).unwrap();
     // The counter sees this thread's allocations (or the test could not fail).
     let probe = allocations();
     drop(std::hint::black_box(vec![0u8; 16]));
@@ -72,8 +73,15 @@ fn updates_do_not_allocate() {
         mean.update(&x, r).unwrap();
         extreme.update(&x).unwrap();
         spectrum.update_dt(&x, r, 2.0).unwrap();
+        // Bumps near 250 and 750 and a dip near 500: entries are made, confirmed, merged.
+        let bumps = (-(((t % 1000) as f64 - 250.0) / 20.0).powi(2)).exp()
+            + (-(((t % 1000) as f64 - 750.0) / 20.0).powi(2)).exp()
+            - (-(((t % 1000) as f64 - 500.0) / 20.0).powi(2)).exp();
+        many.update(&x, bumps).unwrap();
         // Errors do not allocate either.
         assert!(dynamic.update(&[f64::NAN, 0.0, 0.0], r).is_err());
     }
     assert_eq!(allocations(), before, "an update allocated");
+    // The stream did exercise the entries.
+    assert!(many.len() >= 3, "{}", many.len());
 }

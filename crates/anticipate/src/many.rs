@@ -43,7 +43,14 @@
 //!    again, with the detection's level as the key and k as the scale: the entry moves to
 //!    the strongest detection, and averages detections of equal level (two passes over one
 //!    peak under sensor noise).
-//! 5. **Memory.** A fixed capacity `N`; when it is full, a new entry replaces the weakest
+//! 5. **Uninformative sensors.** Each detection also measures how far each component
+//!    spreads over its bump (the sensations weighted by the squared height above the
+//!    bump's base). A component that spreads over bumps about as much as over the whole run
+//!    (a quarter of the run's spread is the bar; decided by the entries' visits once there
+//!    are 3) does not tell where rewards are, and is left out of the distances above, so
+//!    noise sensors neither split one bump's detections into many entries nor merge
+//!    others'. An entry's value on such a component is that of its best detection.
+//! 6. **Memory.** A fixed capacity `N`; when it is full, a new entry replaces the weakest
 //!    one if it is stronger. Entries that are not confirmed again are kept (the paper's
 //!    point: remember what is not recent), with the time they were last confirmed;
 //!    `forget_after` drops those older than that.

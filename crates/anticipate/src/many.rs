@@ -208,6 +208,7 @@ impl ManyParams {
         let p = self.validate()?;
         let smooth = Forgetting::Discount { gamma: p.smoothing };
         Ok(ManyRewards {
+            version: SNAPSHOT_VERSION,
             params: p,
             smooth_s: SoftmaxMean::new(0.0, smooth, storage.clone())?,
             smooth_r: SoftmaxMean::new(0.0, smooth, [F::ZERO])?,
@@ -385,15 +386,16 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipation<F, V> {
 /// # Ok::<(), anticipate::Error>(())
 /// ```
 #[derive(Clone, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[cfg_attr(
     feature = "serde",
     serde(bound(
-        serialize = "F: Float + serde::Serialize, V: AsRef<[F]> + AsMut<[F]> + serde::Serialize",
-        deserialize = "F: Float + serde::Deserialize<'de>, V: AsRef<[F]> + AsMut<[F]> + serde::Deserialize<'de>"
+        serialize = "F: Float + serde::Serialize, V: AsRef<[F]> + AsMut<[F]> + serde::Serialize"
     ))
 )]
 pub struct ManyRewards<F, V, const N: usize> {
+    /// The snapshot format's version (see `checked` below).
+    version: u32,
     params: ManyParams,
     smooth_s: SoftmaxMean<F, V>,
     smooth_r: SoftmaxMean<F, [F; 1]>,
@@ -429,6 +431,140 @@ pub struct ManyRewards<F, V, const N: usize> {
     bump_origin: V,
     /// Room for the squares fed to the two mean squares.
     squares: V,
+}
+
+/// The version of [`ManyRewards`]' snapshot format.
+const SNAPSHOT_VERSION: u32 = 1;
+
+/// Why a snapshot of a [`ManyRewards`] was refused: the field, and what it should be.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Refused {
+    field: &'static str,
+    expected: &'static str,
+}
+
+impl core::fmt::Display for Refused {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "snapshot field {}: expected {}",
+            self.field, self.expected
+        )
+    }
+}
+
+impl<F: Float, V: AsRef<[F]> + AsMut<[F]>, const N: usize> ManyRewards<F, V, N> {
+    /// Whether this state is one that `build` and updates could have made: every part of
+    /// one dimension, fed the same samples, with the scales and rules the parameters give,
+    /// every value finite. Its parts' own states are checked when they are read.
+    #[cfg_attr(not(feature = "serde"), allow(dead_code))]
+    pub(crate) fn check(&self) -> Result<(), Refused> {
+        let refuse = |field, expected| Err(Refused { field, expected });
+        if self.version != SNAPSHOT_VERSION {
+            return refuse("version", "1");
+        }
+        let p = self.params;
+        if p.validate().is_err() {
+            return refuse("params", "parameters ManyParams::validate accepts");
+        }
+        let d = self.smooth_s.dim();
+        let means = [
+            ("place", &self.place),
+            ("global", &self.global),
+            ("global_sq", &self.global_sq),
+            ("bump", &self.bump),
+            ("bump_sq", &self.bump_sq),
+        ];
+        for (field, m) in means {
+            if m.dim() != d {
+                return refuse(field, "the dimension of smooth_s");
+            }
+        }
+        let buffers = [
+            ("scratch", self.scratch.as_ref()),
+            ("pending_spread", self.pending_spread.as_ref()),
+            ("origin", self.origin.as_ref()),
+            ("bump_origin", self.bump_origin.as_ref()),
+            ("squares", self.squares.as_ref()),
+        ];
+        for (field, b) in buffers {
+            if b.len() != d {
+                return refuse(field, "the dimension of smooth_s");
+            }
+            if !b.iter().all(|v| v.is_finite()) {
+                return refuse(field, "finite numbers");
+            }
+        }
+        let n = self.smooth_s.samples();
+        if self.smooth_r.samples() != n
+            || self.global.samples() != n
+            || self.global_sq.samples() != n
+        {
+            return refuse(
+                "samples",
+                "smooth_s, smooth_r, global and global_sq fed alike",
+            );
+        }
+        let f = |x: f64| F::from_f64(x);
+        let smoothing = |m: Forgetting| {
+            matches!(m, Forgetting::Discount { .. }) && f(m.gamma()) == f(p.smoothing)
+        };
+        if self.smooth_s.scale() != F::ZERO
+            || self.smooth_r.scale() != F::ZERO
+            || !smoothing(self.smooth_s.forgetting())
+            || !smoothing(self.smooth_r.forgetting())
+        {
+            return refuse("smooth_s", "scale 0 and the smoothing of params");
+        }
+        let k = f(p.k) * if self.climbing { F::ONE } else { -F::ONE };
+        if self.place.scale() != k || self.level.scale() != k {
+            return refuse("place", "scale ±k, by the direction of the candidate");
+        }
+        if self.bump.scale() != f(2.0) || self.bump_sq.scale() != f(2.0) {
+            return refuse("bump", "scale 2");
+        }
+        if self.global.scale() != F::ZERO || self.global_sq.scale() != F::ZERO {
+            return refuse("global", "scale 0");
+        }
+        for v in [
+            self.typical,
+            self.start_level,
+            self.extreme,
+            self.extreme_time,
+            self.clock,
+        ] {
+            if !v.is_finite() {
+                return refuse(
+                    "clock",
+                    "finite typical, start_level, extreme, extreme_time and clock",
+                );
+            }
+        }
+        if let Some(det) = &self.pending {
+            if !(det.level.is_finite() && det.base.is_finite() && det.time.is_finite()) {
+                return refuse("pending", "finite level, base and time");
+            }
+        }
+        for e in &self.entries {
+            if e.place.dim() != d || e.spread.dim() != d {
+                return refuse("entries", "the dimension of smooth_s");
+            }
+            if !e.used {
+                continue;
+            }
+            let k = f(p.k) * F::from_f64(e.kind.sign());
+            if e.place.scale() != k || e.level.scale() != k || e.spread.scale() != k {
+                return refuse("entries", "scale ±k, by the kind of the entry");
+            }
+            if e.visits == 0 || e.place.samples() == 0 {
+                return refuse("entries", "at least one visit in a used entry");
+            }
+            if !(e.weight.is_finite() && e.weight >= F::ZERO && e.last_seen.is_finite()) {
+                return refuse("entries", "a finite weight ≥ 0 and a finite last_seen");
+            }
+        }
+        Ok(())
+    }
 }
 
 /// A detection with its width measured, as it joins an entry.
@@ -963,5 +1099,83 @@ fn distance_where<F: Float>(a: &[F], b: &[F], keep: impl Fn(usize) -> bool) -> F
         out
     } else {
         F::from_f64(f64::MAX)
+    }
+}
+
+/// Reading a snapshot: the fields as written, then [`ManyRewards::check`], so that a state
+/// edited or corrupted on disk is refused with the field named instead of misbehaving.
+#[cfg(feature = "serde")]
+mod checked {
+    use super::{Anticipation, Detection, ManyParams, ManyRewards};
+    use crate::{Float, SoftmaxMean};
+    use serde::de::Error as _;
+    use serde::{Deserialize, Deserializer};
+
+    #[derive(Deserialize)]
+    #[serde(bound(
+        deserialize = "F: Float + Deserialize<'de>, V: AsRef<[F]> + AsMut<[F]> + Deserialize<'de>"
+    ))]
+    struct Unchecked<F, V, const N: usize> {
+        version: u32,
+        params: ManyParams,
+        smooth_s: SoftmaxMean<F, V>,
+        smooth_r: SoftmaxMean<F, [F; 1]>,
+        typical: F,
+        climbing: bool,
+        place: SoftmaxMean<F, V>,
+        level: SoftmaxMean<F, [F; 1]>,
+        start_level: F,
+        extreme: F,
+        extreme_time: F,
+        clock: F,
+        #[serde(with = "crate::serde_array")]
+        entries: [Anticipation<F, V>; N],
+        pending: Option<Detection<F>>,
+        scratch: V,
+        pending_spread: V,
+        global: SoftmaxMean<F, V>,
+        global_sq: SoftmaxMean<F, V>,
+        origin: V,
+        bump: SoftmaxMean<F, V>,
+        bump_sq: SoftmaxMean<F, V>,
+        bump_origin: V,
+        squares: V,
+    }
+
+    impl<'de, F, V, const N: usize> Deserialize<'de> for ManyRewards<F, V, N>
+    where
+        F: Float + Deserialize<'de>,
+        V: AsRef<[F]> + AsMut<[F]> + Deserialize<'de>,
+    {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            let u = Unchecked::<F, V, N>::deserialize(d)?;
+            let m = ManyRewards {
+                version: u.version,
+                params: u.params,
+                smooth_s: u.smooth_s,
+                smooth_r: u.smooth_r,
+                typical: u.typical,
+                climbing: u.climbing,
+                place: u.place,
+                level: u.level,
+                start_level: u.start_level,
+                extreme: u.extreme,
+                extreme_time: u.extreme_time,
+                clock: u.clock,
+                entries: u.entries,
+                pending: u.pending,
+                scratch: u.scratch,
+                pending_spread: u.pending_spread,
+                global: u.global,
+                global_sq: u.global_sq,
+                origin: u.origin,
+                bump: u.bump,
+                bump_sq: u.bump_sq,
+                bump_origin: u.bump_origin,
+                squares: u.squares,
+            };
+            m.check().map_err(D::Error::custom)?;
+            Ok(m)
+        }
     }
 }

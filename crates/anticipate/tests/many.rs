@@ -445,3 +445,76 @@ fn a_restored_learner_continues_bit_identically() {
     assert_eq!(resumed, whole);
     assert!(!whole.is_empty());
 }
+
+/// A snapshot with one field edited is refused, naming the field (and never panics).
+#[cfg(feature = "serde")]
+#[test]
+fn an_edited_snapshot_is_refused_by_field() {
+    let bumps: [(&[f64], f64); 2] = [(&[100.0, 50.0], 1.0), (&[300.0, 50.0], -0.8)];
+    let mut l = ManyParams::new().build::<f64, _, 4>(vec![0.0; 2]).unwrap();
+    for t in 0..2000 {
+        let phase = (t * 5 % 1000) as f64;
+        let s = if phase <= 500.0 {
+            phase
+        } else {
+            1000.0 - phase
+        };
+        l.update(&[s, 50.0], reward(&bumps, &[s, 50.0])).unwrap();
+    }
+    assert!(!l.is_empty());
+    let good: serde_json::Value = serde_json::to_value(&l).unwrap();
+    let read = |v: &serde_json::Value| {
+        serde_json::from_value::<ManyRewards<f64, Vec<f64>, 4>>(v.clone())
+            .map_err(|e| e.to_string())
+    };
+    assert_eq!(read(&good).unwrap(), l);
+    let cases: Vec<(&str, Box<dyn Fn(&mut serde_json::Value)>, &str)> = vec![
+        ("version", Box::new(|v| v["version"] = 7.into()), "version"),
+        (
+            "params",
+            Box::new(|v| v["params"]["prominence"] = (-1.0).into()),
+            "params",
+        ),
+        (
+            "scratch",
+            Box::new(|v| v["scratch"] = serde_json::json!([1.0])),
+            "scratch",
+        ),
+        (
+            "origin",
+            Box::new(|v| v["origin"] = serde_json::json!([1.0, 2.0, 3.0])),
+            "origin",
+        ),
+        (
+            "samples",
+            Box::new(|v| v["smooth_r"]["state"]["samples"] = 3.into()),
+            "samples",
+        ),
+        (
+            "place scale",
+            Box::new(|v| v["place"]["scale"] = serde_json::json!({"Finite": 5.0})),
+            "place",
+        ),
+        (
+            "entry scale",
+            Box::new(|v| v["entries"][0]["place"]["scale"] = serde_json::json!({"Finite": 5.0})),
+            "entries",
+        ),
+        (
+            "entry weight",
+            Box::new(|v| v["entries"][0]["weight"] = (-3.0).into()),
+            "entries",
+        ),
+        (
+            "bump dimension",
+            Box::new(|v| v["bump"]["state"]["mean"] = serde_json::json!([1.0])),
+            "bump",
+        ),
+    ];
+    for (what, edit, field) in cases {
+        let mut v = good.clone();
+        edit(&mut v);
+        let err = read(&v).expect_err(what);
+        assert!(err.contains(field), "{what}: {err}");
+    }
+}

@@ -468,7 +468,8 @@ fn an_edited_snapshot_is_refused_by_field() {
             .map_err(|e| e.to_string())
     };
     assert_eq!(read(&good).unwrap(), l);
-    let cases: Vec<(&str, Box<dyn Fn(&mut serde_json::Value)>, &str)> = vec![
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let cases: Vec<(&str, Edit, &str)> = vec![
         ("version", Box::new(|v| v["version"] = 7.into()), "version"),
         (
             "params",

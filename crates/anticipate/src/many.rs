@@ -386,12 +386,18 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipation<F, V> {
 /// # Ok::<(), anticipate::Error>(())
 /// ```
 #[derive(Clone, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+// `remote = "Self"`: the derives make associated functions, which the trait impls below
+// wrap, so that a snapshot is checked when it is read.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(
     feature = "serde",
-    serde(bound(
-        serialize = "F: Float + serde::Serialize, V: AsRef<[F]> + AsMut<[F]> + serde::Serialize"
-    ))
+    serde(
+        remote = "Self",
+        bound(
+            serialize = "F: Float + serde::Serialize, V: AsRef<[F]> + AsMut<[F]> + serde::Serialize",
+            deserialize = "F: Float + serde::Deserialize<'de>, V: AsRef<[F]> + AsMut<[F]> + serde::Deserialize<'de>"
+        )
+    )
 )]
 pub struct ManyRewards<F, V, const N: usize> {
     /// The snapshot format's version (see `checked` below).
@@ -1106,40 +1112,19 @@ fn distance_where<F: Float>(a: &[F], b: &[F], keep: impl Fn(usize) -> bool) -> F
 /// edited or corrupted on disk is refused with the field named instead of misbehaving.
 #[cfg(feature = "serde")]
 mod checked {
-    use super::{Anticipation, Detection, ManyParams, ManyRewards};
-    use crate::{Float, SoftmaxMean};
+    use super::ManyRewards;
+    use crate::Float;
     use serde::de::Error as _;
-    use serde::{Deserialize, Deserializer};
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-    #[derive(Deserialize)]
-    #[serde(bound(
-        deserialize = "F: Float + Deserialize<'de>, V: AsRef<[F]> + AsMut<[F]> + Deserialize<'de>"
-    ))]
-    struct Unchecked<F, V, const N: usize> {
-        version: u32,
-        params: ManyParams,
-        smooth_s: SoftmaxMean<F, V>,
-        smooth_r: SoftmaxMean<F, [F; 1]>,
-        typical: F,
-        climbing: bool,
-        place: SoftmaxMean<F, V>,
-        level: SoftmaxMean<F, [F; 1]>,
-        start_level: F,
-        extreme: F,
-        extreme_time: F,
-        clock: F,
-        #[serde(with = "crate::serde_array")]
-        entries: [Anticipation<F, V>; N],
-        pending: Option<Detection<F>>,
-        scratch: V,
-        pending_spread: V,
-        global: SoftmaxMean<F, V>,
-        global_sq: SoftmaxMean<F, V>,
-        origin: V,
-        bump: SoftmaxMean<F, V>,
-        bump_sq: SoftmaxMean<F, V>,
-        bump_origin: V,
-        squares: V,
+    impl<F, V, const N: usize> Serialize for ManyRewards<F, V, N>
+    where
+        F: Float + Serialize,
+        V: AsRef<[F]> + AsMut<[F]> + Serialize,
+    {
+        fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            ManyRewards::serialize(self, s)
+        }
     }
 
     impl<'de, F, V, const N: usize> Deserialize<'de> for ManyRewards<F, V, N>
@@ -1148,32 +1133,7 @@ mod checked {
         V: AsRef<[F]> + AsMut<[F]> + Deserialize<'de>,
     {
         fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-            let u = Unchecked::<F, V, N>::deserialize(d)?;
-            let m = ManyRewards {
-                version: u.version,
-                params: u.params,
-                smooth_s: u.smooth_s,
-                smooth_r: u.smooth_r,
-                typical: u.typical,
-                climbing: u.climbing,
-                place: u.place,
-                level: u.level,
-                start_level: u.start_level,
-                extreme: u.extreme,
-                extreme_time: u.extreme_time,
-                clock: u.clock,
-                entries: u.entries,
-                pending: u.pending,
-                scratch: u.scratch,
-                pending_spread: u.pending_spread,
-                global: u.global,
-                global_sq: u.global_sq,
-                origin: u.origin,
-                bump: u.bump,
-                bump_sq: u.bump_sq,
-                bump_origin: u.bump_origin,
-                squares: u.squares,
-            };
+            let m = ManyRewards::deserialize(d)?;
             m.check().map_err(D::Error::custom)?;
             Ok(m)
         }

@@ -156,9 +156,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
 
     /// Learns one sample that lasted `dt > 0`. On error nothing has changed.
     pub fn update_dt(&mut self, sensation: &[F], reward: F, dt: F) -> Result<(), Error> {
-        check::sensation(sensation, self.dim())?;
-        check::reward(reward)?;
-        check::duration(dt)?;
+        check::sample(sensation, self.dim(), reward, dt)?;
         self.update_unchecked(sensation, reward, dt);
         Ok(())
     }

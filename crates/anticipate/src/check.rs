@@ -18,6 +18,13 @@ pub(crate) fn sensation<F: Float>(x: &[F], expected: usize) -> Result<(), Error>
     }
 }
 
+/// A whole sample: the sensation's length and values, the reward, the duration.
+pub(crate) fn sample<F: Float>(x: &[F], expected: usize, r: F, dt: F) -> Result<(), Error> {
+    sensation(x, expected)?;
+    reward(r)?;
+    duration(dt)
+}
+
 pub(crate) fn reward<F: Float>(r: F) -> Result<(), Error> {
     if r.is_finite() {
         Ok(())

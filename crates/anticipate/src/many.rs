@@ -602,9 +602,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
 
     /// Learns one sample that lasted `dt > 0`. On error nothing has changed.
     pub fn update_dt(&mut self, sensation: &[F], reward: F, dt: F) -> Result<(), Error> {
-        check::sensation(sensation, self.dim())?;
-        check::reward(reward)?;
-        check::duration(dt)?;
+        check::sample(sensation, self.dim(), reward, dt)?;
         let decay = self.smooth_r.rule().decay(dt);
         self.smooth_s
             .update_unchecked(sensation, F::ZERO, dt, decay);

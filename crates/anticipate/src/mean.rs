@@ -55,9 +55,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
 
     /// Adds a sample that lasted `dt > 0` units of time; returns the learning rate η_t used.
     pub fn update_dt(&mut self, x: &[F], key: F, dt: F) -> Result<F, Error> {
-        check::sensation(x, self.dim())?;
-        check::reward(key)?;
-        check::duration(dt)?;
+        check::sample(x, self.dim(), key, dt)?;
         Ok(self.update_unchecked(x, key, dt, self.rule.decay(dt)))
     }
 

@@ -38,9 +38,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>, const N: usize> Spectrum<F, V, N> {
 
     /// Learns one sample that lasted `dt > 0`. On error nothing has changed.
     pub fn update_dt(&mut self, sensation: &[F], reward: F, dt: F) -> Result<(), Error> {
-        check::sensation(sensation, self.dim())?;
-        check::reward(reward)?;
-        check::duration(dt)?;
+        check::sample(sensation, self.dim(), reward, dt)?;
         if let Some(first) = self.means.first() {
             // One rule for all: γ^dt once per sample.
             let decay = first.rule().decay(dt);

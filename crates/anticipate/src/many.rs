@@ -27,7 +27,7 @@
 //!    is an anticipated *reward*; a trough at least `prominence` below it an anticipated
 //!    *punishment*. The typical reward is the running median of the smoothed reward (a
 //!    stochastic-approximation estimate, Robbins & Monro 1951: a step towards each new
-//!    value of 8·`prominence`·dt/(8 + t)), so that a background of −1 per step, with goals
+//!    value of `prominence`·dt/(8 + t)), so that a background of −1 per step, with goals
 //!    at 0, makes the goals rewards. A mean would do worse: rewards that occupy much of the time lift it.
 //!    Dips at the typical level are detected but not kept. Where rewards cover more than
 //!    half of the time (a corridor dense with bumps), the dips between them fall below the
@@ -608,7 +608,6 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
             .update_unchecked(sensation, F::ZERO, dt, decay);
         self.smooth_r
             .update_unchecked(&[reward], F::ZERO, dt, decay);
-        self.clock = self.clock + dt;
         let r = self.smooth_r.mean()[0];
         if self.global.samples() == 0 {
             self.origin.as_mut().copy_from_slice(self.smooth_s.mean());
@@ -630,6 +629,9 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
             self.follow(r, dt);
             self.follow_median(r, dt);
         }
+        // The clock is the time at which the next sample starts (the sum of the durations
+        // so far): a detection is dated by the start of its best sample.
+        self.clock = self.clock + dt;
         self.forget();
         Ok(())
     }
@@ -695,11 +697,12 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
 
     /// The streaming median: a step towards each new value, never past it, shrinking like
     /// 1/t (the Robbins–Monro schedule) so that it settles on the median of the whole run,
-    /// as eq. (2) settles on its mean.
+    /// as eq. (2) settles on its mean. The first step is an eighth of the prominence, so
+    /// that the first bump cannot lift it by more than about 1.6 prominences.
     fn follow_median(&mut self, r: F, dt: F) {
         let p = F::from_f64(self.params.prominence);
         let eight = F::from_f64(8.0);
-        let step = p * eight / (eight + self.clock) * dt;
+        let step = p / eight * (eight / (eight + self.clock)) * dt;
         let t = self.typical;
         self.typical = if r > t {
             if t + step < r {

@@ -95,6 +95,47 @@ fn one_pass_over_each_reward_is_enough_in_one_dimension() {
 }
 
 #[test]
+fn one_pass_finds_four_rewards_of_different_sizes() {
+    // Start at 0 heading up, 5 a step: the first pass (steps 0–100) is each bump's only
+    // presentation when the learner is read at step 100.
+    let bumps = [(60.0, 1.0), (190.0, 0.5), (320.0, 0.8), (450.0, 0.35)];
+    let mut l = ManyParams::new().build::<f64, _, 16>([0.0]).unwrap();
+    for t in 0..=100 {
+        let s = (t * 5) as f64;
+        let r = bumps
+            .iter()
+            .map(|&(c, h)| h * (-0.5 * ((s - c) / 20.0_f64).powi(2)).exp())
+            .fold(0.0, f64::max);
+        l.update(&[s], r).unwrap();
+    }
+    let found = read_out(&l, Kind::Reward);
+    // Read at the end of the pass: the last bump is detected once the reward has fallen
+    // from it, which at 500 it has (0.35·e^{−(50/20)²/2} = 0.015).
+    assert!(finds_exactly(&found, &bumps, 10.0), "{found:?}");
+    let seen: Vec<f64> = l.ranked(Kind::Reward).map(|a| a.last_seen()).collect();
+    assert!(seen.iter().all(|&t| t <= 100.0), "{seen:?}");
+}
+
+#[test]
+fn a_detection_is_dated_by_its_best_sample() {
+    // One bump at 200, passed once, 1 a step from 0: its best sample is step 200.
+    let mut l = ManyParams::new().build::<f64, _, 4>([0.0]).unwrap();
+    for t in 0..400 {
+        let s = t as f64;
+        l.update(&[s], (-0.5 * ((s - 200.0) / 20.0_f64).powi(2)).exp())
+            .unwrap();
+    }
+    let e = l.ranked(Kind::Reward).next().unwrap();
+    // The smoothing lags the reward by γ_s/(1 − γ_s) ≈ 2.3 samples.
+    assert!(
+        (200.0..=204.0).contains(&e.last_seen()),
+        "{}",
+        e.last_seen()
+    );
+    assert_eq!(e.last_seen().fract(), 0.0);
+}
+
+#[test]
 fn the_four_rewards_of_the_corridor_on_every_seed() {
     let bumps: [(&[f64], f64); 4] = [
         (&[60.0], 1.0),

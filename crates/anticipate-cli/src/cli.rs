@@ -2,10 +2,12 @@
 //! `TryFrom`, naming the flag in its errors), and the dispatch.
 
 use crate::terminal::{experiment_error, flag_error, progress, progress_bytes};
+use anticipate::ManyParams;
 use anticipate::{Forgetting, Params};
+use anticipate_experiments::anticipated::Many;
 use anticipate_experiments::koala::{Experiment, Folder};
-use anticipate_experiments::{compare, study};
-use anticipate_sim::{Heading, KoalaParams};
+use anticipate_experiments::{arena, compare, study};
+use anticipate_sim::{ArenaParams, Bump, Heading, KoalaParams};
 use anticipate_stream::input::{Columns, Format};
 use anticipate_stream::session;
 use anyhow::{Context, Result};
@@ -36,6 +38,59 @@ pub enum Command {
     /// Learn where the rewards are from a log (CSV or JSON Lines), a file or a pipe.
     #[command(allow_negative_numbers = true)]
     Learn(LearnArgs),
+    /// A 2-D walk among rewards and punishments: the many-rewards learner against the
+    /// paper's per-component extremes; a map, a trace and a summary.
+    #[command(allow_negative_numbers = true)]
+    Arena(ArenaArgs),
+}
+
+/// `anticipate arena`: issue 10's layout by default (rewards at (110, 390) and (400, 120),
+/// a punishment at (380, 400)).
+#[derive(Debug, Args)]
+pub struct ArenaArgs {
+    /// Output folder (trace.csv, summary.json, map.png, map.svg).
+    #[arg(long, default_value = "out/arena")]
+    pub out: PathBuf,
+    /// Seed of the walk and the noise (written into every output).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Steps to run.
+    #[arg(long, default_value_t = 20_000)]
+    pub steps: usize,
+    /// Rewards (height 1) at X:Y, comma-separated; with --punishments, replaces the
+    /// default layout (either alone means none of the other).
+    #[arg(long, value_delimiter = ',', value_name = "X:Y[,X:Y...]")]
+    pub rewards: Option<Vec<String>>,
+    /// Punishments (height −1) at X:Y, comma-separated; see --rewards.
+    #[arg(long, value_delimiter = ',', value_name = "X:Y[,X:Y...]")]
+    pub punishments: Option<Vec<String>>,
+    /// Width (standard deviation, position units) of every bump.
+    #[arg(long, default_value_t = 20.0)]
+    pub width: f64,
+    /// Standard deviation of the position sensor's noise.
+    #[arg(long, default_value_t = 2.0)]
+    pub sensor_noise: f64,
+    /// Standard deviation of the reward noise.
+    #[arg(long, default_value_t = 0.01)]
+    pub reward_noise: f64,
+    /// Uninformative sensations added to (x, y), each uniform over [0, 500].
+    #[arg(long, default_value_t = 0)]
+    pub extra_dims: usize,
+    /// Capacity of the many-rewards learner: 4, 8, 16, 32 or 64.
+    #[arg(long, default_value_t = 16)]
+    pub capacity: usize,
+    /// k of the paper's desired sensation and of the many-rewards learner.
+    #[arg(long, default_value_t = 400.0)]
+    pub k: f64,
+    /// γ of the paper's forgetting rule (discount), in (0, 1].
+    #[arg(long, default_value_t = 0.9)]
+    pub gamma: f64,
+    /// l of the paper's maxima; the minima use −l.
+    #[arg(long, default_value_t = 0.1)]
+    pub l: f64,
+    /// Skip the map.
+    #[arg(long)]
+    pub no_plots: bool,
 }
 
 /// `anticipate learn`: the paper's whole system (desired and avoided sensations, their
@@ -197,6 +252,22 @@ pub struct KoalaArgs {
         value_name = "A,B"
     )]
     pub boxes: Vec<f64>,
+    /// Height of each box, one per box, in units of --peak; negative for a punishment
+    /// [default: 1 for every box].
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "H1,H2,...",
+        allow_hyphen_values = true
+    )]
+    pub heights: Vec<f64>,
+    /// Also run the many-rewards learner (Fig. 12): every reward and punishment as a
+    /// sensation with its level; summary.json gains `anticipated`, the figures fig12.
+    #[arg(long)]
+    pub many: bool,
+    /// Capacity of the many-rewards learner (with --many): 4, 8, 16, 32 or 64 [default: 16].
+    #[arg(long, value_name = "N")]
+    pub capacity: Option<usize>,
     /// Steps to run (overrides --sweeps).
     #[arg(long)]
     pub steps: Option<usize>,
@@ -256,6 +327,103 @@ pub struct KoalaArgs {
     pub no_plots: bool,
 }
 
+impl KoalaArgs {
+    /// The many-rewards learner, with --many; errors name the flag.
+    fn many(&self) -> Result<Option<Many>> {
+        if !self.many {
+            anyhow::ensure!(self.capacity.is_none(), "--capacity needs --many");
+            return Ok(None);
+        }
+        let many = Many {
+            params: ManyParams::new().k(self.k),
+            capacity: self.capacity.unwrap_or(16),
+        };
+        many.validate().map_err(experiment_error)?;
+        Ok(Some(many))
+    }
+}
+
+/// `X:Y` positions of `--{flag}`, each a bump of `height` and `width`.
+fn bumps(flag: &str, list: &[String], height: f64, width: f64) -> Result<Vec<Bump>> {
+    list.iter()
+        .filter(|s| !s.trim().is_empty())
+        .map(|s| {
+            let parsed = s
+                .split_once(':')
+                .and_then(|(x, y)| Some([x.trim().parse().ok()?, y.trim().parse().ok()?]));
+            match parsed {
+                Some(center) => Ok(Bump {
+                    center,
+                    height,
+                    width,
+                }),
+                None => anyhow::bail!("invalid --{flag} {s:?}: expected X:Y, as in 110:390"),
+            }
+        })
+        .collect()
+}
+
+impl TryFrom<&ArenaArgs> for arena::Experiment {
+    type Error = anyhow::Error;
+
+    fn try_from(args: &ArenaArgs) -> Result<arena::Experiment> {
+        let mut sim = ArenaParams {
+            sensor_noise: args.sensor_noise,
+            reward_noise: args.reward_noise,
+            extra_dims: args.extra_dims,
+            ..ArenaParams::default()
+        };
+        if args.rewards.is_some() || args.punishments.is_some() {
+            let none = Vec::new();
+            let mut layout = bumps(
+                "rewards",
+                args.rewards.as_ref().unwrap_or(&none),
+                1.0,
+                args.width,
+            )?;
+            layout.extend(bumps(
+                "punishments",
+                args.punishments.as_ref().unwrap_or(&none),
+                -1.0,
+                args.width,
+            )?);
+            sim.bumps = layout;
+        } else {
+            for b in &mut sim.bumps {
+                b.width = args.width;
+            }
+        }
+        // The simulator names a bad bump `bumps`; the flags are --rewards, --punishments,
+        // --width.
+        if let Err(e) = sim.validate() {
+            if e.name == "bumps" {
+                anyhow::bail!(
+                    "invalid --rewards/--punishments/--width: {}: expected {}",
+                    e.value,
+                    e.expected
+                );
+            }
+            return Err(experiment_error(e.into()));
+        }
+        let experiment = arena::Experiment {
+            sim,
+            seed: args.seed,
+            steps: args.steps,
+            paper: params(args.k, args.l, Forgetting::Discount { gamma: args.gamma })?,
+            many: Many {
+                params: ManyParams::new().k(args.k),
+                capacity: args.capacity,
+            },
+        };
+        anyhow::ensure!(
+            args.steps > 0,
+            "invalid --steps = 0: expected at least 1 step"
+        );
+        experiment.many.validate().map_err(experiment_error)?;
+        Ok(experiment)
+    }
+}
+
 /// The learner's parameters from the flags, checked once; errors name the flag.
 fn params(k: f64, l: f64, forgetting: Forgetting) -> Result<Params> {
     Params::new()
@@ -281,7 +449,7 @@ impl TryFrom<&KoalaArgs> for Experiment {
         );
         let sim = KoalaParams {
             boxes: args.boxes.clone(),
-            heights: Vec::new(),
+            heights: args.heights.clone(),
             peak: args.peak,
             width: args.width,
             behind: args.behind,
@@ -389,15 +557,23 @@ pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Koala(args) => {
             let experiment = Experiment::try_from(&args)?;
-            let folder = Folder::prepare(&args.out, &experiment, !args.no_plots)
-                .map_err(experiment_error)?;
+            let many = args.many()?;
+            let folder = match many {
+                Some(_) => Folder::prepare_many(&args.out, &experiment, !args.no_plots),
+                None => Folder::prepare(&args.out, &experiment, !args.no_plots),
+            }
+            .map_err(experiment_error)?;
             report_files("removed, from an earlier run", &folder.removed);
             report_files("overwriting", &folder.overwritten);
             let bar = progress(
                 (experiment.steps * experiment.learners.len()) as u64,
                 "learning",
             );
-            let outcome = experiment.run_into(&folder, |done| bar.set_position(done as u64));
+            let set = |done: usize| bar.set_position(done as u64);
+            let outcome = match &many {
+                Some(m) => experiment.run_many_into(&folder, m, set),
+                None => experiment.run_into(&folder, set),
+            };
             bar.finish_and_clear();
             let outcome = outcome
                 .map_err(experiment_error)
@@ -441,6 +617,20 @@ pub fn run(cli: Cli) -> Result<()> {
             c.write(&out).map_err(experiment_error)?;
             print!("{}", c.markdown());
             println!("wrote {}", out.display());
+            Ok(())
+        }
+        Command::Arena(args) => {
+            let experiment = arena::Experiment::try_from(&args)?;
+            let bar = progress(experiment.steps as u64, "walking");
+            let outcome = experiment.run_into(&args.out, !args.no_plots, |done| {
+                bar.set_position(done as u64)
+            });
+            bar.finish_and_clear();
+            let outcome = outcome
+                .map_err(experiment_error)
+                .with_context(|| format!("writing into {}", args.out.display()))?;
+            print!("{}", outcome.table());
+            println!("wrote {}", args.out.display());
             Ok(())
         }
         Command::Study(args) => {

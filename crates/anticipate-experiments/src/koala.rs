@@ -28,11 +28,12 @@
 //! # Ok::<(), anticipate_experiments::Error>(())
 //! ```
 
+use crate::anticipated::{self, Anticipated, Many, Runner, Truth};
 use crate::error::{Error, Result};
 use crate::plot::{self, Chart, Mark, Series, Stroke, BLUE, GREEN, GREY, ORANGE, RED};
 use crate::table::CsvFile;
 use crate::values::{rule_name, Values};
-use anticipate::{Anticipator, Forgetting, Params};
+use anticipate::{Anticipator, Forgetting, Kind, Params};
 use anticipate_sim::{Koala, KoalaParams, Sample};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -170,6 +171,8 @@ pub struct Outcome {
     pub drawn: Vec<Sample>,
     /// The lowest and highest reward of the whole run.
     pub rewards: (f64, f64),
+    /// What the many-rewards learner anticipated, if it ran ([`Experiment::run_many`]).
+    pub anticipated: Option<Anticipated>,
 }
 
 /// How close, in S units, the desired sensation must come to a box within a pass to count
@@ -194,14 +197,22 @@ pub struct Folder {
     pub overwritten: Vec<PathBuf>,
 }
 
-/// The names of the files an experiment with learners of these rules writes.
-fn file_names(rules: impl IntoIterator<Item = &'static str>, plots: bool) -> Vec<String> {
+/// The names of the files an experiment with learners of these rules writes (`fig12` with
+/// the many-rewards learner).
+fn file_names(
+    rules: impl IntoIterator<Item = &'static str>,
+    plots: bool,
+    many: bool,
+) -> Vec<String> {
     let mut names = vec![TRACE.to_string(), SUMMARY.to_string()];
     if plots {
         let mut stems = vec!["fig9".to_string()];
         for rule in rules {
             stems.push(format!("fig10-{rule}"));
             stems.push(format!("fig11-{rule}"));
+        }
+        if many {
+            stems.push("fig12".to_string());
         }
         for stem in stems {
             names.extend(FIGURE_EXTENSIONS.iter().map(|e| format!("{stem}.{e}")));
@@ -215,6 +226,21 @@ impl Folder {
     /// removes the files of koala's own kind that this run would not write, and lists the
     /// ones it will overwrite. No other file is touched.
     pub fn prepare(dir: &Path, experiment: &Experiment, plots: bool) -> Result<Folder> {
+        Folder::prepare_with(dir, experiment, plots, false)
+    }
+
+    /// As [`Folder::prepare`], for a run with the many-rewards learner
+    /// ([`Experiment::run_many_into`]), which also writes `fig12`.
+    pub fn prepare_many(dir: &Path, experiment: &Experiment, plots: bool) -> Result<Folder> {
+        Folder::prepare_with(dir, experiment, plots, true)
+    }
+
+    fn prepare_with(
+        dir: &Path,
+        experiment: &Experiment,
+        plots: bool,
+        many: bool,
+    ) -> Result<Folder> {
         std::fs::create_dir_all(dir).map_err(Error::io(dir))?;
         // Every rule's name (γ does not matter to it).
         let every_rule = [
@@ -222,9 +248,9 @@ impl Folder {
             Forgetting::Discount { gamma: 1.0 },
         ]
         .map(Forgetting::name);
-        let ours = file_names(experiment.learners.iter().map(rule_name), plots);
+        let ours = file_names(experiment.learners.iter().map(rule_name), plots, many);
         let (mut removed, mut overwritten) = (Vec::new(), Vec::new());
-        for name in file_names(every_rule, true) {
+        for name in file_names(every_rule, true, true) {
             let path = dir.join(&name);
             if !path.is_file() {
                 continue;
@@ -420,7 +446,13 @@ impl Experiment {
     /// Runs it, writing no file; `progress` is told, now and then, the steps done over all
     /// rules (out of `steps × rules`).
     pub fn run(&self, progress: impl FnMut(usize)) -> Result<Outcome> {
-        self.run_with(None, progress)
+        self.run_with(None, None, progress)
+    }
+
+    /// Runs it with the many-rewards learner `many` beside the paper's learners, on the
+    /// same samples, writing no file ([`Outcome::anticipated`] holds what it found).
+    pub fn run_many(&self, many: &Many, progress: impl FnMut(usize)) -> Result<Outcome> {
+        self.run_with(None, Some(many), progress)
     }
 
     /// Runs it into `folder`: `trace.csv` is written as the run goes (one row per step:
@@ -428,6 +460,28 @@ impl Experiment {
     /// then `summary.json` (seed, steps, parameters, the measures) and, if the folder was
     /// prepared with plots, the figures.
     pub fn run_into(&self, folder: &Folder, progress: impl FnMut(usize)) -> Result<Outcome> {
+        self.write_into(folder, None, progress)
+    }
+
+    /// As [`Experiment::run_into`], with the many-rewards learner `many` beside the paper's:
+    /// `trace.csv` gains a last column `anticipated` (its number of entries after each
+    /// step), `summary.json` an object `anticipated`, and the figures `fig12`. The folder
+    /// should be prepared by [`Folder::prepare_many`].
+    pub fn run_many_into(
+        &self,
+        folder: &Folder,
+        many: &Many,
+        progress: impl FnMut(usize),
+    ) -> Result<Outcome> {
+        self.write_into(folder, Some(many), progress)
+    }
+
+    fn write_into(
+        &self,
+        folder: &Folder,
+        many: Option<&Many>,
+        progress: impl FnMut(usize),
+    ) -> Result<Outcome> {
         let mut header: Vec<String> = ["t", "sweep", "position", "S", "r"]
             .map(String::from)
             .to_vec();
@@ -436,8 +490,11 @@ impl Experiment {
                 header.push(format!("{}_{col}", rule_name(p)));
             }
         }
+        if many.is_some() {
+            header.push("anticipated".into());
+        }
         let mut trace = CsvFile::create(&folder.dir.join(TRACE), &header)?;
-        let outcome = self.run_with(Some(&mut trace), progress)?;
+        let outcome = self.run_with(Some(&mut trace), many, progress)?;
         trace.finish()?;
         let path = folder.dir.join(SUMMARY);
         let summary = serde_json::to_string_pretty(&outcome.summary())
@@ -453,6 +510,9 @@ impl Experiment {
                     .fig11(run)
                     .save(&folder.dir, &format!("fig11-{}", run.name()))?;
             }
+            if let Some(a) = &outcome.anticipated {
+                outcome.fig12(a).save(&folder.dir, "fig12")?;
+            }
         }
         Ok(outcome)
     }
@@ -460,9 +520,11 @@ impl Experiment {
     fn run_with(
         &self,
         mut trace: Option<&mut CsvFile>,
+        many: Option<&Many>,
         mut progress: impl FnMut(usize),
     ) -> Result<Outcome> {
         self.validate()?;
+        let mut runner = many.map(|m| Runner::new(*m, 1)).transpose()?;
         let robot = Koala::new(self.sim.clone(), self.seed)?;
         let mut learners = self
             .learners
@@ -503,6 +565,12 @@ impl Experiment {
                     }
                 }
             }
+            if let Some(m) = runner.as_mut() {
+                m.update(i, &[s.sensation], s.reward)?;
+                if let Some(t) = trace.as_deref_mut() {
+                    t.field(m.len())?;
+                }
+            }
             if let Some(t) = trace.as_deref_mut() {
                 t.end_record()?;
             }
@@ -529,6 +597,7 @@ impl Experiment {
             stride,
             drawn,
             rewards,
+            anticipated: runner.map(Runner::finish),
         })
     }
 }
@@ -582,7 +651,7 @@ impl Outcome {
                 }),
             );
         }
-        serde_json::json!({
+        let mut summary = serde_json::json!({
             "seed": e.seed,
             "steps": e.steps,
             "parameters": { "k": k, "gamma": gamma, "l": l },
@@ -599,7 +668,79 @@ impl Outcome {
                 "reward_noise": e.sim.reward_noise,
             },
             "rules": rules,
-        })
+        });
+        if let Some(a) = &self.anticipated {
+            let mut value = a.summary(&["S".to_string()]);
+            value["read_out"] = serde_json::json!(a.read_out(&self.truth(), LEARNED));
+            summary["anticipated"] = value;
+        }
+        summary
+    }
+
+    /// The true boxes, each with its signed height (`peak` × its entry of `heights`).
+    pub fn truth(&self) -> Vec<Truth> {
+        let sim = &self.experiment.sim;
+        sim.boxes
+            .iter()
+            .enumerate()
+            .map(|(i, &b)| Truth {
+                center: vec![b],
+                height: sim.peak * sim.heights.get(i).copied().unwrap_or(1.0),
+            })
+            .collect()
+    }
+
+    /// The many-rewards learner's entries against the true boxes, for the terminal.
+    fn anticipated_table(&self, a: &Anticipated) -> String {
+        let truth = self.truth();
+        let mut s = format!(
+            "many rewards (capacity {}): {} entries, typical reward {:.3}; read out if |reward| ≥ {}\n",
+            a.many.capacity,
+            a.entries.len(),
+            a.typical_reward,
+            anticipated::READ_OUT
+        );
+        s.push_str(&format!(
+            "{:<10} {:>9} {:>8} {:>7} {:>9} {:>9} {:>8}\n",
+            "kind", "S", "reward", "visits", "last_seen", "box", "error"
+        ));
+        for kind in [Kind::Reward, Kind::Punishment] {
+            for e in a.ranked(kind) {
+                let near = truth
+                    .iter()
+                    .filter(|b| anticipated::kind_of(b.height) == kind)
+                    .min_by(|x, y| {
+                        (x.center[0] - e.sensation[0])
+                            .abs()
+                            .total_cmp(&(y.center[0] - e.sensation[0]).abs())
+                    });
+                let (b, err) = match near {
+                    Some(b) => (
+                        format!("{:.1}", b.center[0]),
+                        format!("{:.1}", (b.center[0] - e.sensation[0]).abs()),
+                    ),
+                    None => ("-".into(), "-".into()),
+                };
+                s.push_str(&format!(
+                    "{:<10} {:>9.1} {:>8.3} {:>7} {:>9} {:>9} {:>8}\n",
+                    kind.name(),
+                    e.sensation[0],
+                    e.reward,
+                    e.visits,
+                    e.last_seen,
+                    b,
+                    err
+                ));
+            }
+        }
+        let ro = a.read_out(&truth, LEARNED);
+        s.push_str(&format!(
+            "many rewards: {}/{} boxes found within {LEARNED} (the nearest of their sign), {} spurious entries\n",
+            ro.found.iter().filter(|f| f.is_some()).count(),
+            truth.len(),
+            ro.spurious
+        ));
+        s
     }
 
     /// The terminal table: learned extremes against the true box positions.
@@ -648,6 +789,9 @@ impl Outcome {
                 c.sweeps_near_every_box,
                 c.sweeps_checked
             ));
+        }
+        if let Some(a) = &self.anticipated {
+            s.push_str(&self.anticipated_table(a));
         }
         s
     }
@@ -797,6 +941,121 @@ impl Outcome {
                 ),
             ],
             marks: self.box_marks(true),
+        }
+    }
+}
+
+/// Each entry of the many-rewards learner over time, as chart series: a step line at its
+/// place from the step it appeared to the step it went (or the end), and a marker at each
+/// confirmation. Only the first series of each style is named, for the legend.
+fn track_series(a: &Anticipated, end: usize) -> Vec<Series> {
+    let mut out = Vec::new();
+    let mut named = Vec::new();
+    for strong in [true, false] {
+        for kind in [Kind::Reward, Kind::Punishment] {
+            for t in a.tracks.iter().filter(|t| t.kind == kind) {
+                if (t.reward.abs() >= anticipated::READ_OUT) != strong {
+                    continue;
+                }
+                let (color, stroke) = match kind {
+                    Kind::Reward => (BLUE, Stroke::Solid),
+                    Kind::Punishment => (RED, Stroke::Dashed),
+                };
+                let color = if strong { color } else { plot::faded(color) };
+                let last = t.ended.unwrap_or(end);
+                let mut line: Vec<(f64, f64)> = Vec::new();
+                for (j, (step, x)) in t.changes.iter().enumerate() {
+                    if j > 0 {
+                        line.push((*step as f64, line[line.len() - 1].1));
+                    }
+                    line.push((*step as f64, x[0]));
+                }
+                line.push((last as f64, line[line.len() - 1].1));
+                let style = (kind, strong);
+                let name = if named.contains(&style) {
+                    String::new()
+                } else {
+                    named.push(style);
+                    match (kind, strong) {
+                        (Kind::Reward, true) => "anticipated reward, from its first detection",
+                        (Kind::Punishment, true) => {
+                            "anticipated punishment, from its first detection"
+                        }
+                        (Kind::Reward, false) => "reward weaker than 0.2 (not read out)",
+                        (Kind::Punishment, false) => "punishment weaker than 0.2 (not read out)",
+                    }
+                    .to_string()
+                };
+                out.push(Series {
+                    name,
+                    points: line,
+                    stroke,
+                    color,
+                });
+                out.push(Series {
+                    name: String::new(),
+                    points: t
+                        .changes
+                        .iter()
+                        .map(|(step, x)| (*step as f64, x[0]))
+                        .collect(),
+                    stroke: Stroke::Markers,
+                    color,
+                });
+            }
+        }
+    }
+    out
+}
+
+impl Outcome {
+    /// Fig. 12: the sensation over time, and each anticipated reward and punishment from
+    /// when it appeared, marked at each confirmation; the true boxes as reference lines.
+    fn fig12(&self, a: &Anticipated) -> Chart {
+        let steps = self.experiment.steps;
+        let mut series = vec![Series {
+            name: "S_t".into(),
+            points: self
+                .drawn
+                .iter()
+                .enumerate()
+                .map(|(j, s)| ((j * self.stride) as f64, s.sensation))
+                .collect(),
+            stroke: Stroke::Dotted,
+            color: GREY,
+        }];
+        series.extend(track_series(a, steps.saturating_sub(1)));
+        series.push(Series {
+            name: "confirmed (one detection)".into(),
+            points: Vec::new(),
+            stroke: Stroke::Markers,
+            color: GREY,
+        });
+        let marks = self
+            .truth()
+            .iter()
+            .map(|b| Mark {
+                at: b.center[0],
+                label: format!(
+                    "{} {} (height {})",
+                    if b.height < 0.0 { "punishment" } else { "box" },
+                    b.center[0],
+                    b.height
+                ),
+                horizontal: true,
+            })
+            .collect();
+        Chart {
+            title: format!(
+                "Fig. 12: which rewards and punishments are anticipated, and since when? (seed {})",
+                self.experiment.seed
+            ),
+            x_label: "time step t".into(),
+            y_label: "sensation S".into(),
+            x_range: (0.0, steps as f64),
+            y_range: self.s_range(),
+            series,
+            marks,
         }
     }
 }

@@ -5,6 +5,12 @@
 //!   the simulated robot with one learner per forgetting rule and returns an
 //!   [`koala::Outcome`] (the measures of issue 3, Figs. 9–11); run into a
 //!   [`koala::Folder`], it streams its trace to `trace.csv`.
+//! - [`anticipated`]: the many-rewards learner ([`anticipate::ManyRewards`], Fig. 12) at a
+//!   capacity chosen at run time, the record of when each entry appeared, its read-out
+//!   against the true bumps; `koala` runs it beside the paper's learners
+//!   ([`koala::Experiment::run_many`]).
+//! - [`arena`]: the 2-D walk among rewards and punishments, with the many-rewards learner
+//!   and the paper's, on the same samples; a map figure.
 //! - [`study`]: the reproduction study, the robot over many seeds with one open detail of
 //!   the paper varied at a time (`docs/reproduction.md`).
 //! - [`compare`]: the paper's learner against tabular TD(0), Q-learning, tile-coded linear
@@ -35,6 +41,8 @@
 #![deny(missing_docs)]
 #![deny(missing_debug_implementations)]
 
+pub mod anticipated;
+pub mod arena;
 pub mod compare;
 mod error;
 pub mod koala;

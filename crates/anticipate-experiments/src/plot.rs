@@ -17,12 +17,14 @@ pub enum Stroke {
     Dotted,
     /// One marker per point, unconnected.
     Points,
+    /// A larger, opaque marker per point (events on a line: confirmations).
+    Markers,
 }
 
 /// One named series of a chart.
 #[derive(Clone, Debug)]
 pub struct Series {
-    /// Legend entry.
+    /// Legend entry; an empty name has none (one of several series drawn alike).
     pub name: String,
     /// The points, in drawing order.
     pub points: Vec<(f64, f64)>,
@@ -72,6 +74,12 @@ pub const RED: RGBColor = RGBColor(214, 39, 40);
 pub const GREEN: RGBColor = RGBColor(44, 160, 44);
 /// Orange.
 pub const ORANGE: RGBColor = RGBColor(255, 127, 14);
+
+/// `color` blended halfway to white: the same method, drawn as less important.
+pub fn faded(color: RGBColor) -> RGBColor {
+    let mix = |c: u8| ((u16::from(c) + 255) / 2) as u8;
+    RGBColor(mix(color.0), mix(color.1), mix(color.2))
+}
 
 /// Enough points for a smooth line at this width; more only make the SVG heavy.
 pub const MAX_POINTS: usize = 6000;
@@ -221,14 +229,24 @@ impl Chart {
                     pts.into_iter()
                         .map(|p| Circle::new(p, 2, ShapeStyle::from(&color.mix(0.5)).filled())),
                 ),
+                Stroke::Markers => chart.draw_series(
+                    pts.into_iter()
+                        .map(|p| Circle::new(p, 4, ShapeStyle::from(&color).filled())),
+                ),
             }
             .map_err(|e| e.to_string())?;
+            if s.name.is_empty() {
+                continue;
+            }
             // Legend samples are short horizontal strokes, which the bug does not touch.
             let legend_style = ShapeStyle::from(&color).stroke_width(2);
             let stroke = s.stroke;
             anno.label(&s.name).legend(move |(x, y)| match stroke {
                 Stroke::Points => {
                     PathElement::new(vec![(x + 8, y), (x + 10, y)], legend_style.stroke_width(5))
+                }
+                Stroke::Markers => {
+                    PathElement::new(vec![(x + 7, y), (x + 11, y)], legend_style.stroke_width(8))
                 }
                 Stroke::Dotted | Stroke::Dashed => {
                     PathElement::new(vec![(x, y), (x + 8, y)], legend_style)
@@ -245,5 +263,288 @@ impl Chart {
             .draw()
             .map_err(|e| e.to_string())?;
         Ok(())
+    }
+}
+
+/// The shape of a [`Map`]'s markers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shape {
+    /// A filled circle with a dark outline.
+    Dot,
+    /// A filled square with a dark outline.
+    Square,
+    /// A thick ×.
+    Cross,
+}
+
+/// A disc of a [`Map`], in data units (a bump: its centre and width).
+#[derive(Clone, Debug)]
+pub struct Disc {
+    /// Centre.
+    pub center: (f64, f64),
+    /// Radius, in data units.
+    pub radius: f64,
+    /// Its colour (a light fill, a dashed outline).
+    pub color: RGBColor,
+}
+
+/// One named set of markers of a [`Map`].
+#[derive(Clone, Debug)]
+pub struct Markers {
+    /// Legend entry.
+    pub name: String,
+    /// Where.
+    pub points: Vec<(f64, f64)>,
+    /// The marker.
+    pub shape: Shape,
+    /// Its colour.
+    pub color: RGBColor,
+}
+
+/// A named set of discs, for the legend.
+#[derive(Clone, Debug)]
+pub struct Discs {
+    /// Legend entry.
+    pub name: String,
+    /// The discs.
+    pub discs: Vec<Disc>,
+}
+
+/// A map of a square arena with an equal aspect ratio: a path, discs, markers; the
+/// legend beside it, off the data.
+#[derive(Clone, Debug)]
+pub struct Map {
+    /// Title, above the map.
+    pub title: String,
+    /// Label of the x axis.
+    pub x_label: String,
+    /// Label of the y axis.
+    pub y_label: String,
+    /// The arena is [0, size]².
+    pub size: f64,
+    /// The path, drawn light; its legend entry.
+    pub path: (String, Vec<(f64, f64)>),
+    /// Discs, drawn under the markers.
+    pub discs: Vec<Discs>,
+    /// Markers, drawn in order.
+    pub markers: Vec<Markers>,
+}
+
+const PATH_COLOR: RGBColor = RGBColor(200, 200, 200);
+const OUTLINE: RGBColor = RGBColor(40, 40, 40);
+
+/// Draws the markers of one set, in data coordinates, on `chart`.
+fn draw_markers<DB: DrawingBackend>(
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    m: &Markers,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let fill = ShapeStyle::from(&m.color).filled();
+    let edge = ShapeStyle::from(&OUTLINE).stroke_width(1);
+    let thick = ShapeStyle::from(&m.color).stroke_width(3);
+    for &p in &m.points {
+        let at = EmptyElement::at(p);
+        match m.shape {
+            Shape::Dot => chart.draw_series(std::iter::once(
+                at + Circle::new((0, 0), 6, fill) + Circle::new((0, 0), 6, edge),
+            )),
+            Shape::Square => chart.draw_series(std::iter::once(
+                at + Rectangle::new([(-6, -6), (6, 6)], fill)
+                    + Rectangle::new([(-6, -6), (6, 6)], edge),
+            )),
+            Shape::Cross => chart.draw_series(std::iter::once(
+                at + PathElement::new(vec![(-7, -7), (7, 7)], thick)
+                    + PathElement::new(vec![(-7, 7), (7, -7)], thick),
+            )),
+        }
+        .map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+impl Map {
+    /// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg`.
+    pub fn save(&self, dir: &Path, stem: &str) -> Result<()> {
+        register_font();
+        let size = (1200, 800);
+        let png = dir.join(format!("{stem}.png"));
+        let svg = dir.join(format!("{stem}.svg"));
+        let failed = |path: &Path| {
+            let path = path.to_path_buf();
+            move |e: String| Error::Plot { path, message: e }
+        };
+        {
+            let root = BitMapBackend::new(&png, size).into_drawing_area();
+            self.draw(&root).map_err(failed(&png))?;
+            root.present().map_err(|e| failed(&png)(e.to_string()))?;
+        }
+        {
+            let root = SVGBackend::new(&svg, size).into_drawing_area();
+            self.draw(&root).map_err(failed(&svg))?;
+            root.present().map_err(|e| failed(&svg)(e.to_string()))?;
+        }
+        Ok(())
+    }
+
+    /// Draws the map; returns the plotting area's size in pixels (square: equal aspect).
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(u32, u32), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let root = root
+            .titled(&self.title, ("sans-serif", 24))
+            .map_err(|e| e.to_string())?;
+        let (_, h) = root.dim_in_pixel();
+        // Margins 15, y labels 70, x labels 50: the plotting area is square when the map's
+        // area is 20 px wider than it is high.
+        let (area, side) = root.split_horizontally(h + 20);
+        let s = self.size;
+        let mut chart = ChartBuilder::on(&area)
+            .margin(15)
+            .x_label_area_size(50)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..s, 0.0..s)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 18))
+            .light_line_style(RGBColor(240, 240, 240))
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        let path: Vec<(f64, f64)> = self
+            .path
+            .1
+            .iter()
+            .step_by(stride(self.path.1.len()))
+            .cloned()
+            .collect();
+        chart
+            .draw_series(LineSeries::new(
+                path,
+                ShapeStyle::from(&PATH_COLOR).stroke_width(1),
+            ))
+            .map_err(|e| e.to_string())?;
+        for set in &self.discs {
+            for d in &set.discs {
+                let ring: Vec<(f64, f64)> = (0..=72)
+                    .map(|i| {
+                        let a = std::f64::consts::TAU * f64::from(i) / 72.0;
+                        (
+                            d.center.0 + d.radius * a.cos(),
+                            d.center.1 + d.radius * a.sin(),
+                        )
+                    })
+                    .collect();
+                chart
+                    .draw_series(std::iter::once(Polygon::new(
+                        ring.clone(),
+                        ShapeStyle::from(&d.color.mix(0.2)).filled(),
+                    )))
+                    .map_err(|e| e.to_string())?;
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        ring,
+                        6,
+                        4,
+                        ShapeStyle::from(&d.color).stroke_width(1),
+                    ))
+                    .map_err(|e| e.to_string())?;
+            }
+        }
+        for m in &self.markers {
+            draw_markers(&mut chart, m)?;
+        }
+        let plotted = chart.plotting_area().dim_in_pixel();
+        // The legend, beside the map.
+        let font = ("sans-serif", 16).into_font().color(&BLACK);
+        let mut y = 60;
+        let row = |y: i32| (20, y);
+        side.draw(&PathElement::new(
+            vec![(10, y), (34, y)],
+            ShapeStyle::from(&PATH_COLOR).stroke_width(3),
+        ))
+        .map_err(|e| e.to_string())?;
+        side.draw(&Text::new(self.path.0.clone(), (44, y - 8), font.clone()))
+            .map_err(|e| e.to_string())?;
+        for set in &self.discs {
+            y += 34;
+            if let Some(d) = set.discs.first() {
+                side.draw(&Circle::new(
+                    (22, y),
+                    11,
+                    ShapeStyle::from(&d.color.mix(0.2)).filled(),
+                ))
+                .map_err(|e| e.to_string())?;
+                side.draw(&Circle::new(
+                    (22, y),
+                    11,
+                    ShapeStyle::from(&d.color).stroke_width(1),
+                ))
+                .map_err(|e| e.to_string())?;
+            }
+            side.draw(&Text::new(set.name.clone(), (44, y - 8), font.clone()))
+                .map_err(|e| e.to_string())?;
+        }
+        for m in &self.markers {
+            y += 34;
+            let (x0, y0) = row(y);
+            let fill = ShapeStyle::from(&m.color).filled();
+            let edge = ShapeStyle::from(&OUTLINE).stroke_width(1);
+            let thick = ShapeStyle::from(&m.color).stroke_width(3);
+            let at = EmptyElement::at((x0 + 2, y0));
+            let r = match m.shape {
+                Shape::Dot => {
+                    side.draw(&(at + Circle::new((0, 0), 6, fill) + Circle::new((0, 0), 6, edge)))
+                }
+                Shape::Square => side.draw(
+                    &(at + Rectangle::new([(-6, -6), (6, 6)], fill)
+                        + Rectangle::new([(-6, -6), (6, 6)], edge)),
+                ),
+                Shape::Cross => side.draw(
+                    &(at + PathElement::new(vec![(-7, -7), (7, 7)], thick)
+                        + PathElement::new(vec![(-7, 7), (7, -7)], thick)),
+                ),
+            };
+            r.map_err(|e| e.to_string())?;
+            side.draw(&Text::new(m.name.clone(), (44, y - 8), font.clone()))
+                .map_err(|e| e.to_string())?;
+        }
+        Ok(plotted)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The map's plotting area is square, so a circle of the arena is drawn round.
+    #[test]
+    fn the_map_has_an_equal_aspect_ratio() {
+        register_font();
+        let map = Map {
+            title: "t".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            size: 500.0,
+            path: ("path".into(), vec![(0.0, 0.0), (500.0, 500.0)]),
+            discs: Vec::new(),
+            markers: Vec::new(),
+        };
+        let mut buffer = vec![0u8; 1200 * 800 * 3];
+        let root = BitMapBackend::with_buffer(&mut buffer, (1200, 800)).into_drawing_area();
+        let (w, h) = map.draw(&root).unwrap();
+        assert!(w.abs_diff(h) <= 1, "{w} × {h}");
     }
 }

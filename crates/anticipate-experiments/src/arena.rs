@@ -451,3 +451,87 @@ impl Outcome {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 10's target for the arena's default layout: every reward and punishment within
+    /// 20 of its place and no spurious entry, in at least 9 of 10 seeds (20 000 steps).
+    #[test]
+    fn the_default_layout_is_found_in_at_least_9_of_10_seeds() {
+        let mut good = 0;
+        for seed in 1..=10 {
+            let outcome = Experiment {
+                seed,
+                ..Experiment::default()
+            }
+            .run(|_| {})
+            .unwrap();
+            let ro = outcome.read_out();
+            eprintln!("seed {seed}: {ro:?}");
+            good += usize::from(ro.all_found_and_nothing_else());
+        }
+        eprintln!("{good}/10");
+        assert!(good >= 9, "{good}/10");
+    }
+
+    /// Where the per-component extremes pair coordinates wrongly: with issue 10's layout the
+    /// paper's desired_max is nearest to the punishment (seed 1).
+    #[test]
+    fn the_papers_desired_max_lands_on_the_punishment() {
+        let outcome = Experiment::default().run(|_| {}).unwrap();
+        let summary = outcome.summary();
+        let max = &summary["paper"]["desired_max"];
+        assert_eq!(max["nearest_height"].as_f64(), Some(-1.0), "{max}");
+        assert!(max["distance"].as_f64().unwrap() < 40.0, "{max}");
+        assert!(max["sensation"]["x"].is_number() && max["sensation"]["y"].is_number());
+    }
+
+    /// Extra dimensions are named, and the read-out measures the informative ones.
+    #[test]
+    fn extra_dimensions_are_named_extra_1_and_so_on() {
+        let e = Experiment {
+            sim: ArenaParams {
+                extra_dims: 2,
+                ..ArenaParams::default()
+            },
+            steps: 3000,
+            ..Experiment::default()
+        };
+        assert_eq!(e.names(), ["x", "y", "extra_1", "extra_2"]);
+        let summary = e.run(|_| {}).unwrap().summary();
+        for list in ["rewards", "punishments"] {
+            for entry in summary["anticipated"][list].as_array().unwrap() {
+                let keys: Vec<&String> = entry["sensation"].as_object().unwrap().keys().collect();
+                assert_eq!(keys.len(), 4, "{entry}");
+            }
+        }
+    }
+
+    #[test]
+    fn zero_steps_and_bad_capacities_are_refused_by_name() {
+        let name = |e: Experiment| match e.run(|_| {}) {
+            Err(Error::InvalidOption { name, .. }) => name,
+            other => panic!("{other:?}"),
+        };
+        assert_eq!(
+            name(Experiment {
+                steps: 0,
+                ..Experiment::default()
+            }),
+            "steps"
+        );
+        let many = Many {
+            capacity: 100,
+            ..Many::default()
+        };
+        assert_eq!(
+            name(Experiment {
+                many,
+                ..Experiment::default()
+            }),
+            "capacity"
+        );
+    }
+}

@@ -1026,7 +1026,7 @@ impl Outcome {
         }];
         series.extend(track_series(a, steps.saturating_sub(1)));
         series.push(Series {
-            name: "confirmed (one detection)".into(),
+            name: "a detection (the first: when it appeared)".into(),
             points: Vec::new(),
             stroke: Stroke::Markers,
             color: GREY,
@@ -1053,7 +1053,12 @@ impl Outcome {
             x_label: "time step t".into(),
             y_label: "sensation S".into(),
             x_range: (0.0, steps as f64),
-            y_range: self.s_range(),
+            // Room above the data for a legend of up to six entries.
+            y_range: {
+                let (near, far) = self.experiment.sim.range;
+                let pad = 0.05 * (far - near);
+                (near - pad, far + 8.0 * pad)
+            },
             series,
             marks,
         }
@@ -1246,6 +1251,109 @@ mod tests {
         assert_eq!(outcome.rewards, (lo, hi));
         // At the default length every step is kept, as before.
         assert_eq!(plot::stride(4000), 1);
+    }
+
+    /// The paper's robot with `run_many`, at the defaults (20 passes), over seeds 1..=n:
+    /// the read-out of each seed.
+    fn many_over_seeds(sim: &KoalaParams, n: u64) -> Vec<anticipated::ReadOut> {
+        (1..=n)
+            .map(|seed| {
+                let e = Experiment {
+                    sim: sim.clone(),
+                    seed,
+                    steps: 4000,
+                    learners: vec![Params::new()],
+                };
+                let outcome = e.run_many(&Many::default(), |_| {}).unwrap();
+                let a = outcome.anticipated.as_ref().unwrap();
+                let ro = a.read_out(&outcome.truth(), LEARNED);
+                eprintln!("seed {seed}: {ro:?}");
+                ro
+            })
+            .collect()
+    }
+
+    /// Issue 10's target: the paper's robot with `--many` finds both boxes (within 15) and
+    /// nothing else (no other entry with |reward| ≥ 0.2), in 20/20 seeds.
+    #[test]
+    fn many_finds_both_boxes_and_nothing_else_in_20_seeds() {
+        let runs = many_over_seeds(&KoalaParams::default(), 20);
+        let good = runs
+            .iter()
+            .filter(|r| r.all_found_and_nothing_else())
+            .count();
+        assert_eq!(good, 20, "{runs:?}");
+    }
+
+    /// The corridor of four bumps of different heights: all four, nothing else, 10 seeds.
+    #[test]
+    fn many_finds_four_boxes_of_different_heights_in_10_seeds() {
+        let sim = KoalaParams {
+            boxes: vec![60.0, 190.0, 320.0, 450.0],
+            heights: vec![1.0, 0.5, 0.8, 0.35],
+            ..KoalaParams::default()
+        };
+        let runs = many_over_seeds(&sim, 10);
+        let good = runs
+            .iter()
+            .filter(|r| r.all_found_and_nothing_else())
+            .count();
+        assert_eq!(good, 10, "{runs:?}");
+    }
+
+    /// A negative height is a punishment: reported under `punishments`, at its box.
+    #[test]
+    fn a_punishment_box_is_reported_under_punishments() {
+        let e = Experiment {
+            sim: KoalaParams {
+                boxes: vec![75.0, 250.0, 425.0],
+                heights: vec![1.0, -1.0, 1.0],
+                ..KoalaParams::default()
+            },
+            seed: 3,
+            steps: 4000,
+            learners: vec![Params::new()],
+        };
+        let outcome = e.run_many(&Many::default(), |_| {}).unwrap();
+        let summary = outcome.summary();
+        let punishments = summary["anticipated"]["punishments"].as_array().unwrap();
+        let first = &punishments[0];
+        assert!(first["reward"].as_f64().unwrap() < -0.5, "{first}");
+        assert!((first["sensation"]["S"].as_f64().unwrap() - 250.0).abs() < LEARNED);
+        let rewards = summary["anticipated"]["rewards"].as_array().unwrap();
+        assert!(rewards
+            .iter()
+            .all(|r| (r["sensation"]["S"].as_f64().unwrap() - 250.0).abs() > 100.0));
+        // Ranked: rewards from the highest, punishments from the lowest.
+        let levels = |list: &[serde_json::Value]| -> Vec<f64> {
+            list.iter().map(|e| e["reward"].as_f64().unwrap()).collect()
+        };
+        assert!(levels(rewards).windows(2).all(|w| w[0] >= w[1]));
+        assert!(levels(punishments).windows(2).all(|w| w[0] <= w[1]));
+        let a = outcome.anticipated.as_ref().unwrap();
+        assert!(a
+            .read_out(&outcome.truth(), LEARNED)
+            .all_found_and_nothing_else());
+    }
+
+    /// Without the many-rewards learner nothing of it appears: the summary has no
+    /// `anticipated`, and the learners' results are those of `run_many`'s.
+    #[test]
+    fn the_many_rewards_learner_changes_nothing_of_the_paper_learners() {
+        let e = Experiment {
+            sim: KoalaParams::default(),
+            seed: 5,
+            steps: 1500,
+            learners: both_rules(),
+        };
+        let plain = e.run(|_| {}).unwrap();
+        let many = e.run_many(&Many::default(), |_| {}).unwrap();
+        assert!(plain.summary().get("anticipated").is_none());
+        let mut with = many.summary();
+        with.as_object_mut().unwrap().remove("anticipated");
+        assert_eq!(plain.summary(), with);
+        assert!(!plain.table().contains("many rewards"));
+        assert!(many.table().contains("many rewards"));
     }
 
     #[test]

@@ -7,12 +7,14 @@
 //! - `compare`: `anticipate compare` writes its files, and they parse;
 //! - `files`: `anticipate koala` writes every file, and they parse;
 //! - `errors`: bad flags give a clear error and a non-zero exit;
-//! - `learn`: learning from logs and pipes, checkpoints, resuming, bad input, signals.
+//! - `learn`: learning from logs and pipes, checkpoints, resuming, bad input, signals;
+//! - `many`: `koala --many` and `arena` write their files, and they parse; their bad flags.
 
 mod compare;
 mod errors;
 mod files;
 mod learn;
+mod many;
 
 use std::process::{Command, Output};
 

@@ -18,6 +18,17 @@ cp "$tmp/behind/fig10-discount.png" docs/figures/fig10-discount-behind.png
 cp "$tmp/behind/fig11-discount.png" docs/figures/fig11-discount-behind.png
 cp "$tmp/behind/fig11-power.png" docs/figures/fig11-power-behind.png
 sed -i "s|$tmp/default|out/koala|" docs/figures/koala-default.txt
+# Many rewards (Fig. 12) and the arena (docs/reproduction.md, "Many rewards").
+$bin koala --many --out "$tmp/many" > docs/figures/koala-many.txt
+cp "$tmp/many/fig12.png" docs/figures/fig12.png
+$bin koala --many --boxes 60,190,320,450 --heights 1,0.5,0.8,0.35 --out "$tmp/four" > /dev/null
+cp "$tmp/four/fig12.png" docs/figures/fig12-four.png
+$bin koala --many --boxes 75,250,425 --heights 1,-1,1 --out "$tmp/punish" > /dev/null
+cp "$tmp/punish/fig12.png" docs/figures/fig12-punishment.png
+$bin arena --out "$tmp/arena" > docs/figures/arena-default.txt
+cp "$tmp/arena/map.png" docs/figures/arena-map.png
+sed -i "s|$tmp/many|out/koala|" docs/figures/koala-many.txt
+sed -i "s|$tmp/arena|out/arena|" docs/figures/arena-default.txt
 rm -rf "$tmp"
 # The comparison with the discretized methods (docs/comparison.md), about 50 s.
 $bin compare --out docs/compare > /dev/null

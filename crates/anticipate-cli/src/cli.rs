@@ -27,7 +27,8 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// The paper's robot experiment (section 3): figures 9–11, a trace and a summary.
+    /// The paper's robot experiment (section 3): figures 9–11, a trace and a summary;
+    /// with --many, the many-rewards learner beside it (Fig. 12).
     // Negative values reach the checks, which name them, instead of reading as flags.
     #[command(allow_negative_numbers = true)]
     Koala(KoalaArgs),

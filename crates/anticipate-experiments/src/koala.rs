@@ -6,6 +6,12 @@
 //! [`Folder`], appends one row to `trace.csv`. The figures keep every
 //! [`plot::stride`]-th step, which is what they would draw anyway.
 //!
+//! [`Experiment::run_many`] and [`Experiment::run_many_into`] also run the many-rewards
+//! learner ([`anticipate::ManyRewards`], the paper's Fig. 12) on the same samples: the
+//! outcome's [`Outcome::anticipated`] holds its entries at the end and the life of each
+//! (when it appeared, each confirmation), which `fig12` draws. Without it every output is
+//! the same as before, byte for byte.
+//!
 //! ```
 //! use anticipate::Params;
 //! use anticipate_experiments::koala::{Experiment, Folder};

@@ -140,10 +140,10 @@ fn copy(a: &anticipate::Anticipation<f64, Vec<f64>>) -> Entry {
     }
 }
 
-/// The step index of a time stamp of the core learner: with durations of 1, its clock
-/// reads i + 1 after sample i (it adds the duration before it looks at the sample).
+/// The step index of a time stamp of the core learner: with durations of 1, its time is
+/// the sample's index from 0.
 fn step_of(time: f64) -> u64 {
-    (time - 1.0).max(0.0).round() as u64
+    time.max(0.0).round() as u64
 }
 
 /// The life of one entry: when it appeared, where it was after each confirmation, and

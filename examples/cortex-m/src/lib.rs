@@ -172,6 +172,13 @@ impl Fingerprint {
     const OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
     const PRIME: u64 = 0x0000_0100_0000_01b3;
 
+    /// FNV-1a 64 of `hash`'s bytes (little-endian) appended to the stream hashed so far.
+    fn chain(so_far: u64, hash: u64) -> u64 {
+        hash.to_le_bytes()
+            .iter()
+            .fold(so_far, |h, &b| (h ^ u64::from(b)).wrapping_mul(Self::PRIME))
+    }
+
     /// The fingerprint of a value's snapshot, computed as it is serialised: no buffer.
     pub fn of<T: Serialize + ?Sized>(value: &T) -> Result<Self, postcard::Error> {
         postcard::serialize_with_flavor(
@@ -261,6 +268,11 @@ pub struct Outcome {
     pub paper: Fingerprint,
     /// The `ManyRewards` learner's final state.
     pub many: Fingerprint,
+    /// Every sample and every state both learners went through: the sample's bits and the
+    /// hashes of the learners' fingerprints after each step, hashed in turn, so that a
+    /// difference of one bit at any step shows (a difference of one ulp in a sample is often
+    /// rounded away by the learners, so the samples are hashed too).
+    pub trajectory: u64,
     /// Corrupted samples offered (0 without injection).
     pub corrupted: u32,
     /// Of those, the ones refused with the state's fingerprint unchanged.
@@ -407,6 +419,7 @@ pub fn run<W: Write>(out: &mut W, inject_nan: bool) -> Result<Outcome, Failure> 
     let mut paper = paper()?;
     let mut many = many()?;
     let (mut corrupted, mut refused_unchanged) = (0, 0);
+    let mut trajectory = Fingerprint::OFFSET;
     for sample in Robot::new(SEED).take(STEPS as usize) {
         if inject_nan && sample.step == NAN_STEP {
             let (s, r) = (sample.sensation, sample.reward);
@@ -429,6 +442,10 @@ pub fn run<W: Write>(out: &mut W, inject_nan: bool) -> Result<Outcome, Failure> 
         }
         paper.update(&[sample.sensation], sample.reward)?;
         many.update(&[sample.sensation], sample.reward)?;
+        let bits = u64::from(sample.sensation.to_bits()) << 32 | u64::from(sample.reward.to_bits());
+        trajectory = Fingerprint::chain(trajectory, bits);
+        trajectory = Fingerprint::chain(trajectory, Fingerprint::of(&paper)?.hash);
+        trajectory = Fingerprint::chain(trajectory, Fingerprint::of(&many)?.hash);
         let done = sample.step + 1;
         if done % REPORT_EVERY == 0 && done != STEPS {
             write_paper(out, format_args!("step {done}"), &paper)?;
@@ -437,6 +454,7 @@ pub fn run<W: Write>(out: &mut W, inject_nan: bool) -> Result<Outcome, Failure> 
     let outcome = Outcome {
         paper: Fingerprint::of(&paper)?,
         many: Fingerprint::of(&many)?,
+        trajectory,
         corrupted,
         refused_unchanged,
     };
@@ -444,6 +462,10 @@ pub fn run<W: Write>(out: &mut W, inject_nan: bool) -> Result<Outcome, Failure> 
     write_many(out, "final", &many)?;
     writeln!(out, "final paper state {}", outcome.paper)?;
     writeln!(out, "final many state {}", outcome.many)?;
+    writeln!(
+        out,
+        "trajectory (every sample, both states after every step) fnv1a64 0x{trajectory:016x}"
+    )?;
     writeln!(
         out,
         "nan refused with the state unchanged: {} of {}",
@@ -498,6 +520,7 @@ mod tests {
         let clean = run(&mut String::new(), false).unwrap();
         assert_eq!(clean.corrupted, 0);
         assert_eq!((injected.paper, injected.many), (clean.paper, clean.many));
+        assert_eq!(injected.trajectory, clean.trajectory);
         assert_eq!(
             injected.paper,
             Fingerprint::of(&learn_paper().unwrap()).unwrap()

@@ -20,17 +20,23 @@ qemu-system-arm -machine help | grep -q '^mps2-an386 ' || fail "this QEMU has no
 echo "qemu: $(qemu-system-arm --version | head -n 1)"
 
 cargo build --release --locked --target "$target"
-elf="${CARGO_TARGET_DIR:-target}/$target/release/anticipate-cortex-m"
+bin="${CARGO_TARGET_DIR:-target}/$target/release"
 
 # The runner of .cargo/config.toml, spelt out so that the timeout and the exit status are ours.
-status=0
-timeout 120 qemu-system-arm -machine mps2-an386 -cpu cortex-m4 \
-    -display none -serial none -monitor none \
-    -semihosting-config enable=on,target=native \
-    -kernel "$elf" >"$out/device.txt" || status=$?
-[ "$status" -eq 0 ] || { cat "$out/device.txt"; fail "the firmware under QEMU exited with status $status (124: timeout)"; }
+qemu() {
+    local status=0
+    timeout 120 qemu-system-arm -machine mps2-an386 -cpu cortex-m4 \
+        -display none -serial none -monitor none \
+        -semihosting-config enable=on,target=native \
+        -kernel "$bin/$1" >"$out/$2" || status=$?
+    [ "$status" -eq 0 ] || { cat "$out/$2"; fail "$1 under QEMU exited with status $status (124: timeout)"; }
+}
+qemu anticipate-cortex-m device.txt
+qemu minimal device-minimal.txt
 
 cargo run --release --locked --target "$host" --quiet >"$out/host.txt" || fail "the host run exited non-zero"
+cargo run --release --locked --target "$host" --quiet --bin minimal >"$out/host-minimal.txt" ||
+    fail "the host's minimal run exited non-zero"
 cargo test --release --locked --target "$host" --lib --quiet
 
 # Lines that only one side can write start with `device:` or `host:`; the rest must be equal.
@@ -46,6 +52,13 @@ lines=$(wc -l <"$out/device-common.txt")
 diff -u "$out/host-common.txt" "$out/device-common.txt" || fail "the device's output differs from the host's"
 echo "device and host: the same $lines lines (the learned values as f32 bits, the final states' fingerprints, one hash of every sample and state)"
 
+# The minimal firmware learns the same bits as the full example, on both sides.
+expected="minimal paper $(sed -n 's/^final paper [a-z_]* *0x\([0-9a-f]\{8\}\) .*/\1/p' "$out/host.txt" | tr '\n' ' ' | sed 's/ $//')"
+for f in device-minimal host-minimal; do
+    grep -qx "$expected" "$out/$f.txt" || { cat "$out/$f.txt"; fail "$f: expected '$expected'"; }
+done
+echo "minimal firmware, device and host: $expected"
+
 for side in device host; do
     f="$out/$side.txt"
     grep -q '^nan refused with the state unchanged: 4 of 4$' "$f" || fail "$side: a NaN was not refused with the state unchanged"
@@ -55,17 +68,19 @@ for side in device host; do
 done
 grep '^nan ' "$out/device.txt" | sed 's/^/device: /'
 grep '^final paper desired_m\|^final many [0-9]' "$out/device.txt" | sed 's/^/device: /'
-grep '^device:' "$out/device.txt"
+grep -h '^device:' "$out/device.txt" "$out/device-minimal.txt"
 
 # Flash and RAM of the firmware, from its sections (llvm-size from rustup's llvm-tools).
 size=$(find "$(rustc --print sysroot)" -name llvm-size -type f 2>/dev/null | head -n 1)
 if [ -n "$size" ]; then
-    "$size" -A "$elf" | awk '
-        $1 == ".vector_table" || $1 == ".text" || $1 == ".rodata" { flash += $2 }
-        $1 == ".data" { flash += $2; ram += $2 }
-        $1 == ".bss" || $1 == ".uninit" { ram += $2 }
-        $1 ~ /^\.(vector_table|text|rodata|data|bss|uninit)$/ { printf "size: %-14s %7d bytes\n", $1, $2 }
-        END { printf "size: flash (.vector_table + .text + .rodata + .data) %d bytes; static RAM (.data + .bss + .uninit) %d bytes\n", flash, ram }'
+    for elf in anticipate-cortex-m minimal; do
+        "$size" -A "$bin/$elf" | awk -v elf="$elf" '
+            $1 == ".vector_table" || $1 == ".text" || $1 == ".rodata" { flash += $2 }
+            $1 == ".data" { flash += $2; ram += $2 }
+            $1 == ".bss" || $1 == ".uninit" { ram += $2 }
+            $1 ~ /^\.(vector_table|text|rodata|data|bss|uninit)$/ { line = line sprintf(" %s %d", $1, $2) }
+            END { printf "size %s:%s; flash %d bytes, static RAM %d bytes\n", elf, line, flash, ram }'
+    done
 else
     echo "size: llvm-size not found (rustup component add llvm-tools); sizes not printed"
 fi

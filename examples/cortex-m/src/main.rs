@@ -37,46 +37,25 @@ fn quiet_many() -> Result<Many, Failure> {
 }
 
 #[cfg(target_os = "none")]
+mod stack;
+
+#[cfg(target_os = "none")]
 mod device {
     use super::{program, quiet_many, quiet_paper};
     use anticipate_cortex_m::write_sizes;
     use core::fmt::{self, Write};
-    use cortex_m_rt::{entry, STACK_PAINT_VALUE};
+    use cortex_m_rt::entry;
     use cortex_m_semihosting::{debug, hio};
     use panic_halt as _;
-
-    extern "C" {
-        // From cortex-m-rt's link.x: the stack grows down from `_stack_start` (the end of RAM)
-        // towards `_stack_end` (the end of .bss), a range the `paint-stack` feature fills with
-        // STACK_PAINT_VALUE before `main`.
-        static _stack_start: u32;
-        static _stack_end: u32;
-    }
-
-    /// The lowest word of the painted stack that the program has written so far, and the
-    /// painted range's top and bottom.
-    fn low_water() -> (usize, usize, usize) {
-        let top = core::ptr::addr_of!(_stack_start) as usize;
-        let bottom = core::ptr::addr_of!(_stack_end) as usize;
-        let mut addr = bottom;
-        // SAFETY: every word of [bottom, top) is RAM that the startup code painted; reading it
-        // races with nothing (one core, no interrupts enabled).
-        while addr < top
-            && unsafe { core::ptr::read_volatile(addr as *const u32) } == STACK_PAINT_VALUE
-        {
-            addr += 4;
-        }
-        (addr, top, bottom)
-    }
 
     /// Runs `f` and measures the stack it takes below the stack pointer of its caller. If `f`
     /// went no deeper than the program had already been, that depth is only an upper bound
     /// (the flag is false).
     fn measured<T>(f: impl FnOnce() -> T) -> (T, usize, bool) {
         let sp = cortex_m::register::msp::read() as usize;
-        let (before, ..) = low_water();
+        let (before, ..) = crate::stack::low_water();
         let result = f();
-        let (after, ..) = low_water();
+        let (after, ..) = crate::stack::low_water();
         (result, sp.saturating_sub(after), after < before)
     }
 
@@ -93,12 +72,12 @@ mod device {
         let ok = match hio::hstdout() {
             Ok(mut out) => {
                 let result = paper.and_then(|p| many.and_then(|m| program(&mut out, &p, &m)));
-                let (low, top, bottom) = low_water();
+                let (peak, painted) = crate::stack::peak();
                 let written = (|| -> fmt::Result {
                     write_sizes(&mut out, "device:")?;
                     for (what, (used, exact)) in [
-                        ("the paper's system (build, 4000 updates)", paper_stack),
-                        ("ManyRewards (build, 4000 updates)", many_stack),
+                        ("the paper's system (build, then the stream)", paper_stack),
+                        ("ManyRewards (build, then the stream)", many_stack),
                     ] {
                         let bound = if exact { "" } else { "at most " };
                         writeln!(
@@ -109,8 +88,7 @@ mod device {
                     writeln!(
                         out,
                         "device: peak stack of the whole program: {} bytes (of {} painted)",
-                        top - low,
-                        top - bottom
+                        peak, painted
                     )
                 })();
                 match result {

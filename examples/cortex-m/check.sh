@@ -19,6 +19,8 @@ command -v qemu-system-arm >/dev/null || fail "qemu-system-arm is not installed 
 qemu-system-arm -machine help | grep -q '^mps2-an386 ' || fail "this QEMU has no mps2-an386 machine"
 echo "qemu: $(qemu-system-arm --version | head -n 1)"
 
+# This crate is its own workspace, so the root's `cargo fmt --all` does not see it.
+cargo fmt --check || fail "cargo fmt --check (run cargo fmt in examples/cortex-m)"
 cargo build --release --locked --target "$target"
 bin="${CARGO_TARGET_DIR:-target}/$target/release"
 
@@ -51,6 +53,13 @@ lines=$(wc -l <"$out/device-common.txt")
     { cat "$out/device.txt"; fail "the firmware did not print every learned value"; }
 diff -u "$out/host-common.txt" "$out/device-common.txt" || fail "the device's output differs from the host's"
 echo "device and host: the same $lines lines (the learned values as f32 bits, the final states' fingerprints, one hash of every sample and state)"
+
+# The learners' state takes the same bytes on both (usize differs, the state holds none).
+diff <(sed -n 's/^device: size_of //p' "$out/device.txt") <(sed -n 's/^host: size_of //p' "$out/host.txt") ||
+    fail "size_of differs between device and host"
+[ "$(grep -c '^device: size_of ' "$out/device.txt")" -eq 9 ] || fail "the device printed no sizes"
+echo "size_of, the same on device and host:"
+sed -n 's/^host: size_of /  /p' "$out/host.txt"
 
 # The minimal firmware learns the same bits as the full example, on both sides.
 expected="minimal paper $(sed -n 's/^final paper [a-z_]* *0x\([0-9a-f]\{8\}\) .*/\1/p' "$out/host.txt" | tr '\n' ' ' | sed 's/ $//')"

@@ -2,15 +2,15 @@
 //! capacity chosen at run time, with a record of when each entry appeared and was
 //! confirmed (what the Fig. 12 figure draws), and its read-out against the true bumps.
 //!
-//! The capacity is a const generic of the core learner; the experiments support
-//! [`CAPACITIES`] (one monomorphization each) and refuse any other.
+//! The capacity is a const generic of the core learner; the experiments use the core's
+//! [`ManyRewardsDyn`] (one monomorphization per capacity in [`CAPACITIES`]).
 
 use crate::error::{Error, Result};
-use anticipate::{Kind, ManyParams, ManyRewards};
+use anticipate::{Kind, ManyParams, ManyRewardsDyn};
 use serde::Serialize;
 
-/// The capacities an experiment can ask for.
-pub const CAPACITIES: [usize; 5] = [4, 8, 16, 32, 64];
+/// The capacities an experiment can ask for: the core's.
+pub const CAPACITIES: [usize; 5] = ManyRewardsDyn::<f64, Vec<f64>>::CAPACITIES;
 
 /// Entries weaker than this in |reward| are not read out (issue 10's rule).
 pub const READ_OUT: f64 = 0.2;
@@ -82,52 +82,6 @@ pub struct Entry {
     pub last_seen: u64,
 }
 
-macro_rules! learners {
-    ($($variant:ident = $n:literal),*) => {
-        /// The core learner at one of the supported capacities (boxed: their sizes differ
-        /// by the capacity).
-        #[derive(Clone, Debug)]
-        enum Inner {
-            $($variant(Box<ManyRewards<f64, Vec<f64>, $n>>),)*
-        }
-
-        impl Inner {
-            fn build(many: &Many, dim: usize) -> Result<Inner> {
-                let storage = vec![0.0; dim];
-                Ok(match many.capacity {
-                    $($n => Inner::$variant(Box::new(many.params.build(storage)?)),)*
-                    _ => {
-                        many.validate()?;
-                        unreachable!("validate refuses every other capacity")
-                    }
-                })
-            }
-
-            fn update(&mut self, s: &[f64], r: f64) -> Result<(), anticipate::Error> {
-                match self {
-                    $(Inner::$variant(m) => m.update(s, r),)*
-                }
-            }
-
-            fn typical_reward(&self) -> f64 {
-                match self {
-                    $(Inner::$variant(m) => m.typical_reward(),)*
-                }
-            }
-
-            /// Copies the entries, in the learner's order, into `out`.
-            fn entries(&self, out: &mut Vec<Entry>) {
-                out.clear();
-                match self {
-                    $(Inner::$variant(m) => out.extend(m.entries().map(copy)),)*
-                }
-            }
-        }
-    };
-}
-
-learners!(C4 = 4, C8 = 8, C16 = 16, C32 = 32, C64 = 64);
-
 fn copy(a: &anticipate::Anticipation<f64, Vec<f64>>) -> Entry {
     Entry {
         kind: a.kind(),
@@ -164,7 +118,7 @@ pub struct Track {
 #[derive(Clone, Debug)]
 pub struct Runner {
     many: Many,
-    inner: Inner,
+    inner: ManyRewardsDyn<f64, Vec<f64>>,
     now: Vec<Entry>,
     before: Vec<Entry>,
     /// The track of each entry of `before`, in the same order.
@@ -178,7 +132,7 @@ impl Runner {
         many.validate()?;
         Ok(Runner {
             many,
-            inner: Inner::build(&many, dim)?,
+            inner: ManyRewardsDyn::build(many.params, many.capacity, vec![0.0; dim])?,
             now: Vec::new(),
             before: Vec::new(),
             live: Vec::new(),
@@ -190,7 +144,8 @@ impl Runner {
     /// went: O(entries·D) per step, and only when the entries differ from the step before.
     pub fn update(&mut self, step: usize, s: &[f64], r: f64) -> Result<()> {
         self.inner.update(s, r)?;
-        self.inner.entries(&mut self.now);
+        self.now.clear();
+        self.now.extend(self.inner.entries().into_iter().map(copy));
         if self.now != self.before {
             self.note(step);
             std::mem::swap(&mut self.now, &mut self.before);

@@ -81,6 +81,8 @@
 //!
 //! # Features
 //!
+//! - `alloc` (off by default): [`ManyRewardsDyn`], the many-rewards learner at a capacity
+//!   chosen at run time.
 //! - `serde` (off by default): `Serialize`/`Deserialize` for [`SoftmaxMean`],
 //!   [`ExtremumMemory`], [`Anticipator`], [`Spectrum`] (any N), [`Params`], [`Forgetting`]
 //!   and [`Output`]. A learner is written as a *snapshot*: a `version` (now 1), its
@@ -105,6 +107,9 @@
 #![forbid(unsafe_code)]
 // `!(x > 0.0)` is how a NaN parameter is refused along with the out-of-range ones.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+#[cfg(feature = "alloc")]
+extern crate alloc;
 
 mod anticipator;
 mod check;
@@ -131,6 +136,8 @@ pub use error::Error;
 pub use extremum::ExtremumMemory;
 pub use float::Float;
 pub use forgetting::Forgetting;
+#[cfg(feature = "alloc")]
+pub use many::ManyRewardsDyn;
 pub use many::{Anticipation, Kind, ManyParams, ManyRewards};
 pub use mean::SoftmaxMean;
 pub use output::{Output, UnknownOutput};

@@ -1140,3 +1140,128 @@ mod checked {
         }
     }
 }
+
+/// A [`ManyRewards`] whose capacity is chosen at run time (feature `alloc`): one of
+/// [`ManyRewardsDyn::CAPACITIES`], each a monomorphization behind a box. For programs that
+/// take the capacity from a user (`anticipate learn --many --capacity N`, the Python
+/// package); embedded code names its capacity in the type instead.
+#[cfg(feature = "alloc")]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(bound(
+        serialize = "F: Float + serde::Serialize, V: AsRef<[F]> + AsMut<[F]> + serde::Serialize",
+        deserialize = "F: Float + serde::Deserialize<'de>, V: AsRef<[F]> + AsMut<[F]> + serde::Deserialize<'de>"
+    ))
+)]
+#[non_exhaustive]
+pub enum ManyRewardsDyn<F, V> {
+    /// Capacity 4.
+    C4(alloc::boxed::Box<ManyRewards<F, V, 4>>),
+    /// Capacity 8.
+    C8(alloc::boxed::Box<ManyRewards<F, V, 8>>),
+    /// Capacity 16.
+    C16(alloc::boxed::Box<ManyRewards<F, V, 16>>),
+    /// Capacity 32.
+    C32(alloc::boxed::Box<ManyRewards<F, V, 32>>),
+    /// Capacity 64.
+    C64(alloc::boxed::Box<ManyRewards<F, V, 64>>),
+}
+
+/// The same expression for every capacity.
+#[cfg(feature = "alloc")]
+macro_rules! each {
+    ($self:expr, $m:ident => $e:expr) => {
+        match $self {
+            ManyRewardsDyn::C4($m) => $e,
+            ManyRewardsDyn::C8($m) => $e,
+            ManyRewardsDyn::C16($m) => $e,
+            ManyRewardsDyn::C32($m) => $e,
+            ManyRewardsDyn::C64($m) => $e,
+        }
+    };
+}
+
+#[cfg(feature = "alloc")]
+impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone> ManyRewardsDyn<F, V> {
+    /// The capacities it can be built with.
+    pub const CAPACITIES: [usize; 5] = [4, 8, 16, 32, 64];
+
+    /// Checks the parameters and the capacity, and builds the learner.
+    pub fn build(params: ManyParams, capacity: usize, storage: V) -> Result<Self, Error> {
+        use alloc::boxed::Box;
+        Ok(match capacity {
+            4 => ManyRewardsDyn::C4(Box::new(params.build(storage)?)),
+            8 => ManyRewardsDyn::C8(Box::new(params.build(storage)?)),
+            16 => ManyRewardsDyn::C16(Box::new(params.build(storage)?)),
+            32 => ManyRewardsDyn::C32(Box::new(params.build(storage)?)),
+            64 => ManyRewardsDyn::C64(Box::new(params.build(storage)?)),
+            _ => {
+                return Err(Error::InvalidParameter {
+                    name: "capacity",
+                    value: capacity as f64,
+                    expected: "4, 8, 16, 32 or 64",
+                })
+            }
+        })
+    }
+
+    /// See [`ManyRewards::update`].
+    pub fn update(&mut self, sensation: &[F], reward: F) -> Result<(), Error> {
+        each!(self, m => m.update(sensation, reward))
+    }
+
+    /// See [`ManyRewards::update_dt`].
+    pub fn update_dt(&mut self, sensation: &[F], reward: F, dt: F) -> Result<(), Error> {
+        each!(self, m => m.update_dt(sensation, reward, dt))
+    }
+}
+
+#[cfg(feature = "alloc")]
+impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> ManyRewardsDyn<F, V> {
+    /// How many entries it can hold.
+    pub fn capacity(&self) -> usize {
+        each!(self, m => m.entries.len())
+    }
+
+    /// See [`ManyRewards::params`].
+    pub fn params(&self) -> ManyParams {
+        each!(self, m => m.params())
+    }
+
+    /// See [`ManyRewards::dim`].
+    pub fn dim(&self) -> usize {
+        each!(self, m => m.dim())
+    }
+
+    /// See [`ManyRewards::samples`].
+    pub fn samples(&self) -> u64 {
+        each!(self, m => m.samples())
+    }
+
+    /// See [`ManyRewards::typical_reward`].
+    pub fn typical_reward(&self) -> F {
+        each!(self, m => m.typical_reward())
+    }
+
+    /// See [`ManyRewards::len`].
+    pub fn len(&self) -> usize {
+        each!(self, m => m.len())
+    }
+
+    /// See [`ManyRewards::is_empty`].
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// See [`ManyRewards::entries`].
+    pub fn entries(&self) -> alloc::vec::Vec<&Anticipation<F, V>> {
+        each!(self, m => m.entries().collect())
+    }
+
+    /// See [`ManyRewards::ranked`].
+    pub fn ranked(&self, kind: Kind) -> alloc::vec::Vec<&Anticipation<F, V>> {
+        each!(self, m => m.ranked(kind).collect())
+    }
+}

@@ -560,3 +560,29 @@ fn an_edited_snapshot_is_refused_by_field() {
         assert!(err.contains(field), "{what}: {err}");
     }
 }
+
+#[cfg(feature = "alloc")]
+#[test]
+fn a_capacity_chosen_at_run_time_learns_as_the_static_type() {
+    use anticipate::ManyRewardsDyn;
+    let bumps: [(&[f64], f64); 2] = [(&[100.0], 1.0), (&[300.0], -0.8)];
+    let mut fixed = ManyParams::new().build::<f64, _, 8>(vec![0.0]).unwrap();
+    let mut dynamic = ManyRewardsDyn::build(ManyParams::new(), 8, vec![0.0]).unwrap();
+    for t in 0..3000 {
+        let phase = (t * 5 % 1000) as f64;
+        let s = if phase <= 500.0 {
+            phase
+        } else {
+            1000.0 - phase
+        };
+        fixed.update(&[s], reward(&bumps, &[s])).unwrap();
+        dynamic.update(&[s], reward(&bumps, &[s])).unwrap();
+    }
+    assert_eq!(dynamic.capacity(), 8);
+    assert_eq!(dynamic, ManyRewardsDyn::C8(Box::new(fixed.clone())));
+    assert_eq!(dynamic.ranked(Kind::Reward).len(), 1);
+    match ManyRewardsDyn::<f64, Vec<f64>>::build(ManyParams::new(), 5, vec![0.0]) {
+        Err(anticipate::Error::InvalidParameter { name, .. }) => assert_eq!(name, "capacity"),
+        other => panic!("{other:?}"),
+    }
+}

@@ -1,7 +1,7 @@
 //! The command line: flags, their conversion to the libraries' typed options (each
 //! `TryFrom`, naming the flag in its errors), and the dispatch.
 
-use crate::terminal::{flag_error, progress, progress_bytes};
+use crate::terminal::{columns_flag_error, flag_error, learn_error, progress, progress_bytes};
 use anticipate::{Forgetting, Params};
 use anticipate_experiments::{compare, koala::Experiment, study};
 use anticipate_sim::{Heading, KoalaParams};
@@ -9,6 +9,7 @@ use anticipate_stream::input::{Columns, Format};
 use anticipate_stream::session;
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::io::IsTerminal;
 use std::path::PathBuf;
 
 /// Reward anticipation in continuous time and space, without discretization
@@ -62,31 +63,40 @@ pub struct LearnArgs {
     /// Time-stamp column: each row then lasts the time since the previous one.
     #[arg(long, value_name = "NAME")]
     pub time: Option<String>,
-    /// k of the desired sensation; the avoided one uses −k.
-    #[arg(long, default_value_t = 400.0)]
+    /// k of the desired sensation; the avoided one uses −k. Any number, `inf` or `-inf`
+    /// is read as a value (and checked).
+    #[arg(long, default_value_t = 400.0, allow_hyphen_values = true)]
     pub k: f64,
     /// γ of the forgetting rule, in (0, 1].
-    #[arg(long, default_value_t = 0.9)]
+    #[arg(long, default_value_t = 0.9, allow_hyphen_values = true)]
     pub gamma: f64,
     /// Forgetting rule.
     #[arg(long, value_enum, default_value_t = RuleArg::Discount)]
     pub forgetting: RuleArg,
     /// l of the maxima; the minima use −l.
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, allow_hyphen_values = true)]
     pub l: f64,
-    /// Write a CSV trace: one row per input row, the learned sensations after it.
+    /// Write a CSV trace: one row per input row, the learned sensations after it. A resumed
+    /// run appends to the trace its state was writing.
     #[arg(long, value_name = "PATH")]
     pub trace: Option<PathBuf>,
-    /// Load the learner from PATH if it exists; save it there at the end (atomically).
+    /// Load the learner from PATH if it exists and go on after the rows of the input it has
+    /// learned; save it there at the end (atomically).
     #[arg(long, value_name = "PATH")]
     pub state: Option<PathBuf>,
     /// Also save the state every N rows (with --state).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub checkpoint_every: Option<u64>,
-    /// After each row, print the learned sensations as one JSON line, flushed at once.
+    /// Learn the input from its first row, on top of the state, even if the state was
+    /// learning another input (or this one): for the next log of the same robot.
+    #[arg(long)]
+    pub from_start: bool,
+    /// After each row, print the learned sensations as one JSON line, flushed at once; the
+    /// summary is then one last line `{"summary": {...}}`.
     #[arg(long)]
     pub online: bool,
-    /// Skip bad rows (reported on standard error) instead of stopping.
+    /// Skip bad rows (the first few reported on standard error, all counted) instead of
+    /// stopping.
     #[arg(long)]
     pub skip_invalid: bool,
 }
@@ -332,32 +342,92 @@ impl TryFrom<LearnArgs> for session::Options {
     type Error = anyhow::Error;
 
     fn try_from(args: LearnArgs) -> Result<session::Options> {
-        anyhow::ensure!(
-            !args.sensation.is_empty(),
-            "invalid --sensation: name at least one column"
-        );
+        // Names are trimmed as header names are: `--sensation "x, y"` is x and y.
+        let trim = |s: String| s.trim().to_string();
+        let columns = Columns {
+            sensation: args.sensation.into_iter().map(trim).collect(),
+            reward: trim(args.reward),
+            time: args.time.map(trim),
+        };
+        columns
+            .check()
+            .map_err(|e| anyhow::anyhow!("{}", columns_flag_error(&e, &columns)))?;
         if args.checkpoint_every == Some(0) {
             anyhow::bail!("invalid --checkpoint-every = 0: expected a number of rows ≥ 1");
         }
         if args.checkpoint_every.is_some() && args.state.is_none() {
             anyhow::bail!("--checkpoint-every needs --state PATH");
         }
+        if args.from_start && args.state.is_none() {
+            anyhow::bail!("--from-start needs --state PATH (without a state, every run starts at the first row)");
+        }
         Ok(session::Options {
             input: args.input,
             format: args.format.map(Format::from),
-            columns: Columns {
-                sensation: args.sensation,
-                reward: args.reward,
-                time: args.time,
-            },
+            columns,
             parameters: params(args.k, args.l, args.forgetting.with_gamma(args.gamma))?,
             trace: args.trace,
             state: args.state,
             checkpoint_every: args.checkpoint_every,
             online: args.online,
             skip_invalid: args.skip_invalid,
+            from_start: args.from_start,
         })
     }
+}
+
+/// `anticipate learn`: the session, its notes on standard error, and the summary.
+fn learn(args: LearnArgs) -> Result<()> {
+    let options = session::Options::try_from(args)?;
+    let fail = |e: session::Error| anyhow::anyhow!("{}", learn_error(&e, &options));
+    let (name, reader, len) = session::open_input(&options).map_err(fail)?;
+    let from_stdin = options.input.as_ref().is_none_or(|p| p.as_os_str() == "-");
+    if from_stdin && std::io::stdin().is_terminal() {
+        eprintln!(
+            "reading rows from standard input (a terminal): type or paste them, a header line first; end with Ctrl-D"
+        );
+    }
+    // Progress by bytes read, on a file; drawn only when standard error is a terminal.
+    let bar = len.map(|len| progress_bytes(len, "learning"));
+    let reader = match &bar {
+        Some(b) => Box::new(b.wrap_read(reader)),
+        None => reader,
+    };
+    let summary = session::run_on(&options, &name, reader, Box::new(std::io::stdout()));
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let summary = summary.map_err(fail)?;
+    let count = |key: &str| summary[key].as_u64().unwrap_or(0);
+    if count("rows_skipped") > 0 {
+        let n = count("rows_skipped");
+        eprintln!(
+            "skipped {n} bad {} of {} read",
+            if n == 1 { "row" } else { "rows" },
+            count("rows_read")
+        );
+    }
+    if count("rows_read") == 0 {
+        let before = count("resumed_after");
+        let what = if before > 0 {
+            format!("no rows after the {before} already learned")
+        } else {
+            "no data rows".to_string()
+        };
+        let learned = if summary["learned"]["desired"].is_null() {
+            "nothing is learned: the learned sensations are null"
+        } else {
+            "the learned sensations are those of the state"
+        };
+        eprintln!("{name}: {what}; {learned}");
+    }
+    let text = if options.online {
+        serde_json::to_string(&serde_json::json!({ "summary": summary }))?
+    } else {
+        serde_json::to_string_pretty(&summary)?
+    };
+    println!("{text}");
+    Ok(())
 }
 
 /// Runs the command.
@@ -378,28 +448,7 @@ pub fn run(cli: Cli) -> Result<()> {
             println!("wrote {}", args.out.display());
             Ok(())
         }
-        Command::Learn(args) => {
-            let options = session::Options::try_from(args)?;
-            let (name, reader, len) = session::open_input(&options)?;
-            // Progress by bytes read, on a file; drawn only when standard error is a terminal.
-            let bar = len.map(|len| progress_bytes(len, "learning"));
-            let reader = match &bar {
-                Some(b) => Box::new(b.wrap_read(reader)),
-                None => reader,
-            };
-            let summary = session::run_on(&options, &name, reader, Box::new(std::io::stdout()));
-            if let Some(b) = bar {
-                b.finish_and_clear();
-            }
-            let summary = summary?;
-            let text = if options.online {
-                serde_json::to_string(&summary)?
-            } else {
-                serde_json::to_string_pretty(&summary)?
-            };
-            println!("{text}");
-            Ok(())
-        }
+        Command::Learn(args) => learn(args),
         Command::Compare(args) => {
             anyhow::ensure!(args.seeds > 0, "invalid --seeds = 0: expected at least 1");
             anyhow::ensure!(

@@ -1,6 +1,9 @@
-//! What the command shows on the terminal besides its results: progress bars and flag
-//! errors.
+//! What the command shows on the terminal besides its results: progress bars, and errors
+//! phrased with the flags that caused them or fix them (the libraries name no flag).
 
+use anticipate_stream::error::{Error, Role, StateProblem};
+use anticipate_stream::input::{short, Columns, ColumnsError};
+use anticipate_stream::session::Options;
 use indicatif::{ProgressBar, ProgressStyle};
 
 /// A core parameter error, phrased with the flag's name (`--k`, `--gamma`, `--l`).
@@ -10,7 +13,64 @@ pub fn flag_error(e: anticipate::Error) -> String {
             name,
             value,
             expected,
-        } => format!("invalid --{name} = {value}: expected {expected}"),
+        } => format!("invalid --{name} = {}: expected {expected}", short(value)),
+        other => other.to_string(),
+    }
+}
+
+/// A column error of `learn`, phrased with the flag that names the column.
+pub fn columns_flag_error(e: &ColumnsError, columns: &Columns) -> String {
+    let flag = match e {
+        ColumnsError::EmptyName { role: "reward" } => "--reward",
+        ColumnsError::EmptyName { role: "time" } | ColumnsError::RewardIsTime { .. } => "--time",
+        _ => "--sensation",
+    };
+    let value = match flag {
+        "--reward" => columns.reward.clone(),
+        "--time" => columns.time.clone().unwrap_or_default(),
+        _ => columns.sensation.join(","),
+    };
+    format!(
+        "invalid {flag} {}: {e}",
+        anticipate_stream::input::quote(&value)
+    )
+}
+
+/// A session error of `learn`, with the flags that bear on it.
+pub fn learn_error(e: &Error, options: &Options) -> String {
+    let flag = |role: Role| match role {
+        Role::Input => "--input",
+        Role::Trace => "--trace",
+        Role::State => "--state",
+    };
+    match e {
+        Error::Columns(c) => columns_flag_error(c, &options.columns),
+        Error::Parameter(p) => flag_error(*p),
+        Error::CheckpointEveryZero => {
+            "invalid --checkpoint-every = 0: expected a number of rows ≥ 1".into()
+        }
+        Error::SameFile { second, .. } => format!("invalid {}: {e}", flag(*second)),
+        Error::NoFolder { role, .. } => format!("invalid {}: {e}", flag(*role)),
+        Error::OtherInput { .. } => format!(
+            "{e}\n(--from-start learns it from its first row on top of the state; another --state PATH starts afresh)"
+        ),
+        Error::OtherTrace { .. } => format!("{e}\n(give another --trace PATH)"),
+        Error::State {
+            problem: StateProblem::Parameters | StateProblem::Columns,
+            ..
+        } => format!("{e}\n(give the flags it was saved with, or another --state PATH)"),
+        Error::Input { error, .. } => {
+            let mut m = e.to_string();
+            if error.message.contains("looks like JSON") {
+                m.push_str("\n(--format jsonl reads JSON Lines)");
+            }
+            if !error.row_error {
+                m.push_str("\n(the input cannot be read on; --skip-invalid skips only bad rows)");
+            } else if !options.skip_invalid {
+                m.push_str("\n(--skip-invalid skips such rows)");
+            }
+            m
+        }
         other => other.to_string(),
     }
 }

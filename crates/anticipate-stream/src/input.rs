@@ -1,8 +1,17 @@
 //! Streaming readers of sensor logs: CSV with a header, or JSON Lines. Rows are read one at
 //! a time into reused buffers, so memory stays constant however long the input.
+//!
+//! Both readers count physical lines exactly (LF or CRLF endings, blank lines, a UTF-8 byte
+//! order mark at the start), so every message names the line a text editor shows, and both
+//! keep a [`Fingerprint`] of the records read, by which a later run recognises the rows it
+//! has already learned.
 
 use std::fmt;
 use std::io::{BufRead, Read};
+
+/// The longest record read, in bytes: a longer line is a bad row (its bytes are not kept), so
+/// memory stays bounded whatever the input.
+pub const MAX_RECORD: usize = 1 << 20;
 
 /// The input formats.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -26,13 +35,26 @@ impl Format {
         }
     }
 
-    /// The format a file name suggests: `.jsonl`/`.ndjson`/`.json` are JSON Lines, all else CSV.
-    pub fn guess(name: &str) -> Format {
+    /// The format a file name suggests: `.jsonl`/`.ndjson`/`.json` are JSON Lines, `.csv`
+    /// is CSV; `None` for any other name (standard input, say).
+    pub fn from_name(name: &str) -> Option<Format> {
         let lower = name.to_ascii_lowercase();
         if lower.ends_with(".jsonl") || lower.ends_with(".ndjson") || lower.ends_with(".json") {
-            Format::Jsonl
+            Some(Format::Jsonl)
+        } else if lower.ends_with(".csv") {
+            Some(Format::Csv)
         } else {
-            Format::Csv
+            None
+        }
+    }
+
+    /// The format the first bytes of an input suggest: JSON Lines if its first character
+    /// (after a byte order mark and white space) is `{`, else CSV.
+    pub fn sniff(first: &[u8]) -> Format {
+        let rest = first.strip_prefix(BOM).unwrap_or(first);
+        match rest.iter().find(|b| !b.is_ascii_whitespace()) {
+            Some(b'{') => Format::Jsonl,
+            _ => Format::Csv,
         }
     }
 }
@@ -44,7 +66,7 @@ impl std::str::FromStr for Format {
         Format::ALL
             .into_iter()
             .find(|f| f.name() == s)
-            .ok_or_else(|| format!("unknown format {s:?}: expected csv or jsonl"))
+            .ok_or_else(|| format!("unknown format {}: expected csv or jsonl", quote(s)))
     }
 }
 
@@ -59,10 +81,129 @@ pub struct Columns {
     pub time: Option<String>,
 }
 
+impl Columns {
+    /// Checks that the columns say one thing: at least one sensation, no empty name, and no
+    /// column named twice (two sensations, or a sensation that is also the reward or time).
+    pub fn check(&self) -> Result<(), ColumnsError> {
+        if self.sensation.is_empty() {
+            return Err(ColumnsError::NoSensation);
+        }
+        for (i, s) in self.sensation.iter().enumerate() {
+            if s.is_empty() {
+                return Err(ColumnsError::EmptyName { role: "sensation" });
+            }
+            if self.sensation[..i].contains(s) {
+                return Err(ColumnsError::SensationTwice { name: s.clone() });
+            }
+        }
+        if self.reward.is_empty() {
+            return Err(ColumnsError::EmptyName { role: "reward" });
+        }
+        if self.sensation.contains(&self.reward) {
+            return Err(ColumnsError::Both {
+                name: self.reward.clone(),
+                other: "reward",
+            });
+        }
+        if let Some(t) = &self.time {
+            if t.is_empty() {
+                return Err(ColumnsError::EmptyName { role: "time" });
+            }
+            if self.sensation.contains(t) {
+                return Err(ColumnsError::Both {
+                    name: t.clone(),
+                    other: "time",
+                });
+            }
+            if *t == self.reward {
+                return Err(ColumnsError::RewardIsTime { name: t.clone() });
+            }
+        }
+        Ok(())
+    }
+
+    /// In words, for messages: `sensation x, y; reward r; time t`.
+    pub fn describe(&self) -> String {
+        let names: Vec<String> = self.sensation.iter().map(|s| quote(s)).collect();
+        let mut s = format!(
+            "sensation {}; reward {}",
+            names.join(", "),
+            quote(&self.reward)
+        );
+        match &self.time {
+            Some(t) => s.push_str(&format!("; time {}", quote(t))),
+            None => s.push_str("; no time column"),
+        }
+        s
+    }
+
+    /// The names read: the sensations, then the reward, then the time if any.
+    fn all(&self) -> Vec<String> {
+        let mut names = self.sensation.clone();
+        names.push(self.reward.clone());
+        names.extend(self.time.iter().cloned());
+        names
+    }
+}
+
+/// Columns that do not say one thing ([`Columns::check`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum ColumnsError {
+    /// No sensation column.
+    NoSensation,
+    /// An empty column name.
+    EmptyName {
+        /// `sensation`, `reward` or `time`.
+        role: &'static str,
+    },
+    /// A sensation column named twice.
+    SensationTwice {
+        /// Its name.
+        name: String,
+    },
+    /// A sensation column that is also the reward or the time column.
+    Both {
+        /// Its name.
+        name: String,
+        /// `reward` or `time`.
+        other: &'static str,
+    },
+    /// The reward column is also the time column.
+    RewardIsTime {
+        /// Its name.
+        name: String,
+    },
+}
+
+impl fmt::Display for ColumnsError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ColumnsError::NoSensation => write!(f, "no sensation column: name at least one"),
+            ColumnsError::EmptyName { role } => write!(f, "an empty {role} column name"),
+            ColumnsError::SensationTwice { name } => {
+                write!(f, "sensation column {} is named twice", quote(name))
+            }
+            ColumnsError::Both { name, other } => write!(
+                f,
+                "column {} is both a sensation and the {other} column",
+                quote(name)
+            ),
+            ColumnsError::RewardIsTime { name } => write!(
+                f,
+                "column {} is both the reward and the time column",
+                quote(name)
+            ),
+        }
+    }
+}
+
+impl std::error::Error for ColumnsError {}
+
 /// One row of input, checked: every value finite.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Row {
-    /// Line of the input where the row starts (1-based).
+    /// Physical line of the input where the row starts (1-based).
     pub line: u64,
     /// The sensation, one value per sensation column.
     pub sensation: Vec<f64>,
@@ -72,17 +213,28 @@ pub struct Row {
     pub time: Option<f64>,
 }
 
+/// Where a value is: a CSV column (1-based position and name) or a JSON field (name).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Place {
+    /// A column of a CSV row: its 1-based position and its name.
+    Column(usize, String),
+    /// A field of a JSON object, by name.
+    Field(String),
+    /// A character of the line (1-based), where it stops being valid JSON.
+    Char(u64),
+}
+
 /// What is wrong with the input, and where.
 #[derive(Clone, Debug, PartialEq)]
 pub struct InputError {
-    /// Line of the input (1-based); 0 when the input as a whole is at fault.
+    /// Physical line of the input (1-based); 0 when the input as a whole is at fault.
     pub line: u64,
-    /// The column: its 1-based position (CSV) or 0 (JSON), and its name.
-    pub column: Option<(usize, String)>,
+    /// Where on the line, if known.
+    pub place: Option<Place>,
     /// What is wrong.
     pub message: String,
-    /// A bad row, which `--skip-invalid` may skip; otherwise the input itself is unusable
-    /// (a missing column in the header, a read error).
+    /// A bad row, which may be skipped; otherwise the input itself is unusable (a missing
+    /// column in the header, a read error).
     pub row_error: bool,
 }
 
@@ -90,12 +242,11 @@ impl fmt::Display for InputError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         if self.line > 0 {
             write!(f, "line {}", self.line)?;
-            if let Some((pos, name)) = &self.column {
-                if *pos > 0 {
-                    write!(f, ", column {pos} ({name:?})")?;
-                } else {
-                    write!(f, ", field {name:?}")?;
-                }
+            match &self.place {
+                Some(Place::Column(pos, name)) => write!(f, ", column {pos} ({})", quote(name))?,
+                Some(Place::Field(name)) => write!(f, ", field {}", quote(name))?,
+                Some(Place::Char(c)) => write!(f, ", column {c}")?,
+                None => {}
             }
             write!(f, ": ")?;
         }
@@ -108,10 +259,60 @@ impl std::error::Error for InputError {}
 fn whole(message: String) -> InputError {
     InputError {
         line: 0,
-        column: None,
+        place: None,
         message,
         row_error: false,
     }
+}
+
+fn row_error(line: u64, place: Option<Place>, message: String) -> InputError {
+    InputError {
+        line,
+        place,
+        message,
+        row_error: true,
+    }
+}
+
+/// A number for a message, in short form: the shortest decimal that reads back to the same
+/// f64 (ryu), without a trailing `.0` (`400`, `0.1`, `1e308`, `-inf`, `NaN`).
+pub fn short(v: f64) -> String {
+    if !v.is_finite() {
+        return if v.is_nan() {
+            "NaN".into()
+        } else if v > 0.0 {
+            "inf".into()
+        } else {
+            "-inf".into()
+        };
+    }
+    let mut s = ryu::Buffer::new().format_finite(v).to_string();
+    if s.ends_with(".0") {
+        s.truncate(s.len() - 2);
+    }
+    s
+}
+
+/// Text from the input or the user, for a message: in double quotes, control and other
+/// unprintable characters escaped, at most 40 characters (then `…`).
+pub fn quote(s: &str) -> String {
+    let mut out = String::from("\"");
+    for (i, c) in s.chars().enumerate() {
+        if i == 40 {
+            out.push('…');
+            break;
+        }
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if c.is_control() || c == '\u{feff}' => {
+                out.extend(c.escape_default());
+            }
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
 }
 
 /// Parses one field as a finite number.
@@ -122,16 +323,195 @@ fn number(text: &str) -> Result<f64, String> {
     }
     match t.parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(v),
-        Ok(v) => Err(format!("{v}: expected a finite number")),
-        Err(_) => Err(format!("{:?} is not a number", shorten(t))),
+        Ok(v) => Err(format!("{}: expected a finite number", short(v))),
+        Err(_) => Err(format!("{} is not a number", quote(t))),
     }
 }
 
-fn shorten(s: &str) -> String {
-    if s.chars().count() > 40 {
-        format!("{}…", s.chars().take(40).collect::<String>())
+/// FNV-1a, 64 bits (Fowler, Noll, Vo; <http://www.isthe.com/chongo/tech/comp/fnv/>): a
+/// running hash of the records read. Each record is hashed as its bytes without the line
+/// ending, then one `\n`; blank lines are not hashed. So LF and CRLF endings, and a last
+/// line without its newline, give the same fingerprint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Fingerprint(pub u64);
+
+impl Default for Fingerprint {
+    fn default() -> Self {
+        Fingerprint(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fingerprint {
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 ^= u64::from(b);
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+
+    fn record(&mut self, bytes: &[u8]) {
+        self.write(bytes);
+        self.write(b"\n");
+    }
+
+    /// As a state file writes it: `fnv1a64:` and 16 hexadecimal digits.
+    pub fn to_text(self) -> String {
+        format!("fnv1a64:{:016x}", self.0)
+    }
+
+    /// Reads [`Fingerprint::to_text`]'s form.
+    pub fn from_text(s: &str) -> Option<Fingerprint> {
+        let hex = s.strip_prefix("fnv1a64:")?;
+        if hex.len() != 16 {
+            return None;
+        }
+        u64::from_str_radix(hex, 16).ok().map(Fingerprint)
+    }
+}
+
+/// How far into an input a reader got.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Position {
+    /// Data records read (rows, good or bad; not the header, not blank lines).
+    pub records: u64,
+    /// The physical line where the last record read ends (0 before any).
+    pub line: u64,
+    /// The fingerprint of the header (CSV) and every record read.
+    pub fingerprint: Fingerprint,
+}
+
+const BOM: &[u8] = b"\xef\xbb\xbf";
+
+/// What [`Lines::next`] found.
+enum Got {
+    End,
+    /// A record, starting on this physical line.
+    Record(u64),
+    /// A line longer than [`MAX_RECORD`], starting on this physical line; its bytes are gone.
+    TooLong(u64),
+}
+
+/// Physical lines grouped into records: blank lines skipped, endings stripped, a BOM at the
+/// start dropped; for CSV, a quoted field may span lines.
+#[derive(Debug)]
+struct Lines<R: BufRead> {
+    input: R,
+    line: u64,
+    started: bool,
+    fingerprint: Fingerprint,
+    /// The BOM's length if the first line had one (for JSON character positions).
+    bom_on_line_1: bool,
+}
+
+impl<R: BufRead> Lines<R> {
+    fn new(input: R) -> Self {
+        Lines {
+            input,
+            line: 0,
+            started: false,
+            fingerprint: Fingerprint::default(),
+            bom_on_line_1: false,
+        }
+    }
+
+    /// The next record into `buf` (cleared first), hashed into the fingerprint.
+    fn next(&mut self, buf: &mut Vec<u8>, csv: bool) -> std::io::Result<Got> {
+        buf.clear();
+        let mut start = 0;
+        loop {
+            let before = buf.len();
+            let limit = (MAX_RECORD + 1).saturating_sub(before) as u64;
+            let n = (&mut self.input).take(limit).read_until(b'\n', buf)?;
+            if n == 0 {
+                if buf.is_empty() {
+                    return Ok(Got::End);
+                }
+                // End of input inside a quoted field: the record as it is.
+                break;
+            }
+            self.line += 1;
+            if start == 0 {
+                start = self.line;
+            }
+            if !self.started {
+                self.started = true;
+                if buf.starts_with(BOM) {
+                    buf.drain(..BOM.len());
+                    self.bom_on_line_1 = true;
+                }
+            }
+            if buf.last() != Some(&b'\n') && buf.len() > MAX_RECORD {
+                self.discard_line()?;
+                buf.truncate(MAX_RECORD);
+                self.fingerprint.record(buf);
+                buf.clear();
+                return Ok(Got::TooLong(start));
+            }
+            if buf.last() == Some(&b'\n') {
+                buf.pop();
+                if buf.last() == Some(&b'\r') {
+                    buf.pop();
+                }
+            }
+            if csv && buf.iter().filter(|&&b| b == b'"').count() % 2 == 1 {
+                // An open quoted field: the record goes on on the next line.
+                buf.push(b'\n');
+                continue;
+            }
+            if buf.iter().all(u8::is_ascii_whitespace) {
+                buf.clear();
+                start = 0;
+                continue;
+            }
+            break;
+        }
+        self.fingerprint.record(buf);
+        Ok(Got::Record(start))
+    }
+
+    /// Reads on to the end of the current physical line.
+    fn discard_line(&mut self) -> std::io::Result<()> {
+        loop {
+            let chunk = self.input.fill_buf()?;
+            if chunk.is_empty() {
+                return Ok(());
+            }
+            match chunk.iter().position(|&b| b == b'\n') {
+                Some(i) => {
+                    self.input.consume(i + 1);
+                    return Ok(());
+                }
+                None => {
+                    let n = chunk.len();
+                    self.input.consume(n);
+                }
+            }
+        }
+    }
+}
+
+fn read_error(line: u64, e: &std::io::Error) -> InputError {
+    InputError {
+        line,
+        place: None,
+        message: format!("reading: {e}"),
+        row_error: false,
+    }
+}
+
+fn too_long(line: u64) -> InputError {
+    row_error(
+        line,
+        None,
+        format!("longer than {} MiB: not a row", MAX_RECORD >> 20),
+    )
+}
+
+fn fields_word(n: usize) -> &'static str {
+    if n == 1 {
+        "field"
     } else {
-        s.to_string()
+        "fields"
     }
 }
 
@@ -139,114 +519,200 @@ fn shorten(s: &str) -> String {
 pub trait Rows {
     /// The next row into `row`; `Ok(false)` at the end of the input.
     fn next_row(&mut self, row: &mut Row) -> Result<bool, InputError>;
+    /// Reads up to `n` records without parsing them (rows already learned); returns how many
+    /// there were.
+    fn skip_records(&mut self, n: u64) -> Result<u64, InputError>;
+    /// How far the reader got: records read so far and their fingerprint.
+    fn position(&self) -> Position;
+    /// The fingerprint of the header alone (of nothing, for JSON Lines).
+    fn header_fingerprint(&self) -> Fingerprint;
+    /// Where the time stamp is, for messages about it.
+    fn time_place(&self) -> Option<Place>;
+}
+
+/// Splits a CSV record (RFC 4180 quoting; a quote inside an unquoted field is kept as it is)
+/// into unquoted field bytes in `out`, one range per field in `fields`.
+fn split_csv(record: &[u8], out: &mut Vec<u8>, fields: &mut Vec<(usize, usize)>) -> bool {
+    #[derive(PartialEq)]
+    enum S {
+        Start,
+        Plain,
+        Quoted,
+        QuoteInQuoted,
+    }
+    out.clear();
+    fields.clear();
+    let mut s = S::Start;
+    let mut begin = 0;
+    for &b in record {
+        match (&s, b) {
+            (S::Start | S::Plain | S::QuoteInQuoted, b',') => {
+                fields.push((begin, out.len()));
+                begin = out.len();
+                s = S::Start;
+            }
+            (S::Start, b'"') => s = S::Quoted,
+            (S::Quoted, b'"') => s = S::QuoteInQuoted,
+            (S::QuoteInQuoted, b'"') => {
+                out.push(b'"');
+                s = S::Quoted;
+            }
+            (S::Quoted, b) => out.push(b),
+            (_, b) => {
+                out.push(b);
+                s = S::Plain;
+            }
+        }
+    }
+    fields.push((begin, out.len()));
+    s != S::Quoted
 }
 
 /// Rows of a CSV file with a header.
 #[derive(Debug)]
-pub struct CsvRows<R: Read> {
-    reader: csv::Reader<R>,
-    record: csv::ByteRecord,
+pub struct CsvRows<R: BufRead> {
+    lines: Lines<R>,
+    record: Vec<u8>,
+    unquoted: Vec<u8>,
+    fields: Vec<(usize, usize)>,
     /// Index of each wanted column: the sensations, then the reward, then the time if any.
     index: Vec<usize>,
     names: Vec<String>,
     sensations: usize,
     header_len: usize,
+    header: Fingerprint,
+    records: u64,
+    last_line: u64,
 }
 
-impl<R: Read> CsvRows<R> {
-    /// Reads the header and finds the columns; errors name a missing one and list those present.
+/// The header's names for a message: each quoted and shortened, at most 12 of them.
+fn list_names(names: &[String]) -> String {
+    let mut shown: Vec<String> = names.iter().take(12).map(|n| quote(n)).collect();
+    if names.len() > 12 {
+        shown.push(format!("… {} in all", names.len()));
+    }
+    shown.join(", ")
+}
+
+impl<R: BufRead> CsvRows<R> {
+    /// Reads the header and finds the columns; errors name a missing or twice-named one and
+    /// list those present.
     pub fn new(input: R, columns: &Columns) -> Result<Self, InputError> {
-        let mut reader = csv::ReaderBuilder::new()
-            .has_headers(true)
-            .flexible(true)
-            .from_reader(input);
-        let header = reader
-            .byte_headers()
-            .map_err(|e| whole(format!("reading the header: {e}")))?
-            .clone();
-        let present: Vec<String> = header
+        let mut lines = Lines::new(input);
+        let mut record = Vec::new();
+        let header_line = match lines.next(&mut record, true) {
+            Err(e) => return Err(read_error(0, &e)),
+            Ok(Got::End) => {
+                return Err(whole(
+                    "no header row: the input is empty; its first line must name the columns"
+                        .into(),
+                ))
+            }
+            Ok(Got::TooLong(line)) => {
+                return Err(whole(format!(
+                    "no header row: line {line} is longer than {} MiB",
+                    MAX_RECORD >> 20
+                )))
+            }
+            Ok(Got::Record(line)) => line,
+        };
+        let header = lines.fingerprint;
+        let (mut unquoted, mut fields) = (Vec::new(), Vec::new());
+        split_csv(&record, &mut unquoted, &mut fields);
+        let present: Vec<String> = fields
             .iter()
-            .map(|h| String::from_utf8_lossy(h).trim().to_string())
+            .map(|&(a, b)| String::from_utf8_lossy(&unquoted[a..b]).trim().to_string())
             .collect();
+        let looks_json = if Format::sniff(&record) == Format::Jsonl {
+            "; the first line looks like JSON: is the input JSON Lines?"
+        } else {
+            ""
+        };
         if present.iter().all(|p| p.is_empty()) {
-            return Err(whole(
-                "no header row: the first line must name the columns".into(),
-            ));
+            return Err(whole(format!(
+                "no header row: the first line (line {header_line}) must name the columns"
+            )));
         }
-        let mut names = columns.sensation.clone();
-        names.push(columns.reward.clone());
-        names.extend(columns.time.iter().cloned());
+        let names = columns.all();
         let mut index = Vec::new();
         for name in &names {
-            match present.iter().position(|p| p == name) {
-                Some(i) => index.push(i),
-                None => {
+            let mut at = present.iter().enumerate().filter(|(_, p)| *p == name);
+            match (at.next(), at.next()) {
+                (Some((i, _)), None) => index.push(i),
+                (Some((i, _)), Some((j, _))) => {
                     return Err(whole(format!(
-                        "no column named {name:?} in the header (columns: {})",
-                        present.join(", ")
+                        "the header names column {} twice (columns {} and {}): ambiguous",
+                        quote(name),
+                        i + 1,
+                        j + 1
+                    )))
+                }
+                (None, _) => {
+                    return Err(whole(format!(
+                        "no column named {} in the header (columns: {}){looks_json}",
+                        quote(name),
+                        list_names(&present)
                     )))
                 }
             }
         }
-        let sensations = columns.sensation.len();
         Ok(CsvRows {
-            reader,
-            record: csv::ByteRecord::new(),
+            lines,
+            record,
+            unquoted,
+            fields,
             index,
             names,
-            sensations,
+            sensations: columns.sensation.len(),
             header_len: present.len(),
+            header,
+            records: 0,
+            last_line: header_line,
         })
     }
 }
 
-impl<R: Read> Rows for CsvRows<R> {
+impl<R: BufRead> Rows for CsvRows<R> {
     fn next_row(&mut self, row: &mut Row) -> Result<bool, InputError> {
-        let more = self
-            .reader
-            .read_byte_record(&mut self.record)
-            .map_err(|e| {
-                let line = e.position().map_or(0, |p| p.line());
-                InputError {
-                    line,
-                    column: None,
-                    message: format!("malformed CSV: {e}"),
-                    row_error: line > 0,
-                }
-            })?;
-        if !more {
-            return Ok(false);
-        }
-        let line = self.record.position().map_or(0, |p| p.line());
+        let got = self
+            .lines
+            .next(&mut self.record, true)
+            .map_err(|e| read_error(self.lines.line + 1, &e))?;
+        let line = match got {
+            Got::End => return Ok(false),
+            Got::TooLong(line) => {
+                self.records += 1;
+                self.last_line = self.lines.line;
+                return Err(too_long(line));
+            }
+            Got::Record(line) => line,
+        };
+        self.records += 1;
+        self.last_line = self.lines.line;
         row.line = line;
         row.sensation.clear();
         row.time = None;
-        if self.record.len() != self.header_len {
-            return Err(InputError {
+        if !split_csv(&self.record, &mut self.unquoted, &mut self.fields) {
+            return Err(row_error(line, None, "unterminated quoted field".into()));
+        }
+        let n = self.fields.len();
+        if n != self.header_len {
+            return Err(row_error(
                 line,
-                column: None,
-                message: format!(
-                    "{} fields, but the header has {}",
-                    self.record.len(),
+                None,
+                format!(
+                    "{n} {}, but the header has {}",
+                    fields_word(n),
                     self.header_len
                 ),
-                row_error: true,
-            });
+            ));
         }
         for (k, (&i, name)) in self.index.iter().zip(&self.names).enumerate() {
-            let at = || Some((i + 1, name.clone()));
-            let text = std::str::from_utf8(&self.record[i]).map_err(|_| InputError {
-                line,
-                column: at(),
-                message: "not valid UTF-8".into(),
-                row_error: true,
-            })?;
-            let v = number(text).map_err(|message| InputError {
-                line,
-                column: at(),
-                message,
-                row_error: true,
-            })?;
+            let at = || Some(Place::Column(i + 1, name.clone()));
+            let (a, b) = self.fields[i];
+            let text = std::str::from_utf8(&self.unquoted[a..b])
+                .map_err(|_| row_error(line, at(), "not valid UTF-8".into()))?;
+            let v = number(text).map_err(|message| row_error(line, at(), message))?;
             match k.cmp(&self.sensations) {
                 std::cmp::Ordering::Less => row.sensation.push(v),
                 std::cmp::Ordering::Equal => row.reward = v,
@@ -255,106 +721,223 @@ impl<R: Read> Rows for CsvRows<R> {
         }
         Ok(true)
     }
+
+    fn skip_records(&mut self, n: u64) -> Result<u64, InputError> {
+        let mut done = 0;
+        while done < n {
+            match self.lines.next(&mut self.record, true) {
+                Err(e) => return Err(read_error(self.lines.line + 1, &e)),
+                Ok(Got::End) => break,
+                Ok(_) => {
+                    done += 1;
+                    self.records += 1;
+                    self.last_line = self.lines.line;
+                }
+            }
+        }
+        Ok(done)
+    }
+
+    fn position(&self) -> Position {
+        Position {
+            records: self.records,
+            line: self.last_line,
+            fingerprint: self.lines.fingerprint,
+        }
+    }
+
+    fn header_fingerprint(&self) -> Fingerprint {
+        self.header
+    }
+
+    fn time_place(&self) -> Option<Place> {
+        match (self.index.last(), self.names.last()) {
+            (Some(&i), Some(name)) if self.names.len() > self.sensations + 1 => {
+                Some(Place::Column(i + 1, name.clone()))
+            }
+            _ => None,
+        }
+    }
 }
 
 /// Rows of a JSON Lines input: one object per line; blank lines are skipped.
 #[derive(Debug)]
 pub struct JsonlRows<R: BufRead> {
-    input: R,
-    line: String,
-    number: u64,
-    columns: Columns,
+    lines: Lines<R>,
+    record: Vec<u8>,
+    names: Vec<String>,
+    values: Vec<Option<serde_json::Value>>,
+    sensations: usize,
+    records: u64,
+    last_line: u64,
 }
 
 impl<R: BufRead> JsonlRows<R> {
     /// A reader of these columns.
     pub fn new(input: R, columns: &Columns) -> Self {
+        let names = columns.all();
         JsonlRows {
-            input,
-            line: String::new(),
-            number: 0,
-            columns: columns.clone(),
+            lines: Lines::new(input),
+            record: Vec::new(),
+            values: vec![None; names.len()],
+            names,
+            sensations: columns.sensation.len(),
+            records: 0,
+            last_line: 0,
         }
     }
 }
 
-fn field(
-    obj: &serde_json::Map<String, serde_json::Value>,
-    name: &str,
-    line: u64,
-) -> Result<f64, InputError> {
-    let at = || Some((0, name.to_string()));
-    let bad = |message: String| InputError {
-        line,
-        column: at(),
-        message,
-        row_error: true,
-    };
-    match obj.get(name) {
-        None => Err(bad("missing".into())),
-        Some(serde_json::Value::Number(n)) => match n.as_f64() {
-            Some(v) if v.is_finite() => Ok(v),
-            _ => Err(bad(format!("{n}: expected a finite number"))),
-        },
-        Some(other) => Err(bad(format!(
-            "{}: expected a number",
-            shorten(&other.to_string())
-        ))),
+/// The wanted fields of one JSON object, refusing a wanted key given twice.
+struct Wanted<'a> {
+    names: &'a [String],
+    values: &'a mut [Option<serde_json::Value>],
+}
+
+impl<'de> serde::de::DeserializeSeed<'de> for Wanted<'_> {
+    type Value = ();
+
+    fn deserialize<D: serde::Deserializer<'de>>(self, d: D) -> Result<(), D::Error> {
+        d.deserialize_map(self)
     }
+}
+
+impl<'de> serde::de::Visitor<'de> for Wanted<'_> {
+    type Value = ();
+
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        write!(f, "a JSON object")
+    }
+
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<(), A::Error> {
+        while let Some(key) = map.next_key::<std::borrow::Cow<'de, str>>()? {
+            match self.names.iter().position(|n| *n == *key) {
+                Some(i) if self.values[i].is_some() => {
+                    return Err(serde::de::Error::custom(format!(
+                        "key {} given twice: ambiguous",
+                        quote(&key)
+                    )))
+                }
+                Some(i) => self.values[i] = Some(map.next_value()?),
+                None => {
+                    map.next_value::<serde::de::IgnoredAny>()?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// serde_json's message without its own " at line L column C" (we name the line ourselves).
+fn json_message(e: &serde_json::Error) -> String {
+    let mut m = e.to_string();
+    if let Some(i) = m.rfind(" at line ") {
+        m.truncate(i);
+    }
+    m
 }
 
 impl<R: BufRead> Rows for JsonlRows<R> {
     fn next_row(&mut self, row: &mut Row) -> Result<bool, InputError> {
-        loop {
-            self.line.clear();
-            self.number += 1;
-            let line = self.number;
-            let n = match self.input.read_line(&mut self.line) {
-                Ok(n) => n,
-                Err(e) if e.kind() == std::io::ErrorKind::InvalidData => {
-                    // Skip the rest of the bad line so a caller that skips rows can go on.
-                    let mut rest = Vec::new();
-                    let _ = self.input.read_until(b'\n', &mut rest);
-                    return Err(InputError {
-                        line,
-                        column: None,
-                        message: "not valid UTF-8".into(),
-                        row_error: true,
-                    });
-                }
-                Err(e) => {
-                    return Err(InputError {
-                        line,
-                        column: None,
-                        message: format!("reading: {e}"),
-                        row_error: false,
-                    })
+        let got = self
+            .lines
+            .next(&mut self.record, false)
+            .map_err(|e| read_error(self.lines.line + 1, &e))?;
+        let line = match got {
+            Got::End => return Ok(false),
+            Got::TooLong(line) => {
+                self.records += 1;
+                self.last_line = self.lines.line;
+                return Err(too_long(line));
+            }
+            Got::Record(line) => line,
+        };
+        self.records += 1;
+        self.last_line = self.lines.line;
+        row.line = line;
+        row.sensation.clear();
+        row.time = None;
+        if std::str::from_utf8(&self.record).is_err() {
+            return Err(row_error(line, None, "not valid UTF-8".into()));
+        }
+        self.values.iter_mut().for_each(|v| *v = None);
+        let mut de = serde_json::Deserializer::from_slice(&self.record);
+        let parsed = serde::de::DeserializeSeed::deserialize(
+            Wanted {
+                names: &self.names,
+                values: &mut self.values,
+            },
+            &mut de,
+        )
+        .and_then(|()| de.end());
+        if let Err(e) = parsed {
+            let shift = u64::from(line == 1 && self.lines.bom_on_line_1);
+            return Err(row_error(
+                line,
+                Some(Place::Char(e.column() as u64 + shift)),
+                format!("malformed JSON: {}", json_message(&e)),
+            ));
+        }
+        for (k, (name, value)) in self.names.iter().zip(&self.values).enumerate() {
+            let bad = |message: String| row_error(line, Some(Place::Field(name.clone())), message);
+            let v = match value {
+                None => return Err(bad("missing".into())),
+                Some(serde_json::Value::Number(n)) => match n.as_f64() {
+                    Some(v) if v.is_finite() => v,
+                    _ => return Err(bad(format!("{n}: expected a finite number"))),
+                },
+                Some(other) => {
+                    let text = other.to_string();
+                    let mut shown: String = text.chars().take(40).collect();
+                    if shown.len() < text.len() {
+                        shown.push('…');
+                    }
+                    return Err(bad(format!("{shown}: expected a number")));
                 }
             };
-            if n == 0 {
-                return Ok(false);
+            match k.cmp(&self.sensations) {
+                std::cmp::Ordering::Less => row.sensation.push(v),
+                std::cmp::Ordering::Equal => row.reward = v,
+                std::cmp::Ordering::Greater => row.time = Some(v),
             }
-            if self.line.trim().is_empty() {
-                continue;
+        }
+        Ok(true)
+    }
+
+    fn skip_records(&mut self, n: u64) -> Result<u64, InputError> {
+        let mut done = 0;
+        while done < n {
+            match self.lines.next(&mut self.record, false) {
+                Err(e) => return Err(read_error(self.lines.line + 1, &e)),
+                Ok(Got::End) => break,
+                Ok(_) => {
+                    done += 1;
+                    self.records += 1;
+                    self.last_line = self.lines.line;
+                }
             }
-            let obj: serde_json::Map<String, serde_json::Value> = serde_json::from_str(&self.line)
-                .map_err(|e| InputError {
-                    line,
-                    column: None,
-                    message: format!("malformed JSON at column {}: {e}", e.column()),
-                    row_error: true,
-                })?;
-            row.line = line;
-            row.sensation.clear();
-            for name in &self.columns.sensation {
-                row.sensation.push(field(&obj, name, line)?);
+        }
+        Ok(done)
+    }
+
+    fn position(&self) -> Position {
+        Position {
+            records: self.records,
+            line: self.last_line,
+            fingerprint: self.lines.fingerprint,
+        }
+    }
+
+    fn header_fingerprint(&self) -> Fingerprint {
+        Fingerprint::default()
+    }
+
+    fn time_place(&self) -> Option<Place> {
+        match self.names.last() {
+            Some(name) if self.names.len() > self.sensations + 1 => {
+                Some(Place::Field(name.clone()))
             }
-            row.reward = field(&obj, &self.columns.reward, line)?;
-            row.time = match &self.columns.time {
-                Some(name) => Some(field(&obj, name, line)?),
-                None => None,
-            };
-            return Ok(true);
+            _ => None,
         }
     }
 }
@@ -389,6 +972,15 @@ mod tests {
         }
     }
 
+    fn lines_of(rows: &[Result<Row, InputError>]) -> Vec<u64> {
+        rows.iter()
+            .map(|r| match r {
+                Ok(row) => row.line,
+                Err(e) => e.line,
+            })
+            .collect()
+    }
+
     #[test]
     fn csv_columns_by_name_in_any_order() {
         let text = "t,r,y,x,extra\n0,1,2,3,z\n0.5, 4 ,5,6,z\n";
@@ -415,7 +1007,7 @@ mod tests {
 
     #[test]
     fn csv_errors_name_line_and_column() {
-        let text = "x,y,r\n1,2,3\n1,abc,3\n1,2,NaN\n1,2\n1,2,inf\n,2,3\n";
+        let text = "x,y,r\n1,2,3\n1,abc,3\n1,2,NaN\n1,2\n1,2,inf\n,2,3\n1\n";
         let rows = all(&mut CsvRows::new(text.as_bytes(), &cols(false)).unwrap());
         let msg = |i: usize| rows[i].clone().unwrap_err().to_string();
         assert!(rows[0].is_ok());
@@ -430,6 +1022,19 @@ mod tests {
             "line 6, column 3 (\"r\"): inf: expected a finite number"
         );
         assert_eq!(msg(5), "line 7, column 1 (\"x\"): empty: expected a number");
+        assert_eq!(msg(6), "line 8: 1 field, but the header has 3");
+    }
+
+    #[test]
+    fn csv_quoted_fields() {
+        let text = "\"x\",y,r,note\n\"1\",2,3,\"a, \"\"b\"\"\nc\"\n4,5,6,\"open\n";
+        let rows = all(&mut CsvRows::new(text.as_bytes(), &cols(false)).unwrap());
+        assert_eq!(rows[0].as_ref().unwrap().sensation, [1.0, 2.0]);
+        assert_eq!(rows[0].as_ref().unwrap().line, 2);
+        assert_eq!(
+            rows[1].clone().unwrap_err().to_string(),
+            "line 4: unterminated quoted field"
+        );
     }
 
     #[test]
@@ -437,14 +1042,48 @@ mod tests {
         let e = CsvRows::new("x,y,reward\n".as_bytes(), &cols(false)).unwrap_err();
         assert_eq!(
             e.to_string(),
-            "no column named \"r\" in the header (columns: x, y, reward)"
+            "no column named \"r\" in the header (columns: \"x\", \"y\", \"reward\")"
         );
         assert!(!e.row_error);
     }
 
+    /// Defect 5: with CRLF endings and after blank lines, every message named the wrong line.
+    #[test]
+    fn line_numbers_are_physical_with_crlf_and_blank_lines() {
+        let text = "x,y,r\r\n1,2,3\r\n\r\n\r\n1,a,3\r\n1,2,3\r\n\n1,2,b\n";
+        let rows = all(&mut CsvRows::new(text.as_bytes(), &cols(false)).unwrap());
+        assert_eq!(lines_of(&rows), [2, 5, 6, 8]);
+        assert!(rows[1]
+            .clone()
+            .unwrap_err()
+            .to_string()
+            .starts_with("line 5, column 2"));
+        let jsonl = "{\"x\":1,\"y\":2,\"r\":3}\r\n\r\n\n{\"x\":1}\r\n{\"x\":1,\"y\":2,\"r\":3}\n";
+        let rows = all(&mut JsonlRows::new(jsonl.as_bytes(), &cols(false)));
+        assert_eq!(lines_of(&rows), [1, 4, 5]);
+    }
+
+    /// Defect 4: after an invalid-UTF-8 JSONL line, the next line was dropped.
+    #[test]
+    fn jsonl_invalid_utf8_line_skips_only_itself() {
+        let mut bytes = b"{\"x\":1,\"y\":2,\"r\":0}\n{\"x\":\xff}\n".to_vec();
+        bytes.extend_from_slice(b"{\"x\":3,\"y\":4,\"r\":1}\n{\"x\":5,\"y\":6,\"r\":0}\n");
+        let rows = all(&mut JsonlRows::new(&bytes[..], &cols(false)));
+        assert_eq!(lines_of(&rows), [1, 2, 3, 4]);
+        assert_eq!(
+            rows[1].clone().unwrap_err().to_string(),
+            "line 2: not valid UTF-8"
+        );
+        assert_eq!(
+            rows[2].as_ref().unwrap().reward,
+            1.0,
+            "the reward row is kept"
+        );
+    }
+
     #[test]
     fn jsonl_rows_and_errors() {
-        let text = "{\"x\":1,\"y\":2,\"r\":0.5}\n\n{\"x\":1,\"y\":\"a\",\"r\":0}\n{\"x\":1,\"r\":0}\n{not json\n{\"x\":1e999,\"y\":1,\"r\":0}\n";
+        let text = "{\"x\":1,\"y\":2,\"r\":0.5}\n\n{\"x\":1,\"y\":\"a\",\"r\":0}\n{\"x\":1,\"r\":0}\n{not json\n{\"x\":1e999,\"y\":1,\"r\":0}\n{\"x\":1,\"y\":2,\"r\":0} x\n";
         let rows = all(&mut JsonlRows::new(text.as_bytes(), &cols(false)));
         assert_eq!(
             rows[0],
@@ -458,23 +1097,130 @@ mod tests {
         let msg = |i: usize| rows[i].clone().unwrap_err().to_string();
         assert_eq!(msg(1), "line 3, field \"y\": \"a\": expected a number");
         assert_eq!(msg(2), "line 4, field \"y\": missing");
-        assert!(
-            msg(3).starts_with("line 5: malformed JSON at column 2"),
-            "{}",
-            msg(3)
-        );
         assert_eq!(
-            rows.len(),
-            5,
-            "1e999 overflows: serde_json refuses it as malformed"
+            msg(3),
+            "line 5, column 2: malformed JSON: key must be a string"
+        );
+        assert!(msg(4).starts_with("line 6, column"), "{}", msg(4));
+        assert_eq!(
+            msg(5),
+            "line 7, column 21: malformed JSON: trailing characters"
+        );
+        assert!(!msg(5).contains("at line"), "{}", msg(5));
+    }
+
+    #[test]
+    fn jsonl_duplicate_key_is_refused() {
+        let text = "{\"x\":1,\"y\":2,\"r\":0,\"x\":5}\n";
+        let rows = all(&mut JsonlRows::new(text.as_bytes(), &cols(false)));
+        let m = rows[0].clone().unwrap_err().to_string();
+        assert!(
+            m.starts_with("line 1, column") && m.contains("key \"x\" given twice: ambiguous"),
+            "{m}"
         );
     }
 
     #[test]
+    fn jsonl_bom_is_accepted() {
+        let text = "\u{feff}{\"x\":1,\"y\":2,\"r\":0.5}\n";
+        let rows = all(&mut JsonlRows::new(text.as_bytes(), &cols(false)));
+        assert_eq!(rows[0].as_ref().unwrap().reward, 0.5);
+        assert_eq!(Format::sniff(text.as_bytes()), Format::Jsonl);
+        assert_eq!(Format::sniff(b"x,y\n"), Format::Csv);
+    }
+
+    #[test]
+    fn ambiguous_headers_are_refused() {
+        let e = CsvRows::new("x,y,r,x\n".as_bytes(), &cols(false)).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "the header names column \"x\" twice (columns 1 and 4): ambiguous"
+        );
+        // A name not read may appear twice.
+        assert!(CsvRows::new("x,y,r,z,z\n".as_bytes(), &cols(false)).is_ok());
+    }
+
+    #[test]
+    fn garbage_header_is_escaped_and_shortened() {
+        let mut text = b"\x1b[31mred\x07,".to_vec();
+        text.extend(std::iter::repeat_n(b'a', 500));
+        text.extend_from_slice(b",\xff\xfe\n");
+        let e = CsvRows::new(&text[..], &cols(false))
+            .unwrap_err()
+            .to_string();
+        assert!(!e.contains('\x1b') && !e.contains('\x07'), "{e}");
+        assert!(e.contains("\\u{1b}[31mred\\u{7}"), "{e}");
+        assert!(e.len() < 200, "{e}");
+    }
+
+    #[test]
+    fn columns_that_say_two_things_are_refused() {
+        let mut c = cols(true);
+        assert_eq!(c.check(), Ok(()));
+        c.sensation = vec!["x".into(), "x".into()];
+        assert_eq!(
+            c.check().unwrap_err().to_string(),
+            "sensation column \"x\" is named twice"
+        );
+        c.sensation = vec!["x".into(), "r".into()];
+        assert_eq!(
+            c.check().unwrap_err().to_string(),
+            "column \"r\" is both a sensation and the reward column"
+        );
+        c.sensation = vec!["t".into()];
+        assert_eq!(
+            c.check().unwrap_err().to_string(),
+            "column \"t\" is both a sensation and the time column"
+        );
+        c.sensation = vec!["x".into()];
+        c.time = Some("r".into());
+        assert!(c.check().is_err());
+    }
+
+    #[test]
+    fn fingerprint_ignores_line_endings_and_blank_lines() {
+        let fp = |text: &[u8]| {
+            let mut r = CsvRows::new(text, &cols(false)).unwrap();
+            while r.next_row(&mut Row::default()).unwrap() {}
+            r.position()
+        };
+        let a = fp(b"x,y,r\n1,2,3\n4,5,6\n");
+        let b = fp(b"x,y,r\r\n1,2,3\r\n\n4,5,6");
+        assert_eq!((a.records, a.fingerprint), (b.records, b.fingerprint));
+        assert_eq!((a.line, b.line), (3, 4), "lines stay physical");
+        assert_eq!(a.records, 2);
+        assert_ne!(a.fingerprint, fp(b"x,y,r\n1,2,3\n4,5,7\n").fingerprint);
+        let t = a.fingerprint.to_text();
+        assert_eq!(Fingerprint::from_text(&t), Some(a.fingerprint));
+        // The FNV-1a 64 test vector: "a" hashes to af63dc4c8601ec8c.
+        let mut f = Fingerprint::default();
+        f.write(b"a");
+        assert_eq!(f.0, 0xaf63_dc4c_8601_ec8c);
+    }
+
+    #[test]
+    fn a_too_long_line_is_one_bad_row() {
+        let mut text = b"x,y,r\n".to_vec();
+        text.extend(std::iter::repeat_n(b'1', MAX_RECORD + 10));
+        text.extend_from_slice(b"\n1,2,3\n");
+        let rows = all(&mut CsvRows::new(&text[..], &cols(false)).unwrap());
+        assert_eq!(lines_of(&rows), [2, 3]);
+        assert!(rows[1].is_ok());
+    }
+
+    #[test]
+    fn numbers_in_messages_are_short() {
+        assert_eq!(short(400.0), "400");
+        assert_eq!(short(0.1), "0.1");
+        assert_eq!(short(-1e308), "-1e308");
+        assert_eq!(short(f64::NEG_INFINITY), "-inf");
+    }
+
+    #[test]
     fn format_from_the_file_name() {
-        assert_eq!(Format::guess("a/b.JSONL"), Format::Jsonl);
-        assert_eq!(Format::guess("log.ndjson"), Format::Jsonl);
-        assert_eq!(Format::guess("log.csv"), Format::Csv);
-        assert_eq!(Format::guess("-"), Format::Csv);
+        assert_eq!(Format::from_name("a/b.JSONL"), Some(Format::Jsonl));
+        assert_eq!(Format::from_name("log.ndjson"), Some(Format::Jsonl));
+        assert_eq!(Format::from_name("log.csv"), Some(Format::Csv));
+        assert_eq!(Format::from_name("-"), None);
     }
 }

@@ -5,10 +5,12 @@
 //!
 //! - [`input`] reads rows ([`input::Row`]: sensation, reward, time stamp) one at a time from
 //!   CSV ([`input::CsvRows`]) or JSON Lines ([`input::JsonlRows`]), with errors that name
-//!   the line and column.
+//!   the physical line and the column, and a fingerprint of the rows read.
 //! - [`session`] learns them with the paper's whole system ([`anticipate::Anticipator`]):
-//!   [`session::run_on`] drives one run (trace, online lines, checkpoints, signals) and
-//!   returns its summary; [`session::State`] is what a state file holds.
+//!   [`session::run_on`] drives one run (trace, online lines, checkpoints, signals,
+//!   resuming) and returns its summary; [`session::State`] is what a state file holds.
+//! - [`error`]: the session's one error type, [`Error`], which names files, lines, columns
+//!   and values, and says what the state file holds after a failure.
 //!
 //! ```
 //! use anticipate_stream::input::Columns;
@@ -30,14 +32,17 @@
 //! // k = 400: the desired sensation is where the reward was.
 //! let desired = summary["learned"]["desired"]["x"].as_f64().unwrap();
 //! assert!((desired - 75.0).abs() < 1e-6);
-//! # Ok::<(), anyhow::Error>(())
+//! # Ok::<(), anticipate_stream::Error>(())
 //! ```
 //!
-//! The library never reads flags: [`session::Options`] is plain data, and parameter errors
-//! are the core's [`anticipate::Error`], which names the parameter.
+//! The library never reads flags and its messages never name one: [`session::Options`] is
+//! plain data, and a program with flags adds its own hints to an [`Error`].
 
 #![deny(missing_docs)]
 #![deny(missing_debug_implementations)]
 
+pub mod error;
 pub mod input;
 pub mod session;
+
+pub use error::Error;

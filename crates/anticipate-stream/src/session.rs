@@ -1,25 +1,47 @@
 //! The learning session behind `anticipate learn`: the paper's system learned from a log or
-//! a pipe, with checkpoints that never lose what was learned.
+//! a pipe, with checkpoints that never lose what was learned, and resuming by rerunning.
+//!
+//! # Resuming
+//!
+//! A state file records how far into which input it got ([`InputMark`]): the rows consumed,
+//! the line where the last one ends, and a [`Fingerprint`] of the header and those rows.
+//! A run given an existing state file reads the input's header, skips as many rows as the
+//! state has consumed while hashing them, and goes on only if the fingerprint matches: so
+//! rerunning the same command after a crash or an interruption continues where the state
+//! left off, and appending rows to a log and rerunning learns only the new rows. Another
+//! input, or one whose learned rows changed, is refused ([`Error::OtherInput`]) unless
+//! [`Options::from_start`] asks to learn it from its first row on top of the state.
+//!
+//! A trace being written when the state was saved is resumed too: truncated to the rows the
+//! state holds, then appended to.
 
-use crate::input::{Columns, CsvRows, Format, InputError, JsonlRows, Row, Rows};
-use anticipate::{Anticipator, Params};
-use anyhow::{bail, Context, Result};
+pub use crate::error::{Error, Role, Saved, StateProblem};
+use crate::input::{
+    short, Columns, CsvRows, Fingerprint, Format, InputError, JsonlRows, Place, Position, Row, Rows,
+};
+use anticipate::{Anticipator, Forgetting, Params};
 use serde::{Deserialize, Serialize};
-use std::io::{BufRead, BufReader, BufWriter, Read, Write};
+use std::io::{BufRead, BufReader, Read, Seek, Write};
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, PoisonError, TryLockError};
 
 /// The state file's format name and version: bumped whenever its layout changes.
 pub const STATE_FORMAT: &str = "anticipate-learn-state";
-/// See [`STATE_FORMAT`].
-pub const STATE_VERSION: u32 = 1;
+/// See [`STATE_FORMAT`]. Version 2 added `input` (how far into which input) and `trace`.
+pub const STATE_VERSION: u32 = 2;
+/// The largest row count a state file may hold: 2^53, so every count is exact in any JSON
+/// reader (and the counters can never overflow).
+pub const MAX_COUNT: u64 = 1 << 53;
+/// Skipped rows reported one by one on standard error; later ones are only counted.
+pub const SKIPPED_SHOWN: u64 = 5;
 
 /// What `learn` was asked to do.
 #[derive(Clone, Debug)]
 pub struct Options {
     /// The input file; standard input if `None` or `-`.
     pub input: Option<PathBuf>,
-    /// The format; guessed from the file name if `None` (standard input: CSV).
+    /// The format; if `None`, from the file name (`.csv`, `.jsonl`, …), else from the first
+    /// line (JSON Lines if it starts with `{`).
     pub format: Option<Format>,
     /// The columns to read.
     pub columns: Columns,
@@ -35,6 +57,9 @@ pub struct Options {
     pub online: bool,
     /// Skip bad rows instead of stopping.
     pub skip_invalid: bool,
+    /// Learn the input from its first row even if the state records a position in another
+    /// input (or in this one): the learner goes on from the state.
+    pub from_start: bool,
 }
 
 impl Options {
@@ -52,8 +77,14 @@ impl Options {
             checkpoint_every: None,
             online: false,
             skip_invalid: false,
+            from_start: false,
         }
     }
+}
+
+/// k, the forgetting rule and l of `p`: the one place that reads the core's accessors.
+fn values(p: &Params) -> (f64, Forgetting, f64) {
+    (p.get_k(), p.get_forgetting(), p.get_l())
 }
 
 /// The parameters as a state file records them: `{"k", "gamma", "forgetting", "l"}`, the
@@ -71,11 +102,12 @@ mod params_in_file {
     }
 
     pub fn serialize<S: Serializer>(p: &Params, s: S) -> Result<S::Ok, S::Error> {
+        let (k, rule, l) = super::values(p);
         InFile {
-            k: p.get_k(),
-            gamma: p.get_forgetting().gamma(),
-            forgetting: p.get_forgetting().name().into(),
-            l: p.get_l(),
+            k,
+            gamma: rule.gamma(),
+            forgetting: rule.name().into(),
+            l,
         }
         .serialize(s)
     }
@@ -84,16 +116,29 @@ mod params_in_file {
         let f = InFile::deserialize(d)?;
         let rule = Forgetting::from_name(&f.forgetting, f.gamma).ok_or_else(|| {
             serde::de::Error::custom(format!(
-                "unknown forgetting rule {:?}: expected power or discount",
-                f.forgetting
+                "unknown forgetting rule {}: expected power or discount",
+                crate::input::quote(&f.forgetting)
             ))
         })?;
         Ok(Params::new().k(f.k).l(f.l).forgetting(rule))
     }
 }
 
-fn build(parameters: &Params, dim: usize) -> Result<Anticipator<f64, Vec<f64>>> {
-    Ok(parameters.build(vec![0.0; dim])?)
+/// A [`Fingerprint`] as text in the state file (`fnv1a64:` and 16 hex digits).
+mod fingerprint_text {
+    use crate::input::Fingerprint;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(f: &Fingerprint, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&f.to_text())
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Fingerprint, D::Error> {
+        let s = String::deserialize(d)?;
+        Fingerprint::from_text(&s).ok_or_else(|| {
+            serde::de::Error::custom("a fingerprint is \"fnv1a64:\" and 16 hexadecimal digits")
+        })
+    }
 }
 
 /// The first row of a timed input, held until the second gives its duration.
@@ -105,6 +150,34 @@ pub struct Pending {
     pub sensation: Vec<f64>,
     /// Its reward.
     pub reward: f64,
+}
+
+/// How far into which input a state got.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct InputMark {
+    /// The input's name when last read (for messages; inputs are recognised by fingerprint).
+    pub name: String,
+    /// Its format.
+    pub format: Format,
+    /// The fingerprint of its header alone (of nothing, for JSON Lines).
+    #[serde(with = "fingerprint_text")]
+    pub header: Fingerprint,
+    /// Rows of it consumed (learned or skipped).
+    pub rows: u64,
+    /// The physical line where the last of them ends.
+    pub line: u64,
+    /// The fingerprint of the header and those rows ([`Fingerprint`]).
+    #[serde(with = "fingerprint_text")]
+    pub fingerprint: Fingerprint,
+}
+
+/// The trace a state was writing, and how much of it the state covers.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TraceMark {
+    /// Its canonical path.
+    pub path: PathBuf,
+    /// Its length in bytes (header included) when the state was saved.
+    pub bytes: u64,
 }
 
 /// Everything a run learns and a later run resumes from: the state file's content.
@@ -127,13 +200,25 @@ pub struct State {
     pub last_time: Option<f64>,
     /// The first row of a timed input, waiting for the second.
     pub pending: Option<Pending>,
+    /// How far into which input it got.
+    pub input: Option<InputMark>,
+    /// The trace it was writing.
+    pub trace: Option<TraceMark>,
     /// The learner.
     pub learner: Anticipator<f64, Vec<f64>>,
 }
 
+fn state_error(path: &Path, problem: StateProblem, message: String) -> Error {
+    Error::State {
+        path: path.to_path_buf(),
+        problem,
+        message,
+    }
+}
+
 impl State {
-    fn new(parameters: Params, columns: Columns) -> Result<State> {
-        let learner = build(&parameters, columns.sensation.len())?;
+    fn new(parameters: Params, columns: Columns) -> Result<State, Error> {
+        let learner = parameters.build(vec![0.0; columns.sensation.len()])?;
         Ok(State {
             format: STATE_FORMAT.into(),
             version: STATE_VERSION,
@@ -143,106 +228,210 @@ impl State {
             skipped_total: 0,
             last_time: None,
             pending: None,
+            input: None,
+            trace: None,
             learner,
         })
     }
 
-    /// Reads a state file, refusing one of another format, version, parameters or columns.
-    pub fn load(path: &Path, parameters: &Params, columns: &Columns) -> Result<State> {
+    /// Reads a state file, refusing one of another format or version, of other parameters
+    /// or columns, or with a field out of range or contradicting another.
+    pub fn load(path: &Path, parameters: &Params, columns: &Columns) -> Result<State, Error> {
+        use StateProblem::*;
         let text = std::fs::read_to_string(path)
-            .with_context(|| format!("reading the state file {}", path.display()))?;
-        let value: serde_json::Value = serde_json::from_str(&text)
-            .with_context(|| format!("{}: not a state file (not JSON)", path.display()))?;
+            .map_err(|e| state_error(path, Unreadable, format!("cannot be read: {e}")))?;
+        let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+            state_error(
+                path,
+                Unreadable,
+                format!("not a state file (not JSON: {e})"),
+            )
+        })?;
         if value.get("format").and_then(|f| f.as_str()) != Some(STATE_FORMAT) {
-            bail!(
-                "{}: not a state file of anticipate learn (no \"format\": {STATE_FORMAT:?})",
-                path.display()
-            );
+            return Err(state_error(
+                path,
+                Unreadable,
+                format!("not a state file of anticipate learn (no \"format\": \"{STATE_FORMAT}\")"),
+            ));
         }
-        let version = value.get("version").and_then(|v| v.as_u64());
-        if version != Some(u64::from(STATE_VERSION)) {
-            bail!(
-                "{}: state format version {version:?}, this program reads version {STATE_VERSION}",
-                path.display()
-            );
+        match value.get("version").and_then(|v| v.as_u64()) {
+            Some(v) if v == u64::from(STATE_VERSION) => {}
+            Some(1) => {
+                return Err(state_error(
+                    path,
+                    Version,
+                    format!(
+                        "state format version 1, written by an older anticipate learn that did not record how far into its input it got; this program reads version {STATE_VERSION} and cannot resume it safely: move it away to learn from the start"
+                    ),
+                ))
+            }
+            Some(v) => {
+                return Err(state_error(
+                    path,
+                    Version,
+                    format!("state format version {v}, this program reads version {STATE_VERSION}"),
+                ))
+            }
+            None => {
+                return Err(state_error(
+                    path,
+                    Version,
+                    format!("no state format version (this program reads version {STATE_VERSION})"),
+                ))
+            }
         }
         let state: State = serde_json::from_value(value)
-            .with_context(|| format!("{}: malformed state file", path.display()))?;
+            .map_err(|e| state_error(path, Unreadable, format!("malformed state file: {e}")))?;
         if state.parameters != *parameters {
-            bail!(
-                "{}: saved with different parameters; refusing to resume.\n  saved: {}\n  given: {}",
-                path.display(),
-                describe(&state.parameters),
-                describe(parameters)
-            );
+            return Err(state_error(
+                path,
+                Parameters,
+                format!(
+                    "saved with different parameters; refusing to resume.\n  saved: {}\n  given: {}",
+                    describe(&state.parameters),
+                    describe(parameters)
+                ),
+            ));
         }
         if state.columns != *columns {
-            bail!(
-                "{}: saved for columns {:?}, given {:?}; refusing to resume",
-                path.display(),
-                state.columns,
-                columns
-            );
+            return Err(state_error(
+                path,
+                Columns,
+                format!(
+                    "saved for columns ({}), given ({}); refusing to resume",
+                    state.columns.describe(),
+                    columns.describe()
+                ),
+            ));
         }
-        let consistent = state.learner.is_consistent()
-            && state.learner.dim() == columns.sensation.len()
-            && state.learner.params() == *parameters
-            && state.pending.as_ref().is_none_or(|p| {
-                p.sensation.len() == columns.sensation.len()
-                    && p.time.is_finite()
-                    && p.reward.is_finite()
-                    && p.sensation.iter().all(|v| v.is_finite())
-            })
-            && state.last_time.is_none_or(f64::is_finite);
-        if !consistent {
-            bail!("{}: the learner in this state file is inconsistent (edited or corrupted); refusing to resume", path.display());
-        }
+        state
+            .check_fields()
+            .map_err(|m| state_error(path, Field, format!("{m}; refusing to resume")))?;
         Ok(state)
+    }
+
+    /// Every field in range and consistent with the others; the message names the field.
+    fn check_fields(&self) -> Result<(), String> {
+        let count = |name: &str, v: u64| {
+            if v > MAX_COUNT {
+                Err(format!(
+                    "field \"{name}\" = {v} is out of range (at most 2^53 = {MAX_COUNT})"
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        count("rows_total", self.rows_total)?;
+        count("skipped_total", self.skipped_total)?;
+        if self.skipped_total > self.rows_total {
+            return Err(format!(
+                "field \"skipped_total\" = {} exceeds \"rows_total\" = {}",
+                self.skipped_total, self.rows_total
+            ));
+        }
+        let dim = self.columns.sensation.len();
+        if !self.learner.is_consistent()
+            || self.learner.dim() != dim
+            || self.learner.params() != self.parameters
+        {
+            return Err("field \"learner\" is inconsistent (edited or corrupted)".into());
+        }
+        let learned = self.rows_total - self.skipped_total;
+        let held = u64::from(self.pending.is_some());
+        if self.learner.samples().checked_add(held) != Some(learned) {
+            return Err(format!(
+                "field \"learner\" holds {} samples, but \"rows_total\" − \"skipped_total\" = {learned} rows were learned",
+                self.learner.samples() + held.min(u64::MAX - self.learner.samples())
+            ));
+        }
+        if let Some(p) = &self.pending {
+            let fine = p.sensation.len() == dim
+                && p.time.is_finite()
+                && p.reward.is_finite()
+                && p.sensation.iter().all(|v| v.is_finite());
+            if !fine || self.learner.samples() != 0 {
+                return Err("field \"pending\" is inconsistent".into());
+            }
+        }
+        if self.last_time.is_some_and(|t| !t.is_finite()) {
+            return Err("field \"last_time\" is not a finite number".into());
+        }
+        if self.last_time.is_some() != self.columns.time.is_some() && learned > 0 {
+            return Err("field \"last_time\" does not match the time column".into());
+        }
+        if let Some(m) = &self.input {
+            count("input.rows", m.rows)?;
+            if m.rows > self.rows_total {
+                return Err(format!(
+                    "field \"input.rows\" = {} exceeds \"rows_total\" = {}",
+                    m.rows, self.rows_total
+                ));
+            }
+            if m.line < m.rows {
+                return Err(format!(
+                    "field \"input.line\" = {} is before row {} of the input",
+                    m.line, m.rows
+                ));
+            }
+        }
+        if let Some(t) = &self.trace {
+            if t.bytes > i64::MAX as u64 {
+                return Err(format!(
+                    "field \"trace.bytes\" = {} is out of range",
+                    t.bytes
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// Writes the state to `path` atomically: a temporary file beside it, flushed to disk,
     /// then renamed over it, so a crash leaves either the old or the new state.
-    pub fn save(&self, path: &Path) -> Result<()> {
-        let json = serde_json::to_vec(self)?;
+    pub fn save(&self, path: &Path) -> std::io::Result<()> {
+        let json = serde_json::to_vec(self).map_err(std::io::Error::other)?;
         write_atomically(path, &json)
-            .with_context(|| format!("saving the state to {}", path.display()))
     }
 
-    /// The six learned sensations now (the pending first row, if alone, is all of them).
-    pub fn learned(&self) -> Learned {
+    /// The six learned sensations now (the pending first row, if alone, is all of them);
+    /// `None` before any row.
+    pub fn learned(&self) -> Option<Learned> {
         if self.learner.samples() == 0 {
-            if let Some(p) = &self.pending {
-                let mut probe = self.learner.clone();
-                // After one sample every sensation equals it, whatever its duration.
-                if probe.update(&p.sensation, p.reward).is_ok() {
-                    return Learned::of(&probe);
-                }
-            }
+            let p = self.pending.as_ref()?;
+            let mut probe = self.learner.clone();
+            // After one sample every sensation equals it, whatever its duration.
+            return probe
+                .update(&p.sensation, p.reward)
+                .ok()
+                .map(|()| Learned::of(&probe));
         }
-        Learned::of(&self.learner)
+        Some(Learned::of(&self.learner))
     }
 }
 
 fn describe(p: &Params) -> String {
+    let (k, rule, l) = values(p);
     format!(
         "k = {}, gamma = {}, forgetting = {}, l = {}",
-        p.get_k(),
-        p.get_forgetting().gamma(),
-        p.get_forgetting().name(),
-        p.get_l()
+        short(k),
+        short(rule.gamma()),
+        rule.name(),
+        short(l)
     )
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same folder.
+fn folder(path: &Path) -> &Path {
+    path.parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same folder, `.<name>.tmp-<pid>`.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "state".into());
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
+    let dir = folder(path);
     let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
@@ -261,6 +450,54 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     result
 }
 
+/// Removes the temporaries `.<name>.tmp-<pid>` that processes no longer running (killed
+/// while saving) left beside `path`; returns how many.
+pub fn remove_stale_temporaries(path: &Path) -> usize {
+    let Some(name) = path.file_name().map(|n| n.to_string_lossy().into_owned()) else {
+        return 0;
+    };
+    let prefix = format!(".{name}.tmp-");
+    let Ok(entries) = std::fs::read_dir(folder(path)) else {
+        return 0;
+    };
+    let mut removed = 0;
+    for entry in entries.flatten() {
+        let file = entry.file_name();
+        let Some(pid) = file
+            .to_str()
+            .and_then(|f| f.strip_prefix(&prefix))
+            .and_then(|p| p.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        if pid != std::process::id()
+            && !process_alive(pid)
+            && std::fs::remove_file(entry.path()).is_ok()
+        {
+            removed += 1;
+        }
+    }
+    removed
+}
+
+#[cfg(unix)]
+fn process_alive(pid: u32) -> bool {
+    let Ok(pid) = i32::try_from(pid) else {
+        return false;
+    };
+    // kill(pid, 0) sends nothing: it only asks whether the process exists (POSIX kill(2));
+    // EPERM means it exists but belongs to someone else.
+    // SAFETY: no memory is involved; any pid value is valid to ask about.
+    let r = unsafe { libc::kill(pid, 0) };
+    r == 0 || std::io::Error::last_os_error().raw_os_error() == Some(libc::EPERM)
+}
+
+#[cfg(not(unix))]
+fn process_alive(_pid: u32) -> bool {
+    // Without a portable way to ask, never remove another process's file.
+    true
+}
+
 /// The six learned sensations, each one value per sensation column.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Learned {
@@ -270,52 +507,162 @@ pub struct Learned {
 
 /// The names of [`Learned::values`], in order.
 pub const LEARNED_NAMES: [&str; 6] = anticipate::OUTPUTS;
+
 impl Learned {
     fn of(a: &Anticipator<f64, Vec<f64>>) -> Learned {
         Learned {
             values: a.outputs().map(|v| v.to_vec()),
         }
     }
+}
 
-    fn json(&self, names: &[String]) -> serde_json::Value {
-        let mut out = serde_json::Map::new();
-        for (name, values) in LEARNED_NAMES.iter().zip(&self.values) {
-            let by_name: serde_json::Map<String, serde_json::Value> = names
-                .iter()
-                .cloned()
-                .zip(values.iter().map(|&v| serde_json::json!(v)))
-                .collect();
-            out.insert((*name).into(), serde_json::Value::Object(by_name));
+/// The learned sensations by name and column, or `null` each when nothing is learned.
+fn learned_json(
+    learned: Option<&Learned>,
+    names: &[String],
+) -> serde_json::Map<String, serde_json::Value> {
+    let mut out = serde_json::Map::new();
+    for (i, what) in LEARNED_NAMES.iter().enumerate() {
+        let value = match learned {
+            Some(l) => serde_json::Value::Object(
+                names
+                    .iter()
+                    .cloned()
+                    .zip(l.values[i].iter().map(|&v| serde_json::json!(v)))
+                    .collect(),
+            ),
+            None => serde_json::Value::Null,
+        };
+        out.insert((*what).into(), value);
+    }
+    out
+}
+
+/// The trace's header line: `t`, the sensations, `reward`, then each learned sensation.
+fn trace_header(columns: &Columns) -> String {
+    let mut header = vec!["t".to_string()];
+    header.extend(columns.sensation.iter().cloned());
+    header.push("reward".into());
+    for what in LEARNED_NAMES {
+        header.extend(columns.sensation.iter().map(|s| format!("{what}_{s}")));
+    }
+    header.join(",") + "\n"
+}
+
+/// The trace file, written in whole rows: rows gather in `buf`, which is written out only
+/// at row boundaries, so whatever ends the run the file ends with a whole row.
+struct Trace {
+    file: std::fs::File,
+    path: PathBuf,
+    buf: Vec<u8>,
+    /// Bytes in the file.
+    written: u64,
+    /// A write failed (and was reported): write nothing more.
+    failed: bool,
+}
+
+impl Trace {
+    fn flush(&mut self) -> std::io::Result<()> {
+        if self.failed || self.buf.is_empty() {
+            return Ok(());
         }
-        serde_json::Value::Object(out)
+        if let Err(e) = self.file.write_all(&self.buf) {
+            self.failed = true;
+            return Err(e);
+        }
+        self.written += self.buf.len() as u64;
+        self.buf.clear();
+        Ok(())
     }
 }
 
-/// What a signal handler needs to leave things consistent: everything but the input.
-struct Session {
+/// What a signal handler needs to leave things consistent: everything but the input and
+/// standard output. It is locked while a row is learned (never while the input is read or
+/// standard output written, which may block for ever).
+struct Core {
     state: State,
     state_path: Option<PathBuf>,
-    trace: Option<BufWriter<std::fs::File>>,
-    online: Option<Box<dyn Write + Send>>,
+    trace: Option<Trace>,
+    /// The online line of the row just handled, for the caller to write.
+    online: Option<Vec<u8>>,
+    name: String,
     rows_read: u64,
     rows_skipped: u64,
+    resumed_after: u64,
+    cleaned: bool,
     line_buf: String,
 }
 
-impl Session {
-    fn save(&mut self) -> Result<()> {
+/// Which write failed in [`Core::save`].
+struct SaveFailure {
+    what: String,
+    error: std::io::Error,
+}
+
+impl Core {
+    /// Flushes the trace's whole rows, then saves the state (even if the trace failed).
+    fn save(&mut self) -> Result<(), SaveFailure> {
+        let mut failure = None;
         if let Some(t) = self.trace.as_mut() {
-            t.flush().context("writing the trace")?;
+            if let Err(error) = t.flush() {
+                failure = Some(SaveFailure {
+                    what: format!("the trace {}", t.path.display()),
+                    error,
+                });
+            }
+            if let Some(mark) = self.state.trace.as_mut() {
+                mark.bytes = t.written;
+            }
         }
         if let Some(p) = &self.state_path {
-            self.state.save(p)?;
+            if !self.cleaned {
+                self.cleaned = true;
+                remove_stale_temporaries(p);
+            }
+            if let Err(error) = self.state.save(p) {
+                failure.get_or_insert(SaveFailure {
+                    what: format!("the state file {}", p.display()),
+                    error,
+                });
+            }
         }
-        Ok(())
+        failure.map_or(Ok(()), Err)
+    }
+
+    /// Saves after an error, and says what the state file now holds.
+    fn save_for_report(&mut self) -> Saved {
+        let Some(path) = self.state_path.clone() else {
+            let _ = self.save();
+            return Saved::NoStateFile;
+        };
+        match self.save() {
+            Err(f) if f.what.starts_with("the state file") => Saved::Failed {
+                path,
+                reason: f.error.to_string(),
+            },
+            _ => Saved::Saved {
+                path,
+                rows: self.rows_read,
+                rows_total: self.state.rows_total,
+                after_line: self.state.input.as_ref().map_or(0, |m| m.line),
+            },
+        }
+    }
+
+    fn output_error(&mut self, what: String, error: std::io::Error) -> Error {
+        let saved = self.save_for_report();
+        Error::Output { what, error, saved }
     }
 
     /// Learns one checked row; a time that does not increase is a row error.
-    fn learn(&mut self, row: &Row) -> Result<(), InputError> {
+    fn learn(&mut self, row: &Row, time_place: &Option<Place>) -> Result<(), InputError> {
         let s = &mut self.state;
+        let bad = |message: String| InputError {
+            line: row.line,
+            place: time_place.clone(),
+            message,
+            row_error: true,
+        };
         let dt = match (row.time, s.last_time) {
             (None, _) => 1.0,
             (Some(t), None) if s.learner.samples() == 0 && s.pending.is_none() => {
@@ -330,39 +677,55 @@ impl Session {
             (Some(t), last) => {
                 let last = last.unwrap_or(t);
                 let dt = t - last;
-                if !(dt > 0.0 && dt.is_finite()) {
-                    return Err(InputError {
-                        line: row.line,
-                        column: s.columns.time.clone().map(|n| (0, n)),
-                        message: format!(
-                            "time {t} does not increase after {last}: time stamps must increase"
-                        ),
-                        row_error: true,
-                    });
+                if !dt.is_finite() {
+                    return Err(bad(format!(
+                        "the gap from time {} to time {} is not a finite number: time stamps must be closer",
+                        short(last),
+                        short(t)
+                    )));
+                }
+                if dt <= 0.0 {
+                    return Err(bad(format!(
+                        "time {} does not increase after {}: time stamps must increase",
+                        short(t),
+                        short(last)
+                    )));
                 }
                 dt
             }
         };
-        if let Some(p) = s.pending.take() {
+        let core = |e: anticipate::Error| InputError {
+            line: row.line,
+            place: None,
+            message: e.to_string(),
+            row_error: true,
+        };
+        if let Some(p) = &s.pending {
             // The first row lasts as long as the gap to the second (its own is unknown).
+            let mut probe = s.learner.clone();
+            probe.update_dt(&p.sensation, p.reward, dt).map_err(core)?;
+            probe
+                .update_dt(&row.sensation, row.reward, dt)
+                .map_err(core)?;
+            s.learner = probe;
+            s.pending = None;
+        } else {
             s.learner
-                .update_dt(&p.sensation, p.reward, dt)
-                .expect("checked when read");
+                .update_dt(&row.sensation, row.reward, dt)
+                .map_err(core)?;
         }
-        s.learner
-            .update_dt(&row.sensation, row.reward, dt)
-            .expect("rows are checked finite, dt > 0, of the learner's dimension");
         s.last_time = row.time.or(s.last_time);
         Ok(())
     }
 
-    fn emit(&mut self, row: &Row) -> Result<()> {
+    /// The trace row and the online line of a row just consumed.
+    fn emit(&mut self, row: &Row, skipped: Option<&InputError>) -> Result<(), Error> {
         if self.trace.is_none() && self.online.is_none() {
             return Ok(());
         }
         let learned = self.state.learned();
         let index = self.state.rows_total;
-        if let Some(out) = self.trace.as_mut() {
+        if let (Some(t), None, Some(learned)) = (self.trace.as_mut(), skipped, &learned) {
             let b = &mut self.line_buf;
             b.clear();
             match row.time {
@@ -380,23 +743,106 @@ impl Session {
                 }
             }
             b.push('\n');
-            out.write_all(b.as_bytes()).context("writing the trace")?;
+            t.buf.extend_from_slice(b.as_bytes());
+            if t.buf.len() >= 1 << 16 {
+                if let Err(e) = t.flush() {
+                    let what = format!("the trace {}", t.path.display());
+                    return Err(self.output_error(what, e));
+                }
+            }
         }
         if let Some(out) = self.online.as_mut() {
-            let mut line = serde_json::json!({ "row": index, "line": row.line });
-            if let Some(t) = row.time {
-                line["t"] = serde_json::json!(t);
+            let mut line = serde_json::Map::new();
+            line.insert("row".into(), index.into());
+            line.insert("line".into(), row.line.into());
+            match skipped {
+                Some(e) => {
+                    line.insert("skipped".into(), true.into());
+                    line.insert("reason".into(), e.to_string().into());
+                }
+                None => {
+                    if let Some(t) = row.time {
+                        line.insert("t".into(), serde_json::json!(t));
+                    }
+                }
             }
-            if let (serde_json::Value::Object(l), serde_json::Value::Object(m)) =
-                (&mut line, learned.json(&self.state.columns.sensation))
-            {
-                l.extend(m);
-            }
-            writeln!(out, "{line}")
-                .and_then(|_| out.flush())
-                .context("writing to standard output")?;
+            line.extend(learned_json(
+                learned.as_ref(),
+                &self.state.columns.sensation,
+            ));
+            out.clear();
+            // Serialising a map of strings and numbers cannot fail.
+            let _ = serde_json::to_writer(&mut *out, &line);
+            out.push(b'\n');
         }
         Ok(())
+    }
+
+    /// Handles the reader's answer for one row; `Ok(false)` at the end of the input.
+    fn step(
+        &mut self,
+        next: Result<bool, InputError>,
+        row: &Row,
+        position: Position,
+        options: &Options,
+        time_place: &Option<Place>,
+    ) -> Result<bool, Error> {
+        if let Some(o) = self.online.as_mut() {
+            o.clear();
+        }
+        let learned = match next {
+            Ok(false) => return Ok(false),
+            Ok(true) => self.learn(row, time_place),
+            Err(e) => Err(e),
+        };
+        let skipped = match learned {
+            Ok(()) => None,
+            Err(e) if e.row_error && options.skip_invalid => Some(e),
+            Err(error) => {
+                let saved = self.save_for_report();
+                return Err(Error::Input {
+                    input: self.name.clone(),
+                    error,
+                    saved,
+                });
+            }
+        };
+        self.rows_read += 1;
+        self.state.rows_total += 1;
+        if let Some(m) = self.state.input.as_mut() {
+            m.rows = position.records;
+            m.line = position.line;
+            m.fingerprint = position.fingerprint;
+        }
+        if let Some(e) = &skipped {
+            self.rows_skipped += 1;
+            self.state.skipped_total += 1;
+            if self.rows_skipped <= SKIPPED_SHOWN {
+                eprintln!("skipped {}: {e}", self.name);
+            }
+            if self.rows_skipped == SKIPPED_SHOWN {
+                eprintln!("(further bad rows are skipped and counted, not shown)");
+            }
+        }
+        self.emit(row, skipped.as_ref())?;
+        if let (Some(n), Some(_)) = (options.checkpoint_every, &self.state_path) {
+            if self.state.rows_total % n == 0 {
+                if let Err(f) = self.save() {
+                    return Err(self.output_error(f.what, f.error));
+                }
+            }
+        }
+        Ok(true)
+    }
+
+    /// Saves at the end of the input and returns the summary.
+    fn finish(&mut self) -> Result<serde_json::Value, Error> {
+        if let Err(f) = self.save() {
+            return Err(self.output_error(f.what, f.error));
+        }
+        let mut s = summary(&self.state, self.rows_read, self.rows_skipped);
+        s["resumed_after"] = self.resumed_after.into();
+        Ok(s)
     }
 }
 
@@ -405,51 +851,41 @@ fn push_number(buf: &mut String, v: f64) {
     buf.push_str(ryu::Buffer::new().format(v));
 }
 
-/// The summary printed at the end.
+/// The summary printed at the end: parameters, columns, row counts, and the learned
+/// sensations (each `null` when no row was learned).
 pub fn summary(state: &State, rows_read: u64, rows_skipped: u64) -> serde_json::Value {
+    let (k, rule, l) = values(&state.parameters);
     serde_json::json!({
         "parameters": {
-            "k": state.parameters.get_k(),
-            "gamma": state.parameters.get_forgetting().gamma(),
-            "forgetting": state.parameters.get_forgetting().name(),
-            "l": state.parameters.get_l(),
+            "k": k,
+            "gamma": rule.gamma(),
+            "forgetting": rule.name(),
+            "l": l,
         },
         "columns": state.columns,
         "rows_read": rows_read,
         "rows_skipped": rows_skipped,
         "rows_total": state.rows_total,
         "skipped_total": state.skipped_total,
-        "learned": state.learned().json(&state.columns.sensation),
-    })
-}
-
-fn open_rows(
-    options: &Options,
-    name: &str,
-    reader: Box<dyn Read + Send>,
-) -> Result<Box<dyn Rows + Send>> {
-    let buffered = BufReader::with_capacity(1 << 16, reader);
-    let format = options.format.unwrap_or_else(|| Format::guess(name));
-    Ok(match format {
-        Format::Csv => Box::new(
-            CsvRows::new(buffered, &options.columns).map_err(|e| anyhow::anyhow!("{name}: {e}"))?,
-        ),
-        Format::Jsonl => Box::new(JsonlRows::new(
-            Box::new(buffered) as Box<dyn BufRead + Send>,
-            &options.columns,
-        )),
+        "learned": learned_json(state.learned().as_ref(), &state.columns.sensation),
     })
 }
 
 /// The input the options name, opened: its name for messages, the reader, and its length in
 /// bytes when it is a file (for a progress display). Standard input if `input` is `None` or
 /// `-`.
-pub fn open_input(options: &Options) -> Result<(String, Box<dyn Read + Send>, Option<u64>)> {
+pub fn open_input(options: &Options) -> Result<(String, Box<dyn Read + Send>, Option<u64>), Error> {
     match &options.input {
         Some(p) if p.as_os_str() != "-" => {
-            let file = std::fs::File::open(p)
-                .with_context(|| format!("opening the input {}", p.display()))?;
-            let len = file.metadata().map(|m| m.len()).ok();
+            let file = std::fs::File::open(p).map_err(|error| Error::Open {
+                path: p.clone(),
+                error,
+            })?;
+            let len = file
+                .metadata()
+                .ok()
+                .filter(|m| m.is_file())
+                .map(|m| m.len());
             Ok((p.display().to_string(), Box::new(file), len))
         }
         _ => Ok(("<stdin>".to_string(), Box::new(std::io::stdin()), None)),
@@ -458,9 +894,233 @@ pub fn open_input(options: &Options) -> Result<(String, Box<dyn Read + Send>, Op
 
 /// Runs `learn` on the input the options name (a file, or standard input); `stdout` takes
 /// the online lines. Returns the summary.
-pub fn run(options: &Options, stdout: Box<dyn Write + Send>) -> Result<serde_json::Value> {
+pub fn run(options: &Options, stdout: Box<dyn Write + Send>) -> Result<serde_json::Value, Error> {
     let (name, reader, _) = open_input(options)?;
     run_on(options, &name, reader, stdout)
+}
+
+/// A path as it would be once created: its folder's canonical path and its name.
+fn canonical(path: &Path) -> Option<PathBuf> {
+    std::fs::canonicalize(path).ok().or_else(|| {
+        let dir = std::fs::canonicalize(folder(path)).ok()?;
+        Some(dir.join(path.file_name()?))
+    })
+}
+
+/// Whether writing `b` would write `a`: the same regular file (device and inode, so links
+/// are caught), or, for files not there yet, the same canonical path.
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        #[cfg(unix)]
+        (Ok(ma), Ok(mb)) => {
+            use std::os::unix::fs::MetadataExt;
+            ma.is_file() && ma.dev() == mb.dev() && ma.ino() == mb.ino()
+        }
+        #[cfg(not(unix))]
+        (Ok(ma), Ok(_)) if !ma.is_file() => false,
+        _ => canonical(a).is_some_and(|ca| canonical(b) == Some(ca)),
+    }
+}
+
+/// Before anything is written: each output's folder exists, and no two roles name the same
+/// file (an output over the input would destroy it).
+fn check_files(options: &Options) -> Result<(), Error> {
+    for (role, path) in [(Role::Trace, &options.trace), (Role::State, &options.state)] {
+        if let Some(p) = path {
+            if !folder(p).is_dir() {
+                return Err(Error::NoFolder {
+                    role,
+                    path: p.clone(),
+                });
+            }
+        }
+    }
+    let input = match &options.input {
+        Some(p) if p.as_os_str() != "-" => Some(p.clone()),
+        // Standard input redirected from a file (`< log.csv`) is that file.
+        _ if cfg!(unix) => Some(PathBuf::from("/dev/stdin")),
+        _ => None,
+    };
+    let files = [
+        (Role::Input, input),
+        (Role::Trace, options.trace.clone()),
+        (Role::State, options.state.clone()),
+    ];
+    for (i, (first, a)) in files.iter().enumerate() {
+        for (second, b) in &files[i + 1..] {
+            if let (Some(a), Some(b)) = (a, b) {
+                let input_pipe =
+                    *first == Role::Input && !std::fs::metadata(a).is_ok_and(|m| m.is_file());
+                if !input_pipe && same_file(a, b) {
+                    return Err(Error::SameFile {
+                        first: *first,
+                        second: *second,
+                        path: b.clone(),
+                    });
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Skips the rows the state has consumed from this input, checking their fingerprint; or,
+/// for a new input (or when asked), starts a new mark. Returns the rows skipped.
+fn resume(
+    state: &mut State,
+    rows: &mut dyn Rows,
+    options: &Options,
+    name: &str,
+    format: Format,
+) -> Result<u64, Error> {
+    let header = rows.header_fingerprint();
+    let other = |message: String| Error::OtherInput {
+        input: name.to_string(),
+        state: options.state.clone().unwrap_or_default(),
+        message,
+    };
+    match state.input.as_mut() {
+        Some(m) if m.rows > 0 && !options.from_start => {
+            if m.format != format {
+                return Err(other(format!(
+                    "it is read as {}, but the state learned {} rows of {} as {}",
+                    format.name(),
+                    m.rows,
+                    m.name,
+                    m.format.name()
+                )));
+            }
+            if m.header != header {
+                return Err(other(format!(
+                    "its header differs from that of {}, of which the state has learned {} rows",
+                    m.name, m.rows
+                )));
+            }
+            let n = rows.skip_records(m.rows).map_err(|error| Error::Input {
+                input: name.to_string(),
+                error,
+                saved: Saved::Unchanged,
+            })?;
+            if n < m.rows {
+                return Err(other(format!(
+                    "it has {n} rows, but the state has learned {} rows of {}",
+                    m.rows, m.name
+                )));
+            }
+            let at = rows.position();
+            if at.fingerprint != m.fingerprint {
+                return Err(other(format!(
+                    "its first {} rows (to line {}) differ from the {} rows learned from {} (fingerprint {}, learned {})",
+                    m.rows,
+                    at.line,
+                    m.rows,
+                    m.name,
+                    at.fingerprint.to_text(),
+                    m.fingerprint.to_text()
+                )));
+            }
+            m.name = name.to_string();
+            m.line = at.line;
+            Ok(m.rows)
+        }
+        _ => {
+            let at = rows.position();
+            state.input = Some(InputMark {
+                name: name.to_string(),
+                format,
+                header,
+                rows: 0,
+                line: at.line,
+                fingerprint: at.fingerprint,
+            });
+            Ok(0)
+        }
+    }
+}
+
+/// Opens the trace: a resumed state's own trace is cut back to the rows the state holds and
+/// appended to; a new run's trace is created (replacing any file of that name).
+fn open_trace(
+    options: &Options,
+    state: &mut State,
+    resuming: bool,
+) -> Result<Option<Trace>, Error> {
+    let Some(path) = &options.trace else {
+        // A later run's trace would miss this run's rows: it cannot resume a trace.
+        state.trace = None;
+        return Ok(None);
+    };
+    let header = trace_header(&options.columns);
+    let meta = std::fs::metadata(path).ok();
+    let fail = |error: std::io::Error| Error::Output {
+        what: format!("the trace {}", path.display()),
+        error,
+        saved: Saved::Unchanged,
+    };
+    let other = |message: String| Error::OtherTrace {
+        path: path.clone(),
+        message,
+    };
+    if let (true, Some(meta)) = (resuming, meta.as_ref().filter(|m| m.is_file())) {
+        let here = canonical(path);
+        let Some(mark) = state
+            .trace
+            .as_ref()
+            .filter(|m| Some(&m.path) == here.as_ref())
+        else {
+            return Err(other(format!(
+                "it exists, and it is not the trace this state was writing ({}): resuming would mix two runs; name a new trace file, or remove this one",
+                state
+                    .trace
+                    .as_ref()
+                    .map_or("it wrote none".to_string(), |m| m.path.display().to_string())
+            )));
+        };
+        if meta.len() < mark.bytes {
+            return Err(other(format!(
+                "it holds {} bytes, fewer than the {} the state covers: it changed since",
+                meta.len(),
+                mark.bytes
+            )));
+        }
+        let mut file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(path)
+            .map_err(fail)?;
+        let mut first = Vec::new();
+        BufReader::new(&mut file)
+            .take(header.len() as u64)
+            .read_to_end(&mut first)
+            .map_err(fail)?;
+        if first != header.as_bytes() {
+            return Err(other("its header is not this run's".into()));
+        }
+        file.set_len(mark.bytes).map_err(fail)?;
+        file.seek(std::io::SeekFrom::End(0)).map_err(fail)?;
+        return Ok(Some(Trace {
+            file,
+            path: path.clone(),
+            buf: Vec::with_capacity(1 << 17),
+            written: mark.bytes,
+            failed: false,
+        }));
+    }
+    let file = std::fs::File::create(path).map_err(fail)?;
+    let regular = file.metadata().is_ok_and(|m| m.is_file());
+    state.trace = regular
+        .then(|| canonical(path))
+        .flatten()
+        .map(|path| TraceMark { path, bytes: 0 });
+    let mut buf = Vec::with_capacity(1 << 17);
+    buf.extend_from_slice(header.as_bytes());
+    Ok(Some(Trace {
+        file,
+        path: path.clone(),
+        buf,
+        written: 0,
+        failed: false,
+    }))
 }
 
 /// Runs `learn` on `reader`, called `name` in messages.
@@ -469,160 +1129,158 @@ pub fn run_on(
     name: &str,
     reader: Box<dyn Read + Send>,
     stdout: Box<dyn Write + Send>,
-) -> Result<serde_json::Value> {
-    if options.columns.sensation.is_empty() {
-        bail!("no sensation column: name at least one");
+) -> Result<serde_json::Value, Error> {
+    options.columns.check()?;
+    if options.checkpoint_every == Some(0) {
+        return Err(Error::CheckpointEveryZero);
     }
-    if let Some(0) = options.checkpoint_every {
-        bail!("checkpoints every 0 rows: expected a number of rows ≥ 1");
-    }
-    let state = match &options.state {
-        Some(p) if p.exists() => State::load(p, &options.parameters, &options.columns)?,
-        _ => State::new(options.parameters, options.columns.clone())?,
+    let parameters = options.parameters.validate()?;
+    check_files(options)?;
+    let loaded = match &options.state {
+        Some(p) if p.exists() => Some(State::load(p, &parameters, &options.columns)?),
+        _ => None,
     };
-    let mut rows = open_rows(options, name, reader)?;
-    let trace = match &options.trace {
-        Some(p) => {
-            let mut w = BufWriter::with_capacity(
-                1 << 16,
-                std::fs::File::create(p)
-                    .with_context(|| format!("creating the trace {}", p.display()))?,
-            );
-            let mut header = vec!["t".to_string()];
-            header.extend(options.columns.sensation.iter().cloned());
-            header.push("reward".into());
-            for what in LEARNED_NAMES {
-                header.extend(
-                    options
-                        .columns
-                        .sensation
-                        .iter()
-                        .map(|s| format!("{what}_{s}")),
-                );
-            }
-            writeln!(w, "{}", header.join(",")).context("writing the trace")?;
-            Some(w)
-        }
-        None => None,
+    let resuming = loaded.as_ref().is_some_and(|s| s.rows_total > 0);
+    let mut state = match loaded {
+        Some(s) => s,
+        None => State::new(parameters, options.columns.clone())?,
     };
-    let mut session = Session {
+    let mut buffered = BufReader::with_capacity(1 << 16, reader);
+    let format = match options.format.or_else(|| Format::from_name(name)) {
+        Some(f) => f,
+        None => Format::sniff(buffered.fill_buf().unwrap_or(&[])),
+    };
+    let input_error = |error| Error::Input {
+        input: name.to_string(),
+        error,
+        saved: Saved::Unchanged,
+    };
+    let mut rows: Box<dyn Rows + Send> = match format {
+        Format::Csv => Box::new(CsvRows::new(buffered, &options.columns).map_err(input_error)?),
+        Format::Jsonl => Box::new(JsonlRows::new(buffered, &options.columns)),
+    };
+    let resumed_after = resume(&mut state, rows.as_mut(), options, name, format)?;
+    let trace = open_trace(options, &mut state, resuming)?;
+    let core = Arc::new(Mutex::new(Core {
         state,
         state_path: options.state.clone(),
         trace,
-        online: options.online.then_some(stdout),
+        online: options.online.then(Vec::new),
+        name: name.to_string(),
         rows_read: 0,
         rows_skipped: 0,
+        resumed_after,
+        cleaned: false,
         line_buf: String::new(),
-    };
-    let mut row = Row::default();
-    if options.state.is_some() {
-        // A signal handler may save at any time: the session is shared, and locked only
-        // while a row is learned, never while the input is read (which may block).
-        let shared = Arc::new(Mutex::new(session));
-        save_on_signal(Arc::clone(&shared))?;
-        let lock = || shared.lock().unwrap_or_else(|p| p.into_inner());
-        loop {
-            let next = rows.next_row(&mut row);
-            if !lock().step(next, &row, options, name)? {
-                break;
-            }
-        }
-        let mut s = lock();
-        s.finish()
+    }));
+    let signals = if options.state.is_some() || options.trace.is_some() {
+        Some(save_on_signal(Arc::clone(&core))?)
     } else {
-        while session.step(rows.next_row(&mut row), &row, options, name)? {}
-        session.finish()
+        None
+    };
+    let result = learn_all(&core, rows.as_mut(), options, stdout);
+    if let Some(handle) = signals {
+        handle.close();
     }
+    result
 }
 
-impl Session {
-    /// Handles the reader's answer for one row; `Ok(false)` at the end of the input.
-    fn step(
-        &mut self,
-        next: Result<bool, InputError>,
-        row: &Row,
-        options: &Options,
-        name: &str,
-    ) -> Result<bool> {
-        let learned = match next {
-            Ok(false) => return Ok(false),
-            Ok(true) => self.learn(row),
-            Err(e) => Err(e),
+fn learn_all(
+    core: &Mutex<Core>,
+    rows: &mut dyn Rows,
+    options: &Options,
+    mut stdout: Box<dyn Write + Send>,
+) -> Result<serde_json::Value, Error> {
+    let lock = || core.lock().unwrap_or_else(PoisonError::into_inner);
+    let time_place = rows.time_place();
+    let mut row = Row::default();
+    let mut line = Vec::new();
+    loop {
+        // The input is read without the lock: a signal may save while it blocks.
+        let next = rows.next_row(&mut row);
+        let position = rows.position();
+        let more = {
+            let mut c = lock();
+            let more = c.step(next, &row, position, options, &time_place)?;
+            if let Some(o) = c.online.as_mut() {
+                std::mem::swap(o, &mut line);
+            }
+            more
         };
-        match learned {
-            Ok(()) => {
-                self.rows_read += 1;
-                self.state.rows_total += 1;
-                self.emit(row)?;
+        // And standard output is written without it: a reader that stops does not keep a
+        // signal from saving.
+        if !line.is_empty() {
+            if let Err(e) = stdout.write_all(&line).and_then(|()| stdout.flush()) {
+                return Err(lock().output_error("standard output".into(), e));
             }
-            Err(e) if e.row_error && options.skip_invalid => {
-                self.rows_read += 1;
-                self.rows_skipped += 1;
-                self.state.rows_total += 1;
-                self.state.skipped_total += 1;
-                eprintln!("skipped {name}: {e}");
-                return Ok(true);
-            }
-            Err(e) => {
-                let saved = self.save();
-                let mut msg = format!("{name}: {e}");
-                if let Some(p) = &options.state {
-                    match saved {
-                        Ok(()) => msg.push_str(&format!(
-                            "\nthe {} rows learned before it are saved in {} ({} in all); resume with the input that follows line {}",
-                            self.rows_read,
-                            p.display(),
-                            self.state.rows_total,
-                            e.line.saturating_sub(1)
-                        )),
-                        Err(save) => msg.push_str(&format!("\nand saving the state failed too: {save:#}")),
-                    }
-                }
-                if !e.row_error {
-                    msg.push_str(
-                        "\n(the input cannot be read on; --skip-invalid skips only bad rows)",
-                    );
-                } else if !options.skip_invalid {
-                    msg.push_str("\n(--skip-invalid skips such rows)");
-                }
-                bail!(msg);
-            }
+            line.clear();
         }
-        if let (Some(n), Some(_)) = (options.checkpoint_every, &options.state) {
-            if self.state.rows_total % n == 0 {
-                self.save()?;
-            }
+        if !more {
+            break;
         }
-        Ok(true)
     }
-
-    /// Saves at the end of the input and returns the summary.
-    fn finish(&mut self) -> Result<serde_json::Value> {
-        self.save()?;
-        Ok(summary(&self.state, self.rows_read, self.rows_skipped))
-    }
+    let mut c = lock();
+    c.finish()
 }
 
-/// On SIGINT or SIGTERM, waits for the row being learned, saves, and exits (128 + signal).
-fn save_on_signal(session: Arc<Mutex<Session>>) -> Result<()> {
+/// On SIGINT or SIGTERM: waits (at most 0.9 s) for the row being learned, saves the state
+/// and the trace's whole rows, and exits (128 + signal).
+fn save_on_signal(core: Arc<Mutex<Core>>) -> Result<signal_hook::iterator::Handle, Error> {
     use signal_hook::consts::{SIGINT, SIGTERM};
-    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])
-        .context("installing the signal handlers")?;
+    let mut signals =
+        signal_hook::iterator::Signals::new([SIGINT, SIGTERM]).map_err(Error::Signals)?;
+    let handle = signals.handle();
     std::thread::spawn(move || {
-        if let Some(sig) = signals.forever().next() {
-            let mut s = session.lock().unwrap_or_else(|p| p.into_inner());
-            let code = match s.save() {
-                Ok(()) => {
-                    eprintln!("interrupted: state saved after {} rows", s.state.rows_total);
-                    128 + sig
+        let Some(sig) = signals.forever().next() else {
+            return;
+        };
+        let mut guard = None;
+        for _ in 0..90 {
+            match core.try_lock() {
+                Ok(g) => guard = Some(g),
+                Err(TryLockError::Poisoned(p)) => guard = Some(p.into_inner()),
+                Err(TryLockError::WouldBlock) => {
+                    std::thread::sleep(std::time::Duration::from_millis(10));
+                    continue;
                 }
-                Err(e) => {
-                    eprintln!("interrupted, and saving the state failed: {e:#}");
-                    1
-                }
-            };
-            std::process::exit(code);
+            }
+            break;
         }
+        let code = 128 + sig;
+        let Some(mut c) = guard else {
+            eprintln!("interrupted while a write was blocked: exiting without saving (the last checkpoint stands)");
+            std::process::exit(code);
+        };
+        match c.save() {
+            Ok(()) if c.state_path.is_some() => {
+                eprintln!("interrupted: state saved after {} rows", c.state.rows_total)
+            }
+            Ok(()) => eprintln!("interrupted: the trace holds the rows learned, each whole"),
+            Err(f) => eprintln!("interrupted, and writing {} failed: {}", f.what, f.error),
+        }
+        std::process::exit(code);
     });
-    Ok(())
+    Ok(handle)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stale_temporaries_of_dead_processes_are_removed() {
+        let dir = tempfile::tempdir().unwrap();
+        let state = dir.path().join("s.json");
+        // A pid that cannot be running: above the kernel's maximum (2^22 on Linux).
+        let dead = dir.path().join(".s.json.tmp-999999999");
+        let mine = dir
+            .path()
+            .join(format!(".s.json.tmp-{}", std::process::id()));
+        let other = dir.path().join(".t.json.tmp-999999999");
+        for p in [&dead, &mine, &other] {
+            std::fs::write(p, "x").unwrap();
+        }
+        assert_eq!(remove_stale_temporaries(&state), 1);
+        assert!(!dead.exists() && mine.exists() && other.exists());
+    }
 }

@@ -28,14 +28,30 @@ fn check(bytes: Vec<u8>, format: Format, time: bool, skip: bool) -> Result<(), T
         )
     });
     prop_assert!(result.is_ok(), "panicked");
-    if let Ok(Ok(summary)) = result {
-        // A summary's learned values are finite numbers.
-        for what in anticipate::OUTPUTS {
-            for c in ["x", "y"] {
-                let v = &summary["learned"][what][c];
-                prop_assert!(v.as_f64().is_some_and(f64::is_finite), "{what}.{c} = {v}");
+    match result {
+        Ok(Ok(summary)) => {
+            // A summary's learned values are finite numbers, or null when no row was learned.
+            let learned = summary["rows_read"].as_u64() != summary["rows_skipped"].as_u64();
+            for what in anticipate::OUTPUTS {
+                if !learned {
+                    prop_assert!(summary["learned"][what].is_null(), "{what}: {summary}");
+                    continue;
+                }
+                for c in ["x", "y"] {
+                    let v = &summary["learned"][what][c];
+                    prop_assert!(v.as_f64().is_some_and(f64::is_finite), "{what}.{c} = {v}");
+                }
             }
         }
+        Ok(Err(e)) => {
+            // Library messages name no flag, and show no Rust debug formatting.
+            let m = e.to_string();
+            prop_assert!(
+                !m.contains("--") && !m.contains("Some(") && !m.contains(" { "),
+                "{m}"
+            );
+        }
+        Err(_) => {}
     }
     Ok(())
 }

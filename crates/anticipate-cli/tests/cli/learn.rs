@@ -54,6 +54,19 @@ fn json(s: &str) -> serde_json::Value {
     serde_json::from_str(s).unwrap_or_else(|e| panic!("{e}: {s}"))
 }
 
+/// A state file's content but the names of its input and trace (which differ between runs
+/// over copies of the same rows).
+fn learning(state: &Path) -> serde_json::Value {
+    let mut v = json(&std::fs::read_to_string(state).unwrap());
+    if let Some(input) = v.get_mut("input").and_then(|i| i.as_object_mut()) {
+        input.remove("name");
+    }
+    if let Some(trace) = v.get_mut("trace").and_then(|t| t.as_object_mut()) {
+        trace.remove("path");
+    }
+    v
+}
+
 #[test]
 fn trace_columns_in_order_and_numbers_read_back_exactly() {
     let dir = tempfile::tempdir().unwrap();
@@ -203,11 +216,16 @@ fn online_lines_arrive_one_per_row_through_a_pipe() {
     }
     drop(stdin);
     let summary = json(&rx.recv_timeout(Duration::from_secs(20)).unwrap());
-    assert_eq!(summary["rows_read"], 3);
+    assert!(
+        summary.get("row").is_none(),
+        "the summary is not a row line"
+    );
+    assert_eq!(summary["summary"]["rows_read"], 3);
     assert!(child.wait().unwrap().success());
 }
 
-/// Learning in two halves with a restart between gives the same bits as in one go.
+/// Learning in two halves (two files, the second with --from-start) gives the same bits as
+/// in one go.
 #[test]
 fn two_halves_equal_one_go_bit_for_bit() {
     for (time, split) in [(false, 400), (true, 400), (true, 1), (false, 1)] {
@@ -235,8 +253,12 @@ fn two_halves_equal_one_go_bit_for_bit() {
         if time {
             args.extend(["--time", "t"]);
         }
-        let run = |input: &str, state: &Path, trace: &str| {
+        let run = |input: &str, state: &Path, trace: &str, from_start: bool| {
             let mut a = args.clone();
+            if from_start {
+                // Another file than the state was learning: asked for.
+                a.push("--from-start");
+            }
             a.extend([
                 "--input",
                 input,
@@ -249,16 +271,18 @@ fn two_halves_equal_one_go_bit_for_bit() {
             assert!(ok, "{err}");
             json(&out)
         };
-        let s1 = run(&whole, &one, &tr("t1.csv"));
-        run(&a, &two, &tr("t2a.csv"));
-        let s2 = run(&b, &two, &tr("t2b.csv"));
+        let s1 = run(&whole, &one, &tr("t1.csv"), false);
+        run(&a, &two, &tr("t2a.csv"), false);
+        let s2 = run(&b, &two, &tr("t2b.csv"), true);
         assert_eq!(s1["learned"], s2["learned"], "time={time} split={split}");
         assert_eq!(s2["rows_total"], 800);
-        assert_eq!(
-            std::fs::read(&one).unwrap(),
-            std::fs::read(&two).unwrap(),
-            "state files differ (time={time}, split={split})"
-        );
+        let (mut l1, mut l2) = (learning(&one), learning(&two));
+        for l in [&mut l1, &mut l2] {
+            // The marks differ: one input against two; what was learned must not.
+            l.as_object_mut().unwrap().remove("input");
+            l.as_object_mut().unwrap().remove("trace");
+        }
+        assert_eq!(l1, l2, "states differ (time={time}, split={split})");
         let body = |p: &str| {
             std::fs::read_to_string(p)
                 .unwrap()
@@ -337,7 +361,7 @@ fn resuming_with_other_parameters_or_columns_is_refused() {
         ("[1,2", "not JSON"),
         (
             "{\"format\":\"anticipate-learn-state\",\"version\":99}",
-            "version Some(99)",
+            "state format version 99, this program reads version 2",
         ),
     ] {
         std::fs::write(&state, bad).unwrap();
@@ -380,7 +404,9 @@ fn bad_rows_stop_with_line_and_column_and_keep_what_was_learned() {
         "{err}"
     );
     assert!(
-        err.contains("the 100 rows learned before it are saved"),
+        err.contains("the 100 rows of this run before it are learned and saved")
+            && err.contains("rerunning the same command resumes after line 101")
+            && err.contains("(--skip-invalid skips such rows)"),
         "{err}"
     );
     assert!(
@@ -397,8 +423,8 @@ fn bad_rows_stop_with_line_and_column_and_keep_what_was_learned() {
         .0
     );
     assert_eq!(
-        std::fs::read(&s_bad).unwrap(),
-        std::fs::read(&s_ref).unwrap(),
+        learning(&s_bad),
+        learning(&s_ref),
         "the state holds every row before the bad one"
     );
     // --skip-invalid goes on and counts it.
@@ -434,19 +460,19 @@ fn every_kind_of_bad_input_is_named() {
             "b.csv",
             "x,r\n1,2\n3\n",
             &[],
-            "line 3: 1 fields, but the header has 2",
+            "line 3: 1 field, but the header has 2",
         ),
         (
             "c.csv",
             "x,rew\n1,2\n",
             &[],
-            "no column named \"r\" in the header (columns: x, rew)",
+            "no column named \"r\" in the header (columns: \"x\", \"rew\")",
         ),
         (
             "d.csv",
             "x,r,t\n1,2,5\n1,2,5\n",
             &["--time", "t"],
-            "line 3, field \"t\": time 5 does not increase after 5",
+            "line 3, column 3 (\"t\"): time 5 does not increase after 5",
         ),
         (
             "e.csv",
@@ -464,7 +490,7 @@ fn every_kind_of_bad_input_is_named() {
             "g.jsonl",
             "{\"x\":1 \"r\":2}\n",
             &[],
-            "line 1: malformed JSON at column 8",
+            "line 1, column 8: malformed JSON: expected `,` or `}`",
         ),
         ("h.csv", "", &[], "no header row"),
     ];
@@ -570,53 +596,729 @@ fn signals_save_the_state() {
     }
 }
 
-/// A crash at any instant leaves a whole state: kill -9 while it checkpoints every row.
+/// The bin's command line for `learn` over the robot-like columns.
+fn robot_args<'a>(input: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut a = vec!["--input", input, "--sensation", "x,y", "--reward", "reward"];
+    a.extend_from_slice(extra);
+    a
+}
+
+fn spawn(args: &[&str]) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_anticipate"))
+        .arg("learn")
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Waits for the child to exit; a hang guard of 20 s (not a measurement) fails the test.
+fn wait_or_fail(child: &mut std::process::Child, what: &str) -> std::process::ExitStatus {
+    let start = std::time::Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status;
+        }
+        if start.elapsed() > Duration::from_secs(20) {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{what}: still running after 20 s");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn signal(child: &std::process::Child, sig: &str) {
+    let kill = Command::new("kill")
+        .args([&format!("-{sig}"), &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+}
+
+fn rows_saved(state: &Path) -> u64 {
+    std::fs::read_to_string(state)
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|v| v["rows_total"].as_u64())
+        .unwrap_or(0)
+}
+
+/// A crash at any instant leaves a whole state, and rerunning the same command finishes the
+/// input with the same bits as one go: kill -9 while it checkpoints every row, four times.
 #[cfg(unix)]
 #[test]
-fn a_crash_never_leaves_a_torn_state() {
+fn a_crash_never_leaves_a_torn_state_and_rerunning_resumes() {
     let dir = tempfile::tempdir().unwrap();
-    let input = write(dir.path(), "big.csv", &log(200_000, false));
-    let state = dir.path().join("s.json");
-    for attempt in 0..5 {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_anticipate"))
-            .args([
-                "learn",
-                "--input",
-                &input,
-                "--sensation",
-                "x,y",
-                "--reward",
-                "reward",
+    let input = write(dir.path(), "big.csv", &log(20_000, false));
+    let p = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
+    let (state, trace) = (p("s.json"), p("t.csv"));
+    let cmd = |every: &'static str| {
+        robot_args(
+            &input,
+            &[
                 "--state",
-                state.to_str().unwrap(),
+                &state,
+                "--trace",
+                &trace,
                 "--checkpoint-every",
-                "1",
-            ])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
-        std::thread::sleep(Duration::from_millis(150 + 40 * attempt));
-        child.kill().unwrap(); // SIGKILL: no handler runs
+                every,
+            ],
+        )
+        .into_iter()
+        .map(String::from)
+        .collect::<Vec<_>>()
+    };
+    let mut kills = 0;
+    for attempt in 0..4u64 {
+        let args = cmd("1");
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let mut child = spawn(&args);
+        // Kill once this run has saved some rows of its own: mid-run, whatever the speed.
+        let before = rows_saved(Path::new(&state));
+        let start = std::time::Instant::now();
+        while rows_saved(Path::new(&state)) < before + 20 + 30 * attempt
+            && child.try_wait().unwrap().is_none()
+        {
+            assert!(start.elapsed() < Duration::from_secs(20), "hang guard");
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        if child.try_wait().unwrap().is_none() {
+            child.kill().unwrap(); // SIGKILL: no handler runs
+            kills += 1;
+        }
         child.wait().unwrap();
-        if state.exists() {
-            let text = std::fs::read_to_string(&state).unwrap();
-            let v: serde_json::Value = serde_json::from_str(&text)
-                .unwrap_or_else(|e| panic!("torn state after kill: {e}"));
-            assert_eq!(v["format"], "anticipate-learn-state");
-            // And it resumes.
-            let (ok, _, err) = learn(&[
-                "--input",
-                &write(dir.path(), "one.csv", "x,y,reward\n1,2,3\n"),
-                "--sensation",
-                "x,y",
-                "--reward",
-                "reward",
-                "--state",
-                state.to_str().unwrap(),
-            ]);
-            assert!(ok, "{err}");
+        let text = std::fs::read_to_string(&state).unwrap();
+        let v: serde_json::Value =
+            serde_json::from_str(&text).unwrap_or_else(|e| panic!("torn state after kill: {e}"));
+        assert_eq!(v["format"], "anticipate-learn-state");
+    }
+    assert!(kills > 0, "no run was killed mid-way");
+    let args = cmd("1000");
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (ok, out, err) = learn(&args);
+    assert!(ok, "{err}");
+    assert!(json(&out)["resumed_after"].as_u64().unwrap() > 0);
+    let (one, one_trace) = (p("one.json"), p("one.csv"));
+    let (ok, _, err) = learn(&robot_args(
+        &input,
+        &["--state", &one, "--trace", &one_trace],
+    ));
+    assert!(ok, "{err}");
+    assert_eq!(learning(Path::new(&state)), learning(Path::new(&one)));
+    assert_eq!(
+        std::fs::read(&trace).unwrap(),
+        std::fs::read(&one_trace).unwrap(),
+        "the resumed trace equals the trace of one go"
+    );
+    let temporaries: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+        .collect();
+    assert!(
+        temporaries.is_empty(),
+        "stale temporaries left: {temporaries:?}"
+    );
+}
+
+/// Defect 1: `--trace` (or `--state`) naming the input truncated it.
+#[cfg(unix)]
+#[test]
+fn an_output_that_is_the_input_is_refused_before_anything_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = log(300, false);
+    let victim = write(dir.path(), "victim.csv", &text);
+    let link = dir.path().join("link.csv");
+    std::os::unix::fs::symlink(&victim, &link).unwrap();
+    let hard = dir.path().join("hard.csv");
+    std::fs::hard_link(&victim, &hard).unwrap();
+    let (link, hard) = (link.to_str().unwrap(), hard.to_str().unwrap());
+    let other = dir.path().join("o.csv");
+    let other = other.to_str().unwrap();
+    for (extra, needle) in [
+        (
+            vec!["--trace", victim.as_str()],
+            "invalid --trace: the trace",
+        ),
+        (vec!["--trace", link], "is the same file as the input"),
+        (vec!["--trace", hard], "is the same file as the input"),
+        (vec!["--state", hard], "invalid --state: the state file"),
+        (
+            vec!["--trace", other, "--state", other],
+            "is the same file as the trace",
+        ),
+    ] {
+        let (ok, _, err) = learn(&robot_args(&victim, &extra));
+        assert!(!ok && err.contains(needle), "{extra:?}: {err}");
+        assert_eq!(std::fs::read_to_string(&victim).unwrap(), text, "{extra:?}");
+        assert!(!Path::new(other).exists(), "{extra:?}: nothing is created");
+    }
+    // Standard input redirected from the file is the file.
+    let o = Command::new(env!("CARGO_BIN_EXE_anticipate"))
+        .args([
+            "learn",
+            "--sensation",
+            "x",
+            "--reward",
+            "reward",
+            "--trace",
+            hard,
+        ])
+        .stdin(std::fs::File::open(&victim).unwrap())
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("same file as the input"));
+    assert_eq!(std::fs::read_to_string(&victim).unwrap(), text);
+}
+
+/// Defect 2: SIGTERM was ignored while standard output was blocked (the signal thread waited
+/// for a lock the blocked writer held).
+#[cfg(unix)]
+#[test]
+fn sigterm_is_honoured_while_stdout_is_blocked() {
+    let dir = tempfile::tempdir().unwrap();
+    let state = dir.path().join("s.json");
+    let mut child = spawn(&[
+        "--sensation",
+        "x",
+        "--reward",
+        "r",
+        "--online",
+        "--state",
+        state.to_str().unwrap(),
+        "--checkpoint-every",
+        "1",
+    ]);
+    let stdin = child.stdin.take().unwrap();
+    // Rows without end: only standard output, which nobody reads, can stop the learner.
+    let feeder = std::thread::spawn(move || {
+        let mut w = std::io::BufWriter::new(stdin);
+        let _ = writeln!(w, "x,r");
+        for i in 0u64.. {
+            if writeln!(w, "{},{}", i % 500, (i % 7) as f64 / 7.0).is_err() {
+                break;
+            }
+        }
+    });
+    let _unread = child.stdout.take().unwrap();
+    // Blocked: the saved count stops growing while rows still wait on standard input.
+    let start = std::time::Instant::now();
+    let (mut last, mut still) = (0, 0);
+    while still < 10 {
+        assert!(start.elapsed() < Duration::from_secs(60), "hang guard");
+        std::thread::sleep(Duration::from_millis(50));
+        let n = rows_saved(&state);
+        if n > 0 && n == last {
+            still += 1;
+        } else {
+            (last, still) = (n, 0);
         }
     }
-    assert!(state.exists(), "some checkpoint was written in 150 ms");
+    signal(&child, "TERM");
+    let status = wait_or_fail(&mut child, "SIGTERM while stdout is blocked");
+    assert_eq!(status.code(), Some(143));
+    assert!(rows_saved(&state) >= last);
+    feeder.join().unwrap();
+}
+
+/// Defect 3: a broken pipe or a full disk ended the run without saving the state.
+#[cfg(unix)]
+#[test]
+fn output_errors_save_the_state() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "log.csv", &log(3000, false));
+    let p = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
+    let one = p("one.json");
+    assert!(learn(&robot_args(&input, &["--state", &one])).0);
+    // A reader that stops after three lines (`| head -3`).
+    let state = p("pipe.json");
+    let mut child = spawn(&robot_args(&input, &["--online", "--state", &state]));
+    let mut out = BufReader::new(child.stdout.take().unwrap());
+    for _ in 0..3 {
+        let mut line = String::new();
+        out.read_line(&mut line).unwrap();
+    }
+    drop(out);
+    let status = wait_or_fail(&mut child, "broken pipe");
+    let mut err = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+    assert!(!status.success());
+    assert!(
+        err.contains("writing standard output") && err.contains("learned and saved in"),
+        "{err}"
+    );
+    assert!(rows_saved(Path::new(&state)) >= 3);
+    // A full disk under the trace.
+    let full = p("full.json");
+    let (ok, _, err) = learn(&robot_args(
+        &input,
+        &["--trace", "/dev/full", "--state", &full],
+    ));
+    assert!(!ok);
+    assert!(
+        err.contains("writing the trace /dev/full") && err.contains("learned and saved in"),
+        "{err}"
+    );
+    assert!(rows_saved(Path::new(&full)) > 0);
+    // Both resume to the bits of one go.
+    for s in [&state, &full] {
+        let (ok, _, err) = learn(&robot_args(&input, &["--state", s]));
+        assert!(ok, "{err}");
+        let (mut a, mut b) = (learning(Path::new(s)), learning(Path::new(&one)));
+        a.as_object_mut().unwrap().remove("trace");
+        b.as_object_mut().unwrap().remove("trace");
+        assert_eq!(a, b, "{s}");
+    }
+}
+
+/// Defect 4: with --skip-invalid, the line after an invalid-UTF-8 JSONL line was lost.
+#[test]
+fn skip_invalid_on_jsonl_loses_only_the_invalid_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut bytes =
+        b"{\"x\":10,\"r\":0}\n{\"x\":\xff\xfe}\n{\"x\":75,\"r\":1}\n{\"x\":20,\"r\":0}\n".to_vec();
+    bytes.extend_from_slice(b"{\"x\":\"bad\",\"r\":0}\n");
+    let input = dir.path().join("log.jsonl");
+    std::fs::write(&input, &bytes).unwrap();
+    let (ok, out, err) = learn(&[
+        "--input",
+        input.to_str().unwrap(),
+        "--sensation",
+        "x",
+        "--reward",
+        "r",
+        "--skip-invalid",
+    ]);
+    assert!(ok, "{err}");
+    assert!(err.contains("line 2: not valid UTF-8"), "{err}");
+    assert!(err.contains("line 5, field \"x\""), "{err}");
+    let v = json(&out);
+    assert_eq!(
+        (v["rows_read"].as_u64(), v["rows_skipped"].as_u64()),
+        (Some(5), Some(2))
+    );
+    let desired = v["learned"]["desired"]["x"].as_f64().unwrap();
+    assert!(
+        (desired - 75.0).abs() < 1e-3,
+        "the reward row was learned: {desired}"
+    );
+}
+
+/// Defect 5: with CRLF endings and blank lines, messages (and the resume hint) named the
+/// wrong line.
+#[test]
+fn messages_name_the_physical_line_with_crlf_and_blank_lines() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(
+        dir.path(),
+        "crlf.csv",
+        "x,r\r\n1,0\r\n\r\n2,0\r\n\r\n\r\n3,abc\r\n",
+    );
+    let state = dir.path().join("s.json");
+    let (ok, _, err) = learn(&[
+        "--input",
+        &input,
+        "--sensation",
+        "x",
+        "--reward",
+        "r",
+        "--state",
+        state.to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert!(err.contains("crlf.csv: line 7, column 2 (\"r\")"), "{err}");
+    assert!(err.contains("resumes after line 4"), "{err}");
+}
+
+/// Defect 6: SIGINT or SIGTERM without --state left a trace ending in a partial row.
+#[cfg(unix)]
+#[test]
+fn an_interrupted_run_without_state_leaves_whole_trace_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let trace = dir.path().join("t.csv");
+    let mut child = spawn(&[
+        "--sensation",
+        "x",
+        "--reward",
+        "r",
+        "--trace",
+        trace.to_str().unwrap(),
+    ]);
+    let mut stdin = child.stdin.take().unwrap();
+    writeln!(stdin, "x,r").unwrap();
+    for i in 0..5000 {
+        writeln!(stdin, "{}.125,{}", i % 500, (i % 7) as f64 / 7.0).unwrap();
+    }
+    stdin.flush().unwrap();
+    // Some of the trace is on disk (whole buffers of it); standard input stays open.
+    let start = std::time::Instant::now();
+    while std::fs::metadata(&trace).map_or(0, |m| m.len()) == 0 {
+        assert!(start.elapsed() < Duration::from_secs(20), "hang guard");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    signal(&child, "TERM");
+    let status = wait_or_fail(&mut child, "SIGTERM");
+    assert_eq!(status.code(), Some(143));
+    drop(stdin);
+    let text = std::fs::read_to_string(&trace).unwrap();
+    assert!(text.ends_with('\n'), "the trace ends in a partial row");
+    for line in text.lines() {
+        assert_eq!(line.split(',').count(), 9, "{line}");
+    }
+}
+
+/// Defect 7: a gap that overflows was called "not increasing", in 309-digit numbers.
+#[test]
+fn a_time_gap_that_overflows_is_named_in_short_form() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "t.csv", "x,r,t\n1,0,-1e308\n2,0,1e308\n");
+    let (ok, _, err) = learn(&[
+        "--input",
+        &input,
+        "--sensation",
+        "x",
+        "--reward",
+        "r",
+        "--time",
+        "t",
+    ]);
+    assert!(!ok);
+    assert!(
+        err.contains("line 3, column 3 (\"t\"): the gap from time -1e308 to time 1e308 is not a finite number"),
+        "{err}"
+    );
+    assert!(!err.contains("0000000000"), "{err}");
+}
+
+/// Rerunning the same command goes on after the rows learned: nothing twice, new rows once,
+/// the trace appended, the bits of one go.
+#[test]
+fn rerunning_the_same_command_resumes_after_the_learned_rows() {
+    for time in [false, true] {
+        let dir = tempfile::tempdir().unwrap();
+        let text = log(600, time);
+        let cut = text.match_indices('\n').nth(250).unwrap().0 + 1;
+        let grow = write(dir.path(), "grow.csv", &text[..cut]);
+        let whole = write(dir.path(), "whole.csv", &text);
+        let p = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
+        let (state, trace) = (p("s.json"), p("t.csv"));
+        let mut extra = vec!["--state", state.as_str(), "--trace", trace.as_str()];
+        if time {
+            extra.extend(["--time", "t"]);
+        }
+        let (ok, out, err) = learn(&robot_args(&grow, &extra));
+        assert!(ok, "{err}");
+        assert_eq!(json(&out)["rows_total"], 250);
+        // Again, nothing new: nothing learned twice, and it says so.
+        let (ok, out, err) = learn(&robot_args(&grow, &extra));
+        assert!(ok, "{err}");
+        let v = json(&out);
+        assert_eq!(
+            (v["rows_read"].as_u64(), v["rows_total"].as_u64()),
+            (Some(0), Some(250))
+        );
+        assert!(
+            err.contains("no rows after the 250 already learned"),
+            "{err}"
+        );
+        // The log grows; rerunning learns the new rows only.
+        std::fs::write(&grow, &text).unwrap();
+        let (ok, out, err) = learn(&robot_args(&grow, &extra));
+        assert!(ok, "{err}");
+        let v = json(&out);
+        assert_eq!(v["resumed_after"], 250);
+        assert_eq!(
+            (v["rows_read"].as_u64(), v["rows_total"].as_u64()),
+            (Some(350), Some(600))
+        );
+        let (one, one_trace) = (p("one.json"), p("one.csv"));
+        let mut extra = vec!["--state", one.as_str(), "--trace", one_trace.as_str()];
+        if time {
+            extra.extend(["--time", "t"]);
+        }
+        assert!(learn(&robot_args(&whole, &extra)).0);
+        assert_eq!(
+            learning(Path::new(&state)),
+            learning(Path::new(&one)),
+            "time={time}"
+        );
+        assert_eq!(
+            std::fs::read(&trace).unwrap(),
+            std::fs::read(&one_trace).unwrap(),
+            "time={time}: the trace is appended, not overwritten"
+        );
+    }
+}
+
+/// Another input, or one whose learned rows changed, is refused (the state untouched);
+/// --from-start learns it from its first row on top of the state.
+#[test]
+fn another_input_is_refused_unless_from_start() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = log(100, false);
+    let a = write(dir.path(), "a.csv", &text);
+    let state = dir.path().join("s.json");
+    let s = state.to_str().unwrap();
+    assert!(learn(&robot_args(&a, &["--state", s])).0);
+    let before = std::fs::read(&state).unwrap();
+    let changed = write(dir.path(), "b.csv", &text.replacen("\n250,", "\n251,", 1));
+    let shorter = write(dir.path(), "c.csv", &log(60, false));
+    let other_header = write(
+        dir.path(),
+        "d.csv",
+        &text.replacen("x,y,reward", "x,reward,y", 1),
+    );
+    for (input, needle) in [
+        (
+            &changed,
+            "its first 100 rows (to line 101) differ from the 100 rows learned",
+        ),
+        (
+            &shorter,
+            "it has 60 rows, but the state has learned 100 rows",
+        ),
+        (&other_header, "its header differs"),
+    ] {
+        let (ok, _, err) = learn(&robot_args(input, &["--state", s]));
+        assert!(!ok, "{input}");
+        assert!(
+            err.contains("not the input") && err.contains(needle) && err.contains("--from-start"),
+            "{input}: {err}"
+        );
+        assert_eq!(std::fs::read(&state).unwrap(), before, "{input}");
+    }
+    let (ok, out, err) = learn(&robot_args(&shorter, &["--state", s, "--from-start"]));
+    assert!(ok, "{err}");
+    assert_eq!(json(&out)["rows_total"], 160);
+    // A trace that is not the one the state was writing is not overwritten.
+    let foreign = write(dir.path(), "foreign.csv", "keep me\n");
+    let (ok, _, err) = learn(&robot_args(&shorter, &["--state", s, "--trace", &foreign]));
+    assert!(
+        !ok && err.contains("not the trace this state was writing"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read_to_string(&foreign).unwrap(), "keep me\n");
+}
+
+#[test]
+fn outputs_in_a_missing_folder_are_refused_before_learning() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "log.csv", &log(50, false));
+    for flag in ["--state", "--trace"] {
+        let (ok, _, err) = learn(&robot_args(&input, &[flag, "/nonexistent/dir/out"]));
+        assert!(!ok);
+        assert!(
+            err.contains(&format!("invalid {flag}"))
+                && err.contains("/nonexistent/dir/out")
+                && err.contains("does not exist"),
+            "{err}"
+        );
+    }
+}
+
+#[test]
+fn header_only_input_learns_nothing_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "h.csv", "x,y,reward\n");
+    let (ok, out, err) = learn(&robot_args(&input, &[]));
+    assert!(ok, "{err}");
+    let v = json(&out);
+    for what in anticipate::OUTPUTS {
+        assert!(v["learned"][what].is_null(), "{what}: {v}");
+    }
+    assert!(err.contains("no data rows; nothing is learned"), "{err}");
+}
+
+#[test]
+fn negative_and_infinite_numbers_are_values() {
+    for (flag, value, needle) in [
+        ("--k", "-inf", "invalid --k = -inf: expected"),
+        ("--k", "-5", "invalid --k = -5"),
+        ("--gamma", "-0.5", "invalid --gamma = -0.5"),
+        ("--l", "-1e308", "invalid --l = -1e308"),
+    ] {
+        let (ok, _, err) = learn(&["--sensation", "x", "--reward", "r", flag, value]);
+        assert!(!ok && err.contains(needle), "{flag} {value}: {err}");
+    }
+    // And +inf is a valid k: the hard maximum.
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "log.csv", &log(20, false));
+    let (ok, _, err) = learn(&robot_args(&input, &["--k", "inf"]));
+    assert!(ok, "{err}");
+}
+
+#[test]
+fn ambiguous_columns_are_refused_and_names_trimmed() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "log.csv", &log(20, true));
+    let dup = write(dir.path(), "dup.csv", "x,y,reward,x\n1,2,3,4\n");
+    let jsonl = write(
+        dir.path(),
+        "dup.jsonl",
+        "{\"x\":1,\"y\":2,\"reward\":0,\"y\":5}\n",
+    );
+    let cases: &[(&str, &[&str], &str)] = &[
+        (
+            &dup,
+            &["--sensation", "x"],
+            "the header names column \"x\" twice (columns 1 and 4)",
+        ),
+        (
+            &input,
+            &["--sensation", "x,x"],
+            "invalid --sensation \"x,x\": sensation column \"x\" is named twice",
+        ),
+        (
+            &input,
+            &["--sensation", "x,reward"],
+            "column \"reward\" is both a sensation and the reward column",
+        ),
+        (
+            &input,
+            &["--sensation", "x", "--time", "x"],
+            "column \"x\" is both a sensation and the time column",
+        ),
+        (
+            &input,
+            &["--sensation", "x", "--time", "reward"],
+            "invalid --time \"reward\"",
+        ),
+        (
+            &jsonl,
+            &["--sensation", "x,y"],
+            "line 1, column 27: malformed JSON: key \"y\" given twice: ambiguous",
+        ),
+    ];
+    for (file, flags, needle) in cases {
+        let mut args = vec!["--input", file, "--reward", "reward"];
+        args.extend_from_slice(flags);
+        let (ok, _, err) = learn(&args);
+        assert!(!ok && err.contains(needle), "{flags:?}: {err}");
+    }
+    let (ok, out, err) = learn(&[
+        "--input",
+        &input,
+        "--sensation",
+        " x , y",
+        "--reward",
+        " reward",
+    ]);
+    assert!(ok, "{err}");
+    assert!(json(&out)["learned"]["desired"]["y"].is_number());
+}
+
+#[test]
+fn jsonl_bom_detection_and_positions() {
+    let dir = tempfile::tempdir().unwrap();
+    let rows = "{\"x\":1,\"r\":0}\n{\"x\":75,\"r\":1}\n";
+    let bom = write(dir.path(), "bom.jsonl", &format!("\u{feff}{rows}"));
+    let (ok, out, err) = learn(&["--input", &bom, "--sensation", "x", "--reward", "r"]);
+    assert!(ok, "{err}");
+    assert_eq!(json(&out)["rows_read"], 2);
+    // No format and no telling name: the first line decides.
+    let plain = write(dir.path(), "log.txt", rows);
+    let (ok, _, err) = learn(&["--input", &plain, "--sensation", "x", "--reward", "r"]);
+    assert!(ok, "{err}");
+    let o = Command::new(env!("CARGO_BIN_EXE_anticipate"))
+        .args(["learn", "--sensation", "x", "--reward", "r"])
+        .stdin(std::fs::File::open(&plain).unwrap())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // A .csv name with JSON inside: the error says what to do.
+    let wrong = write(dir.path(), "log.csv", rows);
+    let (ok, _, err) = learn(&["--input", &wrong, "--sensation", "x", "--reward", "r"]);
+    assert!(!ok && err.contains("--format jsonl"), "{err}");
+}
+
+#[test]
+fn a_garbage_header_is_echoed_escaped_and_short() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut bytes = b"\x1b]0;owned\x07\x1b[2J,\xff\xfe".to_vec();
+    bytes.extend(std::iter::repeat_n(b'z', 5000));
+    bytes.extend_from_slice(b"\n1,2\n");
+    let input = dir.path().join("g.csv");
+    std::fs::write(&input, &bytes).unwrap();
+    let o = anticipate(&[
+        "learn",
+        "--input",
+        input.to_str().unwrap(),
+        "--sensation",
+        "x",
+        "--reward",
+        "r",
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        !o.stderr.contains(&0x1b) && !o.stderr.contains(&0x07),
+        "raw control bytes"
+    );
+    let err = String::from_utf8(o.stderr).unwrap();
+    assert!(err.contains("no column named \"x\""), "{err}");
+    assert!(err.len() < 400, "{} bytes: {err}", err.len());
+}
+
+#[test]
+fn online_skip_invalid_answers_every_row_and_the_summary_is_apart() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "log.csv", "x,r\n10,0\n20,oops\n75,1\n");
+    let (ok, out, err) = learn(&[
+        "--input",
+        &input,
+        "--sensation",
+        "x",
+        "--reward",
+        "r",
+        "--online",
+        "--skip-invalid",
+    ]);
+    assert!(ok, "{err}");
+    let lines: Vec<serde_json::Value> = out.lines().map(json).collect();
+    assert_eq!(lines.len(), 4, "{out}");
+    assert_eq!(lines[1]["row"], 2);
+    assert_eq!(lines[1]["skipped"], true);
+    assert!(
+        lines[1]["reason"]
+            .as_str()
+            .unwrap()
+            .starts_with("line 3, column 2"),
+        "{out}"
+    );
+    assert!(lines[0].get("skipped").is_none() && lines[2]["desired"]["x"] == 75.0);
+    assert_eq!(lines[3]["summary"]["rows_skipped"], 1);
+    assert!(lines[3].get("row").is_none());
+}
+
+#[test]
+fn skipped_rows_are_shown_a_few_then_counted() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = String::from("x,r\n1,0\n");
+    for _ in 0..40 {
+        text.push_str("1,bad\n");
+    }
+    let input = write(dir.path(), "log.csv", &text);
+    let (ok, _, err) = learn(&[
+        "--input",
+        &input,
+        "--sensation",
+        "x",
+        "--reward",
+        "r",
+        "--skip-invalid",
+    ]);
+    assert!(ok, "{err}");
+    let shown = err
+        .lines()
+        .filter(|l| l.starts_with("skipped ") && l.contains("line "))
+        .count();
+    assert_eq!(shown, 5, "{err}");
+    assert!(
+        err.contains("further bad rows are skipped and counted, not shown"),
+        "{err}"
+    );
+    assert!(err.contains("skipped 40 bad rows of 41 read"), "{err}");
 }

@@ -1,0 +1,254 @@
+//! The one error type of a learning session: what went wrong, where, and what was saved.
+//! Messages name files, lines, columns and values, never a command-line flag: a program
+//! that has flags adds its own hints (see the `anticipate` binary).
+
+use crate::input::{ColumnsError, InputError};
+use std::fmt;
+use std::path::PathBuf;
+
+/// A file the session reads or writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Role {
+    /// The input log.
+    Input,
+    /// The trace CSV.
+    Trace,
+    /// The state file.
+    State,
+}
+
+impl Role {
+    /// `input`, `trace` or `state file`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Role::Input => "input",
+            Role::Trace => "trace",
+            Role::State => "state file",
+        }
+    }
+}
+
+/// What a failed run left in its state file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Saved {
+    /// The run has no state file.
+    NoStateFile,
+    /// Nothing was learned yet: the state file, if any, is as it was.
+    Unchanged,
+    /// Every row consumed before the error is saved.
+    Saved {
+        /// The state file.
+        path: PathBuf,
+        /// Rows of this run in it.
+        rows: u64,
+        /// Rows over all runs.
+        rows_total: u64,
+        /// The physical line of the input where the last row consumed ends (0: none yet).
+        after_line: u64,
+    },
+    /// Saving failed too.
+    Failed {
+        /// The state file.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
+}
+
+impl fmt::Display for Saved {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Saved::NoStateFile | Saved::Unchanged => Ok(()),
+            Saved::Saved {
+                path,
+                rows,
+                rows_total,
+                after_line,
+            } => {
+                let what = if *rows == 1 { "row" } else { "rows" };
+                write!(
+                    f,
+                    "\nthe {rows} {what} of this run before it are learned and saved in {} ({rows_total} in all); ",
+                    path.display()
+                )?;
+                if *after_line == 0 {
+                    write!(f, "rerunning the same command starts at the first row")
+                } else {
+                    write!(
+                        f,
+                        "rerunning the same command resumes after line {after_line}"
+                    )
+                }
+            }
+            Saved::Failed { path, reason } => {
+                write!(
+                    f,
+                    "\nand saving the state to {} failed: {reason}",
+                    path.display()
+                )
+            }
+        }
+    }
+}
+
+/// Why a state file is not resumed from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum StateProblem {
+    /// It cannot be read, is not JSON, or not a state file.
+    Unreadable,
+    /// Written by another version of the format.
+    Version,
+    /// Saved with other parameters.
+    Parameters,
+    /// Saved for other columns.
+    Columns,
+    /// A field is out of range or contradicts another (edited or corrupted).
+    Field,
+}
+
+/// What can go wrong in a learning session.
+#[derive(Debug)]
+#[non_exhaustive]
+pub enum Error {
+    /// The columns do not say one thing.
+    Columns(ColumnsError),
+    /// Checkpoints every 0 rows.
+    CheckpointEveryZero,
+    /// A parameter of the learner is invalid (the core's error names it).
+    Parameter(anticipate::Error),
+    /// Two roles name the same file: writing one would destroy the other.
+    SameFile {
+        /// The first role.
+        first: Role,
+        /// The second role.
+        second: Role,
+        /// The path given for the second.
+        path: PathBuf,
+    },
+    /// An output's folder does not exist (or is not a folder).
+    NoFolder {
+        /// Which output.
+        role: Role,
+        /// Its path.
+        path: PathBuf,
+    },
+    /// The input cannot be opened.
+    Open {
+        /// Its path.
+        path: PathBuf,
+        /// Why.
+        error: std::io::Error,
+    },
+    /// The state file is not one to resume from.
+    State {
+        /// Its path.
+        path: PathBuf,
+        /// What kind of problem.
+        problem: StateProblem,
+        /// What is wrong, in words.
+        message: String,
+    },
+    /// The input is not the one the state was learning, or the rows learned from it changed.
+    OtherInput {
+        /// The input's name.
+        input: String,
+        /// The state file.
+        state: PathBuf,
+        /// What differs.
+        message: String,
+    },
+    /// The trace exists but is not the one the state was writing.
+    OtherTrace {
+        /// Its path.
+        path: PathBuf,
+        /// What differs.
+        message: String,
+    },
+    /// The input is bad: a row, or the input as a whole.
+    Input {
+        /// The input's name.
+        input: String,
+        /// What and where.
+        error: InputError,
+        /// What the state file holds now.
+        saved: Saved,
+    },
+    /// The signal handlers cannot be installed.
+    Signals(std::io::Error),
+    /// Writing an output failed.
+    Output {
+        /// The output: a path, or `standard output`.
+        what: String,
+        /// Why.
+        error: std::io::Error,
+        /// What the state file holds now.
+        saved: Saved,
+    },
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::Columns(e) => write!(f, "{e}"),
+            Error::CheckpointEveryZero => {
+                write!(f, "checkpoints every 0 rows: expected a number of rows ≥ 1")
+            }
+            Error::Parameter(e) => write!(f, "{e}"),
+            Error::SameFile {
+                first,
+                second,
+                path,
+            } => write!(
+                f,
+                "the {} {} is the same file as the {}: writing it would destroy the {}; refusing before anything is written",
+                second.name(),
+                path.display(),
+                first.name(),
+                first.name()
+            ),
+            Error::NoFolder { role, path } => write!(
+                f,
+                "the folder of the {} {} does not exist",
+                role.name(),
+                path.display()
+            ),
+            Error::Open { path, error } => {
+                write!(f, "opening the input {}: {error}", path.display())
+            }
+            Error::State { path, message, .. } => write!(f, "{}: {message}", path.display()),
+            Error::OtherInput {
+                input,
+                state,
+                message,
+            } => write!(
+                f,
+                "{input}: not the input {} was learning: {message}; refusing to learn it twice or out of order",
+                state.display()
+            ),
+            Error::OtherTrace { path, message } => write!(f, "the trace {}: {message}", path.display()),
+            Error::Input {
+                input,
+                error,
+                saved,
+            } => write!(f, "{input}: {error}{saved}"),
+            Error::Signals(e) => write!(f, "installing the signal handlers: {e}"),
+            Error::Output { what, error, saved } => write!(f, "writing {what}: {error}{saved}"),
+        }
+    }
+}
+
+// Each message already holds its cause's: no `source`, so a chain printer repeats nothing.
+impl std::error::Error for Error {}
+
+impl From<anticipate::Error> for Error {
+    fn from(e: anticipate::Error) -> Self {
+        Error::Parameter(e)
+    }
+}
+
+impl From<ColumnsError> for Error {
+    fn from(e: ColumnsError) -> Self {
+        Error::Columns(e)
+    }
+}

@@ -380,7 +380,7 @@ impl TryFrom<LearnArgs> for session::Options {
 fn learn(args: LearnArgs) -> Result<()> {
     let options = session::Options::try_from(args)?;
     let fail = |e: session::Error| anyhow::anyhow!("{}", learn_error(&e, &options));
-    let (name, reader, len) = session::open_input(&options).map_err(fail)?;
+    let session::Opened { name, reader, len } = session::open_input(&options).map_err(fail)?;
     let from_stdin = options.input.as_ref().is_none_or(|p| p.as_os_str() == "-");
     if from_stdin && std::io::stdin().is_terminal() {
         eprintln!(

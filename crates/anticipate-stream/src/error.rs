@@ -172,7 +172,7 @@ pub enum Error {
         /// What and where.
         error: InputError,
         /// What the state file holds now.
-        saved: Saved,
+        saved: Box<Saved>,
     },
     /// The signal handlers cannot be installed.
     Signals(std::io::Error),
@@ -183,7 +183,7 @@ pub enum Error {
         /// Why.
         error: std::io::Error,
         /// What the state file holds now.
-        saved: Saved,
+        saved: Box<Saved>,
     },
 }
 

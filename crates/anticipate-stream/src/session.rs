@@ -650,7 +650,7 @@ impl Core {
     }
 
     fn output_error(&mut self, what: String, error: std::io::Error) -> Error {
-        let saved = self.save_for_report();
+        let saved = Box::new(self.save_for_report());
         Error::Output { what, error, saved }
     }
 
@@ -799,7 +799,7 @@ impl Core {
             Ok(()) => None,
             Err(e) if e.row_error && options.skip_invalid => Some(e),
             Err(error) => {
-                let saved = self.save_for_report();
+                let saved = Box::new(self.save_for_report());
                 return Err(Error::Input {
                     input: self.name.clone(),
                     error,
@@ -871,10 +871,27 @@ pub fn summary(state: &State, rows_read: u64, rows_skipped: u64) -> serde_json::
     })
 }
 
-/// The input the options name, opened: its name for messages, the reader, and its length in
-/// bytes when it is a file (for a progress display). Standard input if `input` is `None` or
-/// `-`.
-pub fn open_input(options: &Options) -> Result<(String, Box<dyn Read + Send>, Option<u64>), Error> {
+/// An input, opened.
+pub struct Opened {
+    /// Its name for messages: the path, or `<stdin>`.
+    pub name: String,
+    /// The bytes.
+    pub reader: Box<dyn Read + Send>,
+    /// Its length in bytes when it is a regular file (for a progress display).
+    pub len: Option<u64>,
+}
+
+impl std::fmt::Debug for Opened {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Opened")
+            .field("name", &self.name)
+            .field("len", &self.len)
+            .finish_non_exhaustive()
+    }
+}
+
+/// The input the options name, opened: standard input if `input` is `None` or `-`.
+pub fn open_input(options: &Options) -> Result<Opened, Error> {
     match &options.input {
         Some(p) if p.as_os_str() != "-" => {
             let file = std::fs::File::open(p).map_err(|error| Error::Open {
@@ -886,17 +903,25 @@ pub fn open_input(options: &Options) -> Result<(String, Box<dyn Read + Send>, Op
                 .ok()
                 .filter(|m| m.is_file())
                 .map(|m| m.len());
-            Ok((p.display().to_string(), Box::new(file), len))
+            Ok(Opened {
+                name: p.display().to_string(),
+                reader: Box::new(file),
+                len,
+            })
         }
-        _ => Ok(("<stdin>".to_string(), Box::new(std::io::stdin()), None)),
+        _ => Ok(Opened {
+            name: "<stdin>".to_string(),
+            reader: Box::new(std::io::stdin()),
+            len: None,
+        }),
     }
 }
 
 /// Runs `learn` on the input the options name (a file, or standard input); `stdout` takes
 /// the online lines. Returns the summary.
 pub fn run(options: &Options, stdout: Box<dyn Write + Send>) -> Result<serde_json::Value, Error> {
-    let (name, reader, _) = open_input(options)?;
-    run_on(options, &name, reader, stdout)
+    let input = open_input(options)?;
+    run_on(options, &input.name, input.reader, stdout)
 }
 
 /// A path as it would be once created: its folder's canonical path and its name.
@@ -999,7 +1024,7 @@ fn resume(
             let n = rows.skip_records(m.rows).map_err(|error| Error::Input {
                 input: name.to_string(),
                 error,
-                saved: Saved::Unchanged,
+                saved: Box::new(Saved::Unchanged),
             })?;
             if n < m.rows {
                 return Err(other(format!(
@@ -1055,7 +1080,7 @@ fn open_trace(
     let fail = |error: std::io::Error| Error::Output {
         what: format!("the trace {}", path.display()),
         error,
-        saved: Saved::Unchanged,
+        saved: Box::new(Saved::Unchanged),
     };
     let other = |message: String| Error::OtherTrace {
         path: path.clone(),
@@ -1153,7 +1178,7 @@ pub fn run_on(
     let input_error = |error| Error::Input {
         input: name.to_string(),
         error,
-        saved: Saved::Unchanged,
+        saved: Box::new(Saved::Unchanged),
     };
     let mut rows: Box<dyn Rows + Send> = match format {
         Format::Csv => Box::new(CsvRows::new(buffered, &options.columns).map_err(input_error)?),

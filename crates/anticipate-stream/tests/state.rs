@@ -1,0 +1,139 @@
+//! State files: the version, fields out of range or contradicting each other, and errors
+//! that name no flag (the binary adds its own hints).
+
+use anticipate_stream::error::{Error, StateProblem};
+use anticipate_stream::input::Columns;
+use anticipate_stream::session::{run_on, Options, STATE_VERSION};
+use std::path::Path;
+
+fn columns() -> Columns {
+    Columns {
+        sensation: vec!["x".into()],
+        reward: "r".into(),
+        time: None,
+    }
+}
+
+fn run(options: &Options, text: &str) -> Result<serde_json::Value, Error> {
+    run_on(
+        options,
+        "log.csv",
+        Box::new(std::io::Cursor::new(text.as_bytes().to_vec())),
+        Box::new(std::io::sink()),
+    )
+}
+
+fn with_state(state: &Path) -> Options {
+    Options {
+        state: Some(state.to_path_buf()),
+        ..Options::new(columns())
+    }
+}
+
+/// A saved state, edited by `edit`, then loaded: the error it gives.
+fn load_edited(edit: impl Fn(&mut serde_json::Value)) -> Error {
+    let dir = tempfile::tempdir().unwrap();
+    let state = dir.path().join("s.json");
+    let options = with_state(&state);
+    run(&options, "x,r\n1,0\n2,1\n3,0\n").unwrap();
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&state).unwrap()).unwrap();
+    edit(&mut v);
+    std::fs::write(&state, v.to_string()).unwrap();
+    run(&options, "x,r\n1,0\n2,1\n3,0\n4,0\n").unwrap_err()
+}
+
+#[test]
+fn version_1_state_files_are_refused_with_a_reason() {
+    assert_eq!(STATE_VERSION, 2);
+    let e = load_edited(|v| v["version"] = 1.into());
+    assert!(
+        matches!(
+            e,
+            Error::State {
+                problem: StateProblem::Version,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let m = e.to_string();
+    assert!(
+        m.contains("state format version 1") && m.contains("did not record how far into its input"),
+        "{m}"
+    );
+}
+
+#[test]
+fn out_of_range_or_inconsistent_fields_are_refused_by_name() {
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let cases: Vec<(Edit, &str)> = vec![
+        (
+            Box::new(|v| v["rows_total"] = u64::MAX.into()),
+            "field \"rows_total\" = 18446744073709551615 is out of range",
+        ),
+        (
+            Box::new(|v| v["skipped_total"] = 4.into()),
+            "field \"skipped_total\" = 4 exceeds \"rows_total\" = 3",
+        ),
+        (
+            Box::new(|v| v["rows_total"] = 5.into()),
+            "field \"learner\" holds 3 samples, but \"rows_total\" − \"skipped_total\" = 5 rows were learned",
+        ),
+        (
+            Box::new(|v| v["input"]["rows"] = 9.into()),
+            "field \"input.rows\" = 9 exceeds \"rows_total\" = 3",
+        ),
+        (
+            Box::new(|v| v["input"]["fingerprint"] = "fnv1a64:xyz".into()),
+            "malformed state file",
+        ),
+        (
+            Box::new(|v| v["last_time"] = 5.0.into()),
+            "field \"last_time\" does not match the time column",
+        ),
+    ];
+    for (edit, needle) in cases {
+        let m = load_edited(edit).to_string();
+        assert!(m.contains(needle), "{needle}: {m}");
+    }
+}
+
+#[test]
+fn library_errors_name_no_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    let state = dir.path().join("s.json");
+    let e = run(&with_state(&state), "x,r\n1,0\n2,abc\n").unwrap_err();
+    let m = e.to_string();
+    assert!(!m.contains("--"), "{m}");
+    assert!(
+        matches!(&e, Error::Input { error, .. } if error.row_error),
+        "{m}"
+    );
+    let e = run(&with_state(&state), "x,r\n5,0\n").unwrap_err();
+    assert!(matches!(e, Error::OtherInput { .. }), "{e}");
+    assert!(!e.to_string().contains("--"), "{e}");
+}
+
+#[test]
+fn resuming_through_the_library_skips_the_learned_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let state = dir.path().join("s.json");
+    let options = with_state(&state);
+    run(&options, "x,r\n1,0\n2,1\n").unwrap();
+    let v = run(&options, "x,r\n1,0\n2,1\n3,0\n").unwrap();
+    assert_eq!(
+        (
+            v["rows_read"].as_u64(),
+            v["rows_total"].as_u64(),
+            v["resumed_after"].as_u64()
+        ),
+        (Some(1), Some(3), Some(2))
+    );
+    let from_start = Options {
+        from_start: true,
+        ..with_state(&state)
+    };
+    let v = run(&from_start, "x,r\n1,0\n").unwrap();
+    assert_eq!(v["rows_total"], 4);
+}

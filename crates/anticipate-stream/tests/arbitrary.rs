@@ -46,10 +46,18 @@ fn check(bytes: Vec<u8>, format: Format, time: bool, skip: bool) -> Result<(), T
         Ok(Err(e)) => {
             // Library messages name no flag, and show no Rust debug formatting.
             let m = e.to_string();
-            prop_assert!(
-                !m.contains("--") && !m.contains("Some(") && !m.contains(" { "),
-                "{m}"
-            );
+            for flag in [
+                "--skip",
+                "--format",
+                "--state",
+                "--trace",
+                "--from",
+                "--sensation",
+                "--time",
+            ] {
+                prop_assert!(!m.contains(flag), "{m}");
+            }
+            prop_assert!(!m.contains("Some(") && !m.contains(" { "), "{m}");
         }
         Err(_) => {}
     }

@@ -1,7 +1,9 @@
 //! The command line: flags, their conversion to the libraries' typed options (each
 //! `TryFrom`, naming the flag in its errors), and the dispatch.
 
-use crate::terminal::{columns_flag_error, flag_error, learn_error, progress, progress_bytes};
+use crate::terminal::{
+    columns_flag_error, flag_error, learn_error, note, progress, progress_bytes,
+};
 use anticipate::{Forgetting, Params};
 use anticipate_experiments::{compare, koala::Experiment, study};
 use anticipate_sim::{Heading, KoalaParams};
@@ -9,7 +11,7 @@ use anticipate_stream::input::{Columns, Format};
 use anticipate_stream::session;
 use anyhow::{Context, Result};
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 
 /// Reward anticipation in continuous time and space, without discretization
@@ -383,8 +385,8 @@ fn learn(args: LearnArgs) -> Result<()> {
     let session::Opened { name, reader, len } = session::open_input(&options).map_err(fail)?;
     let from_stdin = options.input.as_ref().is_none_or(|p| p.as_os_str() == "-");
     if from_stdin && std::io::stdin().is_terminal() {
-        eprintln!(
-            "reading rows from standard input (a terminal): type or paste them, a header line first; end with Ctrl-D"
+        note(
+            "reading rows from standard input (a terminal): type or paste them, a header line first; end with Ctrl-D",
         );
     }
     // Progress by bytes read, on a file; drawn only when standard error is a terminal.
@@ -401,11 +403,11 @@ fn learn(args: LearnArgs) -> Result<()> {
     let count = |key: &str| summary[key].as_u64().unwrap_or(0);
     if count("rows_skipped") > 0 {
         let n = count("rows_skipped");
-        eprintln!(
+        note(&format!(
             "skipped {n} bad {} of {} read",
             if n == 1 { "row" } else { "rows" },
             count("rows_read")
-        );
+        ));
     }
     if count("rows_read") == 0 {
         let before = count("resumed_after");
@@ -419,14 +421,17 @@ fn learn(args: LearnArgs) -> Result<()> {
         } else {
             "the learned sensations are those of the state"
         };
-        eprintln!("{name}: {what}; {learned}");
+        note(&format!("{name}: {what}; {learned}"));
     }
     let text = if options.online {
         serde_json::to_string(&serde_json::json!({ "summary": summary }))?
     } else {
         serde_json::to_string_pretty(&summary)?
     };
-    println!("{text}");
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{text}")
+        .and_then(|()| out.flush())
+        .context("writing the summary to standard output")?;
     Ok(())
 }
 

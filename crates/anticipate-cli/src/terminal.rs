@@ -75,6 +75,12 @@ pub fn learn_error(e: &Error, options: &Options) -> String {
     }
 }
 
+/// A line on standard error; lost if standard error cannot be written (never a panic).
+pub fn note(line: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr(), "{line}");
+}
+
 /// A progress bar of `len` steps on standard error, drawn only when it is a terminal.
 pub fn progress(len: u64, what: &str) -> ProgressBar {
     styled(len, what, "{msg} [{bar:40}] {pos}/{len} ({eta})")

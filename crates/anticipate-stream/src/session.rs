@@ -818,10 +818,10 @@ impl Core {
             self.rows_skipped += 1;
             self.state.skipped_total += 1;
             if self.rows_skipped <= SKIPPED_SHOWN {
-                eprintln!("skipped {}: {e}", self.name);
+                note!("skipped {}: {e}", self.name);
             }
             if self.rows_skipped == SKIPPED_SHOWN {
-                eprintln!("(further bad rows are skipped and counted, not shown)");
+                note!("(further bad rows are skipped and counted, not shown)");
             }
         }
         self.emit(row, skipped.as_ref())?;
@@ -845,6 +845,15 @@ impl Core {
         Ok(s)
     }
 }
+
+/// A line on standard error; a standard error that cannot be written loses it (and never
+/// stops the run, as `eprintln!` would by panicking).
+macro_rules! note {
+    ($($arg:tt)*) => {{
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+use note;
 
 /// A number that reads back to the same f64, short: ryu's shortest round-trip form.
 fn push_number(buf: &mut String, v: f64) {
@@ -1273,15 +1282,15 @@ fn save_on_signal(core: Arc<Mutex<Core>>) -> Result<signal_hook::iterator::Handl
         }
         let code = 128 + sig;
         let Some(mut c) = guard else {
-            eprintln!("interrupted while a write was blocked: exiting without saving (the last checkpoint stands)");
+            note!("interrupted while a write was blocked: exiting without saving (the last checkpoint stands)");
             std::process::exit(code);
         };
         match c.save() {
             Ok(()) if c.state_path.is_some() => {
-                eprintln!("interrupted: state saved after {} rows", c.state.rows_total)
+                note!("interrupted: state saved after {} rows", c.state.rows_total)
             }
-            Ok(()) => eprintln!("interrupted: the trace holds the rows learned, each whole"),
-            Err(f) => eprintln!("interrupted, and writing {} failed: {}", f.what, f.error),
+            Ok(()) => note!("interrupted: the trace holds the rows learned, each whole"),
+            Err(f) => note!("interrupted, and writing {} failed: {}", f.what, f.error),
         }
         std::process::exit(code);
     });

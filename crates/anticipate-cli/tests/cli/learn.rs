@@ -1322,3 +1322,22 @@ fn skipped_rows_are_shown_a_few_then_counted() {
     );
     assert!(err.contains("skipped 40 bad rows of 41 read"), "{err}");
 }
+
+/// `learn … | head -c0`: the summary cannot be written; an error, not a panic.
+#[cfg(unix)]
+#[test]
+fn a_closed_stdout_is_an_error_not_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "log.csv", &log(50, false));
+    let mut child = spawn(&robot_args(&input, &[]));
+    drop(child.stdout.take());
+    let status = wait_or_fail(&mut child, "closed stdout");
+    let mut err = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+    assert!(!status.success());
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        err.contains("writing the summary to standard output"),
+        "{err}"
+    );
+}

@@ -38,3 +38,53 @@ fn bad_flags_are_named() {
     fails_with(&["--range", "500,0"], "--range");
     fails_with(&["--reward-noise", "-1"], "--reward-noise");
 }
+
+/// `learn`'s flags: each error names the flag and its value, before any input is read.
+#[test]
+fn learn_flags_are_named() {
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["--checkpoint-every", "0", "--state", "s.json"],
+            "invalid --checkpoint-every = 0",
+        ),
+        (
+            &["--checkpoint-every", "-5"],
+            "invalid value '-5' for '--checkpoint-every <N>'",
+        ),
+        (&["--from-start"], "--from-start needs --state PATH"),
+        (
+            &["--format", "xml"],
+            "invalid value 'xml' for '--format <FORMAT>'",
+        ),
+        (
+            &["--k", "-inf"],
+            "invalid --k = -inf: expected a number > 0",
+        ),
+        (&["--gamma", "-1e-300"], "invalid --gamma = -1e-300"),
+        (
+            &["--sensation", "x,,y"],
+            "invalid --sensation \"x,,y\": an empty sensation column name",
+        ),
+        (
+            &["--reward", " "],
+            "invalid --reward \"\": an empty reward column name",
+        ),
+    ];
+    for (extra, needle) in cases {
+        let mut args = vec!["learn", "--input", "/nonexistent.csv"];
+        for (flag, value) in [("--sensation", "x"), ("--reward", "r")] {
+            if !extra.contains(&flag) {
+                args.extend([flag, value]);
+            }
+        }
+        args.extend_from_slice(extra);
+        let o = anticipate(&args);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{extra:?} succeeded");
+        assert!(stderr.contains(needle), "{extra:?}: {stderr}");
+        assert!(
+            !stderr.contains("opening the input"),
+            "{extra:?}: checked first: {stderr}"
+        );
+    }
+}

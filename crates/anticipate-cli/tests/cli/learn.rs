@@ -1341,3 +1341,39 @@ fn a_closed_stdout_is_an_error_not_a_panic() {
         "{err}"
     );
 }
+
+/// With a terminal on standard input, `learn` says it waits for rows (run under `script`,
+/// which gives it a pseudo-terminal; util-linux has it on every Linux).
+#[cfg(target_os = "linux")]
+#[test]
+fn a_terminal_on_stdin_is_told_that_learn_waits_for_rows() {
+    let command = format!(
+        "{} learn --sensation x --reward r",
+        env!("CARGO_BIN_EXE_anticipate")
+    );
+    let Ok(mut child) = Command::new("script")
+        .args(["-qec", &command, "/dev/null"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+    else {
+        panic!("`script` (util-linux) is needed to give learn a terminal");
+    };
+    // The rows, then Ctrl-D at the start of a line: the end of the terminal's input.
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(b"x,r\n1,0\n\x04")
+        .unwrap();
+    let status = wait_or_fail(&mut child, "learn on a terminal");
+    let mut out = String::new();
+    std::io::Read::read_to_string(&mut child.stdout.take().unwrap(), &mut out).unwrap();
+    assert!(status.success(), "{out}");
+    assert!(
+        out.contains("reading rows from standard input (a terminal)"),
+        "{out}"
+    );
+    assert!(out.contains("\"rows_read\": 1"), "{out}");
+}

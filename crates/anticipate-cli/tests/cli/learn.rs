@@ -351,6 +351,14 @@ fn resuming_with_other_parameters_or_columns_is_refused() {
         s,
     ]);
     assert!(!ok && err.contains("refusing to resume"), "{err}");
+    assert!(
+        err.contains("saved for columns (sensation \"x\"; reward \"reward\"; no time column)"),
+        "{err}"
+    );
+    assert!(
+        !err.contains("Columns {") && !err.contains("Some("),
+        "{err}"
+    );
     assert_eq!(
         std::fs::read(&state).unwrap(),
         before,
@@ -1376,4 +1384,20 @@ fn a_terminal_on_stdin_is_told_that_learn_waits_for_rows() {
         "{out}"
     );
     assert!(out.contains("\"rows_read\": 1"), "{out}");
+}
+
+/// `kill -9` during a save leaves `.S.tmp-<pid>`: the next save removes those of processes
+/// no longer running, and no other file.
+#[test]
+fn stale_temporaries_are_removed_on_the_next_save() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "log.csv", &log(20, false));
+    let state = dir.path().join("s.json");
+    // Pids above the kernel's limit (2^22 on Linux) cannot be running.
+    let stale = write(dir.path(), ".s.json.tmp-999999998", "{");
+    let unrelated = write(dir.path(), ".t.json.tmp-999999998", "{");
+    let (ok, _, err) = learn(&robot_args(&input, &["--state", state.to_str().unwrap()]));
+    assert!(ok, "{err}");
+    assert!(!Path::new(&stale).exists(), "the stale temporary is left");
+    assert!(Path::new(&unrelated).exists());
 }

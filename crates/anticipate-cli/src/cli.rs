@@ -48,7 +48,7 @@ pub struct LearnArgs {
     #[arg(long)]
     pub input: Option<PathBuf>,
     /// Input format; default: from the file name (.jsonl, .ndjson and .json are JSON
-    /// Lines), else csv.
+    /// Lines, .csv is CSV), else from the first line (JSON Lines if it starts with `{`).
     #[arg(long, value_enum)]
     pub format: Option<FormatArg>,
     /// Sensation column(s), comma-separated.

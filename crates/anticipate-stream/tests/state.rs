@@ -137,3 +137,66 @@ fn resuming_through_the_library_skips_the_learned_rows() {
     let v = run(&from_start, "x,r\n1,0\n").unwrap();
     assert_eq!(v["rows_total"], 4);
 }
+
+mod resume_law {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// A log of `rows` rows, some bad, with LF or CRLF endings and blank lines here and there.
+    fn log_text(rows: &[(u16, u8, bool, bool)], crlf: bool, time: bool) -> String {
+        let nl = if crlf { "\r\n" } else { "\n" };
+        let mut s = format!("{}x,r{nl}", if time { "t," } else { "" });
+        for (i, &(x, r, bad, blank)) in rows.iter().enumerate() {
+            if blank {
+                s.push_str(nl);
+            }
+            if time {
+                s.push_str(&format!("{},", i as f64 * 0.5));
+            }
+            if bad {
+                s.push_str(&format!("{x},oops{nl}"));
+            } else {
+                s.push_str(&format!("{x},{}{nl}", f64::from(r) / 255.0));
+            }
+        }
+        s
+    }
+
+    fn learn_into(state: &Path, text: &str, time: bool) -> serde_json::Value {
+        let options = Options {
+            state: Some(state.to_path_buf()),
+            skip_invalid: true,
+            columns: Columns {
+                time: time.then(|| "t".into()),
+                ..columns()
+            },
+            ..Options::new(columns())
+        };
+        run(&options, text).unwrap()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// Learning the first lines of a log, then rerunning on the whole log, leaves the
+        /// same state file, byte for byte, as learning the whole log in one go.
+        #[test]
+        fn a_prefix_then_a_rerun_equals_one_go(
+            rows in prop::collection::vec((0u16..500, any::<u8>(), prop::bool::weighted(0.1), prop::bool::weighted(0.1)), 0..60),
+            cut in 1usize..80,
+            crlf in any::<bool>(),
+            time in any::<bool>(),
+        ) {
+            let text = log_text(&rows, crlf, time);
+            let lines: Vec<&str> = text.split_inclusive('\n').collect();
+            let prefix: String = lines[..cut.min(lines.len())].concat();
+            let dir = tempfile::tempdir().unwrap();
+            let (one, two) = (dir.path().join("one.json"), dir.path().join("two.json"));
+            learn_into(&one, &text, time);
+            learn_into(&two, &prefix, time);
+            let v = learn_into(&two, &text, time);
+            prop_assert_eq!(v["rows_total"].as_u64(), Some(rows.len() as u64));
+            prop_assert_eq!(std::fs::read(&one).unwrap(), std::fs::read(&two).unwrap());
+        }
+    }
+}

@@ -1335,10 +1335,12 @@ fn skipped_rows_are_shown_a_few_then_counted() {
 #[cfg(unix)]
 #[test]
 fn a_closed_stdout_is_an_error_not_a_panic() {
-    let dir = tempfile::tempdir().unwrap();
-    let input = write(dir.path(), "log.csv", &log(50, false));
-    let mut child = spawn(&robot_args(&input, &[]));
+    let mut child = spawn(&["--sensation", "x,y", "--reward", "reward"]);
+    // The reader is gone before the rows end, so before the summary is written.
     drop(child.stdout.take());
+    let mut stdin = child.stdin.take().unwrap();
+    stdin.write_all(log(50, false).as_bytes()).unwrap();
+    drop(stdin);
     let status = wait_or_fail(&mut child, "closed stdout");
     let mut err = String::new();
     std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();

@@ -593,10 +593,11 @@ struct Core {
     line_buf: String,
 }
 
-/// Which write failed in [`Core::save`].
+/// Which write failed first in [`Core::save`], and why the state was not saved, if it was not.
 struct SaveFailure {
     what: String,
     error: std::io::Error,
+    state_unsaved: Option<String>,
 }
 
 impl Core {
@@ -608,6 +609,7 @@ impl Core {
                 failure = Some(SaveFailure {
                     what: format!("the trace {}", t.path.display()),
                     error,
+                    state_unsaved: None,
                 });
             }
             if let Some(mark) = self.state.trace.as_mut() {
@@ -620,10 +622,17 @@ impl Core {
                 remove_stale_temporaries(p);
             }
             if let Err(error) = self.state.save(p) {
-                failure.get_or_insert(SaveFailure {
-                    what: format!("the state file {}", p.display()),
-                    error,
-                });
+                let reason = Some(error.to_string());
+                match failure.as_mut() {
+                    Some(f) => f.state_unsaved = reason,
+                    None => {
+                        failure = Some(SaveFailure {
+                            what: format!("the state file {}", p.display()),
+                            error,
+                            state_unsaved: reason,
+                        })
+                    }
+                }
             }
         }
         failure.map_or(Ok(()), Err)
@@ -636,10 +645,10 @@ impl Core {
             return Saved::NoStateFile;
         };
         match self.save() {
-            Err(f) if f.what.starts_with("the state file") => Saved::Failed {
-                path,
-                reason: f.error.to_string(),
-            },
+            Err(SaveFailure {
+                state_unsaved: Some(reason),
+                ..
+            }) => Saved::Failed { path, reason },
             _ => Saved::Saved {
                 path,
                 rows: self.rows_read,

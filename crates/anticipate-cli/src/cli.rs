@@ -150,6 +150,14 @@ pub struct LearnArgs {
     /// learning another input (or this one): for the next log of the same robot.
     #[arg(long)]
     pub from_start: bool,
+    /// Also learn many rewards and punishments, each a sensation with its reward level: the
+    /// summary gains `anticipated` (`rewards` highest first, `punishments` lowest first),
+    /// the trace a column `anticipated` (how many there are).
+    #[arg(long)]
+    pub many: bool,
+    /// Capacity of the many-rewards learner (with --many): 4, 8, 16, 32 or 64 [default: 16].
+    #[arg(long, value_name = "N")]
+    pub capacity: Option<usize>,
     /// After each row, print the learned sensations as one JSON line, flushed at once; the
     /// summary is then one last line `{"summary": {...}}`.
     #[arg(long)]
@@ -556,6 +564,16 @@ impl TryFrom<LearnArgs> for session::Options {
         if args.from_start && args.state.is_none() {
             anyhow::bail!("--from-start needs --state PATH (without a state, every run starts at the first row)");
         }
+        if args.capacity.is_some() && !args.many {
+            anyhow::bail!("--capacity needs --many");
+        }
+        let many = args.many.then(|| args.capacity.unwrap_or(16));
+        if let Some(c) = many {
+            anyhow::ensure!(
+                anticipate::ManyRewardsDyn::<f64, Vec<f64>>::CAPACITIES.contains(&c),
+                "invalid --capacity = {c}: expected 4, 8, 16, 32 or 64"
+            );
+        }
         Ok(session::Options {
             input: args.input,
             format: args.format.map(Format::from),
@@ -567,6 +585,7 @@ impl TryFrom<LearnArgs> for session::Options {
             online: args.online,
             skip_invalid: args.skip_invalid,
             from_start: args.from_start,
+            many,
         })
     }
 }

@@ -19,7 +19,7 @@ pub use crate::error::{Error, Role, Saved, StateProblem};
 use crate::input::{
     short, Columns, CsvRows, Fingerprint, Format, InputError, JsonlRows, Place, Position, Row, Rows,
 };
-use anticipate::{Anticipator, Forgetting, Params};
+use anticipate::{Anticipator, Forgetting, Kind, ManyParams, ManyRewardsDyn, Params};
 use serde::{Deserialize, Serialize};
 use std::io::{BufRead, BufReader, Read, Seek, Write};
 use std::path::{Path, PathBuf};
@@ -60,6 +60,9 @@ pub struct Options {
     /// Learn the input from its first row even if the state records a position in another
     /// input (or in this one): the learner goes on from the state.
     pub from_start: bool,
+    /// Also learn many rewards and punishments ([`anticipate::ManyRewardsDyn`]) at this
+    /// capacity, with the core's default [`ManyParams`] but the learner's k.
+    pub many: Option<usize>,
 }
 
 impl Options {
@@ -78,6 +81,7 @@ impl Options {
             online: false,
             skip_invalid: false,
             from_start: false,
+            many: None,
         }
     }
 }
@@ -206,6 +210,13 @@ pub struct State {
     pub trace: Option<TraceMark>,
     /// The learner.
     pub learner: Anticipator<f64, Vec<f64>>,
+    /// The many-rewards learner, with `--many`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub many: Option<ManyRewardsDyn<f64, Vec<f64>>>,
+    /// The time stamp of the first row learned, with a time column: the origin of the
+    /// many-rewards learner's clock.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_time: Option<f64>,
 }
 
 fn state_error(path: &Path, problem: StateProblem, message: String) -> Error {
@@ -217,8 +228,15 @@ fn state_error(path: &Path, problem: StateProblem, message: String) -> Error {
 }
 
 impl State {
-    fn new(parameters: Params, columns: Columns) -> Result<State, Error> {
-        let learner = parameters.build(vec![0.0; columns.sensation.len()])?;
+    fn new(parameters: Params, columns: Columns, many: Option<usize>) -> Result<State, Error> {
+        let dim = columns.sensation.len();
+        let learner = parameters.build(vec![0.0; dim])?;
+        let many = many
+            .map(|capacity| {
+                let p = ManyParams::new().k(parameters.k);
+                ManyRewardsDyn::build(p, capacity, vec![0.0; dim])
+            })
+            .transpose()?;
         Ok(State {
             format: STATE_FORMAT.into(),
             version: STATE_VERSION,
@@ -231,12 +249,19 @@ impl State {
             input: None,
             trace: None,
             learner,
+            many,
+            first_time: None,
         })
     }
 
     /// Reads a state file, refusing one of another format or version, of other parameters
     /// or columns, or with a field out of range or contradicting another.
-    pub fn load(path: &Path, parameters: &Params, columns: &Columns) -> Result<State, Error> {
+    pub fn load(
+        path: &Path,
+        parameters: &Params,
+        columns: &Columns,
+        many: Option<usize>,
+    ) -> Result<State, Error> {
         use StateProblem::*;
         let text = std::fs::read_to_string(path)
             .map_err(|e| state_error(path, Unreadable, format!("cannot be read: {e}")))?;
@@ -293,6 +318,22 @@ impl State {
                 ),
             ));
         }
+        let saved_many = state.many.as_ref().map(|m| m.capacity());
+        if saved_many != many {
+            let say = |m: Option<usize>| match m {
+                Some(c) => format!("many rewards at capacity {c}"),
+                None => "the paper's system alone".to_string(),
+            };
+            return Err(state_error(
+                path,
+                Parameters,
+                format!(
+                    "saved with {}, given {}; refusing to resume",
+                    say(saved_many),
+                    say(many)
+                ),
+            ));
+        }
         if state.columns != *columns {
             return Err(state_error(
                 path,
@@ -333,6 +374,16 @@ impl State {
         // The learner's own fields were checked when it was read (the core's snapshot).
         if self.learner.dim() != dim || self.learner.params() != self.parameters {
             return Err("field \"learner\" is inconsistent (edited or corrupted)".into());
+        }
+        if let Some(m) = &self.many {
+            if m.dim() != dim || m.samples() != self.learner.samples() {
+                return Err(format!(
+                    "field \"many\" is inconsistent with \"learner\" ({} components, {} samples, against {dim} and {})",
+                    m.dim(),
+                    m.samples(),
+                    self.learner.samples()
+                ));
+            }
         }
         let learned = self.rows_total - self.skipped_total;
         let held = u64::from(self.pending.is_some());
@@ -537,12 +588,15 @@ fn learned_json(
 }
 
 /// The trace's header line: `t`, the sensations, `reward`, then each learned sensation.
-fn trace_header(columns: &Columns) -> String {
+fn trace_header(columns: &Columns, many: bool) -> String {
     let mut header = vec!["t".to_string()];
     header.extend(columns.sensation.iter().cloned());
     header.push("reward".into());
     for what in LEARNED_NAMES {
         header.extend(columns.sensation.iter().map(|s| format!("{what}_{s}")));
+    }
+    if many {
+        header.push("anticipated".into());
     }
     header.join(",") + "\n"
 }
@@ -714,12 +768,21 @@ impl Core {
             probe
                 .update_dt(&row.sensation, row.reward, dt)
                 .map_err(core)?;
+            if let Some(m) = s.many.as_mut() {
+                // The learner took both samples: the same checks cannot refuse them here.
+                m.update_dt(&p.sensation, p.reward, dt).map_err(core)?;
+                m.update_dt(&row.sensation, row.reward, dt).map_err(core)?;
+            }
+            s.first_time = Some(p.time);
             s.learner = probe;
             s.pending = None;
         } else {
             s.learner
                 .update_dt(&row.sensation, row.reward, dt)
                 .map_err(core)?;
+            if let Some(m) = s.many.as_mut() {
+                m.update_dt(&row.sensation, row.reward, dt).map_err(core)?;
+            }
         }
         s.last_time = row.time.or(s.last_time);
         Ok(())
@@ -749,6 +812,10 @@ impl Core {
                     push_number(b, v);
                 }
             }
+            if let Some(m) = &self.state.many {
+                b.push(',');
+                b.push_str(itoa::Buffer::new().format(m.len()));
+            }
             b.push('\n');
             t.buf.extend_from_slice(b.as_bytes());
             if t.buf.len() >= 1 << 16 {
@@ -777,6 +844,9 @@ impl Core {
                 learned.as_ref(),
                 &self.state.columns.sensation,
             ));
+            if let Some(m) = &self.state.many {
+                line.insert("anticipated".into(), m.len().into());
+            }
             out.clear();
             // Serialising a map of strings and numbers cannot fail.
             let _ = serde_json::to_writer(&mut *out, &line);
@@ -871,7 +941,7 @@ fn push_number(buf: &mut String, v: f64) {
 /// sensations (each `null` when no row was learned).
 pub fn summary(state: &State, rows_read: u64, rows_skipped: u64) -> serde_json::Value {
     let (k, rule, l) = values(&state.parameters);
-    serde_json::json!({
+    let mut out = serde_json::json!({
         "parameters": {
             "k": k,
             "gamma": rule.gamma(),
@@ -884,6 +954,50 @@ pub fn summary(state: &State, rows_read: u64, rows_skipped: u64) -> serde_json::
         "rows_total": state.rows_total,
         "skipped_total": state.skipped_total,
         "learned": learned_json(state.learned().as_ref(), &state.columns.sensation),
+    });
+    if let (Some(m), serde_json::Value::Object(o)) = (&state.many, &mut out) {
+        o.insert("anticipated".into(), anticipated_json(m, state));
+    }
+    out
+}
+
+/// The `anticipated` object of the summary: `rewards` (highest first) and `punishments`
+/// (lowest first), each entry with its sensation by column, its reward level, weight,
+/// visits, width and `last_seen` (the time stamp with a time column, else the 1-based index
+/// among the rows learned).
+fn anticipated_json(m: &ManyRewardsDyn<f64, Vec<f64>>, state: &State) -> serde_json::Value {
+    let names = &state.columns.sensation;
+    let entry = |a: &&anticipate::Anticipation<f64, Vec<f64>>| {
+        let sensation: serde_json::Map<String, serde_json::Value> = names
+            .iter()
+            .cloned()
+            .zip(a.sensation().iter().map(|&v| serde_json::json!(v)))
+            .collect();
+        let last_seen = match state.first_time {
+            Some(t0) => serde_json::json!(t0 + a.last_seen()),
+            None => serde_json::json!(a.last_seen().round() as u64 + 1),
+        };
+        serde_json::json!({
+            "sensation": sensation,
+            "reward": a.reward(),
+            "weight": a.weight(),
+            "visits": a.visits(),
+            "width": a.width(),
+            "last_seen": last_seen,
+        })
+    };
+    let p = m.params();
+    serde_json::json!({
+        "capacity": m.capacity(),
+        "parameters": {
+            "k": p.k,
+            "prominence": p.prominence,
+            "smoothing": p.smoothing,
+            "merge_widths": p.merge_widths,
+        },
+        "typical_reward": m.typical_reward(),
+        "rewards": m.ranked(Kind::Reward).iter().map(entry).collect::<Vec<_>>(),
+        "punishments": m.ranked(Kind::Punishment).iter().map(entry).collect::<Vec<_>>(),
     })
 }
 
@@ -1091,7 +1205,7 @@ fn open_trace(
         state.trace = None;
         return Ok(None);
     };
-    let header = trace_header(&options.columns);
+    let header = trace_header(&options.columns, options.many.is_some());
     let meta = std::fs::metadata(path).ok();
     let fail = |error: std::io::Error| Error::Output {
         what: format!("the trace {}", path.display()),
@@ -1178,13 +1292,13 @@ pub fn run_on(
     let parameters = options.parameters.validate()?;
     check_files(options)?;
     let loaded = match &options.state {
-        Some(p) if p.exists() => Some(State::load(p, &parameters, &options.columns)?),
+        Some(p) if p.exists() => Some(State::load(p, &parameters, &options.columns, options.many)?),
         _ => None,
     };
     let resuming = loaded.as_ref().is_some_and(|s| s.rows_total > 0);
     let mut state = match loaded {
         Some(s) => s,
-        None => State::new(parameters, options.columns.clone())?,
+        None => State::new(parameters, options.columns.clone(), options.many)?,
     };
     let mut buffered = BufReader::with_capacity(1 << 16, reader);
     let format = match options.format.or_else(|| Format::from_name(name)) {

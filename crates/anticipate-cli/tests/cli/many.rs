@@ -232,3 +232,192 @@ fn bad_flags_of_many_and_arena_are_named() {
     fails_with(&["arena", "--sensor-noise", "-1"], "invalid --sensor-noise");
     fails_with(&["arena", "--k", "0"], "invalid --k = 0");
 }
+
+/// `learn --many` on koala's trace finds what `koala --many` found on the same samples,
+/// entry for entry: the same learner, fed the same rows with durations of 1.
+#[test]
+fn learn_many_on_koalas_trace_finds_what_koala_found() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("k");
+    let o = anticipate(&[
+        "koala",
+        "--many",
+        "--boxes",
+        "60,190,320,450",
+        "--heights",
+        "1,0.5,-0.8,0.35",
+        "--no-plots",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let koala = json(&out.join("summary.json"))["anticipated"].clone();
+    let trace = out.join("trace.csv");
+    let learn_trace = dir.path().join("learn-trace.csv");
+    let o = anticipate(&[
+        "learn",
+        "--input",
+        trace.to_str().unwrap(),
+        "--sensation",
+        "S",
+        "--reward",
+        "r",
+        "--many",
+        "--trace",
+        learn_trace.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let learned: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let learned = &learned["anticipated"];
+    check_entries(learned, &["S"]);
+    assert_eq!(learned["typical_reward"], koala["typical_reward"]);
+    for list in ["rewards", "punishments"] {
+        let (a, b) = (
+            koala[list].as_array().unwrap(),
+            learned[list].as_array().unwrap(),
+        );
+        assert_eq!(a.len(), b.len(), "{list}: {koala} against {learned}");
+        for (x, y) in a.iter().zip(b) {
+            for field in ["reward", "weight", "visits", "width"] {
+                assert_eq!(x[field], y[field], "{list} {field}");
+            }
+            assert_eq!(x["sensation"]["S"], y["sensation"]["S"]);
+            // koala counts steps from 0, learn rows from 1.
+            assert_eq!(
+                x["last_seen"].as_u64().unwrap() + 1,
+                y["last_seen"].as_u64().unwrap()
+            );
+        }
+    }
+    // Three rewards and the punishment at 320 are read out.
+    let strong = |list: &str| {
+        learned[list]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|e| e["reward"].as_f64().unwrap().abs() >= 0.2)
+            .count()
+    };
+    assert_eq!(
+        (strong("rewards"), strong("punishments")),
+        (3, 1),
+        "{learned}"
+    );
+    // The trace's last column is the count of entries.
+    let text = std::fs::read_to_string(&learn_trace).unwrap();
+    assert!(text.lines().next().unwrap().ends_with(",anticipated"));
+    let last: usize = text
+        .lines()
+        .last()
+        .unwrap()
+        .rsplit(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(
+        last,
+        learned["rewards"].as_array().unwrap().len()
+            + learned["punishments"].as_array().unwrap().len()
+    );
+}
+
+/// A state saved with --many resumes only with --many at the same capacity; rerunning on the
+/// grown log gives the entries of one go.
+#[test]
+fn learn_many_resumes_and_refuses_a_change_of_learner() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = String::from("t,x,r\n");
+    // 2.5 a row, as the robot moves, at half a time unit a row.
+    for i in 0..1200 {
+        let phase = (i * 5) % 2000;
+        let x = if phase <= 1000 { phase } else { 2000 - phase } as f64 / 2.0;
+        let r = (-0.5 * ((x - 100.0) / 20.0).powi(2)).exp()
+            - (-0.5 * ((x - 350.0) / 20.0).powi(2)).exp();
+        text.push_str(&format!("{},{x},{r}\n", i as f64 * 0.5));
+    }
+    let cut = text.match_indices('\n').nth(500).unwrap().0 + 1;
+    let log = dir.path().join("log.csv");
+    std::fs::write(&log, &text[..cut]).unwrap();
+    let state = dir.path().join("s.json");
+    let args = |extra: &[&str]| {
+        let mut a = vec![
+            "learn",
+            "--input",
+            log.to_str().unwrap(),
+            "--sensation",
+            "x",
+            "--reward",
+            "r",
+            "--time",
+            "t",
+            "--state",
+            state.to_str().unwrap(),
+        ];
+        a.extend_from_slice(extra);
+        a.iter().map(|s| s.to_string()).collect::<Vec<_>>()
+    };
+    let run = |extra: &[&str]| {
+        let a = args(extra);
+        let refs: Vec<&str> = a.iter().map(|s| s.as_str()).collect();
+        anticipate(&refs)
+    };
+    assert!(run(&["--many"]).status.success());
+    std::fs::write(&log, &text).unwrap();
+    for (extra, needle) in [
+        (&[][..], "saved with many rewards at capacity 16"),
+        (
+            &["--many", "--capacity", "8"][..],
+            "given many rewards at capacity 8",
+        ),
+    ] {
+        let o = run(extra);
+        assert!(!o.status.success());
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains(needle),
+            "{extra:?}"
+        );
+    }
+    let o = run(&["--many"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let resumed: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(resumed["resumed_after"], 500);
+    let once = dir.path().join("once.json");
+    let o = anticipate(&[
+        "learn",
+        "--input",
+        log.to_str().unwrap(),
+        "--sensation",
+        "x",
+        "--reward",
+        "r",
+        "--time",
+        "t",
+        "--many",
+        "--state",
+        once.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let one: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(resumed["anticipated"], one["anticipated"]);
+    // The entries are dated by the log's own time stamps.
+    let reward = &one["anticipated"]["rewards"][0];
+    assert!((reward["sensation"]["x"].as_f64().unwrap() - 100.0).abs() < 5.0);
+    let t = reward["last_seen"].as_f64().unwrap();
+    assert!(t > 0.0 && t <= 599.5 && (t * 2.0).fract() == 0.0, "{t}");
+}
+
+#[test]
+fn learn_many_flags_are_named() {
+    for (args, needle) in [
+        (&["--capacity", "8"][..], "--capacity needs --many"),
+        (&["--many", "--capacity", "5"][..], "invalid --capacity = 5"),
+    ] {
+        let mut all = vec!["learn", "--sensation", "x", "--reward", "r"];
+        all.extend_from_slice(args);
+        let o = anticipate(&all);
+        assert!(!o.status.success(), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}

@@ -1,7 +1,7 @@
 //! `anticipate compare`: a small seeded run whose outputs parse and whose read-outs fall in
 //! the ranges docs/comparison.md measured.
 
-use anticipate_experiments::compare::{run, run_one, tasks, Options, Setting};
+use anticipate_experiments::compare::{run, run_one, tasks, Options, Setting, Task};
 
 /// On the robot (D = 1), every method at a good setting finds both boxes from one pass over
 /// each; the full run (docs/compare/compare.md) measured at most 7.5 of error for the
@@ -57,7 +57,7 @@ fn ours_finds_two_of_the_four_rewards_of_a_corridor() {
     let r = run_one(corridor, &Setting::anticipate(40.0, 0.9), 1, 4000).unwrap();
     let m = r.result.unwrap();
     assert!(
-        (m.readout[0] - 60.0).abs() < 5.0 && (m.readout[1] - 320.0).abs() < 5.0,
+        (m.readout[0].at[0] - 60.0).abs() < 5.0 && (m.readout[1].at[0] - 320.0).abs() < 5.0,
         "{:?}",
         m.readout
     );
@@ -82,7 +82,8 @@ fn ours_finds_two_of_the_four_rewards_of_a_corridor() {
 #[test]
 fn memory_grows_as_the_representations_say() {
     let t = tasks(6);
-    let (d1, d6) = (&t[0], &t[6]);
+    let (d1, d6) = (&t[0], &Task::Robot { noise: 5 });
+    assert!(t.contains(d6));
     assert_eq!(d6.dims(), 6);
     let ours = |task| {
         run_one(task, &Setting::anticipate(400.0, 0.9), 1, 200)
@@ -133,13 +134,22 @@ fn a_quick_run_is_deterministic() {
         std::fs::read_to_string(path).unwrap()
     };
     let (a, b) = (csv("a.csv"), csv("b.csv"));
-    // Everything but the timings is a function of the seeds.
+    // Everything but the timings (column ns_per_update) is a function of the seeds.
     let strip = |csv: &str| {
         csv.lines()
-            .map(|l| l.rsplitn(3, ',').nth(2).unwrap_or(l).to_string())
+            .map(|l| {
+                let mut f: Vec<&str> = l.split(',').collect();
+                f.remove(10);
+                f.join(",")
+            })
             .collect::<Vec<_>>()
     };
-    assert_eq!(a.lines().count(), 1 + 3 * 6 * 2);
+    assert_eq!(
+        a.lines().next().unwrap().split(',').nth(10),
+        Some("ns_per_update")
+    );
+    // robot, corridor-4, corridor-7, arena, robot+1; 7 quick settings; 2 seeds.
+    assert_eq!(a.lines().count(), 1 + 5 * 7 * 2);
     assert_eq!(strip(&a), strip(&b));
 }
 
@@ -163,8 +173,49 @@ fn summaries_group_runs_by_task_and_setting_whatever_their_order() {
     };
     let mut a: Vec<_> = c.summaries().iter().map(key).collect();
     let mut b: Vec<_> = shuffled.summaries().iter().map(key).collect();
-    assert_eq!(a.len(), 2 * 6, "2 tasks × 6 quick settings");
+    assert_eq!(a.len(), 3 * 7, "3 tasks × 7 quick settings");
     a.sort();
     b.sort();
     assert_eq!(a, b);
+}
+
+/// Issue 10's target on the corridor of four: `many` (the defaults, capacity 16) finds all
+/// four bumps, each within 15 with a level of at least half its height, and reads out
+/// nothing else, in 10/10 seeds, from 2000 samples (five passes over the corridor).
+#[test]
+fn many_finds_all_four_rewards_of_the_corridor_in_every_seed() {
+    let many = Setting::Many(anticipate::ManyParams::new());
+    for seed in 1..=10 {
+        let m = run_one(&Task::Corridor, &many, seed, 2000)
+            .unwrap()
+            .result
+            .unwrap();
+        assert!(m.error <= 15.0 && m.spurious == 0, "seed {seed}: {m:?}");
+        assert_eq!(m.readout.len(), 4, "seed {seed}: {:?}", m.readout);
+    }
+}
+
+/// In the arena, the paper's system is read out by the points its per-component extremes
+/// name. Its desired extremes pair the coordinates of the desired sensation's extremes,
+/// which no reward needs to share: on seed 1 at least one named point is farther than 20
+/// from both rewards, while `many` finds both rewards and both punishments within 20.
+#[test]
+fn per_component_extremes_name_points_that_are_no_reward_in_the_arena() {
+    let arena = Task::Arena { noise: 0 };
+    let ours = run_one(&arena, &Setting::anticipate(400.0, 0.9), 1, 4000)
+        .unwrap()
+        .result
+        .unwrap();
+    assert!(ours.spurious >= 1, "{:?}", ours.readout);
+    let many = run_one(
+        &arena,
+        &Setting::Many(anticipate::ManyParams::new()),
+        1,
+        4000,
+    )
+    .unwrap()
+    .result
+    .unwrap();
+    assert!(many.error <= 20.0 && many.spurious == 0, "{many:?}");
+    assert!(many.closest_pass <= 20.0, "{}", many.closest_pass);
 }

@@ -1,11 +1,12 @@
 //! The harness: every setting on every task and seed, on the same seeded streams, and the
 //! aggregates over the seeds.
 
-use super::learner::{build, TooBig};
-use super::readout::score;
-use super::{settings, tasks, Setting, Task, EVERY, TOLERANCE};
+use super::learner::{build, TooBig, View};
+use super::readout::{score, Found};
+use super::task::Target;
+use super::{settings, tasks, Setting, Task, EVERY};
 use crate::error::{Error, Result};
-use anticipate_sim::Koala;
+use anticipate_sim::{Arena, Koala};
 use rand::{Rng, SeedableRng};
 use std::time::Instant;
 
@@ -28,7 +29,8 @@ pub struct Options {
 
 impl Options {
     /// Seeds `1..=seeds` (at least 1) of every task and setting, `budget` samples per run
-    /// (at least [`EVERY`]), tasks up to `max_dims` sensation dimensions (1 to 8); one
+    /// (at least [`EVERY`]; the arena's runs take [`super::task::ARENA_BUDGET_FACTOR`] times
+    /// more), tasks up to `max_dims` sensation dimensions (1 to 8); one
     /// setting per method if `quick`.
     pub fn new(seeds: u64, budget: usize, max_dims: usize, quick: bool) -> Result<Options> {
         let bad = |name, value: String, expected: String| {
@@ -79,21 +81,125 @@ pub struct Measured {
     /// Spurious read-outs at the end.
     pub spurious: usize,
     /// The read-out at the end.
-    pub readout: Vec<f64>,
-    /// Error at each read-out, every [`EVERY`] samples.
+    pub readout: Vec<Found>,
+    /// Error at each read-out, every [`Task::every`] samples.
     pub curve: Vec<f64>,
     /// Bytes of learned state.
     pub bytes: usize,
     /// Nanoseconds per update (wall clock, read-outs excluded).
     pub ns_per_update: f64,
+    /// How close the robot came to the bump it came least close to (true positions): the
+    /// walk's chance to present every bump.
+    pub closest_pass: f64,
 }
 
-/// Runs one setting on one task for `budget` samples.
+/// The samples a run learns from, the same for every setting: sensations (informative,
+/// then noise), the actions between them, the rewards, the true bumps.
+#[derive(Clone, Debug)]
+pub struct Stream {
+    /// Sensations, `budget + 1` of them.
+    pub xs: Vec<Vec<f64>>,
+    /// The action from each sensation to the next.
+    pub actions: Vec<usize>,
+    /// The reward received at each sensation.
+    pub rewards: Vec<f64>,
+    /// The true rewards and punishments.
+    pub targets: Vec<Target>,
+    /// The sensations' range (every dimension).
+    pub range: (f64, f64),
+    /// See [`Measured::closest_pass`].
+    pub closest_pass: f64,
+}
+
+/// The stream of a task and seed, `samples + 1` long.
+pub fn stream(task: &Task, seed: u64, samples: usize) -> Result<Stream> {
+    let targets = task.targets(seed);
+    let (informative, range, rewards, positions): (Vec<Vec<f64>>, _, Vec<f64>, Vec<Vec<f64>>) =
+        if task.is_arena() {
+            let params = task.arena(seed);
+            let range = (0.0, params.size);
+            let samples: Vec<_> = Arena::new(params, seed)?.take(samples + 1).collect();
+            (
+                samples.iter().map(|s| s.sensation.clone()).collect(),
+                range,
+                samples.iter().map(|s| s.reward).collect(),
+                samples.iter().map(|s| s.position.to_vec()).collect(),
+            )
+        } else {
+            let sim = task.sim(seed);
+            let range = sim.range;
+            let samples: Vec<_> = Koala::new(sim, seed)?.take(samples + 1).collect();
+            (
+                samples.iter().map(|s| vec![s.sensation]).collect(),
+                range,
+                samples.iter().map(|s| s.reward).collect(),
+                samples.iter().map(|s| vec![s.position]).collect(),
+            )
+        };
+    // The extra dimensions: uniform noise, from a generator of their own.
+    let mut noise = rand_pcg::Pcg64::seed_from_u64(seed ^ NOISE_STREAM);
+    let xs = informative
+        .into_iter()
+        .map(|mut x| {
+            x.extend((0..task.noise()).map(|_| noise.random_range(range.0..range.1)));
+            x
+        })
+        .collect();
+    let actions = positions
+        .windows(2)
+        .map(|w| match (w[0].as_slice(), w[1].as_slice()) {
+            ([a], [b]) => usize::from(b > a),
+            // East, north, west, south: the step's larger component.
+            ([ax, ay], [bx, by]) => {
+                let (dx, dy) = (bx - ax, by - ay);
+                if dx.abs() >= dy.abs() {
+                    if dx >= 0.0 {
+                        0
+                    } else {
+                        2
+                    }
+                } else if dy >= 0.0 {
+                    1
+                } else {
+                    3
+                }
+            }
+            _ => unreachable!("positions are 1-D or 2-D"),
+        })
+        .collect();
+    let closest_pass = targets
+        .iter()
+        .map(|t| {
+            positions
+                .iter()
+                .map(|p| {
+                    p.iter()
+                        .zip(&t.at)
+                        .map(|(a, b)| (a - b) * (a - b))
+                        .sum::<f64>()
+                        .sqrt()
+                })
+                .fold(f64::INFINITY, f64::min)
+        })
+        .fold(0.0, f64::max);
+    Ok(Stream {
+        xs,
+        actions,
+        rewards,
+        targets,
+        range,
+        closest_pass,
+    })
+}
+
+/// Runs one setting on one task for `budget` samples ([`Task::budget`] of it: more in the
+/// arena).
 pub fn run_one(task: &Task, setting: &Setting, seed: u64, budget: usize) -> Result<Run> {
-    let (sim, dims) = (task.sim(), task.dims());
-    let range = sim.range;
+    let budget = task.budget(budget);
+    let s = stream(task, seed, budget)?;
+    let (dims, range) = (task.dims(), s.range);
     let shift = rand_pcg::Pcg64::seed_from_u64(seed ^ SHIFT_STREAM).random::<f64>();
-    let mut learner = match build(setting, dims, range, shift)? {
+    let mut learner = match build(setting, dims, range, shift, task.actions())? {
         Ok(l) => l,
         Err(too_big) => {
             return Ok(Run {
@@ -104,24 +210,13 @@ pub fn run_one(task: &Task, setting: &Setting, seed: u64, budget: usize) -> Resu
             })
         }
     };
-    let boxes = sim.boxes.clone();
-    let samples: Vec<_> = Koala::new(sim, seed)?.take(budget + 1).collect();
-    // The extra dimensions: uniform noise, from a generator of their own.
-    let mut noise = rand_pcg::Pcg64::seed_from_u64(seed ^ NOISE_STREAM);
-    let xs: Vec<Vec<f64>> = samples
-        .iter()
-        .map(|s| {
-            let mut x = vec![s.sensation];
-            x.extend((1..dims).map(|_| noise.random_range(range.0..range.1)));
-            x
-        })
-        .collect();
     let mut probe_rng = rand_pcg::Pcg64::seed_from_u64(PROBE_SEED);
-    let probes: Vec<Vec<f64>> = (0..if dims > 1 { PROBES } else { 1 })
+    let informative = task.informative();
+    let probes: Vec<Vec<f64>> = (0..if task.noise() > 0 { PROBES } else { 1 })
         .map(|_| {
             (0..dims)
                 .map(|d| {
-                    if d == 0 {
+                    if d < informative {
                         0.0
                     } else {
                         probe_rng.random_range(range.0..range.1)
@@ -130,31 +225,33 @@ pub fn run_one(task: &Task, setting: &Setting, seed: u64, budget: usize) -> Resu
                 .collect()
         })
         .collect();
-    let span = range.1 - range.0;
-    let actions: Vec<usize> = samples
-        .windows(2)
-        .map(|w| usize::from(w[1].position > w[0].position))
-        .collect();
+    let view = View {
+        probes: &probes,
+        range,
+        informative,
+    };
+    let (span, tolerance, every) = (range.1 - range.0, task.tolerance(), task.every());
+    let span = span * (informative as f64).sqrt();
     let (mut curve, mut first, mut update_ns) = (Vec::new(), None, 0u128);
     let mut t = 0;
     while t < budget {
         // Updates are timed by blocks between read-outs, so the clock's cost is negligible.
-        let end = ((t / EVERY + 1) * EVERY).min(budget);
+        let end = ((t / every + 1) * every).min(budget);
         let start = Instant::now();
         for i in t..end {
-            learner.transition(&xs[i], actions[i], samples[i].reward, &xs[i + 1]);
+            learner.transition(&s.xs[i], s.actions[i], s.rewards[i], &s.xs[i + 1]);
         }
         update_ns += start.elapsed().as_nanos();
         t = end;
-        let r = learner.readout(&probes, range);
-        let (error, spurious) = score(&r, &boxes, span);
+        let r = learner.readout(&view);
+        let (error, spurious) = score(&r, &s.targets, tolerance, span);
         curve.push(error);
-        if first.is_none() && error <= TOLERANCE && spurious == 0 {
+        if first.is_none() && error <= tolerance && spurious == 0 {
             first = Some(t);
         }
     }
-    let readout = learner.readout(&probes, range);
-    let (error, spurious) = score(&readout, &boxes, span);
+    let readout = learner.readout(&view);
+    let (error, spurious) = score(&readout, &s.targets, tolerance, span);
     Ok(Run {
         task: *task,
         setting: setting.clone(),
@@ -167,6 +264,7 @@ pub fn run_one(task: &Task, setting: &Setting, seed: u64, budget: usize) -> Resu
             curve,
             bytes: learner.bytes(),
             ns_per_update: update_ns as f64 / budget as f64,
+            closest_pass: s.closest_pass,
         }),
     })
 }

@@ -2,10 +2,13 @@
 //! approximation methods it argues against, on the same seeded streams (issue 5).
 //!
 //! Every method sees the same transitions (x_t, a_t, r_t, x_{t+1}) and is read out from its
-//! own representation: ours by its desired extremes along the informative dimension; value
-//! and reward maps by their local maxima along that dimension, averaged over the others.
-//! A read-out *anticipates* the rewards when every bump has a read-out within [`TOLERANCE`]
-//! and no read-out is farther than that from every bump.
+//! own representation over the informative dimensions (1 on the corridors, 2 in the arena):
+//! the paper's system by the points its desired (and avoided) extremes name; `many` by its
+//! entries of at least [`readout::LEVEL_FLOOR`] in |reward|; value and reward maps by their
+//! prominent local maxima (and minima), averaged over the other dimensions. A read-out
+//! *anticipates* the rewards when every bump has a read-out of its kind within the task's
+//! tolerance ([`TOLERANCE`] on the corridors, 20 in the arena) and no read-out is farther
+//! than that from every bump of its kind.
 //!
 //! [`Options`] (checked) → [`run`] → a [`Comparison`] (every [`Run`] of every [`Task`] and
 //! [`Setting`]) → [`Comparison::write`] (compare.csv, compare.md, the figures).
@@ -16,7 +19,7 @@
 //! // One seed, 100 samples, D = 1, one setting per method.
 //! let options = Options::new(1, 100, 1, true)?;
 //! let comparison = compare::run(&options, |_, _| {})?;
-//! assert_eq!(comparison.runs.len(), 2 * 6, "2 tasks × 6 methods");
+//! assert_eq!(comparison.runs.len(), 3 * 7, "3 tasks × 7 methods");
 //! let dir = tempfile::tempdir().unwrap();
 //! comparison.write(dir.path())?;
 //! assert!(dir.path().join("compare.csv").is_file());
@@ -29,19 +32,20 @@
 
 mod harness;
 mod learner;
+mod map;
 pub mod readout;
 mod report;
 pub mod setting;
 pub mod task;
 
-pub use harness::{run, run_one, Comparison, Measured, Options, Run, Summary};
+pub use harness::{run, run_one, stream, Comparison, Measured, Options, Run, Stream, Summary};
 pub use learner::TooBig;
-pub use readout::{peaks, score};
+pub use readout::{peaks, peaks2, score, Found};
 pub use report::bytes;
 pub use setting::{settings, Method, Setting};
-pub use task::{tasks, Task};
+pub use task::{tasks, Target, Task};
 
-/// How close a read-out must be to a bump, in S units.
+/// How close a read-out must be to a bump on the corridors, in S units.
 pub const TOLERANCE: f64 = 15.0;
 /// Read-outs are taken every this many samples.
 pub const EVERY: usize = 100;

@@ -1,15 +1,19 @@
 //! The report: compare.csv (one row per run), compare.md (the best setting of each method
 //! per task, then every setting) and the figures.
 
-use super::{Comparison, Method, Setting, Summary, Task, EVERY, MAX_ENTRIES, TOLERANCE};
+use super::map::ArenaMap;
+use super::readout::Found;
+use super::{Comparison, Method, Setting, Summary, Task, MAX_ENTRIES};
 use crate::error::{Error, Result};
 use crate::plot::{Chart, Mark, Series, Stroke, BLUE, GREEN, GREY, ORANGE, RED};
 use crate::table::CsvFile;
+use anticipate::{Kind, ManyParams};
+use anticipate_sim::Arena;
 use std::fmt::Write as _;
 use std::path::Path;
 
 /// The columns of compare.csv.
-const HEADER: [&str; 12] = [
+const HEADER: [&str; 13] = [
     "task",
     "dims",
     "method",
@@ -22,7 +26,24 @@ const HEADER: [&str; 12] = [
     "bytes",
     "ns_per_update",
     "needs_bytes",
+    "closest_pass",
 ];
+
+/// A read-out as written in compare.csv: its coordinates joined by `:`, a punishment
+/// prefixed by `p`, the level after `@` for the learners that have one (`60.0`,
+/// `110.0:390.0@0.98`, `p380.0:400.0@-0.95`).
+pub fn format_found(f: &Found) -> String {
+    let at: Vec<String> = f.at.iter().map(|v| format!("{v:.1}")).collect();
+    let mut s = String::new();
+    if f.kind == Kind::Punishment {
+        s.push('p');
+    }
+    s.push_str(&at.join(":"));
+    if let Some(l) = f.level {
+        let _ = write!(s, "@{l:.2}");
+    }
+    s
+}
 
 impl Comparison {
     /// Writes compare.csv, compare.md and the figures (PNG and SVG) into `dir`, created if
@@ -35,7 +56,53 @@ impl Comparison {
         for (stem, chart) in self.charts() {
             chart.save(dir, &stem)?;
         }
+        if let Some(map) = self.arena_map()? {
+            map.save(dir, "arena-map")?;
+        }
         Ok(())
+    }
+
+    /// The arena's map for seed 1: the walk, the bumps, and the read-outs at the end of
+    /// `many` (its defaults) and of the paper's system (its best setting on the arena).
+    fn arena_map(&self) -> Result<Option<ArenaMap>> {
+        let (task, seed) = (Task::Arena { noise: 0 }, 1);
+        let best = self.best();
+        let ours = best
+            .iter()
+            .find(|b| b.task == task && b.setting.method() == Method::Anticipate)
+            .map(|b| b.setting.clone());
+        let (mut readouts, mut names) = (Vec::new(), Vec::new());
+        for (label, setting) in [
+            ("many", Some(Setting::Many(ManyParams::new()))),
+            ("paper's system", ours),
+        ] {
+            let Some(setting) = setting else { continue };
+            let run = self
+                .runs
+                .iter()
+                .find(|r| r.task == task && r.seed == seed && r.setting == setting);
+            if let Some(Ok(m)) = run.map(|r| &r.result) {
+                names.push(format!("{label} ({setting})"));
+                readouts.push((label.to_string(), setting.method(), m.readout.clone()));
+            }
+        }
+        if readouts.is_empty() {
+            return Ok(None);
+        }
+        let budget = task.budget(self.budget);
+        let size = task.arena(seed).size;
+        let walk = Arena::new(task.arena(seed), seed)?;
+        Ok(Some(ArenaMap {
+            title: format!(
+                "arena, seed {seed}, after {budget} samples: {}",
+                names.join(", ")
+            ),
+            path: walk.take(budget).map(|x| x.position).collect(),
+            targets: task.targets(seed),
+            tolerance: task.tolerance(),
+            size,
+            readouts,
+        }))
     }
 
     /// Writes one CSV row per run into `path`.
@@ -49,8 +116,7 @@ impl Comparison {
             csv.field(r.seed)?;
             match &r.result {
                 Ok(m) => {
-                    let readout: Vec<String> =
-                        m.readout.iter().map(|v| format!("{v:.1}")).collect();
+                    let readout: Vec<String> = m.readout.iter().map(format_found).collect();
                     csv.field(
                         m.samples_to_anticipate
                             .map_or(String::new(), |v| v.to_string()),
@@ -61,12 +127,14 @@ impl Comparison {
                     csv.field(m.bytes)?;
                     csv.field(format_args!("{:.1}", m.ns_per_update))?;
                     csv.field("")?;
+                    csv.field(format_args!("{:.1}", m.closest_pass))?;
                 }
                 Err(t) => {
                     for _ in 0..6 {
                         csv.field("")?;
                     }
                     csv.field(format_args!("{:.0}", t.bytes))?;
+                    csv.field("")?;
                 }
             }
             csv.end_record()?;
@@ -109,8 +177,14 @@ impl Comparison {
         let mut s = String::new();
         let _ = writeln!(
             s,
-            "Seeds 1–{}, {} samples per run; read-outs every {EVERY} samples; anticipated = every bump within {TOLERANCE} and no spurious read-out.\n",
-            self.seeds, self.budget
+            "Seeds 1–{}, {} samples per run on the corridors ({} in the arena); read-outs every {} samples ({} in the arena); anticipated = every bump with a read-out of its kind within {} ({} in the arena) and no spurious read-out.\n",
+            self.seeds,
+            self.budget,
+            Task::Arena { noise: 0 }.budget(self.budget),
+            Task::Robot { noise: 0 }.every(),
+            Task::Arena { noise: 0 }.every(),
+            Task::Robot { noise: 0 }.tolerance(),
+            Task::Arena { noise: 0 }.tolerance(),
         );
         let _ = writeln!(s, "### Best setting of each method, per task\n");
         let _ = writeln!(s, "| task | D | method | setting | seeds anticipated | median samples to anticipate | error at end, mean / max | spurious | bytes | ns/update |");
@@ -130,18 +204,23 @@ impl Comparison {
     /// The figures, each with its file stem: error against samples on each D = 1 task, and
     /// memory against D.
     pub fn charts(&self) -> Vec<(String, Chart)> {
-        let colors = [
-            BLUE,
-            RED,
-            GREEN,
-            ORANGE,
-            GREY,
-            plotters::style::RGBColor(148, 103, 189),
-        ];
-        let color = |m: Method| colors[Method::ALL.iter().position(|x| *x == m).unwrap_or(0)];
         let best = self.best();
         let mut out = Vec::new();
-        for task in [Task::Robot { noise: 0 }, Task::Corridor] {
+        let present: Vec<Task> = {
+            let mut t: Vec<Task> = Vec::new();
+            for r in &self.runs {
+                if !t.contains(&r.task) {
+                    t.push(r.task);
+                }
+            }
+            t
+        };
+        for task in present
+            .iter()
+            .copied()
+            .filter(|t| t.noise() == 0 || *t == Task::Arena { noise: 2 })
+        {
+            let (every, budget) = (task.every(), task.budget(self.budget));
             let series: Vec<Series> = best
                 .iter()
                 .filter(|b| b.task == task)
@@ -151,26 +230,24 @@ impl Comparison {
                         .curve
                         .iter()
                         .enumerate()
-                        .map(|(i, e)| (((i + 1) * EVERY).min(self.budget) as f64, *e))
+                        .map(|(i, e)| (((i + 1) * every).min(budget) as f64, *e))
                         .collect(),
-                    stroke: if b.setting.method() == Method::Anticipate {
-                        Stroke::Solid
-                    } else {
-                        Stroke::Dashed
-                    },
+                    stroke: stroke(b.setting.method()),
                     color: color(b.setting.method()),
                 })
                 .collect();
+            let tolerance = task.tolerance();
             out.push((
                 format!("error-vs-samples-{task}"),
                 Chart {
                     title: format!("{task}: location error of each method's read-out (best setting, mean of {} seeds)", self.seeds),
                     x_label: "samples".into(),
-                    y_label: "worst distance from a reward to its read-out".into(),
-                    x_range: (0.0, self.budget as f64),
-                    y_range: (0.0, 400.0),
+                    y_label: "worst distance from a bump to its read-out".into(),
+                    x_range: (0.0, budget as f64),
+                    // Room above the data (errors are capped at the span: no read-out) for the legend.
+                    y_range: (0.0, if task.is_arena() { 1100.0 } else { 800.0 }),
                     series,
-                    marks: vec![Mark { at: TOLERANCE, label: format!("tolerance {TOLERANCE}"), horizontal: true }],
+                    marks: vec![Mark { at: tolerance, label: format!("tolerance {tolerance}"), horizontal: true }],
                 },
             ));
         }
@@ -179,6 +256,7 @@ impl Comparison {
         let mut series = Vec::new();
         for setting in [
             Setting::anticipate(400.0, 0.9),
+            Setting::Many(ManyParams::new()),
             Setting::TdReward {
                 bins: 25,
                 alpha: 0.5,
@@ -230,7 +308,7 @@ impl Comparison {
                 title: "Learned state against sensation dimensions (robot + D−1 noise dimensions)"
                     .into(),
                 x_label: "sensation dimensions D".into(),
-                y_label: "log10(bytes of learned state)".into(),
+                y_label: "bytes of learned state, log10 (3 = 1 kB, 6 = 1 MB, 9 = 1 GB)".into(),
                 x_range: (0.8, max_d + 0.2),
                 y_range: (0.0, top * 1.25),
                 series,
@@ -242,6 +320,28 @@ impl Comparison {
             },
         ));
         out
+    }
+}
+
+/// A method's colour, the same in every figure (matplotlib's tab10 order).
+pub(crate) fn color(m: Method) -> plotters::style::RGBColor {
+    match m {
+        Method::Anticipate => BLUE,
+        Method::TdReward => RED,
+        Method::TdValue => GREEN,
+        Method::QLearning => ORANGE,
+        Method::Tiles => GREY,
+        Method::Doya => plotters::style::RGBColor(148, 103, 189),
+        Method::Many => plotters::style::RGBColor(0, 0, 0),
+    }
+}
+
+/// Ours solid, the baselines dashed.
+fn stroke(m: Method) -> Stroke {
+    if matches!(m, Method::Anticipate | Method::Many) {
+        Stroke::Solid
+    } else {
+        Stroke::Dashed
     }
 }
 

@@ -2,7 +2,7 @@
 //! grid).
 
 use crate::values::Values;
-use anticipate::{Forgetting, Params};
+use anticipate::{Forgetting, ManyParams, Params};
 use std::fmt;
 
 /// A method under comparison.
@@ -20,17 +20,24 @@ pub enum Method {
     Tiles,
     /// Doya's continuous TD on a normalized Gaussian network.
     Doya,
+    /// Many rewards and punishments (`anticipate::ManyRewards`, capacity [`CAPACITY`]):
+    /// successive desired and avoided detections, the paper's Fig. 12 (issue 10).
+    Many,
 }
+
+/// Capacity of the [`Method::Many`] learner: issue 10's default.
+pub const CAPACITY: usize = 16;
 
 impl Method {
     /// Every method, in the order of the tables (and of the figures' colours).
-    pub const ALL: [Method; 6] = [
+    pub const ALL: [Method; 7] = [
         Method::Anticipate,
         Method::TdReward,
         Method::TdValue,
         Method::QLearning,
         Method::Tiles,
         Method::Doya,
+        Method::Many,
     ];
 
     /// Its name in the tables.
@@ -42,6 +49,7 @@ impl Method {
             Method::QLearning => "q-learning",
             Method::Tiles => "tile-coding",
             Method::Doya => "doya",
+            Method::Many => "many",
         }
     }
 }
@@ -92,6 +100,8 @@ pub enum Setting {
         /// τ.
         tau: f64,
     },
+    /// Many rewards and punishments with these parameters, capacity [`CAPACITY`].
+    Many(ManyParams),
 }
 
 impl Setting {
@@ -114,6 +124,7 @@ impl Setting {
             Setting::QLearning { .. } => Method::QLearning,
             Setting::Tiles { .. } => Method::Tiles,
             Setting::Doya { .. } => Method::Doya,
+            Setting::Many(_) => Method::Many,
         }
     }
 }
@@ -131,11 +142,21 @@ impl fmt::Display for Setting {
             | Setting::QLearning { bins, alpha } => write!(f, "B={bins} α={alpha}"),
             Setting::Tiles { tilings, tiles } => write!(f, "{tilings}×{tiles} tiles"),
             Setting::Doya { centers, tau } => write!(f, "M={centers} τ={tau}"),
+            Setting::Many(p) => write!(
+                f,
+                "N={CAPACITY} k={} p={} γs={}",
+                p.k, p.prominence, p.smoothing
+            ),
         }
     }
 }
 
-/// Every setting of every method (the sensitivity grid); one per method if `quick`.
+/// The prominences of the [`Method::Many`] grid, around its default 0.1; the other
+/// parameters stay at their defaults.
+pub const MANY_PROMINENCES: [f64; 3] = [0.05, 0.1, 0.2];
+
+/// Every setting of every method (the sensitivity grid); one per method if `quick` (the
+/// defaults for [`Method::Many`]).
 pub fn settings(quick: bool) -> Vec<Setting> {
     let mut out = Vec::new();
     let (ks, gammas): (&[f64], &[f64]) = if quick {
@@ -147,6 +168,14 @@ pub fn settings(quick: bool) -> Vec<Setting> {
         for &gamma in gammas {
             out.push(Setting::anticipate(k, gamma));
         }
+    }
+    let prominences = if quick {
+        vec![ManyParams::new().prominence]
+    } else {
+        MANY_PROMINENCES.to_vec()
+    };
+    for p in prominences {
+        out.push(Setting::Many(ManyParams::new().prominence(p)));
     }
     let bins: &[usize] = if quick { &[25] } else { &[10, 25, 50, 100] };
     let alphas: &[f64] = if quick { &[0.5] } else { &[0.1, 0.5] };

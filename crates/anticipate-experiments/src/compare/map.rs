@@ -11,6 +11,19 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
+/// Registers the embedded font for the figures drawn here.
+pub(crate) fn register_font() {
+    static FONT: std::sync::OnceLock<()> = std::sync::OnceLock::new();
+    FONT.get_or_init(|| {
+        // The bytes are a valid TrueType font shipped by the `dejavu` crate.
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            dejavu::sans::regular(),
+        );
+    });
+}
+
 /// Draws a legend's sample at a pixel of an area.
 type Sample<'a, DB> = &'a dyn Fn(&DrawingArea<DB, Shift>, (i32, i32)) -> Result<(), String>;
 
@@ -29,15 +42,7 @@ pub(crate) struct ArenaMap {
 impl ArenaMap {
     /// Writes `<dir>/<stem>.png` and `.svg`.
     pub(crate) fn save(&self, dir: &Path, stem: &str) -> Result<()> {
-        static FONT: std::sync::OnceLock<()> = std::sync::OnceLock::new();
-        FONT.get_or_init(|| {
-            // The bytes are a valid TrueType font shipped by the `dejavu` crate.
-            let _ = plotters::style::register_font(
-                "sans-serif",
-                FontStyle::Normal,
-                dejavu::sans::regular(),
-            );
-        });
+        register_font();
         let size = (1160, 800);
         let png = dir.join(format!("{stem}.png"));
         let svg = dir.join(format!("{stem}.svg"));

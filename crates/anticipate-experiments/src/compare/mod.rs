@@ -33,6 +33,7 @@
 mod harness;
 mod learner;
 mod map;
+mod memory;
 pub mod readout;
 mod report;
 pub mod setting;

@@ -2,6 +2,7 @@
 //! per task, then every setting) and the figures.
 
 use super::map::ArenaMap;
+use super::memory::{Line, MemoryChart};
 use super::readout::Found;
 use super::{Comparison, Method, Setting, Summary, Task, MAX_ENTRIES};
 use crate::error::{Error, Result};
@@ -13,7 +14,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 /// The columns of compare.csv.
-const HEADER: [&str; 13] = [
+const HEADER: [&str; 14] = [
     "task",
     "dims",
     "method",
@@ -27,10 +28,12 @@ const HEADER: [&str; 13] = [
     "ns_per_update",
     "needs_bytes",
     "closest_pass",
+    "targets",
 ];
 
 /// A read-out as written in compare.csv: its coordinates joined by `:`, a punishment
-/// prefixed by `p`, the level after `@` for the learners that have one (`60.0`,
+/// prefixed by `p`, the level after `@` for the learners that have one (and the height of
+/// a true bump) (`60.0`,
 /// `110.0:390.0@0.98`, `p380.0:400.0@-0.95`).
 pub fn format_found(f: &Found) -> String {
     let at: Vec<String> = f.at.iter().map(|v| format!("{v:.1}")).collect();
@@ -56,10 +59,59 @@ impl Comparison {
         for (stem, chart) in self.charts() {
             chart.save(dir, &stem)?;
         }
+        self.memory_chart().save(dir, "memory-vs-dims")?;
         if let Some(map) = self.arena_map()? {
             map.save(dir, "arena-map")?;
         }
         Ok(())
+    }
+
+    /// Memory against D: one setting of each method that the grid has, on the robot.
+    fn memory_chart(&self) -> MemoryChart {
+        let all = self.summaries();
+        let mut lines = Vec::new();
+        for setting in [
+            Setting::anticipate(400.0, 0.9),
+            Setting::Many(ManyParams::new()),
+            Setting::TdReward {
+                bins: 25,
+                alpha: 0.5,
+            },
+            Setting::QLearning {
+                bins: 25,
+                alpha: 0.5,
+            },
+            Setting::Tiles {
+                tilings: 8,
+                tiles: 10,
+            },
+            Setting::Doya {
+                centers: 20,
+                tau: 2.0,
+            },
+        ] {
+            let points: Vec<(usize, f64, bool)> = all
+                .iter()
+                .filter(|s| s.setting == setting && matches!(s.task, Task::Robot { .. }))
+                .map(|s| match &s.too_big {
+                    Some(t) => (s.task.dims(), t.bytes, false),
+                    None => (s.task.dims(), s.bytes, true),
+                })
+                .collect();
+            if !points.is_empty() {
+                lines.push(Line {
+                    name: format!("{} ({setting})", setting.method()),
+                    color: color(setting.method()),
+                    points,
+                });
+            }
+        }
+        MemoryChart {
+            title: "Learned state against sensation dimensions (robot + D−1 noise dimensions)"
+                .into(),
+            lines,
+            cap: MAX_ENTRIES as f64 * 8.0,
+        }
     }
 
     /// The arena's map for seed 1: the walk, the bumps, and the read-outs at the end of
@@ -109,6 +161,24 @@ impl Comparison {
     pub fn write_csv(&self, path: &Path) -> Result<()> {
         let mut csv = CsvFile::create(path, &HEADER.map(String::from))?;
         for r in &self.runs {
+            // The true bumps of the run's seed, written as its read-outs are.
+            let targets: Vec<String> = r
+                .task
+                .targets(r.seed)
+                .into_iter()
+                .map(|t| {
+                    let kind = if t.height > 0.0 {
+                        Kind::Reward
+                    } else {
+                        Kind::Punishment
+                    };
+                    format_found(&Found {
+                        at: t.at,
+                        kind,
+                        level: Some(t.height),
+                    })
+                })
+                .collect();
             csv.field(r.task)?;
             csv.field(r.task.dims())?;
             csv.field(r.setting.method())?;
@@ -137,13 +207,29 @@ impl Comparison {
                     csv.field("")?;
                 }
             }
+            csv.field(targets.join(" "))?;
             csv.end_record()?;
         }
         csv.finish()
     }
 
+    /// The median ns per update of the paper's system at k = 400, γ = 0.9 on each task: the
+    /// reference of the tables' ratios (timed in the same process, on the same samples).
+    fn reference_ns(&self) -> Vec<(Task, f64)> {
+        let reference = Setting::anticipate(400.0, 0.9);
+        self.summaries()
+            .into_iter()
+            .filter(|s| s.setting == reference)
+            .map(|s| (s.task, s.ns))
+            .collect()
+    }
+
     /// One table row of a summary.
-    fn row(&self, b: &Summary) -> String {
+    fn row(&self, b: &Summary, reference: &[(Task, f64)]) -> String {
+        let ratio = reference
+            .iter()
+            .find(|(t, _)| *t == b.task)
+            .map_or(String::from("-"), |(_, ns)| format!("{:.2}", b.ns / ns));
         let head = format!(
             "| {} | {} | {} | {} |",
             b.task,
@@ -153,13 +239,13 @@ impl Comparison {
         );
         match &b.too_big {
             Some(t) => format!(
-                "{head} not run ({}): {:.3e} entries, {} | | | | | |",
+                "{head} not run ({}): {:.3e} entries, {} | | | | | | |",
                 t.why,
                 t.entries,
                 bytes(t.bytes)
             ),
             None => format!(
-                "{head} {}/{} | {} | {:.1} / {:.1} | {:.1} | {} | {:.0} |",
+                "{head} {}/{} | {} | {:.1} / {:.1} | {:.1} | {} | {:.0} | {ratio} |",
                 b.anticipated,
                 self.seeds,
                 b.median_samples.map_or("-".into(), |v| v.to_string()),
@@ -186,23 +272,26 @@ impl Comparison {
             Task::Robot { noise: 0 }.tolerance(),
             Task::Arena { noise: 0 }.tolerance(),
         );
+        let reference = self.reference_ns();
+        let _ = writeln!(s, "ns/update: median over the seeds of wall-clock blocks of updates; *ratio*: to the paper's system at k=400 γ=0.9 on the same task and samples, in the same run.\n");
         let _ = writeln!(s, "### Best setting of each method, per task\n");
-        let _ = writeln!(s, "| task | D | method | setting | seeds anticipated | median samples to anticipate | error at end, mean / max | spurious | bytes | ns/update |");
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(s, "| task | D | method | setting | seeds anticipated | median samples to anticipate | error at end, mean / max | spurious | bytes | ns/update | ratio |");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
         for b in self.best() {
-            let _ = writeln!(s, "{}", self.row(&b));
+            let _ = writeln!(s, "{}", self.row(&b, &reference));
         }
         let _ = writeln!(s, "\n### Every setting (sensitivity)\n");
-        let _ = writeln!(s, "| task | D | method | setting | seeds anticipated | median samples | error mean / max | spurious | bytes | ns/update |");
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(s, "| task | D | method | setting | seeds anticipated | median samples | error mean / max | spurious | bytes | ns/update | ratio |");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
         for b in self.summaries() {
-            let _ = writeln!(s, "{}", self.row(&b));
+            let _ = writeln!(s, "{}", self.row(&b, &reference));
         }
         s
     }
 
-    /// The figures, each with its file stem: error against samples on each D = 1 task, and
-    /// memory against D.
+    /// The line charts, each with its file stem: error against samples on each task
+    /// without noise dimensions and on arena+2 (memory against D and the arena's map are
+    /// drawn by [`Comparison::write`]).
     pub fn charts(&self) -> Vec<(String, Chart)> {
         let best = self.best();
         let mut out = Vec::new();
@@ -251,74 +340,6 @@ impl Comparison {
                 },
             ));
         }
-        // Memory against D: one setting of each method that the grid has, on the robot.
-        let all = self.summaries();
-        let mut series = Vec::new();
-        for setting in [
-            Setting::anticipate(400.0, 0.9),
-            Setting::Many(ManyParams::new()),
-            Setting::TdReward {
-                bins: 25,
-                alpha: 0.5,
-            },
-            Setting::QLearning {
-                bins: 25,
-                alpha: 0.5,
-            },
-            Setting::Tiles {
-                tilings: 8,
-                tiles: 10,
-            },
-            Setting::Doya {
-                centers: 20,
-                tau: 2.0,
-            },
-        ] {
-            let points: Vec<(f64, f64)> = all
-                .iter()
-                .filter(|s| s.setting == setting && matches!(s.task, Task::Robot { .. }))
-                .map(|s| {
-                    (
-                        s.task.dims() as f64,
-                        s.too_big
-                            .as_ref()
-                            .map_or(s.bytes, |t| t.bytes)
-                            .max(1.0)
-                            .log10(),
-                    )
-                })
-                .collect();
-            if !points.is_empty() {
-                series.push(Series {
-                    name: format!("{} ({setting})", setting.method()),
-                    points,
-                    stroke: Stroke::Solid,
-                    color: color(setting.method()),
-                });
-            }
-        }
-        let top = series
-            .iter()
-            .flat_map(|s| s.points.iter().map(|p| p.1))
-            .fold(1.0, f64::max);
-        let max_d = all.iter().map(|s| s.task.dims()).max().unwrap_or(1) as f64;
-        out.push((
-            "memory-vs-dims".into(),
-            Chart {
-                title: "Learned state against sensation dimensions (robot + D−1 noise dimensions)"
-                    .into(),
-                x_label: "sensation dimensions D".into(),
-                y_label: "bytes of learned state, log10 (3 = 1 kB, 6 = 1 MB, 9 = 1 GB)".into(),
-                x_range: (0.8, max_d + 0.2),
-                y_range: (0.0, top * 1.25),
-                series,
-                marks: vec![Mark {
-                    at: (MAX_ENTRIES as f64 * 8.0).log10(),
-                    label: "cap: not run above".into(),
-                    horizontal: true,
-                }],
-            },
-        ));
         out
     }
 }

@@ -310,6 +310,9 @@ pub struct Summary {
     pub setting: Setting,
     /// Seeds whose read-out anticipated every bump within the budget.
     pub anticipated: usize,
+    /// Seeds whose read-out at the end of the budget had every bump within the tolerance
+    /// and no spurious read-out (a seed can anticipate once and lose it later).
+    pub at_end: usize,
     /// Median samples to anticipate, over the seeds that did.
     pub median_samples: Option<usize>,
     /// Mean and max location error at the end.
@@ -354,6 +357,10 @@ impl Summary {
             task,
             setting,
             anticipated: samples.len(),
+            at_end: measured
+                .iter()
+                .filter(|m| m.error <= task.tolerance() && m.spurious == 0)
+                .count(),
             median_samples: samples.get(samples.len() / 2).copied(),
             error: (
                 errors.iter().sum::<f64>() / n,

@@ -239,14 +239,16 @@ impl Comparison {
         );
         match &b.too_big {
             Some(t) => format!(
-                "{head} not run ({}): {:.3e} entries, {} | | | | | | |",
+                "{head} not run ({}): {:.3e} entries, {} | | | | | | | |",
                 t.why,
                 t.entries,
                 bytes(t.bytes)
             ),
             None => format!(
-                "{head} {}/{} | {} | {:.1} / {:.1} | {:.1} | {} | {:.0} | {ratio} |",
+                "{head} {}/{} | {}/{} | {} | {:.1} / {:.1} | {:.1} | {} | {:.0} | {ratio} |",
                 b.anticipated,
+                self.seeds,
+                b.at_end,
                 self.seeds,
                 b.median_samples.map_or("-".into(), |v| v.to_string()),
                 b.error.0,
@@ -275,14 +277,14 @@ impl Comparison {
         let reference = self.reference_ns();
         let _ = writeln!(s, "ns/update: median over the seeds of wall-clock blocks of updates; *ratio*: to the paper's system at k=400 γ=0.9 on the same task and samples, in the same run.\n");
         let _ = writeln!(s, "### Best setting of each method, per task\n");
-        let _ = writeln!(s, "| task | D | method | setting | seeds anticipated | median samples to anticipate | error at end, mean / max | spurious | bytes | ns/update | ratio |");
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(s, "| task | D | method | setting | seeds anticipated | at the end | median samples to anticipate | error at end, mean / max | spurious at end | bytes | ns/update | ratio |");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
         for b in self.best() {
             let _ = writeln!(s, "{}", self.row(&b, &reference));
         }
         let _ = writeln!(s, "\n### Every setting (sensitivity)\n");
-        let _ = writeln!(s, "| task | D | method | setting | seeds anticipated | median samples | error mean / max | spurious | bytes | ns/update | ratio |");
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(s, "| task | D | method | setting | seeds anticipated | at the end | median samples | error mean / max | spurious | bytes | ns/update | ratio |");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
         for b in self.summaries() {
             let _ = writeln!(s, "{}", self.row(&b, &reference));
         }

@@ -30,6 +30,7 @@
 //! behind one interface; [`readout`] finds a map's peaks and scores them; `harness` runs
 //! and aggregates; `report` writes the files.
 
+mod curves;
 mod harness;
 mod learner;
 mod map;

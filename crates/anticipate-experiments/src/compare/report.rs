@@ -1,12 +1,13 @@
 //! The report: compare.csv (one row per run), compare.md (the best setting of each method
 //! per task, then every setting) and the figures.
 
+use super::curves::{Curve, CurveChart};
 use super::map::ArenaMap;
 use super::memory::{Line, MemoryChart};
 use super::readout::Found;
 use super::{Comparison, Method, Setting, Summary, Task, MAX_ENTRIES};
 use crate::error::{Error, Result};
-use crate::plot::{Chart, Mark, Series, Stroke, BLUE, GREEN, GREY, ORANGE, RED};
+use crate::plot::{Stroke, BLUE, GREEN, GREY, ORANGE, RED};
 use crate::table::CsvFile;
 use anticipate::{Kind, ManyParams};
 use anticipate_sim::Arena;
@@ -56,7 +57,7 @@ impl Comparison {
         self.write_csv(&dir.join("compare.csv"))?;
         let path = dir.join("compare.md");
         std::fs::write(&path, self.markdown()).map_err(Error::io(&path))?;
-        for (stem, chart) in self.charts() {
+        for (stem, chart) in self.curve_charts() {
             chart.save(dir, &stem)?;
         }
         self.memory_chart().save(dir, "memory-vs-dims")?;
@@ -291,58 +292,68 @@ impl Comparison {
         s
     }
 
-    /// The line charts, each with its file stem: error against samples on each task
-    /// without noise dimensions and on arena+2 (memory against D and the arena's map are
-    /// drawn by [`Comparison::write`]).
-    pub fn charts(&self) -> Vec<(String, Chart)> {
+    /// Error against samples on each task without noise dimensions and on arena+2, each
+    /// with its file stem: the best setting of each method, its mean over the seeds and
+    /// their range.
+    fn curve_charts(&self) -> Vec<(String, CurveChart)> {
         let best = self.best();
-        let mut out = Vec::new();
-        let present: Vec<Task> = {
-            let mut t: Vec<Task> = Vec::new();
-            for r in &self.runs {
-                if !t.contains(&r.task) {
-                    t.push(r.task);
-                }
+        let mut present: Vec<Task> = Vec::new();
+        for r in &self.runs {
+            if !present.contains(&r.task) {
+                present.push(r.task);
             }
-            t
-        };
-        for task in present
-            .iter()
-            .copied()
-            .filter(|t| t.noise() == 0 || *t == Task::Arena { noise: 2 })
-        {
-            let (every, budget) = (task.every(), task.budget(self.budget));
-            let series: Vec<Series> = best
-                .iter()
-                .filter(|b| b.task == task)
-                .map(|b| Series {
-                    name: format!("{} ({})", b.setting.method(), b.setting),
-                    points: b
-                        .curve
-                        .iter()
-                        .enumerate()
-                        .map(|(i, e)| (((i + 1) * every).min(budget) as f64, *e))
-                        .collect(),
-                    stroke: stroke(b.setting.method()),
-                    color: color(b.setting.method()),
-                })
-                .collect();
-            let tolerance = task.tolerance();
-            out.push((
-                format!("error-vs-samples-{task}"),
-                Chart {
-                    title: format!("{task}: location error of each method's read-out (best setting, mean of {} seeds)", self.seeds),
-                    x_label: "samples".into(),
-                    y_label: "worst distance from a bump to its read-out".into(),
-                    x_range: (0.0, budget as f64),
-                    // Room above the data (errors are capped at the span: no read-out) for the legend.
-                    y_range: (0.0, if task.is_arena() { 1100.0 } else { 800.0 }),
-                    series,
-                    marks: vec![Mark { at: tolerance, label: format!("tolerance {tolerance}"), horizontal: true }],
-                },
-            ));
         }
-        out
+        present
+            .into_iter()
+            .filter(|t| t.noise() == 0 || *t == Task::Arena { noise: 2 })
+            .map(|task| {
+                let (every, budget) = (task.every(), task.budget(self.budget));
+                let curves = best
+                    .iter()
+                    .filter(|b| b.task == task)
+                    .map(|b| {
+                        let seeds: Vec<&[f64]> = self
+                            .runs
+                            .iter()
+                            .filter(|r| r.task == task && r.setting == b.setting)
+                            .filter_map(|r| r.result.as_ref().ok())
+                            .map(|m| m.curve.as_slice())
+                            .collect();
+                        let points = b
+                            .curve
+                            .iter()
+                            .enumerate()
+                            .map(|(i, mean)| {
+                                let at = seeds.iter().filter_map(|c| c.get(i).copied());
+                                let lo = at.clone().fold(f64::INFINITY, f64::min);
+                                let hi = at.fold(f64::NEG_INFINITY, f64::max);
+                                (((i + 1) * every).min(budget) as f64, *mean, lo, hi)
+                            })
+                            .collect();
+                        Curve {
+                            name: format!("{} ({})", b.setting.method(), b.setting),
+                            color: color(b.setting.method()),
+                            dashed: stroke(b.setting.method()) == Stroke::Dashed,
+                            points,
+                        }
+                    })
+                    .collect();
+                let span = 500.0 * (task.informative() as f64).sqrt();
+                (
+                    format!("error-vs-samples-{task}"),
+                    CurveChart {
+                        title: format!(
+                            "{task}: location error of each method's read-out (best setting; mean and range over {} seeds)",
+                            self.seeds
+                        ),
+                        x_max: budget as f64,
+                        y_max: span * 1.05,
+                        tolerance: task.tolerance(),
+                        curves,
+                    },
+                )
+            })
+            .collect()
     }
 }
 

@@ -19,7 +19,7 @@ cp "$tmp/behind/fig11-discount.png" docs/figures/fig11-discount-behind.png
 cp "$tmp/behind/fig11-power.png" docs/figures/fig11-power-behind.png
 sed -i "s|$tmp/default|out/koala|" docs/figures/koala-default.txt
 rm -rf "$tmp"
-# The comparison with the discretized methods and `many` (docs/comparison.md), 7 to 11
-# minutes on a shared 2-core machine (421 s and 678 s measured).
+# The comparison with the discretized methods and `many` (docs/comparison.md), 6.5 to 11.5
+# minutes on a shared 2-core machine (396 s, 421 s and 678 s measured).
 $bin compare --out docs/compare > /dev/null
 rm -f docs/compare/*.svg

@@ -30,6 +30,7 @@ cp "$tmp/arena/map.png" docs/figures/arena-map.png
 sed -i "s|$tmp/many|out/koala|" docs/figures/koala-many.txt
 sed -i "s|$tmp/arena|out/arena|" docs/figures/arena-default.txt
 rm -rf "$tmp"
-# The comparison with the discretized methods (docs/comparison.md), about 50 s.
+# The comparison with the discretized methods and `many` (docs/comparison.md), 6.5 to 11.5
+# minutes on a shared 2-core machine (396 s, 421 s and 678 s measured).
 $bin compare --out docs/compare > /dev/null
 rm -f docs/compare/*.svg

@@ -1,15 +1,21 @@
 //! The report: compare.csv (one row per run), compare.md (the best setting of each method
 //! per task, then every setting) and the figures.
 
-use super::{Comparison, Method, Setting, Summary, Task, EVERY, MAX_ENTRIES, TOLERANCE};
+use super::curves::{Curve, CurveChart};
+use super::map::ArenaMap;
+use super::memory::{Line, MemoryChart};
+use super::readout::Found;
+use super::{Comparison, Method, Setting, Summary, Task, MAX_ENTRIES};
 use crate::error::{Error, Result};
-use crate::plot::{Chart, Mark, Series, Stroke, BLUE, GREEN, GREY, ORANGE, RED};
+use crate::plot::{Stroke, BLUE, GREEN, GREY, ORANGE, RED};
 use crate::table::CsvFile;
+use anticipate::{Kind, ManyParams};
+use anticipate_sim::Arena;
 use std::fmt::Write as _;
 use std::path::Path;
 
 /// The columns of compare.csv.
-const HEADER: [&str; 12] = [
+const HEADER: [&str; 14] = [
     "task",
     "dims",
     "method",
@@ -22,7 +28,26 @@ const HEADER: [&str; 12] = [
     "bytes",
     "ns_per_update",
     "needs_bytes",
+    "closest_pass",
+    "targets",
 ];
+
+/// A read-out as written in compare.csv: its coordinates joined by `:`, a punishment
+/// prefixed by `p`, the level after `@` for the learners that have one (and the height of
+/// a true bump) (`60.0`,
+/// `110.0:390.0@0.98`, `p380.0:400.0@-0.95`).
+pub fn format_found(f: &Found) -> String {
+    let at: Vec<String> = f.at.iter().map(|v| format!("{v:.1}")).collect();
+    let mut s = String::new();
+    if f.kind == Kind::Punishment {
+        s.push('p');
+    }
+    s.push_str(&at.join(":"));
+    if let Some(l) = f.level {
+        let _ = write!(s, "@{l:.2}");
+    }
+    s
+}
 
 impl Comparison {
     /// Writes compare.csv, compare.md and the figures (PNG and SVG) into `dir`, created if
@@ -32,153 +57,23 @@ impl Comparison {
         self.write_csv(&dir.join("compare.csv"))?;
         let path = dir.join("compare.md");
         std::fs::write(&path, self.markdown()).map_err(Error::io(&path))?;
-        for (stem, chart) in self.charts() {
+        for (stem, chart) in self.curve_charts() {
             chart.save(dir, &stem)?;
+        }
+        self.memory_chart().save(dir, "memory-vs-dims")?;
+        if let Some(map) = self.arena_map()? {
+            map.save(dir, "arena-map")?;
         }
         Ok(())
     }
 
-    /// Writes one CSV row per run into `path`.
-    pub fn write_csv(&self, path: &Path) -> Result<()> {
-        let mut csv = CsvFile::create(path, &HEADER.map(String::from))?;
-        for r in &self.runs {
-            csv.field(r.task)?;
-            csv.field(r.task.dims())?;
-            csv.field(r.setting.method())?;
-            csv.field(&r.setting)?;
-            csv.field(r.seed)?;
-            match &r.result {
-                Ok(m) => {
-                    let readout: Vec<String> =
-                        m.readout.iter().map(|v| format!("{v:.1}")).collect();
-                    csv.field(
-                        m.samples_to_anticipate
-                            .map_or(String::new(), |v| v.to_string()),
-                    )?;
-                    csv.field(format_args!("{:.2}", m.error))?;
-                    csv.field(m.spurious)?;
-                    csv.field(readout.join(" "))?;
-                    csv.field(m.bytes)?;
-                    csv.field(format_args!("{:.1}", m.ns_per_update))?;
-                    csv.field("")?;
-                }
-                Err(t) => {
-                    for _ in 0..6 {
-                        csv.field("")?;
-                    }
-                    csv.field(format_args!("{:.0}", t.bytes))?;
-                }
-            }
-            csv.end_record()?;
-        }
-        csv.finish()
-    }
-
-    /// One table row of a summary.
-    fn row(&self, b: &Summary) -> String {
-        let head = format!(
-            "| {} | {} | {} | {} |",
-            b.task,
-            b.task.dims(),
-            b.setting.method(),
-            b.setting
-        );
-        match &b.too_big {
-            Some(t) => format!(
-                "{head} not run ({}): {:.3e} entries, {} | | | | | |",
-                t.why,
-                t.entries,
-                bytes(t.bytes)
-            ),
-            None => format!(
-                "{head} {}/{} | {} | {:.1} / {:.1} | {:.1} | {} | {:.0} |",
-                b.anticipated,
-                self.seeds,
-                b.median_samples.map_or("-".into(), |v| v.to_string()),
-                b.error.0,
-                b.error.1,
-                b.spurious,
-                bytes(b.bytes),
-                b.ns
-            ),
-        }
-    }
-
-    /// The markdown report: best settings per task, then the full sensitivity table.
-    pub fn markdown(&self) -> String {
-        let mut s = String::new();
-        let _ = writeln!(
-            s,
-            "Seeds 1–{}, {} samples per run; read-outs every {EVERY} samples; anticipated = every bump within {TOLERANCE} and no spurious read-out.\n",
-            self.seeds, self.budget
-        );
-        let _ = writeln!(s, "### Best setting of each method, per task\n");
-        let _ = writeln!(s, "| task | D | method | setting | seeds anticipated | median samples to anticipate | error at end, mean / max | spurious | bytes | ns/update |");
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
-        for b in self.best() {
-            let _ = writeln!(s, "{}", self.row(&b));
-        }
-        let _ = writeln!(s, "\n### Every setting (sensitivity)\n");
-        let _ = writeln!(s, "| task | D | method | setting | seeds anticipated | median samples | error mean / max | spurious | bytes | ns/update |");
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
-        for b in self.summaries() {
-            let _ = writeln!(s, "{}", self.row(&b));
-        }
-        s
-    }
-
-    /// The figures, each with its file stem: error against samples on each D = 1 task, and
-    /// memory against D.
-    pub fn charts(&self) -> Vec<(String, Chart)> {
-        let colors = [
-            BLUE,
-            RED,
-            GREEN,
-            ORANGE,
-            GREY,
-            plotters::style::RGBColor(148, 103, 189),
-        ];
-        let color = |m: Method| colors[Method::ALL.iter().position(|x| *x == m).unwrap_or(0)];
-        let best = self.best();
-        let mut out = Vec::new();
-        for task in [Task::Robot { noise: 0 }, Task::Corridor] {
-            let series: Vec<Series> = best
-                .iter()
-                .filter(|b| b.task == task)
-                .map(|b| Series {
-                    name: format!("{} ({})", b.setting.method(), b.setting),
-                    points: b
-                        .curve
-                        .iter()
-                        .enumerate()
-                        .map(|(i, e)| (((i + 1) * EVERY).min(self.budget) as f64, *e))
-                        .collect(),
-                    stroke: if b.setting.method() == Method::Anticipate {
-                        Stroke::Solid
-                    } else {
-                        Stroke::Dashed
-                    },
-                    color: color(b.setting.method()),
-                })
-                .collect();
-            out.push((
-                format!("error-vs-samples-{task}"),
-                Chart {
-                    title: format!("{task}: location error of each method's read-out (best setting, mean of {} seeds)", self.seeds),
-                    x_label: "samples".into(),
-                    y_label: "worst distance from a reward to its read-out".into(),
-                    x_range: (0.0, self.budget as f64),
-                    y_range: (0.0, 400.0),
-                    series,
-                    marks: vec![Mark { at: TOLERANCE, label: format!("tolerance {TOLERANCE}"), horizontal: true }],
-                },
-            ));
-        }
-        // Memory against D: one setting of each method that the grid has, on the robot.
+    /// Memory against D: one setting of each method that the grid has, on the robot.
+    fn memory_chart(&self) -> MemoryChart {
         let all = self.summaries();
-        let mut series = Vec::new();
+        let mut lines = Vec::new();
         for setting in [
             Setting::anticipate(400.0, 0.9),
+            Setting::Many(ManyParams::new()),
             Setting::TdReward {
                 bins: 25,
                 alpha: 0.5,
@@ -196,52 +91,291 @@ impl Comparison {
                 tau: 2.0,
             },
         ] {
-            let points: Vec<(f64, f64)> = all
+            let points: Vec<(usize, f64, bool)> = all
                 .iter()
                 .filter(|s| s.setting == setting && matches!(s.task, Task::Robot { .. }))
-                .map(|s| {
-                    (
-                        s.task.dims() as f64,
-                        s.too_big
-                            .as_ref()
-                            .map_or(s.bytes, |t| t.bytes)
-                            .max(1.0)
-                            .log10(),
-                    )
+                .map(|s| match &s.too_big {
+                    Some(t) => (s.task.dims(), t.bytes, false),
+                    None => (s.task.dims(), s.bytes, true),
                 })
                 .collect();
             if !points.is_empty() {
-                series.push(Series {
+                lines.push(Line {
                     name: format!("{} ({setting})", setting.method()),
-                    points,
-                    stroke: Stroke::Solid,
                     color: color(setting.method()),
+                    points,
                 });
             }
         }
-        let top = series
+        MemoryChart {
+            title: "Learned state against sensation dimensions (robot + D−1 noise dimensions)"
+                .into(),
+            lines,
+            cap: MAX_ENTRIES as f64 * 8.0,
+        }
+    }
+
+    /// The arena's map for seed 1: the walk, the bumps, and the read-outs at the end of
+    /// `many` (its defaults) and of the paper's system (its best setting on the arena).
+    fn arena_map(&self) -> Result<Option<ArenaMap>> {
+        let (task, seed) = (Task::Arena { noise: 0 }, 1);
+        let best = self.best();
+        let ours = best
             .iter()
-            .flat_map(|s| s.points.iter().map(|p| p.1))
-            .fold(1.0, f64::max);
-        let max_d = all.iter().map(|s| s.task.dims()).max().unwrap_or(1) as f64;
-        out.push((
-            "memory-vs-dims".into(),
-            Chart {
-                title: "Learned state against sensation dimensions (robot + D−1 noise dimensions)"
-                    .into(),
-                x_label: "sensation dimensions D".into(),
-                y_label: "log10(bytes of learned state)".into(),
-                x_range: (0.8, max_d + 0.2),
-                y_range: (0.0, top * 1.25),
-                series,
-                marks: vec![Mark {
-                    at: (MAX_ENTRIES as f64 * 8.0).log10(),
-                    label: "cap: not run above".into(),
-                    horizontal: true,
-                }],
-            },
-        ));
-        out
+            .find(|b| b.task == task && b.setting.method() == Method::Anticipate)
+            .map(|b| b.setting.clone());
+        let (mut readouts, mut names) = (Vec::new(), Vec::new());
+        for (label, setting) in [
+            ("many", Some(Setting::Many(ManyParams::new()))),
+            ("paper's system", ours),
+        ] {
+            let Some(setting) = setting else { continue };
+            let run = self
+                .runs
+                .iter()
+                .find(|r| r.task == task && r.seed == seed && r.setting == setting);
+            if let Some(Ok(m)) = run.map(|r| &r.result) {
+                names.push(format!("{label} ({setting})"));
+                readouts.push((label.to_string(), setting.method(), m.readout.clone()));
+            }
+        }
+        if readouts.is_empty() {
+            return Ok(None);
+        }
+        let budget = task.budget(self.budget);
+        let size = task.arena(seed).size;
+        let walk = Arena::new(task.arena(seed), seed)?;
+        Ok(Some(ArenaMap {
+            title: format!(
+                "arena, seed {seed}, after {budget} samples: {}",
+                names.join(", ")
+            ),
+            path: walk.take(budget).map(|x| x.position).collect(),
+            targets: task.targets(seed),
+            tolerance: task.tolerance(),
+            size,
+            readouts,
+        }))
+    }
+
+    /// Writes one CSV row per run into `path`.
+    pub fn write_csv(&self, path: &Path) -> Result<()> {
+        let mut csv = CsvFile::create(path, &HEADER.map(String::from))?;
+        for r in &self.runs {
+            // The true bumps of the run's seed, written as its read-outs are.
+            let targets: Vec<String> = r
+                .task
+                .targets(r.seed)
+                .into_iter()
+                .map(|t| {
+                    let kind = if t.height > 0.0 {
+                        Kind::Reward
+                    } else {
+                        Kind::Punishment
+                    };
+                    format_found(&Found {
+                        at: t.at,
+                        kind,
+                        level: Some(t.height),
+                    })
+                })
+                .collect();
+            csv.field(r.task)?;
+            csv.field(r.task.dims())?;
+            csv.field(r.setting.method())?;
+            csv.field(&r.setting)?;
+            csv.field(r.seed)?;
+            match &r.result {
+                Ok(m) => {
+                    let readout: Vec<String> = m.readout.iter().map(format_found).collect();
+                    csv.field(
+                        m.samples_to_anticipate
+                            .map_or(String::new(), |v| v.to_string()),
+                    )?;
+                    csv.field(format_args!("{:.2}", m.error))?;
+                    csv.field(m.spurious)?;
+                    csv.field(readout.join(" "))?;
+                    csv.field(m.bytes)?;
+                    csv.field(format_args!("{:.1}", m.ns_per_update))?;
+                    csv.field("")?;
+                    csv.field(format_args!("{:.1}", m.closest_pass))?;
+                }
+                Err(t) => {
+                    for _ in 0..6 {
+                        csv.field("")?;
+                    }
+                    csv.field(format_args!("{:.0}", t.bytes))?;
+                    csv.field("")?;
+                }
+            }
+            csv.field(targets.join(" "))?;
+            csv.end_record()?;
+        }
+        csv.finish()
+    }
+
+    /// The median ns per update of the paper's system at k = 400, γ = 0.9 on each task: the
+    /// reference of the tables' ratios (timed in the same process, on the same samples).
+    fn reference_ns(&self) -> Vec<(Task, f64)> {
+        let reference = Setting::anticipate(400.0, 0.9);
+        self.summaries()
+            .into_iter()
+            .filter(|s| s.setting == reference)
+            .map(|s| (s.task, s.ns))
+            .collect()
+    }
+
+    /// One table row of a summary.
+    fn row(&self, b: &Summary, reference: &[(Task, f64)]) -> String {
+        let ratio = reference
+            .iter()
+            .find(|(t, _)| *t == b.task)
+            .map_or(String::from("-"), |(_, ns)| format!("{:.2}", b.ns / ns));
+        let head = format!(
+            "| {} | {} | {} | {} |",
+            b.task,
+            b.task.dims(),
+            b.setting.method(),
+            b.setting
+        );
+        match &b.too_big {
+            Some(t) => format!(
+                "{head} not run ({}): {:.3e} entries, {} | | | | | | | |",
+                t.why,
+                t.entries,
+                bytes(t.bytes)
+            ),
+            None => format!(
+                "{head} {}/{} | {}/{} | {} | {:.1} / {:.1} | {:.1} | {} | {:.0} | {ratio} |",
+                b.anticipated,
+                self.seeds,
+                b.at_end,
+                self.seeds,
+                b.median_samples.map_or("-".into(), |v| v.to_string()),
+                b.error.0,
+                b.error.1,
+                b.spurious,
+                bytes(b.bytes),
+                b.ns
+            ),
+        }
+    }
+
+    /// The markdown report: best settings per task, then the full sensitivity table.
+    pub fn markdown(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "Seeds 1–{}, {} samples per run on the corridors ({} in the arena); read-outs every {} samples ({} in the arena); anticipated = every bump with a read-out of its kind within {} ({} in the arena) and no spurious read-out.\n",
+            self.seeds,
+            self.budget,
+            Task::Arena { noise: 0 }.budget(self.budget),
+            Task::Robot { noise: 0 }.every(),
+            Task::Arena { noise: 0 }.every(),
+            Task::Robot { noise: 0 }.tolerance(),
+            Task::Arena { noise: 0 }.tolerance(),
+        );
+        let reference = self.reference_ns();
+        let _ = writeln!(s, "ns/update: median over the seeds of wall-clock blocks of updates; *ratio*: to the paper's system at k=400 γ=0.9 on the same task and samples, in the same run.\n");
+        let _ = writeln!(s, "### Best setting of each method, per task\n");
+        let _ = writeln!(s, "| task | D | method | setting | seeds anticipated | at the end | median samples to anticipate | error at end, mean / max | spurious at end | bytes | ns/update | ratio |");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
+        for b in self.best() {
+            let _ = writeln!(s, "{}", self.row(&b, &reference));
+        }
+        let _ = writeln!(s, "\n### Every setting (sensitivity)\n");
+        let _ = writeln!(s, "| task | D | method | setting | seeds anticipated | at the end | median samples | error mean / max | spurious | bytes | ns/update | ratio |");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
+        for b in self.summaries() {
+            let _ = writeln!(s, "{}", self.row(&b, &reference));
+        }
+        s
+    }
+
+    /// Error against samples on each task without noise dimensions and on arena+2, each
+    /// with its file stem: the best setting of each method, its mean over the seeds and
+    /// their range.
+    fn curve_charts(&self) -> Vec<(String, CurveChart)> {
+        let best = self.best();
+        let mut present: Vec<Task> = Vec::new();
+        for r in &self.runs {
+            if !present.contains(&r.task) {
+                present.push(r.task);
+            }
+        }
+        present
+            .into_iter()
+            .filter(|t| t.noise() == 0 || *t == Task::Arena { noise: 2 })
+            .map(|task| {
+                let (every, budget) = (task.every(), task.budget(self.budget));
+                let curves = best
+                    .iter()
+                    .filter(|b| b.task == task)
+                    .map(|b| {
+                        let seeds: Vec<&[f64]> = self
+                            .runs
+                            .iter()
+                            .filter(|r| r.task == task && r.setting == b.setting)
+                            .filter_map(|r| r.result.as_ref().ok())
+                            .map(|m| m.curve.as_slice())
+                            .collect();
+                        let points = b
+                            .curve
+                            .iter()
+                            .enumerate()
+                            .map(|(i, mean)| {
+                                let at = seeds.iter().filter_map(|c| c.get(i).copied());
+                                let lo = at.clone().fold(f64::INFINITY, f64::min);
+                                let hi = at.fold(f64::NEG_INFINITY, f64::max);
+                                (((i + 1) * every).min(budget) as f64, *mean, lo, hi)
+                            })
+                            .collect();
+                        Curve {
+                            name: format!("{} ({})", b.setting.method(), b.setting),
+                            color: color(b.setting.method()),
+                            dashed: stroke(b.setting.method()) == Stroke::Dashed,
+                            points,
+                        }
+                    })
+                    .collect();
+                let span = 500.0 * (task.informative() as f64).sqrt();
+                (
+                    format!("error-vs-samples-{task}"),
+                    CurveChart {
+                        title: format!(
+                            "{task}: location error of each method's read-out (best setting; mean and range over {} seeds)",
+                            self.seeds
+                        ),
+                        x_max: budget as f64,
+                        y_max: span * 1.05,
+                        tolerance: task.tolerance(),
+                        curves,
+                    },
+                )
+            })
+            .collect()
+    }
+}
+
+/// A method's colour, the same in every figure (matplotlib's tab10 order).
+pub(crate) fn color(m: Method) -> plotters::style::RGBColor {
+    match m {
+        Method::Anticipate => BLUE,
+        Method::TdReward => RED,
+        Method::TdValue => GREEN,
+        Method::QLearning => ORANGE,
+        Method::Tiles => GREY,
+        Method::Doya => plotters::style::RGBColor(148, 103, 189),
+        Method::Many => plotters::style::RGBColor(0, 0, 0),
+    }
+}
+
+/// Ours solid, the baselines dashed.
+fn stroke(m: Method) -> Stroke {
+    if matches!(m, Method::Anticipate | Method::Many) {
+        Stroke::Solid
+    } else {
+        Stroke::Dashed
     }
 }
 

@@ -375,6 +375,14 @@ impl State {
         if self.learner.dim() != dim || self.learner.params() != self.parameters {
             return Err("field \"learner\" is inconsistent (edited or corrupted)".into());
         }
+        if let Some(t0) = self.first_time {
+            if !(self.last_time.is_some_and(|t| t0.is_finite() && t0 <= t)) {
+                return Err(format!(
+                    "field \"first_time\" = {} is not a time stamp at or before \"last_time\"",
+                    short(t0)
+                ));
+            }
+        }
         if let Some(m) = &self.many {
             if m.dim() != dim || m.samples() != self.learner.samples() {
                 return Err(format!(
@@ -643,6 +651,10 @@ struct Core {
     resumed_after: u64,
     cleaned: bool,
     line_buf: String,
+    /// The state file existed when the run started: a run that then reads no row leaves it
+    /// as it was (a `--from-start` run stopped at its first row must not forget the input
+    /// the state had learned).
+    existed: bool,
 }
 
 /// Which write failed first in [`Core::save`], and why the state was not saved, if it was not.
@@ -668,7 +680,7 @@ impl Core {
                 mark.bytes = t.written;
             }
         }
-        if let Some(p) = &self.state_path {
+        if let Some(p) = self.state_path.as_ref().filter(|_| !self.unchanged()) {
             if !self.cleaned {
                 self.cleaned = true;
                 remove_stale_temporaries(p);
@@ -690,12 +702,21 @@ impl Core {
         failure.map_or(Ok(()), Err)
     }
 
+    /// Whether this run has read no row of a state file that existed: nothing to save.
+    fn unchanged(&self) -> bool {
+        self.existed && self.rows_read == 0
+    }
+
     /// Saves after an error, and says what the state file now holds.
     fn save_for_report(&mut self) -> Saved {
         let Some(path) = self.state_path.clone() else {
             let _ = self.save();
             return Saved::NoStateFile;
         };
+        if self.unchanged() {
+            let _ = self.save();
+            return Saved::Unchanged;
+        }
         match self.save() {
             Err(SaveFailure {
                 state_unsaved: Some(reason),
@@ -1251,6 +1272,21 @@ fn open_trace(
         if first != header.as_bytes() {
             return Err(other("its header is not this run's".into()));
         }
+        // The cut must keep the header and end a row: the state's mark says where the
+        // rows it holds end, and a mark edited to fall elsewhere would cut the trace there.
+        let at_row_end = mark.bytes >= header.len() as u64 && {
+            let mut last = [0u8; 1];
+            file.seek(std::io::SeekFrom::Start(mark.bytes - 1))
+                .and_then(|_| file.read_exact(&mut last))
+                .map_err(fail)?;
+            last[0] == b'\n'
+        };
+        if !at_row_end {
+            return Err(other(format!(
+                "the state says its rows end at byte {}, which is not the end of a row after the header: the trace or the state changed since",
+                mark.bytes
+            )));
+        }
         file.set_len(mark.bytes).map_err(fail)?;
         file.seek(std::io::SeekFrom::End(0)).map_err(fail)?;
         return Ok(Some(Trace {
@@ -1296,6 +1332,7 @@ pub fn run_on(
         _ => None,
     };
     let resuming = loaded.as_ref().is_some_and(|s| s.rows_total > 0);
+    let existed = loaded.is_some();
     let mut state = match loaded {
         Some(s) => s,
         None => State::new(parameters, options.columns.clone(), options.many)?,
@@ -1327,6 +1364,7 @@ pub fn run_on(
         resumed_after,
         cleaned: false,
         line_buf: String::new(),
+        existed,
     }));
     let signals = if options.state.is_some() || options.trace.is_some() {
         Some(save_on_signal(Arc::clone(&core))?)

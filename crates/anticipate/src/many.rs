@@ -546,9 +546,17 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>, const N: usize> ManyRewards<F, V, N> 
                 );
             }
         }
+        // Times are sums of durations: from 0 to the clock, which is the latest.
+        let within = |t: F| t >= F::ZERO && t <= self.clock;
+        if !(self.clock >= F::ZERO) {
+            return refuse("clock", "a time ≥ 0");
+        }
+        if !within(self.extreme_time) {
+            return refuse("extreme_time", "a time from 0 to the clock");
+        }
         if let Some(det) = &self.pending {
-            if !(det.level.is_finite() && det.base.is_finite() && det.time.is_finite()) {
-                return refuse("pending", "finite level, base and time");
+            if !(det.level.is_finite() && det.base.is_finite() && within(det.time)) {
+                return refuse("pending", "finite level and base, a time from 0 to the clock");
             }
         }
         for e in &self.entries {
@@ -562,8 +570,12 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>, const N: usize> ManyRewards<F, V, N> 
             if e.place.scale() != k || e.level.scale() != k || e.spread.scale() != k {
                 return refuse("entries", "scale ±k, by the kind of the entry");
             }
-            if e.visits == 0 || e.place.samples() == 0 {
-                return refuse("entries", "at least one visit in a used entry");
+            // Each confirmation is a sample of its place; absorbed entries add visits only.
+            if e.place.samples() == 0 || e.place.samples() > e.visits {
+                return refuse("entries", "from 1 sample of its place to its visits");
+            }
+            if !within(e.last_seen) {
+                return refuse("entries", "a last_seen from 0 to the clock");
             }
             if !(e.weight.is_finite() && e.weight >= F::ZERO && e.last_seen.is_finite()) {
                 return refuse("entries", "a finite weight ≥ 0 and a finite last_seen");

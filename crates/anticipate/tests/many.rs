@@ -547,6 +547,17 @@ fn an_edited_snapshot_is_refused_by_field() {
             Box::new(|v| v["entries"][0]["weight"] = (-3.0).into()),
             "entries",
         ),
+        ("clock", Box::new(|v| v["clock"] = (-5.0).into()), "clock"),
+        (
+            "last_seen after the clock",
+            Box::new(|v| v["entries"][0]["last_seen"] = 1e300.into()),
+            "entries",
+        ),
+        (
+            "samples over visits",
+            Box::new(|v| v["entries"][0]["place"]["state"]["samples"] = u64::MAX.into()),
+            "entries",
+        ),
         (
             "bump dimension",
             Box::new(|v| v["bump"]["state"]["mean"] = serde_json::json!([1.0])),

@@ -1403,3 +1403,58 @@ fn stale_temporaries_are_removed_on_the_next_save() {
     assert!(!Path::new(&stale).exists(), "the stale temporary is left");
     assert!(Path::new(&unrelated).exists());
 }
+
+/// Regression (cold test): a `--from-start` run that stopped at its first row replaced the
+/// state's record of the input it had learned, so the next plain run learned it twice.
+#[test]
+fn a_from_start_run_stopped_at_its_first_row_leaves_the_state_as_it_was() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = log(300, false);
+    let full = write(dir.path(), "full.csv", &text);
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines.insert(1, "oops,1,0.5");
+    let bad = write(dir.path(), "bad.csv", &(lines.join("\n") + "\n"));
+    let state = dir.path().join("s.json");
+    let st = state.to_str().unwrap();
+    assert!(learn(&robot_args(&full, &["--state", st])).0);
+    let before = std::fs::read(&state).unwrap();
+    let (ok, _, err) = learn(&robot_args(&bad, &["--state", st, "--from-start"]));
+    assert!(!ok && err.contains("line 2"), "{err}");
+    assert_eq!(std::fs::read(&state).unwrap(), before, "the state file changed");
+    // The plain command still knows the 300 rows of full.csv.
+    let (ok, out, err) = learn(&robot_args(&full, &["--state", st]));
+    assert!(ok, "{err}");
+    assert_eq!(json(&out)["rows_total"], 300);
+}
+
+/// Regression (cold test): a state whose trace mark was edited to fall inside the header (or
+/// inside a row) cut the trace there and appended to it: refused now, the trace untouched.
+#[test]
+fn an_edited_trace_mark_is_refused_and_the_trace_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = log(600, false);
+    let cut = text.match_indices('\n').nth(300).unwrap().0 + 1;
+    let grow = write(dir.path(), "grow.csv", &text[..cut]);
+    let state = dir.path().join("s.json");
+    let trace = dir.path().join("t.csv");
+    let args = [
+        "--state",
+        state.to_str().unwrap(),
+        "--trace",
+        trace.to_str().unwrap(),
+    ];
+    assert!(learn(&robot_args(&grow, &args)).0);
+    std::fs::write(&grow, &text).unwrap();
+    let kept = std::fs::read(&trace).unwrap();
+    for bytes in [0u64, 5, 1000] {
+        let mut v = json(&std::fs::read_to_string(&state).unwrap());
+        let saved = v.clone();
+        v["trace"]["bytes"] = bytes.into();
+        std::fs::write(&state, v.to_string()).unwrap();
+        let (ok, _, err) = learn(&robot_args(&grow, &args));
+        assert!(!ok, "bytes = {bytes}");
+        assert!(err.contains("not the end of a row"), "bytes = {bytes}: {err}");
+        assert_eq!(std::fs::read(&trace).unwrap(), kept, "bytes = {bytes}");
+        std::fs::write(&state, saved.to_string()).unwrap();
+    }
+}

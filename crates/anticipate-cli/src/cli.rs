@@ -365,7 +365,9 @@ impl KoalaArgs {
 }
 
 /// `X:Y` positions of `--{flag}`, each a bump of `height` and `width`.
-fn bumps(flag: &str, list: &[String], height: f64, width: f64) -> Result<Vec<Bump>> {
+/// The bumps of `--rewards` or `--punishments` (`X:Y,...`), each inside the arena
+/// [0, size]²; errors name the flag and the entry.
+fn bumps(flag: &str, list: &[String], height: f64, width: f64, size: f64) -> Result<Vec<Bump>> {
     list.iter()
         .filter(|s| !s.trim().is_empty())
         .map(|s| {
@@ -373,12 +375,21 @@ fn bumps(flag: &str, list: &[String], height: f64, width: f64) -> Result<Vec<Bum
                 .split_once(':')
                 .and_then(|(x, y)| Some([x.trim().parse().ok()?, y.trim().parse().ok()?]));
             match parsed {
-                Some(center) => Ok(Bump {
-                    center,
-                    height,
-                    width,
-                }),
-                None => anyhow::bail!("invalid --{flag} {s:?}: expected X:Y, as in 110:390"),
+                Some(center) if center.iter().all(|v: &f64| (0.0..=size).contains(v)) => {
+                    Ok(Bump {
+                        center,
+                        height,
+                        width,
+                    })
+                }
+                Some(_) => anyhow::bail!(
+                    "invalid --{flag} {}: expected a position X:Y inside the arena, 0 to {size} each",
+                    anticipate_stream::input::quote(s)
+                ),
+                None => anyhow::bail!(
+                    "invalid --{flag} {}: expected X:Y, as in 110:390",
+                    anticipate_stream::input::quote(s)
+                ),
             }
         })
         .collect()
@@ -401,12 +412,14 @@ impl TryFrom<&ArenaArgs> for arena::Experiment {
                 args.rewards.as_ref().unwrap_or(&none),
                 1.0,
                 args.width,
+                sim.size,
             )?;
             layout.extend(bumps(
                 "punishments",
                 args.punishments.as_ref().unwrap_or(&none),
                 -1.0,
                 args.width,
+                sim.size,
             )?);
             sim.bumps = layout;
         } else {
@@ -414,14 +427,12 @@ impl TryFrom<&ArenaArgs> for arena::Experiment {
                 b.width = args.width;
             }
         }
-        // The simulator names a bad bump `bumps`; the flags are --rewards, --punishments,
-        // --width.
+        // Positions were checked with their flags: a bad bump left is a bad --width.
         if let Err(e) = sim.validate() {
             if e.name == "bumps" {
                 anyhow::bail!(
-                    "invalid --rewards/--punishments/--width: {}: expected {}",
-                    e.value,
-                    e.expected
+                    "invalid --width = {}: expected a finite number > 0",
+                    args.width
                 );
             }
             return Err(experiment_error(e.into()));
@@ -461,8 +472,12 @@ impl TryFrom<&KoalaArgs> for Experiment {
     fn try_from(args: &KoalaArgs) -> Result<Experiment> {
         anyhow::ensure!(
             args.range.len() == 2,
-            "invalid --range {:?}: expected two numbers NEAR,FAR",
+            "invalid --range {}: expected two numbers NEAR,FAR",
             args.range
+                .iter()
+                .map(|v| v.to_string())
+                .collect::<Vec<_>>()
+                .join(",")
         );
         anyhow::ensure!(
             !args.boxes.is_empty(),

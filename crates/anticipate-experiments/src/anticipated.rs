@@ -41,7 +41,7 @@ impl Many {
             return Err(Error::InvalidOption {
                 name: "capacity",
                 value: self.capacity.to_string(),
-                expected: format!("one of {CAPACITIES:?}"),
+                expected: "4, 8, 16, 32 or 64".into(),
             });
         }
         self.params.validate()?;

@@ -309,18 +309,22 @@ struct Measures<'a> {
     pending: bool,
     previous: Option<Learned>,
     first_pass_end: Option<(f64, f64)>,
+    /// The reward boxes: the paper's checks are about rewards (a punishment box is not
+    /// one the desired sensation should reach).
+    rewards: Vec<f64>,
 }
 
 impl<'a> Measures<'a> {
     fn new(sim: &'a KoalaParams, steps: usize) -> Measures<'a> {
         Measures {
             sim,
-            outer: sim.outer_boxes(),
+            outer: sim.outer_rewards(),
+            rewards: sim.reward_boxes(),
             steps,
             quarter: steps.div_ceil(4),
             first_box: None,
             pass: 0,
-            closest: vec![f64::INFINITY; sim.boxes.len()],
+            closest: vec![f64::INFINITY; sim.reward_boxes().len()],
             checked: 0,
             near: 0,
             worst: 0.0,
@@ -343,8 +347,8 @@ impl<'a> Measures<'a> {
         let sim = self.sim;
         let (lo, hi) = self.outer;
         if self.first_box.is_none() {
-            self.first_box = sim
-                .boxes
+            self.first_box = self
+                .rewards
                 .iter()
                 .cloned()
                 .find(|b| (s.position - b).abs() <= sim.width);
@@ -362,7 +366,7 @@ impl<'a> Measures<'a> {
             self.pass += 1;
             self.closest.fill(f64::INFINITY);
         }
-        for (c, b) in self.closest.iter_mut().zip(&sim.boxes) {
+        for (c, b) in self.closest.iter_mut().zip(&self.rewards) {
             *c = c.min((l.desired - b).abs());
         }
         let (dlo, dhi) = &mut self.desired_range;
@@ -675,6 +679,10 @@ impl Outcome {
             },
             "rules": rules,
         });
+        // Only when given, so that a run at the paper's layout writes what it always did.
+        if !e.sim.heights.is_empty() {
+            summary["simulator"]["heights"] = serde_json::json!(e.sim.heights);
+        }
         if let Some(a) = &self.anticipated {
             let mut value = a.summary(&["S".to_string()]);
             value["read_out"] = serde_json::json!(a.read_out(&self.truth(), LEARNED));
@@ -691,7 +699,7 @@ impl Outcome {
             .enumerate()
             .map(|(i, &b)| Truth {
                 center: vec![b],
-                height: sim.peak * sim.heights.get(i).copied().unwrap_or(1.0),
+                height: sim.height(i),
             })
             .collect()
     }
@@ -751,11 +759,19 @@ impl Outcome {
 
     /// The terminal table: learned extremes against the true box positions.
     pub fn table(&self) -> String {
-        let (lo, hi) = self.experiment.sim.outer_boxes();
+        let (lo, hi) = self.experiment.sim.outer_rewards();
         let (k, gamma, l) = self.kgl();
         let mut s = format!(
-            "seed {}, {} steps, k = ±{k}, γ = {gamma}, l = ±{l}; boxes at {:?}\n",
-            self.experiment.seed, self.experiment.steps, self.experiment.sim.boxes
+            "seed {}, {} steps, k = ±{k}, γ = {gamma}, l = ±{l}; boxes at {}\n",
+            self.experiment.seed,
+            self.experiment.steps,
+            self.experiment
+                .sim
+                .boxes
+                .iter()
+                .map(|b| b.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
         );
         s.push_str(&format!(
             "{:<9} {:<12} {:>9} {:>9} {:>8}\n",
@@ -807,9 +823,14 @@ impl Outcome {
             .sim
             .boxes
             .iter()
-            .map(|&b| Mark {
+            .enumerate()
+            .map(|(i, &b)| Mark {
                 at: b,
-                label: format!("box {b}"),
+                label: if self.experiment.sim.height(i) < 0.0 {
+                    format!("punishment {b}")
+                } else {
+                    format!("box {b}")
+                },
                 horizontal,
             })
             .collect()

@@ -2,7 +2,7 @@
 //! rewards and punishments (issue 10: the paper's "many more dimensions").
 
 use crate::exp::exp;
-use crate::koala::ParamError;
+use crate::koala::{bad, ParamError};
 use crate::normal::standard_normal;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
@@ -77,14 +77,6 @@ impl Default for ArenaParams {
     }
 }
 
-fn bad(name: &'static str, value: impl core::fmt::Debug, expected: &str) -> ParamError {
-    ParamError {
-        name,
-        value: format!("{value:?}"),
-        expected: expected.into(),
-    }
-}
-
 impl ArenaParams {
     /// Checks every parameter; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ParamError> {
@@ -97,7 +89,7 @@ impl ArenaParams {
             if !(inside(b.center) && b.height.is_finite() && b.width > 0.0 && b.width.is_finite()) {
                 return Err(bad(
                     "bumps",
-                    b,
+                    *b,
                     "centres inside the arena, finite heights, finite widths > 0",
                 ));
             }
@@ -120,7 +112,7 @@ impl ArenaParams {
             if marks.is_empty() || marks.iter().any(|m| !m.iter().all(|v| v.is_finite())) {
                 return Err(bad(
                     "landmarks",
-                    marks,
+                    marks.clone(),
                     "at least one, with finite positions",
                 ));
             }

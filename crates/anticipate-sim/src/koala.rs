@@ -97,10 +97,14 @@ impl fmt::Display for ParamError {
 
 impl core::error::Error for ParamError {}
 
-fn bad(name: &'static str, value: impl fmt::Debug, expected: impl Into<String>) -> ParamError {
+pub(crate) fn bad(
+    name: &'static str,
+    value: impl crate::shown::Shown,
+    expected: impl Into<String>,
+) -> ParamError {
     ParamError {
         name,
-        value: format!("{value:?}"),
+        value: value.shown(),
         expected: expected.into(),
     }
 }
@@ -113,13 +117,17 @@ impl KoalaParams {
             return Err(bad("range", self.range, "two finite numbers, near < far"));
         }
         if self.boxes.is_empty() {
-            return Err(bad("boxes", &self.boxes, "at least one box position"));
+            return Err(bad(
+                "boxes",
+                self.boxes.clone(),
+                "at least one box position",
+            ));
         }
         for &b in &self.boxes {
             if !(b >= near && b <= far) {
                 return Err(bad(
                     "boxes",
-                    &self.boxes,
+                    self.boxes.clone(),
                     format!("positions inside the sweep range [{near}, {far}]"),
                 ));
             }
@@ -130,11 +138,11 @@ impl KoalaParams {
         {
             return Err(bad(
                 "heights",
-                &self.heights,
-                format!(
-                    "one finite height per box ({} boxes), or none",
-                    self.boxes.len()
-                ),
+                self.heights.clone(),
+                match self.boxes.len() {
+                    1 => "one finite height per box (1 box), or none".to_string(),
+                    n => format!("one finite height per box ({n} boxes), or none"),
+                },
             ));
         }
         let finite = |name, v: f64| {
@@ -176,6 +184,34 @@ impl KoalaParams {
         let lo = self.boxes.iter().cloned().fold(f64::INFINITY, f64::min);
         let hi = self.boxes.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
         (lo, hi)
+    }
+
+    /// The positions of the boxes whose bump is a reward (signed height > 0), in order.
+    pub fn reward_boxes(&self) -> Vec<f64> {
+        self.boxes
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| self.height(i) > 0.0)
+            .map(|(_, &b)| b)
+            .collect()
+    }
+
+    /// The lowest and highest reward boxes: where the paper's two desired extremes should
+    /// end. NaN for both when no box is a reward.
+    pub fn outer_rewards(&self) -> (f64, f64) {
+        let r = self.reward_boxes();
+        if r.is_empty() {
+            return (f64::NAN, f64::NAN);
+        }
+        let lo = r.iter().cloned().fold(f64::INFINITY, f64::min);
+        let hi = r.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        (lo, hi)
+    }
+
+    /// The signed height of box `i`'s bump: `peak`·`heights[i]` (1 where no heights are
+    /// given).
+    pub fn height(&self, i: usize) -> f64 {
+        self.peak * self.heights.get(i).copied().unwrap_or(1.0)
     }
 
     /// The noiseless reward at true distance `s` (the curve of Fig. 9): a Gaussian bump of

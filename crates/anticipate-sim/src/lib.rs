@@ -27,6 +27,7 @@ mod arena;
 mod exp;
 mod koala;
 mod normal;
+mod shown;
 
 pub use arena::{Arena, ArenaParams, ArenaSample, Bump, Sensing};
 pub use koala::{Heading, Koala, KoalaParams, ParamError, Sample};

@@ -556,7 +556,10 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>, const N: usize> ManyRewards<F, V, N> 
         }
         if let Some(det) = &self.pending {
             if !(det.level.is_finite() && det.base.is_finite() && within(det.time)) {
-                return refuse("pending", "finite level and base, a time from 0 to the clock");
+                return refuse(
+                    "pending",
+                    "finite level and base, a time from 0 to the clock",
+                );
             }
         }
         for e in &self.entries {

@@ -29,10 +29,13 @@ fn bad_flags_are_named() {
     fails_with(&["--l", "0"], "invalid --l = 0");
     fails_with(
         &["--boxes", "75,600"],
-        "invalid --boxes = [75.0, 600.0]: expected positions inside the sweep range [0, 500]",
+        "invalid --boxes = 75,600: expected positions inside the sweep range [0, 500]",
     );
     fails_with(&["--boxes", "75,x"], "--boxes");
-    fails_with(&["--width", "0"], "invalid --width = 0.0");
+    fails_with(
+        &["--width", "0"],
+        "invalid --width = 0: expected a finite number > 0",
+    );
     fails_with(&["--steps", "0"], "--steps");
     fails_with(&["--forgetting", "sometimes"], "--forgetting");
     fails_with(&["--range", "500,0"], "--range");

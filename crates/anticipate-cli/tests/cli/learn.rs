@@ -1420,7 +1420,11 @@ fn a_from_start_run_stopped_at_its_first_row_leaves_the_state_as_it_was() {
     let before = std::fs::read(&state).unwrap();
     let (ok, _, err) = learn(&robot_args(&bad, &["--state", st, "--from-start"]));
     assert!(!ok && err.contains("line 2"), "{err}");
-    assert_eq!(std::fs::read(&state).unwrap(), before, "the state file changed");
+    assert_eq!(
+        std::fs::read(&state).unwrap(),
+        before,
+        "the state file changed"
+    );
     // The plain command still knows the 300 rows of full.csv.
     let (ok, out, err) = learn(&robot_args(&full, &["--state", st]));
     assert!(ok, "{err}");
@@ -1453,7 +1457,10 @@ fn an_edited_trace_mark_is_refused_and_the_trace_kept() {
         std::fs::write(&state, v.to_string()).unwrap();
         let (ok, _, err) = learn(&robot_args(&grow, &args));
         assert!(!ok, "bytes = {bytes}");
-        assert!(err.contains("not the end of a row"), "bytes = {bytes}: {err}");
+        assert!(
+            err.contains("not the end of a row"),
+            "bytes = {bytes}: {err}"
+        );
         assert_eq!(std::fs::read(&trace).unwrap(), kept, "bytes = {bytes}");
         std::fs::write(&state, saved.to_string()).unwrap();
     }

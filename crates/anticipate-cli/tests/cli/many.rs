@@ -212,7 +212,7 @@ fn fails_with(args: &[&str], needle: &str) {
 fn bad_flags_of_many_and_arena_are_named() {
     fails_with(
         &["koala", "--many", "--capacity", "100"],
-        "invalid --capacity = 100: expected one of [4, 8, 16, 32, 64]",
+        "invalid --capacity = 100: expected 4, 8, 16, 32 or 64",
     );
     fails_with(&["koala", "--capacity", "16"], "--capacity needs --many");
     fails_with(&["koala", "--heights", "1,2,3"], "invalid --heights");
@@ -226,7 +226,7 @@ fn bad_flags_of_many_and_arena_are_named() {
     fails_with(&["arena", "--punishments", "1:x"], "invalid --punishments");
     fails_with(
         &["arena", "--rewards", "600:100"],
-        "invalid --rewards/--punishments/--width",
+        "invalid --rewards \"600:100\": expected a position X:Y inside the arena, 0 to 500 each",
     );
     fails_with(&["arena", "--width", "0"], "--width");
     fails_with(&["arena", "--sensor-noise", "-1"], "invalid --sensor-noise");

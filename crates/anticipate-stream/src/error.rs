@@ -158,6 +158,12 @@ pub enum Error {
         /// What differs.
         message: String,
     },
+    /// The trace's header would name a column twice: a sensation column is named like one
+    /// the trace adds (`t`, `reward`, `desired_<col>`, …, `anticipated`).
+    TraceColumns {
+        /// The name that would stand twice.
+        name: String,
+    },
     /// The trace exists but is not the one the state was writing.
     OtherTrace {
         /// Its path.
@@ -227,6 +233,11 @@ impl fmt::Display for Error {
                 state.display()
             ),
             Error::OtherTrace { path, message } => write!(f, "the trace {}: {message}", path.display()),
+            Error::TraceColumns { name } => write!(
+                f,
+                "the trace would have two columns named {}: a sensation column has the name of one the trace adds (t, reward, desired_<column>, …, anticipated); rename it in the input, or learn without a trace",
+                crate::input::quote(name)
+            ),
             Error::Input {
                 input,
                 error,

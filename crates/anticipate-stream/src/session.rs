@@ -1101,6 +1101,15 @@ fn same_file(a: &Path, b: &Path) -> bool {
 /// Before anything is written: each output's folder exists, and no two roles name the same
 /// file (an output over the input would destroy it).
 fn check_files(options: &Options) -> Result<(), Error> {
+    if options.trace.is_some() {
+        let header = trace_header(&options.columns, options.many.is_some());
+        let mut seen = std::collections::HashSet::new();
+        for name in header.trim_end().split(',') {
+            if !seen.insert(name) {
+                return Err(Error::TraceColumns { name: name.into() });
+            }
+        }
+    }
     for (role, path) in [(Role::Trace, &options.trace), (Role::State, &options.state)] {
         if let Some(p) = path {
             if !folder(p).is_dir() {

@@ -1465,3 +1465,33 @@ fn an_edited_trace_mark_is_refused_and_the_trace_kept() {
         std::fs::write(&state, saved.to_string()).unwrap();
     }
 }
+
+/// Regression (cold test): a sensation named like a column the trace adds (`t`, `reward`,
+/// `desired_x`, `anticipated`) gave a trace whose header named a column twice.
+#[test]
+fn a_trace_that_would_repeat_a_column_name_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let trace = dir.path().join("t.csv");
+    for (header, sensation, extra) in [
+        ("t,reward,r", "t,reward", &[][..]),
+        ("x,desired_x,r", "x,desired_x", &[][..]),
+        ("anticipated,r", "anticipated", &["--many"][..]),
+    ] {
+        let input = write(dir.path(), "in.csv", &format!("{header}\n1,2,0.5\n"));
+        let mut args = vec![
+            "--input",
+            input.as_str(),
+            "--sensation",
+            sensation,
+            "--reward",
+            "r",
+            "--trace",
+            trace.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let (ok, _, err) = learn(&args);
+        assert!(!ok, "{header}");
+        assert!(err.contains("two columns named"), "{header}: {err}");
+        assert!(!trace.exists(), "{header}: a trace was written");
+    }
+}

@@ -323,7 +323,13 @@ fn number(text: &str) -> Result<f64, String> {
     }
     match t.parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(v),
-        Ok(v) => Err(format!("{}: expected a finite number", short(v))),
+        // As written (1e400 reads as infinity, but the user wrote 1e400), shortened.
+        Ok(_) if t.len() <= 24 => Err(format!("{t}: expected a finite number")),
+        Ok(v) => Err(format!(
+            "{} ({}): expected a finite number",
+            quote(t),
+            short(v)
+        )),
         Err(_) => Err(format!("{} is not a number", quote(t))),
     }
 }

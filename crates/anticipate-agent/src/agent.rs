@@ -1,0 +1,666 @@
+//! The agent: the many-rewards learner's anticipations, an online model of its actions,
+//! and the choice of where to go.
+
+use crate::array::Array;
+use crate::model::Model;
+use crate::rng::SplitMix64;
+use anticipate::{Error, Kind, ManyParams, ManyRewards};
+use serde::{Deserialize, Serialize};
+
+/// Parameters of [`Agent`], checked by [`AgentParams::build`]. Times are in the units of
+/// the `dt` given to [`Agent::act`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
+pub struct AgentParams {
+    /// The anticipations' learner. Default [`ManyParams::default`].
+    pub many: ManyParams,
+    /// Forgetting factor of the action model per unit of time, in (0, 1]: default 0.98 (a
+    /// memory of ~50 time units, long enough to average the sensor noise, short enough to
+    /// follow the Jacobian of distances as the robot moves).
+    pub model_forgetting: f64,
+    /// Time over which the model is fed before the agent trusts it: > 0, default 20.
+    pub warmup: f64,
+    /// Time constant of the approach: the agent asks for the sensation to close the gap to
+    /// its goal in this time (then clipped to the bounds). > 0, default 4.
+    pub horizon: f64,
+    /// The time it expects to spend collecting a reward once there, added to the travel
+    /// time: a goal's score is its value over (travel + `stay`). > 0, default 50.
+    pub stay: f64,
+    /// The agent's first estimate of how long a reward it found exhausted takes to regrow
+    /// (its expected value recovers as 1 − e^{−t/regrow}); each return to an exhausted
+    /// reward corrects it. > 0, default 300.
+    pub regrow: f64,
+    /// Time constant of the agent's running mean of the reward at its goal, by which it
+    /// judges a goal exhausted (below half its anticipated height): > 0, default 10.
+    pub settle: f64,
+    /// Anticipated punishments repel within this many of their widths: > 0, default 3.
+    pub repel_widths: f64,
+    /// Mean time between changes of the exploring direction: > 0, default 100.
+    pub turn: f64,
+    /// Uniform noise added to each action component, as a share of its half-range, so
+    /// that the model keeps learning every direction: in [0, 1), default 0.1.
+    pub dither: f64,
+    /// Seed of the exploring directions and the dither. Default 0.
+    pub seed: u64,
+}
+
+impl Default for AgentParams {
+    fn default() -> Self {
+        AgentParams {
+            many: ManyParams::default(),
+            model_forgetting: 0.98,
+            warmup: 20.0,
+            horizon: 4.0,
+            stay: 50.0,
+            regrow: 300.0,
+            settle: 10.0,
+            repel_widths: 3.0,
+            turn: 100.0,
+            dither: 0.1,
+            seed: 0,
+        }
+    }
+}
+
+impl AgentParams {
+    /// The defaults (see each field).
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Sets the many-rewards learner's parameters.
+    pub fn many(mut self, many: ManyParams) -> Self {
+        self.many = many;
+        self
+    }
+
+    /// Sets the seed.
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+
+    /// Sets the time an exhausted reward is expected to take to regrow.
+    pub fn regrow(mut self, regrow: f64) -> Self {
+        self.regrow = regrow;
+        self
+    }
+
+    /// Sets the expected stay at a reward.
+    pub fn stay(mut self, stay: f64) -> Self {
+        self.stay = stay;
+        self
+    }
+
+    /// Checks every parameter; errors name it and its value.
+    pub fn validate(self) -> Result<AgentParams, Error> {
+        let bad = |name, value, expected| Error::InvalidParameter {
+            name,
+            value,
+            expected,
+        };
+        self.many.validate()?;
+        if !(self.model_forgetting > 0.0 && self.model_forgetting <= 1.0) {
+            return Err(bad(
+                "model_forgetting",
+                self.model_forgetting,
+                "a number in (0, 1]",
+            ));
+        }
+        for (name, v) in [
+            ("warmup", self.warmup),
+            ("horizon", self.horizon),
+            ("stay", self.stay),
+            ("regrow", self.regrow),
+            ("settle", self.settle),
+            ("repel_widths", self.repel_widths),
+            ("turn", self.turn),
+        ] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(bad(name, v, "a finite number > 0"));
+            }
+        }
+        if !(self.dither >= 0.0 && self.dither < 1.0) {
+            return Err(bad("dither", self.dither, "a number in [0, 1)"));
+        }
+        Ok(self)
+    }
+
+    /// Checks the parameters and builds an agent of `D` sensations, `A` action components
+    /// bounded by `low` and `high`, and up to `N` anticipations.
+    pub fn build<const D: usize, const A: usize, const N: usize>(
+        self,
+        low: [f64; A],
+        high: [f64; A],
+    ) -> Result<Agent<D, A, N>, Error> {
+        let p = self.validate()?;
+        for j in 0..A {
+            if !(low[j].is_finite() && high[j].is_finite() && low[j] < high[j]) {
+                return Err(Error::InvalidParameter {
+                    name: "bounds",
+                    value: high[j] - low[j],
+                    expected: "finite bounds, low < high",
+                });
+            }
+        }
+        let half = core::array::from_fn(|j| 0.5 * (high[j] - low[j]));
+        let mut rng = SplitMix64::new(p.seed);
+        let mut direction = Array([0.0; A]);
+        random_direction(&mut rng, &mut direction.0);
+        Ok(Agent {
+            params: p,
+            many: p.many.build(Array([0.0; D]))?,
+            low: Array(low),
+            high: Array(high),
+            model: Model::new(&half),
+            last: None,
+            clock: 0.0,
+            rng,
+            direction,
+            background: 0.0,
+            background_time: 0.0,
+            at_goal: 0.0,
+            at_goal_time: 0.0,
+            exhausted: Array([Exhausted::default(); N]),
+            mode: Mode::Explore,
+            arrival_peak: 0.0,
+            regrow: p.regrow,
+        })
+    }
+}
+
+/// A reward the agent found exhausted: where, and when.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+struct Exhausted<const D: usize> {
+    sensation: Array<f64, D>,
+    time: f64,
+    used: bool,
+}
+
+impl<const D: usize> Default for Exhausted<D> {
+    fn default() -> Self {
+        Exhausted {
+            sensation: Array([0.0; D]),
+            time: 0.0,
+            used: false,
+        }
+    }
+}
+
+/// What the agent is doing.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Mode {
+    /// Nothing is worth going for (or its model is not learnt yet): a persistent random
+    /// direction.
+    Explore,
+    /// Going for the anticipated reward at this sensation.
+    Approach {
+        /// The index, in [`Agent::anticipations`]' `ranked(Kind::Reward)` order, of the goal.
+        rank: usize,
+    },
+}
+
+/// The previous step: its sensation and the action taken from it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+struct Last<const D: usize, const A: usize> {
+    sensation: Array<f64, D>,
+    action: Array<f64, A>,
+}
+
+/// An agent that acts on what it anticipates (issue 12). Each step, [`act`](Self::act)
+/// takes the sensation, the reward and the time step, and returns the action to take
+/// until the next step:
+///
+/// 1. its anticipations ([`ManyRewards`]) learn the sample;
+/// 2. its model of the effect of its actions (recursive least squares of Δs/dt on the
+///    action, with forgetting) learns what the last action did;
+/// 3. among the anticipated rewards, it scores each by its value — its level times how far
+///    it has recovered since the agent last found it exhausted, less the reward the agent
+///    gets while exploring — over the time to get there (the model's estimate) plus the
+///    expected stay, and approaches the best of those whose value exceeds the learner's
+///    prominence;
+/// 4. anticipated punishments worse than exploring, within `repel_widths` of their
+///    widths, push it away;
+/// 5. otherwise it explores in a persistent random direction.
+///
+/// Memory: `N` anticipations and `N` exhaustion records of `D` numbers, a D × A model: O(N·D)
+/// for fixed A; no step allocates. The state serialises (serde) and resumes bit-identically.
+///
+/// ```
+/// use anticipate_agent::AgentParams;
+///
+/// // A corridor 0..500, a reward at 400; the agent moves at |v| ≤ 2.5 and senses x.
+/// let mut agent = AgentParams::new().seed(3).build::<1, 1, 8>([-2.5], [2.5])?;
+/// let mut x = 100.0_f64;
+/// let mut late = 0.0;
+/// for t in 0..3000 {
+///     let r = (-0.5 * ((x - 400.0) / 20.0_f64).powi(2)).exp();
+///     if t >= 2000 { late += r; }
+///     let a = agent.act(&[x], r, 1.0)?;
+///     x = (x + a[0]).clamp(0.0, 500.0);
+/// }
+/// assert!(late / 1000.0 > 0.8, "{}", late / 1000.0); // it found the reward and stays
+/// # Ok::<(), anticipate::Error>(())
+/// ```
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Agent<const D: usize, const A: usize, const N: usize> {
+    params: AgentParams,
+    many: ManyRewards<f64, Array<f64, D>, N>,
+    low: Array<f64, A>,
+    high: Array<f64, A>,
+    model: Model<D, A>,
+    last: Option<Last<D, A>>,
+    clock: f64,
+    rng: SplitMix64,
+    direction: Array<f64, A>,
+    /// Mean reward per unit of time while exploring: what going for nothing pays.
+    background: f64,
+    background_time: f64,
+    /// Running mean of the reward near the current goal, and how long it has been there.
+    at_goal: f64,
+    at_goal_time: f64,
+    exhausted: Array<Exhausted<D>, N>,
+    mode: Mode,
+    /// The best reward of the first `settle` of the current stay at the goal.
+    arrival_peak: f64,
+    /// The estimated time a reward takes to regrow, from its returns to exhausted ones.
+    regrow: f64,
+}
+
+/// A uniformly random unit vector (a normalised vector of uniforms on the cube, redrawn
+/// outside the unit ball: uniform in direction).
+fn random_direction(rng: &mut SplitMix64, out: &mut [f64]) {
+    loop {
+        let mut norm = 0.0;
+        for v in out.iter_mut() {
+            *v = rng.symmetric();
+            norm += *v * *v;
+        }
+        if norm > 1e-6 && norm <= 1.0 {
+            let norm = libm::sqrt(norm);
+            out.iter_mut().for_each(|v| *v /= norm);
+            return;
+        }
+    }
+}
+
+fn distance(a: &[f64], b: &[f64]) -> f64 {
+    libm::sqrt(a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum())
+}
+
+impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
+    /// Learns from one step (sensation `s`, reward `r`, duration `dt` since the previous
+    /// call) and returns the action, within the bounds. On error nothing has changed.
+    pub fn act(&mut self, s: &[f64; D], r: f64, dt: f64) -> Result<[f64; A], Error> {
+        if !(dt > 0.0 && dt.is_finite()) {
+            return Err(Error::InvalidParameter {
+                name: "dt",
+                value: dt,
+                expected: "a finite duration > 0",
+            });
+        }
+        if !(r.is_finite() && s.iter().all(|v| v.is_finite())) {
+            return Err(Error::InvalidParameter {
+                name: "sample",
+                value: r,
+                expected: "a finite reward and sensation",
+            });
+        }
+        self.many.update_dt(s, r, dt)?;
+        let p = self.params;
+        if let Some(last) = self.last {
+            let rate = core::array::from_fn(|i| (s[i] - last.sensation[i]) / dt);
+            self.model
+                .update(&last.action.0, &rate, p.model_forgetting, dt);
+        }
+        self.clock += dt;
+        if self.mode == Mode::Explore {
+            self.background_time += dt;
+            self.background += (r - self.background) * (dt / self.background_time);
+        }
+
+        let trusted = self.model.time >= p.warmup && self.model.conditioning() > 1e-3;
+        let goal = if trusted { self.choose(s) } else { None };
+        let mut delta = [0.0; D];
+        match goal {
+            Some((rank, sensation, level, width)) => {
+                if self.mode != (Mode::Approach { rank }) {
+                    self.at_goal = level;
+                    self.at_goal_time = 0.0;
+                }
+                self.mode = Mode::Approach { rank };
+                if distance(s, &sensation.0) <= width {
+                    if self.at_goal_time == 0.0 {
+                        self.arrival_peak = r;
+                    }
+                    self.arrival_peak = self.arrival_peak.max(r);
+                    let w = (dt / p.settle).min(1.0);
+                    self.at_goal += (r - self.at_goal) * w;
+                    let settled = self.at_goal_time >= p.settle;
+                    self.at_goal_time += dt;
+                    if !settled && self.at_goal_time >= p.settle {
+                        self.learn_regrowth(&sensation, level, width);
+                    }
+                    let half = self.background + 0.5 * (level - self.background);
+                    if self.at_goal_time >= p.settle && self.at_goal < half {
+                        self.mark_exhausted(&sensation);
+                    }
+                }
+                for i in 0..D {
+                    delta[i] = (sensation[i] - s[i]) / p.horizon;
+                }
+            }
+            None => self.mode = Mode::Explore,
+        }
+        if trusted {
+            self.repel(s, &mut delta);
+        }
+
+        let half: [f64; A] = core::array::from_fn(|j| 0.5 * (self.high[j] - self.low[j]));
+        let mid: [f64; A] = core::array::from_fn(|j| 0.5 * (self.high[j] + self.low[j]));
+        let mut action = [0.0; A];
+        let steer = if trusted && delta.iter().any(|v| *v != 0.0) {
+            self.model.inverse(&delta)
+        } else {
+            None
+        };
+        match (self.mode, steer) {
+            (Mode::Approach { .. }, Some(a)) | (Mode::Explore, Some(a)) => {
+                // While exploring, only a repulsion steers; the direction adds to it.
+                action = a;
+                if self.mode == Mode::Explore {
+                    for j in 0..A {
+                        action[j] += self.direction[j] * half[j];
+                    }
+                }
+            }
+            _ => {
+                for j in 0..A {
+                    action[j] = mid[j] + self.direction[j] * half[j];
+                }
+            }
+        }
+        // Keep the direction, scaling the whole action into the bounds.
+        let over = (0..A)
+            .map(|j| (action[j] - mid[j]).abs() / half[j])
+            .fold(1.0, f64::max);
+        for j in 0..A {
+            action[j] = mid[j] + (action[j] - mid[j]) / over;
+            action[j] += p.dither * half[j] * self.rng.symmetric();
+            action[j] = action[j].clamp(self.low[j], self.high[j]);
+        }
+        // A new exploring direction after an exponential time of mean `turn`.
+        if self.rng.uniform() < 1.0 - libm::exp(-dt / p.turn) {
+            random_direction(&mut self.rng, &mut self.direction.0);
+        }
+        self.last = Some(Last {
+            sensation: Array(*s),
+            action: Array(action),
+        });
+        Ok(action)
+    }
+
+    /// The best goal: its rank, sensation, level and width.
+    fn choose(&self, s: &[f64; D]) -> Option<(usize, Array<f64, D>, f64, f64)> {
+        let p = self.params;
+        let half: [f64; A] = core::array::from_fn(|j| 0.5 * (self.high[j] - self.low[j]));
+        let mut best: Option<(f64, usize, Array<f64, D>, f64, f64)> = None;
+        for (rank, e) in self.many.ranked(Kind::Reward).enumerate() {
+            // Worth going for: what it expects to find there above what exploring pays,
+            // by more than the learner's own significance (its prominence).
+            let value = e.reward() * self.availability(e.sensation(), e.width()) - self.background;
+            if !(value > p.many.prominence) {
+                continue;
+            }
+            let mut gap = [0.0; D];
+            for i in 0..D {
+                gap[i] = e.sensation()[i] - s[i];
+            }
+            // The time to close the gap at full speed: the action·time it needs, over the
+            // largest action.
+            let travel = match self.model.inverse(&gap) {
+                Some(a) => (0..A).map(|j| a[j].abs() / half[j]).fold(0.0, f64::max),
+                None => continue,
+            };
+            let score = value / (travel + p.stay);
+            if best.as_ref().map_or(true, |b| score > b.0) {
+                let mut place = Array([0.0; D]);
+                place.0.copy_from_slice(e.sensation());
+                best = Some((score, rank, place, e.reward(), e.width()));
+            }
+        }
+        best.map(|(_, rank, place, level, width)| (rank, place, level, width))
+    }
+
+    /// How far a reward at `sensation` has recovered since the agent last found it
+    /// exhausted: 1 − e^{−t/regrow} for the latest record within one `width`, else 1.
+    fn availability(&self, sensation: &[f64], width: f64) -> f64 {
+        let latest = self
+            .exhausted
+            .0
+            .iter()
+            .filter(|x| x.used && distance(&x.sensation.0, sensation) <= width)
+            .map(|x| x.time)
+            .fold(f64::NEG_INFINITY, f64::max);
+        if latest == f64::NEG_INFINITY {
+            1.0
+        } else {
+            1.0 - libm::exp(-(self.clock - latest) / self.regrow)
+        }
+    }
+
+    /// On a return to a reward it had found exhausted t ago, the share f of its level found
+    /// again says how fast it regrows, if it regrows as 1 − e^{−t/τ}: τ = −t / ln(1 − f).
+    /// The estimate is the mean of the log of those τ (a geometric mean: one slow return
+    /// weighs as much as one fast one), over the last few returns.
+    fn learn_regrowth(&mut self, sensation: &Array<f64, D>, level: f64, width: f64) {
+        let latest = self
+            .exhausted
+            .0
+            .iter()
+            .filter(|x| x.used && distance(&x.sensation.0, &sensation.0) <= width)
+            .map(|x| x.time)
+            .fold(f64::NEG_INFINITY, f64::max);
+        if latest == f64::NEG_INFINITY || !(level > 0.0) {
+            return;
+        }
+        let elapsed = self.clock - latest;
+        let found = (self.arrival_peak / level).clamp(0.01, 0.99);
+        let tau = -elapsed / libm::log(1.0 - found);
+        if tau.is_finite() && tau > 0.0 {
+            let log = libm::log(self.regrow) + 0.25 * (libm::log(tau) - libm::log(self.regrow));
+            self.regrow = libm::exp(log);
+        }
+    }
+
+    /// The current estimate of the time an exhausted reward takes to regrow (starts at
+    /// [`AgentParams::regrow`]).
+    pub fn regrow_estimate(&self) -> f64 {
+        self.regrow
+    }
+
+    fn mark_exhausted(&mut self, sensation: &Array<f64, D>) {
+        // The record of this place, else a free one, else the oldest.
+        let slot = (0..N)
+            .find(|&i| {
+                let x = &self.exhausted[i];
+                x.used && distance(&x.sensation.0, &sensation.0) <= 1e-9
+            })
+            .or_else(|| (0..N).find(|&i| !self.exhausted[i].used))
+            .or_else(|| {
+                (0..N).min_by(|&i, &j| self.exhausted[i].time.total_cmp(&self.exhausted[j].time))
+            });
+        if let Some(i) = slot {
+            self.exhausted[i] = Exhausted {
+                sensation: *sensation,
+                time: self.clock,
+                used: true,
+            };
+        }
+        self.mode = Mode::Explore;
+    }
+
+    /// Adds to `delta` a push away from each anticipated punishment (below what exploring
+    /// pays) within `repel_widths` of its width: out to that radius within the horizon.
+    fn repel(&self, s: &[f64; D], delta: &mut [f64; D]) {
+        let p = self.params;
+        for e in self.many.ranked(Kind::Punishment) {
+            // A dip is a punishment to the learner when it is below the typical reward,
+            // which rises while the agent sits at rewards; to the agent, only when it is
+            // worse than exploring pays, by the learner's significance.
+            if !(e.reward() < self.background - p.many.prominence) {
+                continue;
+            }
+            let radius = p.repel_widths * e.width();
+            let d = distance(s, e.sensation());
+            if d >= radius || d <= 0.0 {
+                continue;
+            }
+            let push = (radius - d) / (d * p.horizon);
+            for i in 0..D {
+                delta[i] += (s[i] - e.sensation()[i]) * push;
+            }
+        }
+    }
+
+    /// The anticipations.
+    pub fn anticipations(&self) -> &ManyRewards<f64, Array<f64, D>, N> {
+        &self.many
+    }
+
+    /// The model's current Jacobian: row i, how fast sensation i changes per unit of each
+    /// action component.
+    pub fn jacobian(&self) -> [[f64; A]; D] {
+        self.model.jacobian.0.map(|row| row.0)
+    }
+
+    /// What it is doing.
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> AgentParams {
+        self.params
+    }
+
+    /// Time since it was built (the sum of the `dt`s).
+    pub fn clock(&self) -> f64 {
+        self.clock
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::vec::Vec;
+
+    fn bump(x: f64, c: f64) -> f64 {
+        libm::exp(-0.5 * ((x - c) / 20.0) * ((x - c) / 20.0))
+    }
+
+    /// A 2-D point at velocity control in [0, 500]², sensing distances to three landmarks,
+    /// a reward at (400, 120): the agent's sensations, rewards and actions over `steps`.
+    fn landmarks(
+        agent: &mut Agent<3, 2, 8>,
+        p: &mut [f64; 2],
+        steps: usize,
+    ) -> Vec<(f64, [f64; 2])> {
+        let marks = [[0.0, 0.0], [500.0, 0.0], [0.0, 500.0]];
+        let mut out = Vec::new();
+        for _ in 0..steps {
+            let s = marks.map(|m| libm::sqrt((p[0] - m[0]).powi(2) + (p[1] - m[1]).powi(2)));
+            let d2 = (p[0] - 400.0).powi(2) + (p[1] - 120.0).powi(2);
+            let r = libm::exp(-0.5 * d2 / 400.0);
+            let a = agent.act(&s, r, 1.0).unwrap();
+            p[0] = (p[0] + a[0]).clamp(0.0, 500.0);
+            p[1] = (p[1] + a[1]).clamp(0.0, 500.0);
+            out.push((r, a));
+        }
+        out
+    }
+
+    #[test]
+    fn a_snapshot_resumes_bit_identically() {
+        let mut agent = AgentParams::new()
+            .seed(5)
+            .build::<3, 2, 8>([-2.5; 2], [2.5; 2])
+            .unwrap();
+        let mut p = [250.0, 250.0];
+        landmarks(&mut agent, &mut p, 1500);
+        let json = serde_json::to_string(&agent).unwrap();
+        let mut resumed: Agent<3, 2, 8> = serde_json::from_str(&json).unwrap();
+        assert_eq!(resumed, agent);
+        let mut q = p;
+        let a = landmarks(&mut agent, &mut p, 1500);
+        let b = landmarks(&mut resumed, &mut q, 1500);
+        let bits = |v: &[(f64, [f64; 2])]| -> Vec<u64> {
+            v.iter()
+                .flat_map(|(r, a)| [r.to_bits(), a[0].to_bits(), a[1].to_bits()])
+                .collect()
+        };
+        assert_eq!(bits(&a), bits(&b));
+        assert_eq!(resumed, agent);
+    }
+
+    #[test]
+    fn reaches_a_reward_seen_through_nonlinear_sensors() {
+        let mut agent = AgentParams::new()
+            .seed(1)
+            .build::<3, 2, 8>([-2.5; 2], [2.5; 2])
+            .unwrap();
+        let mut p = [250.0, 250.0];
+        let trace = landmarks(&mut agent, &mut p, 20_000);
+        let late: f64 = trace[15_000..].iter().map(|(r, _)| r).sum::<f64>() / 5000.0;
+        assert!(late > 0.8, "mean reward over the last 5000 steps {late}");
+    }
+
+    #[test]
+    fn leaves_a_reward_it_has_exhausted_for_another() {
+        // Two bumps at 100 and 400; each pays its resource, which the agent's presence
+        // within a width drains in ~20 steps and which regrows over 500.
+        let mut agent = AgentParams::new()
+            .seed(2)
+            .build::<1, 1, 8>([-2.5], [2.5])
+            .unwrap();
+        let (mut x, mut res) = (250.0_f64, [1.0_f64, 1.0]);
+        let centres = [100.0, 400.0];
+        let mut visits = [0u32; 2];
+        let mut inside = [false; 2];
+        for _ in 0..20_000 {
+            let r = (0..2)
+                .map(|i| res[i] * bump(x, centres[i]))
+                .fold(0.0, f64::max);
+            for i in 0..2 {
+                let near = (x - centres[i]).abs() < 20.0;
+                if near {
+                    res[i] = (res[i] - 0.05).max(0.0);
+                }
+                res[i] = (res[i] + 1.0 / 500.0).min(1.0);
+                if near && !inside[i] {
+                    visits[i] += 1;
+                }
+                inside[i] = near;
+            }
+            let a = agent.act(&[x], r, 1.0).unwrap();
+            x = (x + a[0]).clamp(0.0, 500.0);
+        }
+        assert!(visits.iter().all(|&v| v >= 5), "visits {visits:?}");
+    }
+
+    #[test]
+    fn refuses_bad_parameters_and_samples() {
+        assert!(AgentParams {
+            horizon: 0.0,
+            ..AgentParams::new()
+        }
+        .build::<1, 1, 4>([-1.0], [1.0])
+        .is_err());
+        assert!(AgentParams::new().build::<1, 1, 4>([1.0], [1.0]).is_err());
+        let mut agent = AgentParams::new().build::<1, 1, 4>([-1.0], [1.0]).unwrap();
+        let before = agent.clone();
+        assert!(agent.act(&[f64::NAN], 0.0, 1.0).is_err());
+        assert!(agent.act(&[0.0], 0.0, 0.0).is_err());
+        assert_eq!(agent, before);
+    }
+}

@@ -1,0 +1,226 @@
+//! How the agent's actions change its sensations, learnt from its own experience:
+//! recursive least squares with exponential forgetting of ds/dt ≈ J·a (Haykin, *Adaptive
+//! Filter Theory*, 4th ed., §9.3 — the exponentially weighted RLS; Ljung & Söderström,
+//! *Theory and Practice of Recursive Identification*, 1983, §2.7 for the forgetting factor).
+//! With forgetting, J is the *local* Jacobian: where the sensation is a nonlinear function
+//! of the position (distances to landmarks), it follows the robot.
+
+use crate::array::Array;
+use serde::{Deserialize, Serialize};
+
+/// The model: J (D rows of A), the RLS inverse-correlation matrix P (A × A).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub(crate) struct Model<const D: usize, const A: usize> {
+    /// Row i: how fast sensation i changes per unit of each action component.
+    pub(crate) jacobian: Array<Array<f64, A>, D>,
+    p: Array<Array<f64, A>, A>,
+    /// The trace of the initial P: forgetting stops there, so that P cannot wind up while
+    /// the actions do not excite every direction (Åström & Wittenmark, *Adaptive Control*,
+    /// 2nd ed., §11.2, on covariance wind-up).
+    p_max: f64,
+    /// Time over which it has been fed.
+    pub(crate) time: f64,
+}
+
+impl<const D: usize, const A: usize> Model<D, A> {
+    /// An empty model; `scale[j]` is the size of action component j (its half-range), so
+    /// that P starts at the inverse square of the action's size.
+    pub(crate) fn new(scale: &[f64; A]) -> Self {
+        let mut p = Array([Array([0.0; A]); A]);
+        let mut trace = 0.0;
+        for j in 0..A {
+            p[j][j] = 1.0 / (scale[j] * scale[j]);
+            trace += p[j][j];
+        }
+        Model {
+            jacobian: Array([Array([0.0; A]); D]),
+            p,
+            p_max: trace,
+            time: 0.0,
+        }
+    }
+
+    /// Learns that action `a` made the sensations change at rate `rate`, over `dt` with a
+    /// forgetting factor `lambda` per unit of time.
+    pub(crate) fn update(&mut self, a: &[f64; A], rate: &[f64; D], lambda: f64, dt: f64) {
+        let lam = libm::pow(lambda, dt);
+        let mut pa = [0.0; A];
+        for (i, row) in self.p.0.iter().enumerate() {
+            pa[i] = (0..A).map(|j| row[j] * a[j]).sum();
+        }
+        let denom = lam + (0..A).map(|j| a[j] * pa[j]).sum::<f64>();
+        let mut gain = [0.0; A];
+        for j in 0..A {
+            gain[j] = pa[j] / denom;
+        }
+        for (i, row) in self.jacobian.0.iter_mut().enumerate() {
+            let predicted: f64 = (0..A).map(|j| row[j] * a[j]).sum();
+            let error = rate[i] - predicted;
+            for j in 0..A {
+                row[j] += gain[j] * error;
+            }
+        }
+        let mut trace = 0.0;
+        for i in 0..A {
+            for j in 0..A {
+                self.p[i][j] -= gain[i] * pa[j];
+            }
+            trace += self.p[i][i];
+        }
+        if trace * (1.0 / lam) <= self.p_max {
+            for row in self.p.0.iter_mut() {
+                for v in row.0.iter_mut() {
+                    *v /= lam;
+                }
+            }
+        }
+        self.time += dt;
+    }
+
+    /// The action a, least squares, that makes the sensations change by `delta` in one
+    /// unit of time: (JᵀJ + εI) a = Jᵀ·delta, ε a millionth of JᵀJ's trace (a ridge so
+    /// that a direction the model has not learnt gets no action). `None` while JᵀJ is
+    /// singular.
+    pub(crate) fn inverse(&self, delta: &[f64; D]) -> Option<[f64; A]> {
+        let mut m = [[0.0; A]; A];
+        let mut rhs = [0.0; A];
+        let mut trace = 0.0;
+        for i in 0..A {
+            for j in 0..A {
+                m[i][j] = (0..D)
+                    .map(|k| self.jacobian[k][i] * self.jacobian[k][j])
+                    .sum();
+            }
+            rhs[i] = (0..D).map(|k| self.jacobian[k][i] * delta[k]).sum();
+            trace += m[i][i];
+        }
+        if !(trace > 0.0) {
+            return None;
+        }
+        for (i, row) in m.iter_mut().enumerate() {
+            row[i] += 1e-6 * trace;
+        }
+        solve(&mut m, &mut rhs, 1e-9 * trace)?;
+        Some(rhs)
+    }
+
+    /// The smallest singular value of J squared, relative to the largest diagonal of
+    /// JᵀJ: how well every action direction is known (1 for J = I).
+    pub(crate) fn conditioning(&self) -> f64 {
+        // For A ≤ 2, the eigenvalues of JᵀJ exactly; beyond, the smallest pivot of its
+        // Cholesky factorisation (a lower bound of the smallest eigenvalue up to a factor).
+        let mut m = [[0.0; A]; A];
+        for i in 0..A {
+            for j in 0..A {
+                m[i][j] = (0..D)
+                    .map(|k| self.jacobian[k][i] * self.jacobian[k][j])
+                    .sum();
+            }
+        }
+        let largest = (0..A).map(|i| m[i][i]).fold(0.0, f64::max);
+        if !(largest > 0.0) {
+            return 0.0;
+        }
+        if A == 1 {
+            return 1.0;
+        }
+        if A == 2 {
+            let (a, b, c) = (m[0][0], m[0][1], m[1][1]);
+            let mean = 0.5 * (a + c);
+            let gap = libm::sqrt(0.25 * (a - c) * (a - c) + b * b);
+            return (mean - gap) / (mean + gap);
+        }
+        let mut smallest = f64::INFINITY;
+        for k in 0..A {
+            let pivot = m[k][k];
+            if !(pivot > 0.0) {
+                return 0.0;
+            }
+            smallest = smallest.min(pivot);
+            for i in k + 1..A {
+                let f = m[i][k] / pivot;
+                for j in k..A {
+                    m[i][j] -= f * m[k][j];
+                }
+            }
+        }
+        smallest / largest
+    }
+}
+
+/// Solves m·x = rhs in place (x into `rhs`), Gaussian elimination with partial pivoting;
+/// `None` if a pivot is below `tiny`.
+fn solve<const A: usize>(m: &mut [[f64; A]; A], rhs: &mut [f64; A], tiny: f64) -> Option<()> {
+    for k in 0..A {
+        let pivot = (k..A).max_by(|&i, &j| m[i][k].abs().total_cmp(&m[j][k].abs()))?;
+        if !(m[pivot][k].abs() > tiny) {
+            return None;
+        }
+        m.swap(k, pivot);
+        rhs.swap(k, pivot);
+        for i in k + 1..A {
+            let f = m[i][k] / m[k][k];
+            for j in k..A {
+                m[i][j] -= f * m[k][j];
+            }
+            rhs[i] -= f * rhs[k];
+        }
+    }
+    for k in (0..A).rev() {
+        let s: f64 = (k + 1..A).map(|j| m[k][j] * rhs[j]).sum();
+        rhs[k] = (rhs[k] - s) / m[k][k];
+    }
+    Some(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn recovers_a_fixed_jacobian_from_varied_actions() {
+        let truth = [[1.0, 0.5], [-0.3, 2.0], [0.0, 1.0]];
+        let mut m = Model::<3, 2>::new(&[2.5, 2.5]);
+        for t in 0..200 {
+            let a = [
+                2.5 * libm::sin(t as f64 * 0.7),
+                2.5 * libm::cos(t as f64 * 1.3),
+            ];
+            let rate = truth.map(|r| r[0] * a[0] + r[1] * a[1]);
+            m.update(&a, &rate, 0.98, 1.0);
+        }
+        // Noise-free data: what is left is the prior P₀'s pull, which decays as λ^t
+        // (0.98^200 ≈ 2 %) against the data's weight.
+        for (row, want) in m.jacobian.0.iter().zip(truth) {
+            for j in 0..2 {
+                assert!((row[j] - want[j]).abs() < 1e-2, "{row:?} vs {want:?}");
+            }
+        }
+        // J·(1, 0.5): the inverse finds the action back.
+        let a = m.inverse(&[1.25, 0.7, 0.5]).unwrap();
+        assert!(
+            (a[0] - 1.0).abs() < 1e-2 && (a[1] - 0.5).abs() < 1e-2,
+            "{a:?}"
+        );
+        assert!(m.conditioning() > 0.1);
+    }
+
+    #[test]
+    fn tracks_a_jacobian_that_changes() {
+        let mut m = Model::<1, 1>::new(&[1.0]);
+        for t in 0..400 {
+            let a = [if t % 2 == 0 { 1.0 } else { -0.5 }];
+            let gain = if t < 200 { 1.0 } else { -2.0 };
+            m.update(&a, &[gain * a[0]], 0.95, 1.0);
+        }
+        // The first 200 steps weigh 0.95^200 ≈ 4·10⁻⁵ of the estimate by the end.
+        assert!((m.jacobian[0][0] + 2.0).abs() < 1e-3, "{:?}", m.jacobian);
+    }
+
+    #[test]
+    fn an_unlearnt_model_has_no_inverse() {
+        let m = Model::<2, 2>::new(&[1.0, 1.0]);
+        assert_eq!(m.inverse(&[1.0, 1.0]), None);
+        assert_eq!(m.conditioning(), 0.0);
+    }
+}

@@ -24,6 +24,7 @@
 #![forbid(unsafe_code)]
 
 mod arena;
+pub mod control;
 mod exp;
 mod koala;
 mod normal;

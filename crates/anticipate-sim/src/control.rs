@@ -1,0 +1,525 @@
+//! Tasks for acting (issue 12): the robot chooses its own velocity, continuously, each
+//! step; the same rewards and punishments as [`Koala`](crate::Koala)'s corridor and the
+//! [`Arena`](crate::Arena), through [`KoalaParams::reward_at`] and [`ArenaParams::reward_at`].
+//!
+//! Two regimes: [`Regime::Stationary`], where rewards never change (the best policy goes
+//! to the highest reward and stays), and [`Regime::Foraging`], where a reward bump pays
+//! only while its resource lasts: the robot's presence consumes it and it regrows over a
+//! set time, so the best policy moves between rewards. Punishments are never consumed.
+//!
+//! [`Oracle`] is the upper bound: it knows the bumps and their resources.
+//!
+//! ```
+//! use anticipate_sim::control::{ControlTask, Layout, Oracle, Regime};
+//! use anticipate_sim::ArenaParams;
+//!
+//! let mut task = ControlTask::new(Layout::Arena(ArenaParams::default()), Regime::Stationary, 1)?;
+//! let oracle = Oracle::default();
+//! let mut total = 0.0;
+//! for _ in 0..400 {
+//!     let a = oracle.action(&task);
+//!     total += task.step(&a);
+//! }
+//! assert!(total / 400.0 > 0.5); // it reached a reward within the first 100 steps
+//! # Ok::<(), anticipate_sim::ParamError>(())
+//! ```
+
+use crate::arena::{ArenaParams, Sensing};
+use crate::exp::exp;
+use crate::koala::{KoalaParams, ParamError};
+use crate::normal::standard_normal;
+use rand::SeedableRng;
+use rand_pcg::Pcg64;
+
+/// Whether rewards are consumed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Regime {
+    /// Rewards never change.
+    Stationary,
+    /// Each reward bump pays its height times its resource, in [0, 1]. The resource falls
+    /// at rate presence / `drain` (presence: the bump's own Gaussian profile at the robot,
+    /// 1 at its centre) and regrows at 1 / `regrow` per unit of time, up to 1.
+    Foraging {
+        /// Time at a bump's centre that exhausts a full resource: > 0.
+        drain: f64,
+        /// Time an empty resource takes to regrow in full: > 0.
+        regrow: f64,
+    },
+}
+
+impl Regime {
+    /// Foraging with a resource that lasts 50 steps at the centre and regrows in 500:
+    /// long enough to be worth the trip between the arena's two rewards (~390 units, ~160
+    /// steps at 2.5 a step), short enough that staying is not the best policy.
+    pub const FORAGING: Regime = Regime::Foraging {
+        drain: 50.0,
+        regrow: 500.0,
+    };
+}
+
+/// Where the robot acts.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Layout {
+    /// The corridor of `koala`: position along the line in `range`, sensed with noise; the
+    /// robot's velocity is its action, |v| ≤ `v_max`.
+    Corridor {
+        /// Boxes, heights, width, noise, start and range; the sweep fields are unused.
+        koala: KoalaParams,
+        /// The largest speed: > 0 (the sweep's 2.5 units a step by default).
+        v_max: f64,
+    },
+    /// The 2-D arena: velocity (vx, vy) with |v| ≤ `speed`, sensing position or distances
+    /// to landmarks.
+    Arena(ArenaParams),
+}
+
+impl Layout {
+    /// The corridor with `koala`'s defaults (boxes at 75 and 425) and v_max = 2.5.
+    pub fn corridor() -> Layout {
+        Layout::Corridor {
+            koala: KoalaParams::default(),
+            v_max: 2.5,
+        }
+    }
+
+    /// Three landmarks at three corners of an arena of side `size`: distances to them
+    /// determine the position, nonlinearly.
+    pub fn landmarks(size: f64) -> Sensing {
+        Sensing::Landmarks(vec![[0.0, 0.0], [size, 0.0], [0.0, size]])
+    }
+}
+
+/// A bump as the tasks see it, whichever the layout: centre (y = 0 on the corridor),
+/// signed height, width.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TaskBump {
+    /// Centre.
+    pub center: [f64; 2],
+    /// Signed height (at full resource).
+    pub height: f64,
+    /// Standard deviation.
+    pub width: f64,
+}
+
+/// A task: the layout, the regime, the robot's position and the bumps' resources. Each
+/// [`step`](Self::step) applies a velocity for `dt` = 1 and returns the reward received
+/// at the new position; [`sensation`](Self::sensation) is what it senses there.
+#[derive(Clone, Debug)]
+pub struct ControlTask {
+    layout: Layout,
+    regime: Regime,
+    /// The layout with the bumps' heights scaled by their resources: what `reward_at` sees.
+    current: Layout,
+    bumps: Vec<TaskBump>,
+    resource: Vec<f64>,
+    position: [f64; 2],
+    sensation: Vec<f64>,
+    rng: Pcg64,
+    t: u64,
+}
+
+impl ControlTask {
+    /// The task, checked, its noise from `seed`.
+    pub fn new(layout: Layout, regime: Regime, seed: u64) -> Result<ControlTask, ParamError> {
+        let bad = |name, value: f64, expected: &str| ParamError {
+            name,
+            value: format!("{value:?}"),
+            expected: expected.into(),
+        };
+        if let Regime::Foraging { drain, regrow } = regime {
+            for (name, v) in [("drain", drain), ("regrow", regrow)] {
+                if !(v > 0.0 && v.is_finite()) {
+                    return Err(bad(name, v, "a finite time > 0"));
+                }
+            }
+        }
+        let (bumps, position) = match &layout {
+            Layout::Corridor { koala, v_max } => {
+                koala.validate()?;
+                if !(*v_max > 0.0 && v_max.is_finite()) {
+                    return Err(bad("v_max", *v_max, "a finite speed > 0"));
+                }
+                let bumps: Vec<TaskBump> = koala
+                    .boxes
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &b)| TaskBump {
+                        center: [b, 0.0],
+                        height: koala.peak * koala.heights.get(i).copied().unwrap_or(1.0),
+                        width: koala.width,
+                    })
+                    .collect();
+                (bumps, [koala.start, 0.0])
+            }
+            Layout::Arena(arena) => {
+                arena.validate()?;
+                let bumps: Vec<TaskBump> = arena
+                    .bumps
+                    .iter()
+                    .map(|b| TaskBump {
+                        center: b.center,
+                        height: b.height,
+                        width: b.width,
+                    })
+                    .collect();
+                (bumps, arena.start)
+            }
+        };
+        let mut current = layout.clone();
+        if let Layout::Corridor { koala, .. } = &mut current {
+            // One height per box, so that the resources can scale each.
+            koala.heights = (0..koala.boxes.len())
+                .map(|i| koala.heights.get(i).copied().unwrap_or(1.0))
+                .collect();
+        }
+        let n = bumps.len();
+        let mut task = ControlTask {
+            layout,
+            regime,
+            current,
+            bumps,
+            resource: vec![1.0; n],
+            position,
+            sensation: Vec::new(),
+            rng: Pcg64::seed_from_u64(seed),
+            t: 0,
+        };
+        task.sense();
+        Ok(task)
+    }
+
+    /// The bumps at full resource.
+    pub fn bumps(&self) -> &[TaskBump] {
+        &self.bumps
+    }
+
+    /// Each bump's resource, in [0, 1] (always 1 when stationary, and for punishments).
+    pub fn resources(&self) -> &[f64] {
+        &self.resource
+    }
+
+    /// The regime.
+    pub fn regime(&self) -> Regime {
+        self.regime
+    }
+
+    /// The layout.
+    pub fn layout(&self) -> &Layout {
+        &self.layout
+    }
+
+    /// The robot's true position (y = 0 on the corridor).
+    pub fn position(&self) -> [f64; 2] {
+        self.position
+    }
+
+    /// Steps taken.
+    pub fn t(&self) -> u64 {
+        self.t
+    }
+
+    /// The duration of a step.
+    pub fn dt(&self) -> f64 {
+        1.0
+    }
+
+    /// Action components: 1 on the corridor, 2 in the arena.
+    pub fn action_dims(&self) -> usize {
+        match self.layout {
+            Layout::Corridor { .. } => 1,
+            Layout::Arena(_) => 2,
+        }
+    }
+
+    /// The largest speed.
+    pub fn v_max(&self) -> f64 {
+        match &self.layout {
+            Layout::Corridor { v_max, .. } => *v_max,
+            Layout::Arena(a) => a.speed,
+        }
+    }
+
+    /// The current sensation (noisy).
+    pub fn sensation(&self) -> &[f64] {
+        &self.sensation
+    }
+
+    /// The noiseless sensation at `p`.
+    pub fn sense_at(&self, p: [f64; 2], out: &mut Vec<f64>) {
+        match &self.layout {
+            Layout::Corridor { .. } => {
+                out.clear();
+                out.push(p[0]);
+            }
+            Layout::Arena(a) => a.sense(p, out),
+        }
+    }
+
+    /// The noiseless reward at `p`, with the current resources.
+    pub fn reward_at(&self, p: [f64; 2]) -> f64 {
+        match &self.current {
+            Layout::Corridor { koala, .. } => koala.reward_at(p[0]),
+            Layout::Arena(a) => a.reward_at(p),
+        }
+    }
+
+    fn sense(&mut self) {
+        let mut s = core::mem::take(&mut self.sensation);
+        self.sense_at(self.position, &mut s);
+        let noise = match &self.layout {
+            Layout::Corridor { koala, .. } => koala.sensor_noise,
+            Layout::Arena(a) => a.sensor_noise,
+        };
+        for v in s.iter_mut() {
+            *v += noise * standard_normal(&mut self.rng);
+        }
+        self.sensation = s;
+    }
+
+    /// Applies velocity `action` (its norm clipped to the largest speed; components beyond
+    /// the task's are ignored) for one step, and returns the reward at the new position.
+    pub fn step(&mut self, action: &[f64]) -> f64 {
+        let dt = self.dt();
+        let v_max = self.v_max();
+        let mut v = [0.0; 2];
+        for (j, a) in action.iter().take(self.action_dims()).enumerate() {
+            v[j] = if a.is_finite() { *a } else { 0.0 };
+        }
+        let norm = libm::sqrt(v[0] * v[0] + v[1] * v[1]);
+        if norm > v_max {
+            v = [v[0] * v_max / norm, v[1] * v_max / norm];
+        }
+        match &self.layout {
+            Layout::Corridor { koala, .. } => {
+                let (lo, hi) = koala.range;
+                self.position[0] = (self.position[0] + v[0] * dt).clamp(lo, hi);
+            }
+            Layout::Arena(a) => {
+                for j in 0..2 {
+                    self.position[j] = (self.position[j] + v[j] * dt).clamp(0.0, a.size);
+                }
+            }
+        }
+        let reward_noise = match &self.layout {
+            Layout::Corridor { koala, .. } => koala.reward_noise,
+            Layout::Arena(a) => a.reward_noise,
+        };
+        let reward = self.reward_at(self.position) + reward_noise * standard_normal(&mut self.rng);
+        if let Regime::Foraging { drain, regrow } = self.regime {
+            for (i, b) in self.bumps.iter().enumerate() {
+                if b.height <= 0.0 {
+                    continue;
+                }
+                let presence = self.presence(i);
+                let r = &mut self.resource[i];
+                *r = (*r - dt * presence / drain + dt / regrow).clamp(0.0, 1.0);
+            }
+            self.rescale();
+        }
+        self.sense();
+        self.t += 1;
+        reward
+    }
+
+    /// Bump `i`'s own profile at the robot: 1 at its centre.
+    fn presence(&self, i: usize) -> f64 {
+        let b = &self.bumps[i];
+        let (dx, dy) = (
+            (self.position[0] - b.center[0]) / b.width,
+            (self.position[1] - b.center[1]) / b.width,
+        );
+        exp(-0.5 * (dx * dx + dy * dy))
+    }
+
+    /// Writes the resources into the layout `reward_at` reads.
+    fn rescale(&mut self) {
+        match (&mut self.current, &self.layout) {
+            (Layout::Corridor { koala, .. }, Layout::Corridor { koala: base, .. }) => {
+                for (i, h) in koala.heights.iter_mut().enumerate() {
+                    let full = base.heights.get(i).copied().unwrap_or(1.0);
+                    *h = full * self.resource[i];
+                }
+            }
+            (Layout::Arena(a), Layout::Arena(base)) => {
+                for (i, b) in a.bumps.iter_mut().enumerate() {
+                    b.height = base.bumps[i].height * self.resource[i];
+                }
+            }
+            _ => unreachable!("current is a copy of the layout"),
+        }
+    }
+}
+
+/// The upper bound: a policy that knows the bumps and their resources. It goes, at full
+/// speed, straight to the reward bump of highest value over travel time — its height times
+/// the resource it will have regrown to on arrival, over (travel time + the time the
+/// resource lasts, `drain`); in the stationary regime, the highest bump, the nearest of
+/// equals — and is pushed off its straight path by punishments within `avoid` widths.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Oracle {
+    /// Punishments repel within this many widths. Default 3.
+    pub avoid: f64,
+}
+
+impl Default for Oracle {
+    fn default() -> Self {
+        Oracle { avoid: 3.0 }
+    }
+}
+
+impl Oracle {
+    /// The bump it is going for, if any reward bump exists.
+    pub fn goal(&self, task: &ControlTask) -> Option<usize> {
+        let p = task.position();
+        let v = task.v_max();
+        let mut best: Option<(f64, usize)> = None;
+        for (i, b) in task.bumps().iter().enumerate() {
+            if b.height <= 0.0 {
+                continue;
+            }
+            let d = libm::sqrt((b.center[0] - p[0]).powi(2) + (b.center[1] - p[1]).powi(2));
+            let travel = d / v;
+            let score = match task.regime() {
+                // Ties go to the nearest, by a tie-break far below any difference of heights.
+                Regime::Stationary => b.height - 1e-9 * travel,
+                Regime::Foraging { drain, regrow } => {
+                    let arrival = (task.resources()[i] + travel / regrow).min(1.0);
+                    b.height * arrival / (travel + drain)
+                }
+            };
+            if best.map_or(true, |(s, _)| score > s) {
+                best = Some((score, i));
+            }
+        }
+        best.map(|(_, i)| i)
+    }
+
+    /// The velocity to apply now.
+    pub fn action(&self, task: &ControlTask) -> Vec<f64> {
+        let p = task.position();
+        let v_max = task.v_max();
+        let dims = task.action_dims();
+        let Some(goal) = self.goal(task) else {
+            return vec![0.0; dims];
+        };
+        let c = task.bumps()[goal].center;
+        let (dx, dy) = (c[0] - p[0], if dims == 2 { c[1] - p[1] } else { 0.0 });
+        let d = libm::sqrt(dx * dx + dy * dy);
+        if d <= 1e-12 {
+            return vec![0.0; dims];
+        }
+        let mut dir = [dx / d, dy / d];
+        if dims == 2 {
+            for b in task.bumps().iter().filter(|b| b.height < 0.0) {
+                let (ex, ey) = (p[0] - b.center[0], p[1] - b.center[1]);
+                let e = libm::sqrt(ex * ex + ey * ey);
+                let radius = self.avoid * b.width;
+                if e < radius && e > 0.0 {
+                    let push = (radius - e) / b.width;
+                    dir[0] += push * ex / e;
+                    dir[1] += push * ey / e;
+                }
+            }
+        }
+        let n = libm::sqrt(dir[0] * dir[0] + dir[1] * dir[1]).max(1e-12);
+        // Full speed, but not past the centre.
+        let speed = v_max.min(d / task.dt());
+        (0..dims).map(|j| speed * dir[j] / n).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::arena::Bump;
+
+    #[test]
+    fn stationary_rewards_never_change_and_foraging_ones_are_consumed() {
+        let mut still = ControlTask::new(Layout::corridor(), Regime::Stationary, 1).unwrap();
+        let mut eat = ControlTask::new(Layout::corridor(), Regime::FORAGING, 1).unwrap();
+        let oracle = Oracle::default();
+        for _ in 0..300 {
+            still.step(&oracle.action(&still));
+            eat.step(&[0.0]);
+        }
+        assert_eq!(still.resources(), &[1.0, 1.0]);
+        // Far from both boxes (at 250, 175 units = 8.75 widths away), nothing is eaten.
+        assert!(eat.resources().iter().all(|r| *r > 0.999));
+        let mut at_box = eat.clone();
+        for _ in 0..400 {
+            let a = 2.5 * (75.0 - at_box.position()[0]).signum();
+            at_box.step(&[a]);
+        }
+        assert!(at_box.resources()[0] < 0.2, "{:?}", at_box.resources());
+        assert!(at_box.resources()[1] > 0.999);
+    }
+
+    #[test]
+    fn the_oracle_stays_at_the_highest_stationary_reward() {
+        let mut koala = KoalaParams::default();
+        koala.heights = vec![0.5, 1.0];
+        let layout = Layout::Corridor { koala, v_max: 2.5 };
+        let mut task = ControlTask::new(layout, Regime::Stationary, 3).unwrap();
+        let oracle = Oracle::default();
+        let mut late = 0.0;
+        for t in 0..1000 {
+            let r = task.step(&oracle.action(&task));
+            if t >= 500 {
+                late += r;
+            }
+        }
+        assert!((task.position()[0] - 425.0).abs() < 1e-9);
+        assert!((late / 500.0 - 1.0).abs() < 0.01);
+    }
+
+    #[test]
+    fn the_oracle_moves_between_rewards_when_foraging() {
+        let mut task =
+            ControlTask::new(Layout::Arena(ArenaParams::default()), Regime::FORAGING, 2).unwrap();
+        let oracle = Oracle::default();
+        let mut goals = Vec::new();
+        for _ in 0..5000 {
+            let g = oracle.goal(&task);
+            if goals.last() != Some(&g) {
+                goals.push(g);
+            }
+            task.step(&oracle.action(&task));
+        }
+        assert!(goals.len() >= 6, "{goals:?}");
+    }
+
+    #[test]
+    fn the_oracle_goes_round_a_punishment_on_its_path() {
+        let bump = |x, y, height| Bump {
+            center: [x, y],
+            height,
+            width: 20.0,
+        };
+        let arena = ArenaParams {
+            bumps: vec![bump(400.0, 250.0, 1.0), bump(325.0, 252.0, -1.0)],
+            ..ArenaParams::default()
+        };
+        let mut task = ControlTask::new(Layout::Arena(arena), Regime::Stationary, 1).unwrap();
+        let oracle = Oracle::default();
+        let mut closest = f64::INFINITY;
+        for _ in 0..400 {
+            task.step(&oracle.action(&task));
+            let p = task.position();
+            closest = closest.min(libm::sqrt((p[0] - 325.0).powi(2) + (p[1] - 252.0).powi(2)));
+        }
+        assert!(closest > 20.0, "came within {closest} of the punishment");
+        assert!(task.reward_at(task.position()) > 0.5);
+    }
+
+    #[test]
+    fn the_same_seed_gives_the_same_run() {
+        let run = |seed| {
+            let mut task = ControlTask::new(Layout::corridor(), Regime::FORAGING, seed).unwrap();
+            (0..200)
+                .map(|_| task.step(&[1.0]).to_bits())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(run(4), run(4));
+        assert_ne!(run(4), run(5));
+    }
+}

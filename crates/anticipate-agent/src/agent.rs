@@ -2,7 +2,7 @@
 //! and the choice of where to go.
 
 use crate::array::Array;
-use crate::model::Model;
+use crate::model::{solve, Model};
 use crate::rng::SplitMix64;
 use anticipate::{Error, Kind, ManyParams, ManyRewards};
 use serde::{Deserialize, Serialize};
@@ -165,6 +165,14 @@ impl AgentParams {
             mode: Mode::Explore,
             arrival_peak: 0.0,
             regrow: p.regrow,
+            exhaustions: 0,
+            moved: Array([0.0; D]),
+            expected: Array([0.0; D]),
+            near_s: Array([0.0; D]),
+            near_r: 0.0,
+            near_ss: Array([Array([0.0; D]); D]),
+            near_sr: Array([0.0; D]),
+            near_time: 0.0,
         })
     }
 }
@@ -265,7 +273,28 @@ pub struct Agent<const D: usize, const A: usize, const N: usize> {
     arrival_peak: f64,
     /// The estimated time a reward takes to regrow, from its returns to exhausted ones.
     regrow: f64,
+    /// How many times it has judged its goal exhausted.
+    exhaustions: u64,
+    /// Running means, over `BLOCKED_TIME`, of the observed and the expected rates of
+    /// change of the sensations.
+    moved: Array<f64, D>,
+    expected: Array<f64, D>,
+    /// The reward's local slope at the goal: running means (over `CLIMB_TIME`) of the
+    /// sensation, the reward, and their covariances, while within a width of the goal.
+    near_s: Array<f64, D>,
+    near_r: f64,
+    near_ss: Array<Array<f64, D>, D>,
+    near_sr: Array<f64, D>,
+    near_time: f64,
 }
+
+/// The memory of the local slope's estimate: a few tens of steps of jitter about the goal.
+const CLIMB_TIME: f64 = 30.0;
+
+/// The time over which the agent compares how far it moved with how far it expected to:
+/// long enough that sensor noise (which does not add up over steps: the sum of the
+/// changes is the last sensation less the first) is small next to a few steps' travel.
+const BLOCKED_TIME: f64 = 8.0;
 
 /// A uniformly random unit vector (a normalised vector of uniforms on the cube, redrawn
 /// outside the unit ball: uniform in direction).
@@ -309,9 +338,40 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
         self.many.update_dt(s, r, dt)?;
         let p = self.params;
         if let Some(last) = self.last {
-            let rate = core::array::from_fn(|i| (s[i] - last.sensation[i]) / dt);
-            self.model
-                .update(&last.action.0, &rate, p.model_forgetting, dt);
+            // Conditional updating (Åström & Wittenmark, *Adaptive Control*, 2nd ed.,
+            // §11.2): only actions of at least half the range teach the model. Below, the
+            // change in sensation is mostly sensor noise, and with forgetting the
+            // estimate would wander while the agent holds still at a reward.
+            let strong = (0..A)
+                .map(|j| {
+                    let (mid, half) = (
+                        0.5 * (self.high[j] + self.low[j]),
+                        0.5 * (self.high[j] - self.low[j]),
+                    );
+                    (last.action[j] - mid).abs() / half
+                })
+                .fold(0.0, f64::max);
+            let rate: [f64; D] = core::array::from_fn(|i| (s[i] - last.sensation[i]) / dt);
+            // Blocked (at a wall): over the last few steps the sensations moved far less
+            // than the model expected. A blocked step teaches nothing about the actions,
+            // and an exploring agent turns.
+            let expected = self.model.predict(&last.action.0);
+            let w = (dt / BLOCKED_TIME).min(1.0);
+            for i in 0..D {
+                self.moved[i] += (rate[i] - self.moved[i]) * w;
+                self.expected[i] += (expected[i] - self.expected[i]) * w;
+            }
+            let norm = |v: &Array<f64, D>| libm::sqrt(v.0.iter().map(|x| x * x).sum::<f64>());
+            let blocked =
+                self.model.time >= p.warmup && norm(&self.moved) < 0.25 * norm(&self.expected);
+            if blocked && self.mode == Mode::Explore {
+                random_direction(&mut self.rng, &mut self.direction.0);
+                self.moved = self.expected;
+            }
+            if strong >= 0.5 && !blocked {
+                self.model
+                    .update(&last.action.0, &rate, p.model_forgetting, dt);
+            }
         }
         self.clock += dt;
         if self.mode == Mode::Explore {
@@ -327,6 +387,7 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                 if self.mode != (Mode::Approach { rank }) {
                     self.at_goal = level;
                     self.at_goal_time = 0.0;
+                    self.near_time = 0.0;
                 }
                 self.mode = Mode::Approach { rank };
                 if distance(s, &sensation.0) <= width {
@@ -346,8 +407,9 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                         self.mark_exhausted(&sensation);
                     }
                 }
+                let aim = self.climb(s, r, dt, &sensation, width);
                 for i in 0..D {
-                    delta[i] = (sensation[i] - s[i]) / p.horizon;
+                    delta[i] = (aim[i] - s[i]) / p.horizon;
                 }
             }
             None => self.mode = Mode::Explore,
@@ -398,6 +460,71 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
             action: Array(action),
         });
         Ok(action)
+    }
+
+    /// Where to aim, near the goal: an anticipation is the best sensation of the passes
+    /// that detected it, which may be a graze of the bump's flank, not its top. Within a
+    /// width of it, the agent estimates the reward's local slope g from its own jitter (a
+    /// running least-squares fit of the reward on the sensation) and aims at the centre of
+    /// a Gaussian bump of the anticipation's width σ with that slope: s̄ + σ²·g / r̄ (for
+    /// r = h·e^{−|s−c|²/2σ²}, ∇r / r = (c − s)/σ²), at most 2σ from the anticipation.
+    fn climb(
+        &mut self,
+        s: &[f64; D],
+        r: f64,
+        dt: f64,
+        goal: &Array<f64, D>,
+        width: f64,
+    ) -> Array<f64, D> {
+        if distance(s, &goal.0) > 2.0 * width {
+            return *goal;
+        }
+        if self.near_time == 0.0 {
+            self.near_s = Array(*s);
+            self.near_r = r;
+            self.near_ss = Array([Array([0.0; D]); D]);
+            self.near_sr = Array([0.0; D]);
+        }
+        self.near_time += dt;
+        // Welford-style running (co)variances with exponential weights.
+        let w = (dt / self.near_time.min(CLIMB_TIME)).min(1.0);
+        let mut ds = [0.0; D];
+        for i in 0..D {
+            ds[i] = s[i] - self.near_s[i];
+            self.near_s[i] += w * ds[i];
+        }
+        let dr = r - self.near_r;
+        self.near_r += w * dr;
+        for i in 0..D {
+            for j in 0..D {
+                self.near_ss[i][j] = (1.0 - w) * (self.near_ss[i][j] + w * ds[i] * ds[j]);
+            }
+            self.near_sr[i] = (1.0 - w) * (self.near_sr[i] + w * ds[i] * dr);
+        }
+        if self.near_time < CLIMB_TIME || !(self.near_r > 0.0) {
+            return *goal;
+        }
+        let mut m = self.near_ss.0.map(|row| row.0);
+        let trace: f64 = (0..D).map(|i| m[i][i]).sum();
+        for (i, row) in m.iter_mut().enumerate() {
+            row[i] += 1e-3 * trace;
+        }
+        let mut g = self.near_sr.0;
+        if solve(&mut m, &mut g, 1e-12 * trace.max(1e-300)).is_none() {
+            return *goal;
+        }
+        let scale = width * width / self.near_r;
+        let mut aim = Array([0.0; D]);
+        for i in 0..D {
+            aim[i] = self.near_s[i] + scale * g[i];
+        }
+        let off = distance(&aim.0, &goal.0);
+        if off > 2.0 * width {
+            for i in 0..D {
+                aim[i] = goal[i] + (aim[i] - goal[i]) * 2.0 * width / off;
+            }
+        }
+        aim
     }
 
     /// The best goal: its rank, sensation, level and width.
@@ -473,6 +600,11 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
         }
     }
 
+    /// How many times it has judged its goal exhausted and left it.
+    pub fn exhaustions(&self) -> u64 {
+        self.exhaustions
+    }
+
     /// The current estimate of the time an exhausted reward takes to regrow (starts at
     /// [`AgentParams::regrow`]).
     pub fn regrow_estimate(&self) -> f64 {
@@ -490,6 +622,7 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
             .or_else(|| {
                 (0..N).min_by(|&i, &j| self.exhausted[i].time.total_cmp(&self.exhausted[j].time))
             });
+        self.exhaustions += 1;
         if let Some(i) = slot {
             self.exhausted[i] = Exhausted {
                 sensation: *sensation,

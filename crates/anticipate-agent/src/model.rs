@@ -1,76 +1,76 @@
 //! How the agent's actions change its sensations, learnt from its own experience:
-//! recursive least squares with exponential forgetting of ds/dt ≈ J·a (Haykin, *Adaptive
-//! Filter Theory*, 4th ed., §9.3 — the exponentially weighted RLS; Ljung & Söderström,
-//! *Theory and Practice of Recursive Identification*, 1983, §2.7 for the forgetting factor).
-//! With forgetting, J is the *local* Jacobian: where the sensation is a nonlinear function
-//! of the position (distances to landmarks), it follows the robot.
+//! recursive least squares of ds/dt ≈ J·a with *directional* forgetting (Kulhavý &
+//! Kárný, "Tracking of slowly varying parameters by directional forgetting", IFAC World
+//! Congress 1984; Bittanti, Bolzern & Campi, IEEE TAC 35(11), 1990): the information
+//! gathered along the direction of the current action is discounted by λ^dt, that along
+//! other directions is kept. With forgetting, J is the *local* Jacobian: where the
+//! sensation is a nonlinear function of the position (distances to landmarks), it follows
+//! the robot. Directional rather than exponential forgetting, because an exploring robot
+//! holds one direction for long stretches: exponential forgetting would forget the other
+//! directions and let noise take their estimate anywhere (the covariance wind-up of
+//! Åström & Wittenmark, *Adaptive Control*, 2nd ed., §11.2).
 
 use crate::array::Array;
 use serde::{Deserialize, Serialize};
 
-/// The model: J (D rows of A), the RLS inverse-correlation matrix P (A × A).
+/// The model: J (D rows of A), and the information matrix R (A × A, the inverse of the
+/// RLS covariance).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub(crate) struct Model<const D: usize, const A: usize> {
     /// Row i: how fast sensation i changes per unit of each action component.
     pub(crate) jacobian: Array<Array<f64, A>, D>,
-    p: Array<Array<f64, A>, A>,
-    /// The trace of the initial P: forgetting stops there, so that P cannot wind up while
-    /// the actions do not excite every direction (Åström & Wittenmark, *Adaptive Control*,
-    /// 2nd ed., §11.2, on covariance wind-up).
-    p_max: f64,
+    info: Array<Array<f64, A>, A>,
     /// Time over which it has been fed.
     pub(crate) time: f64,
 }
 
 impl<const D: usize, const A: usize> Model<D, A> {
-    /// An empty model; `scale[j]` is the size of action component j (its half-range), so
-    /// that P starts at the inverse square of the action's size.
+    /// An empty model; `scale[j]` is the size of action component j (its half-range): the
+    /// prior weighs as one action of that size (towards J = 0).
     pub(crate) fn new(scale: &[f64; A]) -> Self {
-        let mut p = Array([Array([0.0; A]); A]);
-        let mut trace = 0.0;
+        let mut info = Array([Array([0.0; A]); A]);
         for j in 0..A {
-            p[j][j] = 1.0 / (scale[j] * scale[j]);
-            trace += p[j][j];
+            info[j][j] = scale[j] * scale[j];
         }
         Model {
             jacobian: Array([Array([0.0; A]); D]),
-            p,
-            p_max: trace,
+            info,
             time: 0.0,
         }
+    }
+
+    /// J·a: the rate of change of the sensations that action `a` is expected to give.
+    pub(crate) fn predict(&self, a: &[f64; A]) -> [f64; D] {
+        core::array::from_fn(|i| (0..A).map(|j| self.jacobian[i][j] * a[j]).sum())
     }
 
     /// Learns that action `a` made the sensations change at rate `rate`, over `dt` with a
     /// forgetting factor `lambda` per unit of time.
     pub(crate) fn update(&mut self, a: &[f64; A], rate: &[f64; D], lambda: f64, dt: f64) {
-        let lam = libm::pow(lambda, dt);
-        let mut pa = [0.0; A];
-        for (i, row) in self.p.0.iter().enumerate() {
-            pa[i] = (0..A).map(|j| row[j] * a[j]).sum();
+        let mu = 1.0 - libm::pow(lambda, dt);
+        let mut ra = [0.0; A];
+        for (i, row) in self.info.0.iter().enumerate() {
+            ra[i] = (0..A).map(|j| row[j] * a[j]).sum();
         }
-        let denom = lam + (0..A).map(|j| a[j] * pa[j]).sum::<f64>();
-        let mut gain = [0.0; A];
-        for j in 0..A {
-            gain[j] = pa[j] / denom;
-        }
-        for (i, row) in self.jacobian.0.iter_mut().enumerate() {
-            let predicted: f64 = (0..A).map(|j| row[j] * a[j]).sum();
-            let error = rate[i] - predicted;
-            for j in 0..A {
-                row[j] += gain[j] * error;
-            }
-        }
-        let mut trace = 0.0;
+        let ara: f64 = (0..A).map(|j| a[j] * ra[j]).sum();
         for i in 0..A {
             for j in 0..A {
-                self.p[i][j] -= gain[i] * pa[j];
+                if ara > 0.0 {
+                    // Forget a share μ of the information along a only.
+                    self.info[i][j] -= mu * ra[i] * ra[j] / ara;
+                }
+                self.info[i][j] += a[i] * a[j];
             }
-            trace += self.p[i][i];
         }
-        if trace * (1.0 / lam) <= self.p_max {
-            for row in self.p.0.iter_mut() {
-                for v in row.0.iter_mut() {
-                    *v /= lam;
+        let mut m = self.info.0.map(|row| row.0);
+        let mut gain = *a;
+        let trace: f64 = (0..A).map(|j| m[j][j]).sum();
+        if solve(&mut m, &mut gain, 1e-12 * trace).is_some() {
+            let predicted = self.predict(a);
+            for (i, row) in self.jacobian.0.iter_mut().enumerate() {
+                let error = rate[i] - predicted[i];
+                for j in 0..A {
+                    row[j] += gain[j] * error;
                 }
             }
         }
@@ -150,7 +150,11 @@ impl<const D: usize, const A: usize> Model<D, A> {
 
 /// Solves m·x = rhs in place (x into `rhs`), Gaussian elimination with partial pivoting;
 /// `None` if a pivot is below `tiny`.
-fn solve<const A: usize>(m: &mut [[f64; A]; A], rhs: &mut [f64; A], tiny: f64) -> Option<()> {
+pub(crate) fn solve<const A: usize>(
+    m: &mut [[f64; A]; A],
+    rhs: &mut [f64; A],
+    tiny: f64,
+) -> Option<()> {
     for k in 0..A {
         let pivot = (k..A).max_by(|&i, &j| m[i][k].abs().total_cmp(&m[j][k].abs()))?;
         if !(m[pivot][k].abs() > tiny) {

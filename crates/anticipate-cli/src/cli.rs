@@ -43,6 +43,11 @@ pub enum Command {
     /// paper's per-component extremes; a map, a trace and a summary.
     #[command(allow_negative_numbers = true)]
     Arena(ArenaArgs),
+    /// An agent that acts on what it anticipates, against an oracle and a random policy,
+    /// on the corridor or the arena (issue 12): summary.json, per-seed CSV, learning
+    /// curves, a map.
+    #[command(allow_negative_numbers = true)]
+    Act(ActArgs),
 }
 
 /// `anticipate arena`: issue 10's layout by default (rewards at (110, 390) and (400, 120),
@@ -634,6 +639,7 @@ pub fn run(cli: Cli) -> Result<()> {
             println!("wrote {}", args.out.display());
             Ok(())
         }
+        Command::Act(args) => act(&args),
         Command::Study(args) => {
             let options = study::Options::try_from(&args)?;
             let bar = progress(options.total(), "experiments");
@@ -658,4 +664,194 @@ fn report_files(what: &str, paths: &[PathBuf]) {
             .collect();
         eprintln!("{what} in {}: {}", dir.display(), names.join(", "));
     }
+}
+
+/// `anticipate act`: the corridor of `koala` or the arena of `arena`, acted in.
+#[derive(Debug, Args)]
+pub struct ActArgs {
+    /// Output folder (summary.json, per_seed.csv, curves.csv, learning_curves.png/svg,
+    /// map.png/svg for the arena).
+    #[arg(long, default_value = "out/act")]
+    pub out: PathBuf,
+    /// Which task.
+    #[arg(long, value_enum, default_value_t = TaskArg::Corridor)]
+    pub task: TaskArg,
+    /// Rewards that never change, or that the robot consumes and that regrow.
+    #[arg(long, value_enum, default_value_t = RegimeArg::Stationary)]
+    pub regime: RegimeArg,
+    /// What the arena's robot senses: its position, or its distances to 3 landmarks at
+    /// (0, 0), (500, 0) and (0, 500). The corridor's robot senses its position.
+    #[arg(long, value_enum, default_value_t = SensorsArg::Position)]
+    pub sensors: SensorsArg,
+    /// Steps per run.
+    #[arg(long, default_value_t = 20_000)]
+    pub steps: usize,
+    /// Number of seeds (each run's seed is written into the outputs).
+    #[arg(long, default_value_t = 10)]
+    pub seeds: u64,
+    /// The first seed.
+    #[arg(long, default_value_t = 1)]
+    pub first_seed: u64,
+    /// Window of the running mean reward, in steps.
+    #[arg(long, default_value_t = 200)]
+    pub window: usize,
+    /// Corridor: positions of the boxes.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "75,425",
+        value_name = "A,B"
+    )]
+    pub boxes: Vec<f64>,
+    /// Corridor: height of each box; negative for a punishment [default: 1 for every box].
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "H1,H2,...",
+        allow_hyphen_values = true
+    )]
+    pub heights: Vec<f64>,
+    /// Arena: rewards as "x:y:h;..." (h defaults to 1) [default: issue 10's layout].
+    #[arg(long, value_name = "X:Y:H;...")]
+    pub rewards: Option<String>,
+    /// Arena: punishments as "x:y:h;..." (h, its depth, defaults to 1; either sign).
+    #[arg(long, value_name = "X:Y:H;...", allow_hyphen_values = true)]
+    pub punishments: Option<String>,
+    /// Width (standard deviation) of every bump.
+    #[arg(long, default_value_t = 20.0)]
+    pub width: f64,
+    /// Foraging: time at a bump's centre that exhausts its resource.
+    #[arg(long, default_value_t = 50.0)]
+    pub drain: f64,
+    /// Foraging: time an empty resource takes to regrow.
+    #[arg(long, default_value_t = 500.0)]
+    pub regrow: f64,
+}
+
+/// `--task`.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum TaskArg {
+    /// The paper's robot on its line, choosing its velocity.
+    Corridor,
+    /// The 2-D point robot, velocity control.
+    Arena,
+}
+
+/// `--regime`.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum RegimeArg {
+    /// Rewards never change.
+    Stationary,
+    /// Rewards are consumed and regrow.
+    Foraging,
+}
+
+/// `--sensors`.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum SensorsArg {
+    /// The position.
+    Position,
+    /// Distances to 3 landmarks.
+    Landmarks,
+}
+
+/// `x:y[:h];...` as bumps of sign `sign`, width `width`.
+fn act_bumps(flag: &str, list: &str, sign: f64, width: f64) -> Result<Vec<Bump>> {
+    list.split(';')
+        .filter(|s| !s.trim().is_empty())
+        .map(|s| {
+            let parts: Vec<&str> = s.split(':').map(str::trim).collect();
+            let num = |i: usize| parts.get(i).and_then(|v| v.parse::<f64>().ok());
+            let h = if parts.len() == 3 { num(2) } else { Some(1.0) };
+            match (parts.len(), num(0), num(1), h) {
+                (2 | 3, Some(x), Some(y), Some(h)) => Ok(Bump {
+                    center: [x, y],
+                    height: sign * h.abs(),
+                    width,
+                }),
+                _ => {
+                    anyhow::bail!("invalid --{flag} {s:?}: expected X:Y or X:Y:H, as in 110:390:1")
+                }
+            }
+        })
+        .collect()
+}
+
+impl TryFrom<&ActArgs> for anticipate_experiments::act::Options {
+    type Error = anyhow::Error;
+
+    fn try_from(args: &ActArgs) -> Result<Self> {
+        use anticipate_sim::control::{Layout, Regime};
+        let layout = match args.task {
+            TaskArg::Corridor => {
+                anyhow::ensure!(
+                    matches!(args.sensors, SensorsArg::Position),
+                    "--sensors landmarks is for --task arena; the corridor senses its position"
+                );
+                anyhow::ensure!(
+                    args.rewards.is_none() && args.punishments.is_none(),
+                    "--rewards and --punishments are for --task arena; the corridor takes --boxes and --heights"
+                );
+                let koala = KoalaParams {
+                    boxes: args.boxes.clone(),
+                    heights: args.heights.clone(),
+                    width: args.width,
+                    ..KoalaParams::default()
+                };
+                Layout::Corridor { koala, v_max: 2.5 }
+            }
+            TaskArg::Arena => {
+                let mut sim = ArenaParams::default();
+                if args.rewards.is_some() || args.punishments.is_some() {
+                    let mut bumps = Vec::new();
+                    if let Some(r) = &args.rewards {
+                        bumps.extend(act_bumps("rewards", r, 1.0, args.width)?);
+                    }
+                    if let Some(p) = &args.punishments {
+                        bumps.extend(act_bumps("punishments", p, -1.0, args.width)?);
+                    }
+                    sim.bumps = bumps;
+                } else {
+                    sim.bumps.iter_mut().for_each(|b| b.width = args.width);
+                }
+                if let SensorsArg::Landmarks = args.sensors {
+                    sim.sensing = Layout::landmarks(sim.size);
+                }
+                Layout::Arena(sim)
+            }
+        };
+        let regime = match args.regime {
+            RegimeArg::Stationary => Regime::Stationary,
+            RegimeArg::Foraging => Regime::Foraging {
+                drain: args.drain,
+                regrow: args.regrow,
+            },
+        };
+        let options = anticipate_experiments::act::Options {
+            layout,
+            regime,
+            steps: args.steps,
+            seeds: args.seeds,
+            first_seed: args.first_seed,
+            window: args.window,
+            agent: anticipate_agent::AgentParams::default(),
+        };
+        options.validate().map_err(experiment_error)?;
+        Ok(options)
+    }
+}
+
+fn act(args: &ActArgs) -> Result<()> {
+    let options = anticipate_experiments::act::Options::try_from(args)?;
+    let bar = progress(options.total(), "runs");
+    let report = anticipate_experiments::act::run(&options, |done, _| bar.set_position(done));
+    bar.finish_and_clear();
+    let report = report.map_err(experiment_error)?;
+    report
+        .write(&args.out)
+        .map_err(experiment_error)
+        .with_context(|| format!("writing into {}", args.out.display()))?;
+    print!("{}", report.table());
+    println!("wrote {}", args.out.display());
+    Ok(())
 }

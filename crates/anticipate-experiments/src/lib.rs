@@ -41,6 +41,7 @@
 #![deny(missing_docs)]
 #![deny(missing_debug_implementations)]
 
+pub mod act;
 pub mod anticipated;
 pub mod arena;
 pub mod compare;

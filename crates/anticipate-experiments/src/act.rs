@@ -1,0 +1,712 @@
+//! `anticipate act` (issue 12): an agent that acts on what it anticipates
+//! ([`anticipate_agent::Agent`]) against an oracle that knows the bumps and a random
+//! policy, on the control tasks of [`anticipate_sim::control`], over many seeds.
+//!
+//! Each method runs `steps` steps per seed on the same seeded task. Measured per method
+//! and seed: the mean reward per step over the last quarter of the steps; the first step
+//! at which the running mean reward over `window` steps reaches 80 % of the oracle's
+//! last-quarter rate on the same seed; the bytes of the policy's state; the nanoseconds
+//! of one policy call (timed call by call with `Instant`, so the clock's own cost, tens of
+//! ns, is included). In the stationary regime, the steps the robot spends in a punishment
+//! bump's core (within one width of its centre) after the agent has anticipated it.
+
+use crate::error::{Error, Result};
+use crate::plot::{self, Chart, Disc, Discs, Map, Markers, Series, Shape, Stroke};
+use anticipate::Kind;
+use anticipate_agent::{Agent, AgentParams};
+use anticipate_sim::control::{ControlTask, Layout, Oracle, Regime};
+use anticipate_sim::Sensing;
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
+use serde::Serialize;
+use std::path::Path;
+use std::time::Instant;
+
+/// The agent's capacity of anticipations.
+pub const CAPACITY: usize = 16;
+
+/// The methods, in the order of the report.
+pub const METHODS: [&str; 3] = ["anticipate", "oracle", "random"];
+
+/// What to run.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// The layout (corridor or arena, its bumps and sensing).
+    pub layout: Layout,
+    /// Stationary or foraging.
+    pub regime: Regime,
+    /// Steps per run.
+    pub steps: usize,
+    /// Seeds `first_seed .. first_seed + seeds`.
+    pub seeds: u64,
+    /// The first seed.
+    pub first_seed: u64,
+    /// Window of the running mean reward (steps).
+    pub window: usize,
+    /// The agent's parameters (its seed is replaced by each run's).
+    pub agent: AgentParams,
+}
+
+impl Options {
+    /// Checks the options; errors name the option.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |name, value: String, expected: &str| Error::InvalidOption {
+            name,
+            value,
+            expected: expected.into(),
+        };
+        if self.steps < 8 {
+            return Err(bad("steps", self.steps.to_string(), "at least 8"));
+        }
+        if self.seeds == 0 {
+            return Err(bad("seeds", "0".into(), "at least 1"));
+        }
+        if self.window == 0 || self.window > self.steps {
+            return Err(bad(
+                "window",
+                self.window.to_string(),
+                "between 1 and the steps",
+            ));
+        }
+        if let Layout::Arena(a) = &self.layout {
+            if let Sensing::Landmarks(m) = &a.sensing {
+                if m.len() != 3 {
+                    return Err(bad("landmarks", m.len().to_string(), "3 landmarks"));
+                }
+            }
+            if a.extra_dims != 0 {
+                return Err(bad("extra_dims", a.extra_dims.to_string(), "0"));
+            }
+        }
+        self.agent.validate().map_err(Error::Learner)?;
+        ControlTask::new(self.layout.clone(), self.regime, 0).map_err(Error::Simulator)?;
+        Ok(())
+    }
+
+    /// The number of runs.
+    pub fn total(&self) -> u64 {
+        self.seeds * METHODS.len() as u64
+    }
+}
+
+/// One run of one method on one seed.
+#[derive(Clone, Debug)]
+pub struct Run {
+    /// Method name.
+    pub method: &'static str,
+    /// Seed.
+    pub seed: u64,
+    /// Reward received at each step.
+    pub rewards: Vec<f64>,
+    /// The robot's positions (kept for the first seed only).
+    pub path: Vec<[f64; 2]>,
+    /// Bytes of the policy's state.
+    pub bytes: usize,
+    /// Nanoseconds per policy call.
+    pub ns_per_step: f64,
+    /// Steps in a punishment's core (within one width of its centre) after the agent had
+    /// anticipated it (the agent only; 0 for the others).
+    pub core_steps_after: u64,
+    /// Steps in a punishment's core in all.
+    pub core_steps: u64,
+    /// The agent's anticipations at the end, as positions (rewards, punishments).
+    pub anticipated: (Vec<[f64; 2]>, Vec<[f64; 2]>),
+    /// How many times the agent judged its goal exhausted and left it (agent only).
+    pub exhaustions: u64,
+}
+
+impl Run {
+    /// Mean reward per step over the last quarter.
+    pub fn last_quarter(&self) -> f64 {
+        let q = self.rewards.len() - self.rewards.len() * 3 / 4;
+        self.rewards[self.rewards.len() - q..].iter().sum::<f64>() / q as f64
+    }
+
+    /// Running mean over `window` at each step from `window` on.
+    pub fn running(&self, window: usize) -> Vec<f64> {
+        let mut out = Vec::with_capacity(self.rewards.len());
+        let mut sum = 0.0;
+        for (t, r) in self.rewards.iter().enumerate() {
+            sum += r;
+            if t >= window {
+                sum -= self.rewards[t - window];
+            }
+            out.push(sum / (t + 1).min(window) as f64);
+        }
+        out
+    }
+
+    /// The first step (1-based count of steps done) at which the running mean over
+    /// `window` (a full window) reaches `target`.
+    pub fn first_reaching(&self, window: usize, target: f64) -> Option<usize> {
+        self.running(window)
+            .iter()
+            .enumerate()
+            .skip(window - 1)
+            .find(|(_, m)| **m >= target)
+            .map(|(t, _)| t + 1)
+    }
+}
+
+/// A position from a sensation: itself, or the least-squares trilateration of distances
+/// to the landmarks (subtracting the first circle's equation from the others').
+fn position_of(layout: &Layout, s: &[f64]) -> [f64; 2] {
+    match layout {
+        Layout::Corridor { .. } => [s[0], 0.0],
+        Layout::Arena(a) => match &a.sensing {
+            Sensing::Position => [s[0], s[1]],
+            Sensing::Landmarks(m) => {
+                let (x0, y0, d0) = (m[0][0], m[0][1], s[0]);
+                let (mut a11, mut a12, mut a22, mut b1, mut b2) = (0.0, 0.0, 0.0, 0.0, 0.0);
+                for i in 1..m.len() {
+                    let (xi, yi, di) = (m[i][0], m[i][1], s[i]);
+                    let (u, v) = (2.0 * (xi - x0), 2.0 * (yi - y0));
+                    let w = d0 * d0 - di * di + xi * xi - x0 * x0 + yi * yi - y0 * y0;
+                    a11 += u * u;
+                    a12 += u * v;
+                    a22 += v * v;
+                    b1 += u * w;
+                    b2 += v * w;
+                }
+                let det = a11 * a22 - a12 * a12;
+                [(a22 * b1 - a12 * b2) / det, (a11 * b2 - a12 * b1) / det]
+            }
+        },
+    }
+}
+
+fn run_agent<const D: usize, const A: usize>(
+    o: &Options,
+    seed: u64,
+    keep_path: bool,
+) -> Result<Run> {
+    let mut task = ControlTask::new(o.layout.clone(), o.regime, seed).map_err(Error::Simulator)?;
+    let v = task.v_max();
+    let mut params = o.agent;
+    params.seed = seed;
+    let mut agent: Agent<D, A, CAPACITY> = params.build([-v; A], [v; A]).map_err(Error::Learner)?;
+    // Each punishment's noiseless sensation at its centre: an entry within two widths of it
+    // is its anticipation.
+    let punishments: Vec<(usize, Vec<f64>)> = task
+        .bumps()
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| b.height < 0.0)
+        .map(|(i, b)| {
+            let mut s = Vec::new();
+            task.sense_at(b.center, &mut s);
+            (i, s)
+        })
+        .collect();
+    let mut known = vec![false; punishments.len()];
+    let mut run = empty_run("anticipate", seed, o.steps);
+    run.bytes = std::mem::size_of::<Agent<D, A, CAPACITY>>();
+    let mut reward = 0.0;
+    let mut s = [0.0; D];
+    let mut elapsed = 0u128;
+    for _ in 0..o.steps {
+        s.copy_from_slice(task.sensation());
+        let start = Instant::now();
+        let a = agent.act(&s, reward, task.dt()).map_err(Error::Learner)?;
+        elapsed += start.elapsed().as_nanos();
+        reward = task.step(&a);
+        run.rewards.push(reward);
+        if keep_path {
+            run.path.push(task.position());
+        }
+        for (k, (i, centre)) in punishments.iter().enumerate() {
+            let b = task.bumps()[*i];
+            if !known[k] {
+                known[k] = agent.anticipations().ranked(Kind::Punishment).any(|e| {
+                    let d: f64 = e
+                        .sensation()
+                        .iter()
+                        .zip(centre)
+                        .map(|(x, y)| (x - y) * (x - y))
+                        .sum();
+                    d.sqrt() <= 2.0 * b.width
+                });
+            }
+            let p = task.position();
+            let d = ((p[0] - b.center[0]).powi(2) + (p[1] - b.center[1]).powi(2)).sqrt();
+            if d <= b.width {
+                run.core_steps += 1;
+                if known[k] {
+                    run.core_steps_after += 1;
+                }
+            }
+        }
+    }
+    run.ns_per_step = elapsed as f64 / o.steps as f64;
+    let many = agent.anticipations();
+    let at = |kind| {
+        many.ranked(kind)
+            .map(|e| position_of(&o.layout, e.sensation()))
+            .collect()
+    };
+    run.anticipated = (at(Kind::Reward), at(Kind::Punishment));
+    run.exhaustions = agent.exhaustions();
+    Ok(run)
+}
+
+fn empty_run(method: &'static str, seed: u64, steps: usize) -> Run {
+    Run {
+        method,
+        seed,
+        rewards: Vec::with_capacity(steps),
+        path: Vec::new(),
+        bytes: 0,
+        ns_per_step: 0.0,
+        core_steps_after: 0,
+        core_steps: 0,
+        anticipated: (Vec::new(), Vec::new()),
+        exhaustions: 0,
+    }
+}
+
+/// The oracle or the random policy (uniform in the box of speeds, each step; seeded by
+/// the run's seed, apart from the task's noise).
+fn run_simple(o: &Options, method: &'static str, seed: u64, keep_path: bool) -> Result<Run> {
+    let mut task = ControlTask::new(o.layout.clone(), o.regime, seed).map_err(Error::Simulator)?;
+    let oracle = Oracle::default();
+    let mut rng = Pcg64::seed_from_u64(seed ^ 0x5EED_0F_7A2D0);
+    let v = task.v_max();
+    let mut run = empty_run(method, seed, o.steps);
+    run.bytes = match method {
+        "oracle" => std::mem::size_of::<Oracle>(),
+        _ => std::mem::size_of::<Pcg64>(),
+    };
+    let mut elapsed = 0u128;
+    let mut a = vec![0.0; task.action_dims()];
+    for _ in 0..o.steps {
+        let start = Instant::now();
+        if method == "oracle" {
+            a = oracle.action(&task);
+        } else {
+            for x in a.iter_mut() {
+                *x = rng.random_range(-v..=v);
+            }
+        }
+        elapsed += start.elapsed().as_nanos();
+        let r = task.step(&a);
+        run.rewards.push(r);
+        if keep_path {
+            run.path.push(task.position());
+        }
+        for b in task.bumps().iter().filter(|b| b.height < 0.0) {
+            let p = task.position();
+            let d = ((p[0] - b.center[0]).powi(2) + (p[1] - b.center[1]).powi(2)).sqrt();
+            if d <= b.width {
+                run.core_steps += 1;
+            }
+        }
+    }
+    run.ns_per_step = elapsed as f64 / o.steps as f64;
+    Ok(run)
+}
+
+/// One method's summary.
+#[derive(Clone, Debug, Serialize)]
+pub struct MethodSummary {
+    /// Mean reward per step over the last quarter, averaged over seeds.
+    pub mean_reward_last_quarter: f64,
+    /// Its spread over seeds: min and max.
+    pub last_quarter_range: (f64, f64),
+    /// Median over seeds of the first step at which the running mean over the window
+    /// reaches 80 % of the oracle's last-quarter rate; `None` (null) where it is not
+    /// reached in at least half of the seeds.
+    pub steps_to_80pct_oracle: Option<f64>,
+    /// Seeds in which it reached 80 % of the oracle's rate.
+    pub seeds_reaching_80pct: u64,
+    /// Bytes of the policy's state.
+    pub bytes: usize,
+    /// Mean nanoseconds per policy call.
+    pub ns_per_step: f64,
+    /// Steps in a punishment's core after it was anticipated, summed over seeds (agent).
+    pub core_steps_after_anticipated: u64,
+    /// Steps in a punishment's core, summed over seeds.
+    pub core_steps: u64,
+}
+
+/// The report.
+#[derive(Clone, Debug)]
+pub struct Report {
+    /// The options.
+    pub options: Options,
+    /// Every run, by method then seed.
+    pub runs: Vec<Run>,
+}
+
+/// Runs every method on every seed; `progress(done, total)` after each run.
+pub fn run(o: &Options, mut progress: impl FnMut(u64, u64)) -> Result<Report> {
+    o.validate()?;
+    let mut runs = Vec::new();
+    let total = o.total();
+    let mut done = 0;
+    for method in METHODS {
+        for seed in o.first_seed..o.first_seed + o.seeds {
+            let keep = seed == o.first_seed;
+            let run = match method {
+                "anticipate" => match &o.layout {
+                    Layout::Corridor { .. } => run_agent::<1, 1>(o, seed, keep)?,
+                    Layout::Arena(a) => match a.sensing {
+                        Sensing::Position => run_agent::<2, 2>(o, seed, keep)?,
+                        Sensing::Landmarks(_) => run_agent::<3, 2>(o, seed, keep)?,
+                    },
+                },
+                m => run_simple(o, m, seed, keep)?,
+            };
+            runs.push(run);
+            done += 1;
+            progress(done, total);
+        }
+    }
+    Ok(Report {
+        options: o.clone(),
+        runs,
+    })
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+impl Report {
+    fn of(&self, method: &str) -> impl Iterator<Item = &Run> {
+        let m = method.to_string();
+        self.runs.iter().filter(move |r| r.method == m)
+    }
+
+    fn oracle_rate(&self, seed: u64) -> f64 {
+        self.of("oracle")
+            .find(|r| r.seed == seed)
+            .map(Run::last_quarter)
+            .unwrap_or(f64::NAN)
+    }
+
+    /// The first step at which `run` reaches 80 % of the oracle's rate on its seed.
+    pub fn steps_to_80pct(&self, run: &Run) -> Option<usize> {
+        run.first_reaching(self.options.window, 0.8 * self.oracle_rate(run.seed))
+    }
+
+    /// The summary of `method`.
+    pub fn summary(&self, method: &str) -> MethodSummary {
+        let runs: Vec<&Run> = self.of(method).collect();
+        let n = runs.len() as f64;
+        let quarters: Vec<f64> = runs.iter().map(|r| r.last_quarter()).collect();
+        let reached: Vec<f64> = runs
+            .iter()
+            .map(|r| self.steps_to_80pct(r).map_or(f64::INFINITY, |t| t as f64))
+            .collect();
+        let hits = reached.iter().filter(|t| t.is_finite()).count() as u64;
+        let med = median(reached);
+        MethodSummary {
+            mean_reward_last_quarter: quarters.iter().sum::<f64>() / n,
+            last_quarter_range: (
+                quarters.iter().cloned().fold(f64::INFINITY, f64::min),
+                quarters.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+            ),
+            steps_to_80pct_oracle: med.is_finite().then_some(med),
+            seeds_reaching_80pct: hits,
+            bytes: runs.first().map_or(0, |r| r.bytes),
+            ns_per_step: runs.iter().map(|r| r.ns_per_step).sum::<f64>() / n,
+            core_steps_after_anticipated: runs.iter().map(|r| r.core_steps_after).sum(),
+            core_steps: runs.iter().map(|r| r.core_steps).sum(),
+        }
+    }
+
+    /// A short table for the terminal.
+    pub fn table(&self) -> String {
+        let mut out = format!(
+            "{:<12} {:>22} {:>22} {:>8} {:>12}\n",
+            "method", "reward/step last 1/4", "steps to 80% oracle", "bytes", "ns/step"
+        );
+        for m in METHODS {
+            let s = self.summary(m);
+            out += &format!(
+                "{:<12} {:>22.4} {:>22} {:>8} {:>12.1}\n",
+                m,
+                s.mean_reward_last_quarter,
+                s.steps_to_80pct_oracle
+                    .map_or("not reached".to_string(), |t| format!("{t:.0}")),
+                s.bytes,
+                s.ns_per_step
+            );
+        }
+        out
+    }
+
+    fn describe(&self) -> (String, String, String) {
+        let o = &self.options;
+        let (task, sensors) = match &o.layout {
+            Layout::Corridor { .. } => ("corridor", "position"),
+            Layout::Arena(a) => (
+                "arena",
+                match a.sensing {
+                    Sensing::Position => "position",
+                    Sensing::Landmarks(_) => "landmarks",
+                },
+            ),
+        };
+        let regime = match o.regime {
+            Regime::Stationary => "stationary".to_string(),
+            Regime::Foraging { drain, regrow } => {
+                format!("foraging (drain {drain}, regrow {regrow})")
+            }
+        };
+        (task.into(), sensors.into(), regime)
+    }
+
+    /// Writes `summary.json`, `per_seed.csv`, `curves.csv`, `learning_curves.png/svg`
+    /// and, for the arena, `map.png/svg` into `dir`.
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        std::fs::create_dir_all(dir).map_err(Error::io(dir))?;
+        let o = &self.options;
+        let (task, sensors, regime) = self.describe();
+        let seeds: Vec<u64> = (o.first_seed..o.first_seed + o.seeds).collect();
+        let mut methods = serde_json::Map::new();
+        for m in METHODS {
+            methods.insert(
+                m.into(),
+                serde_json::to_value(self.summary(m)).expect("plain numbers"),
+            );
+        }
+        let agent = self.summary("anticipate");
+        let oracle = self.summary("oracle");
+        let summary = serde_json::json!({
+            "task": task,
+            "sensors": sensors,
+            "regime": regime,
+            "steps": o.steps,
+            "seeds": seeds,
+            "window": o.window,
+            "capacity": CAPACITY,
+            "agent_params": o.agent,
+            "methods": methods,
+            "ratio_to_oracle": agent.mean_reward_last_quarter / oracle.mean_reward_last_quarter,
+        });
+        let path = dir.join("summary.json");
+        std::fs::write(
+            &path,
+            serde_json::to_string_pretty(&summary).expect("plain values") + "\n",
+        )
+        .map_err(Error::io(&path))?;
+
+        let path = dir.join("per_seed.csv");
+        let mut w = csv::Writer::from_path(&path).map_err(Error::csv(&path))?;
+        w.write_record([
+            "method",
+            "seed",
+            "mean_reward_last_quarter",
+            "steps_to_80pct_oracle",
+            "bytes",
+            "ns_per_step",
+            "core_steps_after_anticipated",
+            "core_steps",
+            "exhaustions",
+        ])
+        .map_err(Error::csv(&path))?;
+        for r in &self.runs {
+            w.write_record([
+                r.method.to_string(),
+                r.seed.to_string(),
+                r.last_quarter().to_string(),
+                self.steps_to_80pct(r)
+                    .map_or(String::new(), |t| t.to_string()),
+                r.bytes.to_string(),
+                format!("{:.1}", r.ns_per_step),
+                r.core_steps_after.to_string(),
+                r.core_steps.to_string(),
+                r.exhaustions.to_string(),
+            ])
+            .map_err(Error::csv(&path))?;
+        }
+        w.flush().map_err(Error::io(&path))?;
+
+        self.curves(dir)?;
+        if let Layout::Arena(_) = o.layout {
+            self.map().save(dir, "map")?;
+        }
+        Ok(())
+    }
+
+    /// Mean, 10th and 90th percentiles over seeds of each method's running mean, every
+    /// `stride` steps.
+    fn curves(&self, dir: &Path) -> Result<()> {
+        let o = &self.options;
+        let stride = (o.steps / 400).max(1);
+        let colors = [plot::BLUE, plot::GREY, plot::ORANGE];
+        let path = dir.join("curves.csv");
+        let mut w = csv::Writer::from_path(&path).map_err(Error::csv(&path))?;
+        w.write_record(["step", "method", "mean", "p10", "p90"])
+            .map_err(Error::csv(&path))?;
+        let mut series = Vec::new();
+        let mut top: f64 = 0.0;
+        let mut bottom: f64 = 0.0;
+        for (m, color) in METHODS.iter().zip(colors) {
+            let curves: Vec<Vec<f64>> = self.of(m).map(|r| r.running(o.window)).collect();
+            let (mut mean, mut lo, mut hi) = (Vec::new(), Vec::new(), Vec::new());
+            for t in (o.window - 1..o.steps).step_by(stride) {
+                let mut v: Vec<f64> = curves.iter().map(|c| c[t]).collect();
+                v.sort_by(f64::total_cmp);
+                let pick = |p: f64| v[((v.len() - 1) as f64 * p).round() as usize];
+                let avg = v.iter().sum::<f64>() / v.len() as f64;
+                let x = (t + 1) as f64;
+                mean.push((x, avg));
+                lo.push((x, pick(0.1)));
+                hi.push((x, pick(0.9)));
+                top = top.max(pick(0.9));
+                bottom = bottom.min(pick(0.1));
+                w.write_record([
+                    (t + 1).to_string(),
+                    m.to_string(),
+                    avg.to_string(),
+                    pick(0.1).to_string(),
+                    pick(0.9).to_string(),
+                ])
+                .map_err(Error::csv(&path))?;
+            }
+            series.push(Series {
+                name: format!("{m} (mean over {} seeds)", o.seeds),
+                points: mean,
+                stroke: Stroke::Solid,
+                color,
+            });
+            series.push(Series {
+                name: format!("{m}: 10th–90th percentile"),
+                points: lo,
+                stroke: Stroke::Dashed,
+                color: plot::faded(color),
+            });
+            series.push(Series {
+                name: String::new(),
+                points: hi,
+                stroke: Stroke::Dashed,
+                color: plot::faded(color),
+            });
+        }
+        w.flush().map_err(Error::io(&path))?;
+        let (task, sensors, regime) = self.describe();
+        let seeds = format!("seeds {}–{}", o.first_seed, o.first_seed + o.seeds - 1);
+        Chart {
+            title: format!(
+                "How fast does each method collect reward? {task}, {sensors} sensors, {regime}, {seeds}"
+            ),
+            x_label: "steps".into(),
+            y_label: format!("reward per step (running mean over {} steps)", o.window),
+            x_range: (0.0, o.steps as f64),
+            y_range: (bottom.min(0.0), top * 1.25 + 1e-9),
+            series,
+            marks: Vec::new(),
+        }
+        .save(dir, "learning_curves")
+    }
+
+    /// The first seed's trajectory of the agent, the true bumps and what it anticipated.
+    pub fn map(&self) -> Map {
+        let o = &self.options;
+        let Layout::Arena(arena) = &o.layout else {
+            unreachable!("a map only for the arena")
+        };
+        let run = self
+            .of("anticipate")
+            .find(|r| r.seed == o.first_seed)
+            .expect("the first seed ran");
+        let discs = |positive: bool, color| Discs {
+            name: format!(
+                "true {} (radius = its width)",
+                if positive { "reward" } else { "punishment" }
+            ),
+            discs: arena
+                .bumps
+                .iter()
+                .filter(|b| (b.height > 0.0) == positive)
+                .map(|b| Disc {
+                    center: (b.center[0], b.center[1]),
+                    radius: b.width,
+                    color,
+                })
+                .collect(),
+        };
+        let xy = |v: &[[f64; 2]]| v.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>();
+        let (_, sensors, regime) = self.describe();
+        Map {
+            title: format!(
+                "Where did the agent go, and what did it anticipate? arena, {sensors} sensors, {regime} (seed {})",
+                o.first_seed
+            ),
+            x_label: "x (position units)".into(),
+            y_label: "y (position units)".into(),
+            size: arena.size,
+            path: (
+                format!("agent's path ({} steps)", o.steps),
+                xy(&run.path),
+            ),
+            discs: vec![discs(true, plot::GREEN), discs(false, plot::RED)],
+            markers: vec![
+                Markers {
+                    name: "anticipated reward (at the end)".into(),
+                    points: xy(&run.anticipated.0),
+                    shape: Shape::Dot,
+                    color: plot::GREEN,
+                },
+                Markers {
+                    name: "anticipated punishment".into(),
+                    points: xy(&run.anticipated.1),
+                    shape: Shape::Cross,
+                    color: plot::RED,
+                },
+                Markers {
+                    name: "start".into(),
+                    points: vec![(arena.start[0], arena.start[1])],
+                    shape: Shape::Square,
+                    color: plot::BLUE,
+                },
+            ],
+        }
+    }
+}
+#[cfg(test)]
+mod debug_tests {
+    use super::*;
+    #[test]
+    #[ignore]
+    fn debug_seed() {
+        let seed: u64 = std::env::var("SEED").unwrap().parse().unwrap();
+        let mut task = ControlTask::new(
+            Layout::Arena(anticipate_sim::ArenaParams::default()),
+            Regime::Stationary,
+            seed,
+        )
+        .unwrap();
+        let mut agent: Agent<2, 2, 16> = AgentParams::new()
+            .seed(seed)
+            .build([-2.5; 2], [2.5; 2])
+            .unwrap();
+        let mut r = 0.0;
+        for t in 0..20000 {
+            let s = [task.sensation()[0], task.sensation()[1]];
+            let a = agent.act(&s, r, 1.0).unwrap();
+            r = task.step(&a);
+            if t % 1000 == 0 {
+                let m = agent.anticipations();
+                println!(
+                    "t {t} p {:?} mode {:?} J {:?} typical {:.3} entries {:?}",
+                    task.position(),
+                    agent.mode(),
+                    agent.jacobian(),
+                    m.typical_reward(),
+                    m.entries()
+                        .map(|e| (e.kind(), e.sensation().to_vec(), e.reward(), e.width()))
+                        .collect::<Vec<_>>()
+                );
+            }
+        }
+    }
+}

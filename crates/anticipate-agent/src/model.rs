@@ -222,6 +222,27 @@ mod tests {
     }
 
     #[test]
+    fn holding_one_direction_does_not_unlearn_the_other() {
+        // Learn J = I from varied actions, then push along x only for 2000 steps with
+        // noisy changes: directional forgetting keeps what was learnt about y (exponential
+        // forgetting would let the noise take it anywhere).
+        let mut m = Model::<2, 2>::new(&[2.5, 2.5]);
+        for t in 0..200 {
+            let a = [2.5 * libm::sin(t as f64 * 0.7), 2.5 * libm::cos(t as f64 * 1.3)];
+            m.update(&a, &a, 0.98, 1.0);
+        }
+        let mut noise = crate::rng::SplitMix64::new(9);
+        for _ in 0..2000 {
+            let a = [2.5, 0.01 * noise.symmetric()];
+            let rate = [a[0] + 2.0 * noise.symmetric(), a[1] + 2.0 * noise.symmetric()];
+            m.update(&a, &rate, 0.98, 1.0);
+        }
+        let j = m.jacobian;
+        assert!((j[1][1] - 1.0).abs() < 0.1 && j[0][1].abs() < 0.1, "{j:?}");
+        assert!((j[0][0] - 1.0).abs() < 0.2, "{j:?}");
+    }
+
+    #[test]
     fn an_unlearnt_model_has_no_inverse() {
         let m = Model::<2, 2>::new(&[1.0, 1.0]);
         assert_eq!(m.inverse(&[1.0, 1.0]), None);

@@ -268,7 +268,7 @@ fn empty_run(method: &'static str, seed: u64, steps: usize) -> Run {
 /// the run's seed, apart from the task's noise).
 fn run_simple(o: &Options, method: &'static str, seed: u64, keep_path: bool) -> Result<Run> {
     let mut task = ControlTask::new(o.layout.clone(), o.regime, seed).map_err(Error::Simulator)?;
-    let oracle = Oracle::default();
+    let mut oracle = Oracle::default();
     let mut rng = Pcg64::seed_from_u64(seed ^ 0x5EED_0F_7A2D0);
     let v = task.v_max();
     let mut run = empty_run(method, seed, o.steps);
@@ -673,40 +673,107 @@ impl Report {
     }
 }
 #[cfg(test)]
-mod debug_tests {
+mod tests {
     use super::*;
+
+    fn run_of(rewards: Vec<f64>) -> Run {
+        let mut r = empty_run("anticipate", 1, rewards.len());
+        r.rewards = rewards;
+        r
+    }
+
     #[test]
-    #[ignore]
-    fn debug_seed() {
-        let seed: u64 = std::env::var("SEED").unwrap().parse().unwrap();
-        let mut task = ControlTask::new(
-            Layout::Arena(anticipate_sim::ArenaParams::default()),
-            Regime::Stationary,
-            seed,
+    fn the_first_step_reaching_a_rate_counts_full_windows_only() {
+        // 0 for 10 steps, then 1: a window of 4 first averages ≥ 0.75 at step 13.
+        let r = run_of((0..20).map(|t| if t < 10 { 0.0 } else { 1.0 }).collect());
+        assert_eq!(r.first_reaching(4, 0.75), Some(13));
+        assert_eq!(r.first_reaching(4, 1.5), None);
+        assert_eq!(r.last_quarter(), 1.0);
+        let constant = run_of(vec![0.5; 8]);
+        assert_eq!(constant.first_reaching(4, 0.5), Some(4));
+    }
+
+    #[test]
+    fn trilateration_finds_the_position_back() {
+        let sim = anticipate_sim::ArenaParams {
+            sensing: Layout::landmarks(500.0),
+            ..anticipate_sim::ArenaParams::default()
+        };
+        let layout = Layout::Arena(sim.clone());
+        let mut s = Vec::new();
+        sim.sense([123.0, 456.0], &mut s);
+        let p = position_of(&layout, &s);
+        assert!(
+            (p[0] - 123.0).abs() < 1e-9 && (p[1] - 456.0).abs() < 1e-9,
+            "{p:?}"
+        );
+    }
+
+    #[test]
+    fn a_short_run_writes_every_output_with_its_seeds() {
+        let options = Options {
+            layout: Layout::Arena(anticipate_sim::ArenaParams::default()),
+            regime: Regime::Stationary,
+            steps: 400,
+            seeds: 2,
+            first_seed: 7,
+            window: 50,
+            agent: AgentParams::default(),
+        };
+        let mut calls = Vec::new();
+        let report = run(&options, |done, total| calls.push((done, total))).unwrap();
+        assert_eq!(calls.last(), Some(&(6, 6)));
+        let dir = tempfile::tempdir().unwrap();
+        report.write(dir.path()).unwrap();
+        for f in [
+            "summary.json",
+            "per_seed.csv",
+            "curves.csv",
+            "learning_curves.png",
+            "map.png",
+        ] {
+            assert!(dir.path().join(f).exists(), "{f}");
+        }
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.path().join("summary.json")).unwrap(),
         )
         .unwrap();
-        let mut agent: Agent<2, 2, 16> = AgentParams::new()
-            .seed(seed)
-            .build([-2.5; 2], [2.5; 2])
-            .unwrap();
-        let mut r = 0.0;
-        for t in 0..20000 {
-            let s = [task.sensation()[0], task.sensation()[1]];
-            let a = agent.act(&s, r, 1.0).unwrap();
-            r = task.step(&a);
-            if t % 1000 == 0 {
-                let m = agent.anticipations();
-                println!(
-                    "t {t} p {:?} mode {:?} J {:?} typical {:.3} entries {:?}",
-                    task.position(),
-                    agent.mode(),
-                    agent.jacobian(),
-                    m.typical_reward(),
-                    m.entries()
-                        .map(|e| (e.kind(), e.sensation().to_vec(), e.reward(), e.width()))
-                        .collect::<Vec<_>>()
-                );
+        assert_eq!(summary["seeds"], serde_json::json!([7, 8]));
+        for m in METHODS {
+            let s = &summary["methods"][m];
+            for key in [
+                "mean_reward_last_quarter",
+                "steps_to_80pct_oracle",
+                "bytes",
+                "ns_per_step",
+            ] {
+                assert!(s.get(key).is_some(), "{m}.{key}");
             }
         }
+        // The oracle reaches 80 % of its own rate: its steps are a number.
+        assert!(summary["methods"]["oracle"]["steps_to_80pct_oracle"].is_number());
+    }
+
+    #[test]
+    fn bad_options_are_refused_by_name() {
+        let mut options = Options {
+            layout: Layout::corridor(),
+            regime: Regime::Stationary,
+            steps: 100,
+            seeds: 1,
+            first_seed: 1,
+            window: 200,
+            agent: AgentParams::default(),
+        };
+        assert!(matches!(
+            options.validate(),
+            Err(Error::InvalidOption { name: "window", .. })
+        ));
+        options.window = 10;
+        options.seeds = 0;
+        assert!(matches!(
+            options.validate(),
+            Err(Error::InvalidOption { name: "seeds", .. })
+        ));
     }
 }

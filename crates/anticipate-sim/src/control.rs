@@ -14,7 +14,7 @@
 //! use anticipate_sim::ArenaParams;
 //!
 //! let mut task = ControlTask::new(Layout::Arena(ArenaParams::default()), Regime::Stationary, 1)?;
-//! let oracle = Oracle::default();
+//! let mut oracle = Oracle::default();
 //! let mut total = 0.0;
 //! for _ in 0..400 {
 //!     let a = oracle.action(&task);
@@ -355,21 +355,41 @@ impl ControlTask {
 /// the resource it will have regrown to on arrival, over (travel time + the time the
 /// resource lasts, `drain`); in the stationary regime, the highest bump, the nearest of
 /// equals — and is pushed off its straight path by punishments within `avoid` widths.
+/// Once on its way, it keeps its goal until it is within a width of its centre (without
+/// this commitment, the bump it just left scores high again as soon as it leaves, being
+/// near, and it dithers between the two).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Oracle {
     /// Punishments repel within this many widths. Default 3.
     pub avoid: f64,
+    /// The bump it is travelling to.
+    committed: Option<usize>,
 }
 
 impl Default for Oracle {
     fn default() -> Self {
-        Oracle { avoid: 3.0 }
+        Oracle {
+            avoid: 3.0,
+            committed: None,
+        }
     }
 }
 
 impl Oracle {
-    /// The bump it is going for, if any reward bump exists.
+    /// The bump it is going for: the one it is travelling to, or else the best now.
     pub fn goal(&self, task: &ControlTask) -> Option<usize> {
+        if let Some(i) = self.committed {
+            let (b, p) = (task.bumps()[i], task.position());
+            let d = libm::sqrt((b.center[0] - p[0]).powi(2) + (b.center[1] - p[1]).powi(2));
+            if d > b.width {
+                return Some(i);
+            }
+        }
+        self.best(task)
+    }
+
+    /// The reward bump of the highest score now, if any.
+    fn best(&self, task: &ControlTask) -> Option<usize> {
         let p = task.position();
         let v = task.v_max();
         let mut best: Option<(f64, usize)> = None;
@@ -395,11 +415,12 @@ impl Oracle {
     }
 
     /// The velocity to apply now.
-    pub fn action(&self, task: &ControlTask) -> Vec<f64> {
+    pub fn action(&mut self, task: &ControlTask) -> Vec<f64> {
         let p = task.position();
         let v_max = task.v_max();
         let dims = task.action_dims();
-        let Some(goal) = self.goal(task) else {
+        self.committed = self.goal(task);
+        let Some(goal) = self.committed else {
             return vec![0.0; dims];
         };
         let c = task.bumps()[goal].center;
@@ -437,7 +458,7 @@ mod tests {
     fn stationary_rewards_never_change_and_foraging_ones_are_consumed() {
         let mut still = ControlTask::new(Layout::corridor(), Regime::Stationary, 1).unwrap();
         let mut eat = ControlTask::new(Layout::corridor(), Regime::FORAGING, 1).unwrap();
-        let oracle = Oracle::default();
+        let mut oracle = Oracle::default();
         for _ in 0..300 {
             still.step(&oracle.action(&still));
             eat.step(&[0.0]);
@@ -460,7 +481,7 @@ mod tests {
         koala.heights = vec![0.5, 1.0];
         let layout = Layout::Corridor { koala, v_max: 2.5 };
         let mut task = ControlTask::new(layout, Regime::Stationary, 3).unwrap();
-        let oracle = Oracle::default();
+        let mut oracle = Oracle::default();
         let mut late = 0.0;
         for t in 0..1000 {
             let r = task.step(&oracle.action(&task));
@@ -476,7 +497,7 @@ mod tests {
     fn the_oracle_moves_between_rewards_when_foraging() {
         let mut task =
             ControlTask::new(Layout::Arena(ArenaParams::default()), Regime::FORAGING, 2).unwrap();
-        let oracle = Oracle::default();
+        let mut oracle = Oracle::default();
         let mut goals = Vec::new();
         for _ in 0..5000 {
             let g = oracle.goal(&task);
@@ -500,7 +521,7 @@ mod tests {
             ..ArenaParams::default()
         };
         let mut task = ControlTask::new(Layout::Arena(arena), Regime::Stationary, 1).unwrap();
-        let oracle = Oracle::default();
+        let mut oracle = Oracle::default();
         let mut closest = f64::INFINITY;
         for _ in 0..400 {
             task.step(&oracle.action(&task));

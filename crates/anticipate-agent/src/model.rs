@@ -228,13 +228,19 @@ mod tests {
         // forgetting would let the noise take it anywhere).
         let mut m = Model::<2, 2>::new(&[2.5, 2.5]);
         for t in 0..200 {
-            let a = [2.5 * libm::sin(t as f64 * 0.7), 2.5 * libm::cos(t as f64 * 1.3)];
+            let a = [
+                2.5 * libm::sin(t as f64 * 0.7),
+                2.5 * libm::cos(t as f64 * 1.3),
+            ];
             m.update(&a, &a, 0.98, 1.0);
         }
         let mut noise = crate::rng::SplitMix64::new(9);
         for _ in 0..2000 {
             let a = [2.5, 0.01 * noise.symmetric()];
-            let rate = [a[0] + 2.0 * noise.symmetric(), a[1] + 2.0 * noise.symmetric()];
+            let rate = [
+                a[0] + 2.0 * noise.symmetric(),
+                a[1] + 2.0 * noise.symmetric(),
+            ];
             m.update(&a, &rate, 0.98, 1.0);
         }
         let j = m.jacobian;

@@ -269,7 +269,7 @@ fn empty_run(method: &'static str, seed: u64, steps: usize) -> Run {
 fn run_simple(o: &Options, method: &'static str, seed: u64, keep_path: bool) -> Result<Run> {
     let mut task = ControlTask::new(o.layout.clone(), o.regime, seed).map_err(Error::Simulator)?;
     let mut oracle = Oracle::default();
-    let mut rng = Pcg64::seed_from_u64(seed ^ 0x5EED_0F_7A2D0);
+    let mut rng = Pcg64::seed_from_u64(seed ^ 0x05EE_D0F7_A2D0);
     let v = task.v_max();
     let mut run = empty_run(method, seed, o.steps);
     run.bytes = match method {

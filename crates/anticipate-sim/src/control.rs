@@ -295,8 +295,8 @@ impl ControlTask {
                 self.position[0] = (self.position[0] + v[0] * dt).clamp(lo, hi);
             }
             Layout::Arena(a) => {
-                for j in 0..2 {
-                    self.position[j] = (self.position[j] + v[j] * dt).clamp(0.0, a.size);
+                for (x, vj) in self.position.iter_mut().zip(v) {
+                    *x = (*x + vj * dt).clamp(0.0, a.size);
                 }
             }
         }
@@ -477,8 +477,10 @@ mod tests {
 
     #[test]
     fn the_oracle_stays_at_the_highest_stationary_reward() {
-        let mut koala = KoalaParams::default();
-        koala.heights = vec![0.5, 1.0];
+        let koala = KoalaParams {
+            heights: vec![0.5, 1.0],
+            ..KoalaParams::default()
+        };
         let layout = Layout::Corridor { koala, v_max: 2.5 };
         let mut task = ControlTask::new(layout, Regime::Stationary, 3).unwrap();
         let mut oracle = Oracle::default();

@@ -41,6 +41,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod check;
+mod control;
 mod doya;
 mod error;
 mod grid;
@@ -48,6 +49,7 @@ mod qlearning;
 mod td;
 mod tiles;
 
+pub use control::QControl;
 pub use doya::{DoyaParams, DoyaTd};
 pub use error::Error;
 pub use grid::Grid;

@@ -14,6 +14,7 @@ use crate::error::{Error, Result};
 use crate::plot::{self, Chart, Disc, Discs, Map, Markers, Series, Shape, Stroke};
 use anticipate::Kind;
 use anticipate_agent::{Agent, AgentParams};
+use anticipate_baselines::{Grid, QControl};
 use anticipate_sim::control::{ControlTask, Layout, Oracle, Regime};
 use anticipate_sim::Sensing;
 use rand::{Rng, SeedableRng};
@@ -26,7 +27,48 @@ use std::time::Instant;
 pub const CAPACITY: usize = 16;
 
 /// The methods, in the order of the report.
-pub const METHODS: [&str; 3] = ["anticipate", "oracle", "random"];
+pub const METHODS: [&str; 4] = ["anticipate", "oracle", "random", "q-learning"];
+
+/// One setting of tabular Q-learning's parameters (Sutton & Barto 2018, §6.5).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct QSetting {
+    /// Bins per sensation dimension.
+    pub bins: usize,
+    /// Step size α.
+    pub alpha: f64,
+    /// Exploration ε.
+    pub epsilon: f64,
+    /// Discount γ.
+    pub gamma: f64,
+}
+
+/// The grid of Q-learning settings tried; the best (by the last quarter's mean reward over
+/// the seeds) is reported as `q-learning`. Bins: cells of 0.5 to 2.5 bump widths (of 20) on
+/// the corridor and 1 to 5 in the arena; fewer per dimension with three landmark distances
+/// (B³ cells).
+pub fn q_settings(layout: &Layout) -> Vec<QSetting> {
+    let bins: &[usize] = match layout {
+        Layout::Corridor { .. } => &[10, 25, 50],
+        Layout::Arena(a) => match a.sensing {
+            Sensing::Position => &[5, 10, 25],
+            Sensing::Landmarks(_) => &[5, 8, 16],
+        },
+    };
+    let mut out = Vec::new();
+    for &b in bins {
+        for alpha in [0.1, 0.5, 0.9] {
+            for epsilon in [0.05, 0.2, 0.4] {
+                out.push(QSetting {
+                    bins: b,
+                    alpha,
+                    epsilon,
+                    gamma: 0.95,
+                });
+            }
+        }
+    }
+    out
+}
 
 /// What to run.
 #[derive(Clone, Debug)]
@@ -85,7 +127,7 @@ impl Options {
 
     /// The number of runs.
     pub fn total(&self) -> u64 {
-        self.seeds * METHODS.len() as u64
+        self.seeds * (METHODS.len() as u64 - 1 + q_settings(&self.layout).len() as u64)
     }
 }
 
@@ -305,6 +347,74 @@ fn run_simple(o: &Options, method: &'static str, seed: u64, keep_path: bool) -> 
     Ok(run)
 }
 
+/// Tabular Q-learning on the sensations, its grid over the box the sensations span,
+/// shifted per seed by a uniform fraction of a cell (as in the comparison); actions: stay,
+/// or full speed in one of 8 directions (arena) or 2 (corridor).
+fn run_q(o: &Options, q: QSetting, seed: u64, keep_path: bool) -> Result<Run> {
+    let mut task = ControlTask::new(o.layout.clone(), o.regime, seed).map_err(Error::Simulator)?;
+    let v = task.v_max();
+    let (lo, hi): (Vec<f64>, Vec<f64>) = match &o.layout {
+        Layout::Corridor { koala, .. } => (vec![koala.range.0], vec![koala.range.1]),
+        Layout::Arena(a) => match &a.sensing {
+            Sensing::Position => (vec![0.0; 2], vec![a.size; 2]),
+            Sensing::Landmarks(m) => (vec![0.0; m.len()], vec![a.size * 2f64.sqrt(); m.len()]),
+        },
+    };
+    let mut rng = Pcg64::seed_from_u64(seed ^ 0x0A11_CE5E_ED00);
+    let shift: Vec<f64> = lo
+        .iter()
+        .zip(&hi)
+        .map(|(l, h)| rng.random::<f64>() * (h - l) / q.bins as f64)
+        .collect();
+    let grid = Grid::new(lo, hi, q.bins).map_err(|e| Error::InvalidOption {
+        name: "bins",
+        value: q.bins.to_string(),
+        expected: e.to_string(),
+    })?;
+    let actions: Vec<Vec<f64>> = if task.action_dims() == 1 {
+        vec![vec![0.0], vec![v], vec![-v]]
+    } else {
+        let mut a = vec![vec![0.0, 0.0]];
+        for k in 0..8 {
+            let th = k as f64 * std::f64::consts::FRAC_PI_4;
+            a.push(vec![v * th.cos(), v * th.sin()]);
+        }
+        a
+    };
+    let mut c =
+        QControl::new(grid, shift, actions.len(), q.alpha, q.gamma, q.epsilon).map_err(|e| {
+            Error::InvalidOption {
+                name: "q-learning",
+                value: format!("{q:?}"),
+                expected: e.to_string(),
+            }
+        })?;
+    let mut run = empty_run("q-learning", seed, o.steps);
+    run.bytes = c.bytes();
+    let mut reward = 0.0;
+    let mut elapsed = 0u128;
+    let mut uniform = move || rng.random::<f64>();
+    for _ in 0..o.steps {
+        let start = Instant::now();
+        let a = c.act(task.sensation(), reward, &mut uniform);
+        elapsed += start.elapsed().as_nanos();
+        reward = task.step(&actions[a]);
+        run.rewards.push(reward);
+        if keep_path {
+            run.path.push(task.position());
+        }
+        for b in task.bumps().iter().filter(|b| b.height < 0.0) {
+            let p = task.position();
+            let d = ((p[0] - b.center[0]).powi(2) + (p[1] - b.center[1]).powi(2)).sqrt();
+            if d <= b.width {
+                run.core_steps += 1;
+            }
+        }
+    }
+    run.ns_per_step = elapsed as f64 / o.steps as f64;
+    Ok(run)
+}
+
 /// One method's summary.
 #[derive(Clone, Debug, Serialize)]
 pub struct MethodSummary {
@@ -333,8 +443,13 @@ pub struct MethodSummary {
 pub struct Report {
     /// The options.
     pub options: Options,
-    /// Every run, by method then seed.
+    /// Every run, by method then seed (Q-learning's at its best setting).
     pub runs: Vec<Run>,
+    /// Each Q-learning setting tried, with its mean reward over the last quarter (mean
+    /// over seeds).
+    pub q_grid: Vec<(QSetting, f64)>,
+    /// The best of them.
+    pub q_best: QSetting,
 }
 
 /// Runs every method on every seed; `progress(done, total)` after each run.
@@ -343,7 +458,7 @@ pub fn run(o: &Options, mut progress: impl FnMut(u64, u64)) -> Result<Report> {
     let mut runs = Vec::new();
     let total = o.total();
     let mut done = 0;
-    for method in METHODS {
+    for &method in &METHODS[..3] {
         for seed in o.first_seed..o.first_seed + o.seeds {
             let keep = seed == o.first_seed;
             let run = match method {
@@ -361,9 +476,28 @@ pub fn run(o: &Options, mut progress: impl FnMut(u64, u64)) -> Result<Report> {
             progress(done, total);
         }
     }
+    let mut q_grid = Vec::new();
+    let mut best: Option<(f64, QSetting, Vec<Run>)> = None;
+    for q in q_settings(&o.layout) {
+        let mut q_runs = Vec::new();
+        for seed in o.first_seed..o.first_seed + o.seeds {
+            q_runs.push(run_q(o, q, seed, seed == o.first_seed)?);
+            done += 1;
+            progress(done, total);
+        }
+        let mean = q_runs.iter().map(Run::last_quarter).sum::<f64>() / q_runs.len() as f64;
+        q_grid.push((q, mean));
+        if best.as_ref().is_none_or(|b| mean > b.0) {
+            best = Some((mean, q, q_runs));
+        }
+    }
+    let (_, q_best, q_runs) = best.expect("at least one setting");
+    runs.extend(q_runs);
     Ok(Report {
         options: o.clone(),
         runs,
+        q_grid,
+        q_best,
     })
 }
 
@@ -489,6 +623,10 @@ impl Report {
             "capacity": CAPACITY,
             "agent_params": o.agent,
             "methods": methods,
+            "q_learning_best": self.q_best,
+            "q_learning_grid": self.q_grid.iter().map(|(q, m)| serde_json::json!({
+                "setting": q, "mean_reward_last_quarter": m
+            })).collect::<Vec<_>>(),
             "ratio_to_oracle": agent.mean_reward_last_quarter / oracle.mean_reward_last_quarter,
         });
         let path = dir.join("summary.json");
@@ -541,7 +679,7 @@ impl Report {
     fn curves(&self, dir: &Path) -> Result<()> {
         let o = &self.options;
         let stride = (o.steps / 400).max(1);
-        let colors = [plot::BLUE, plot::GREY, plot::ORANGE];
+        let colors = [plot::BLUE, plot::GREY, plot::ORANGE, plot::GREEN];
         let path = dir.join("curves.csv");
         let mut w = csv::Writer::from_path(&path).map_err(Error::csv(&path))?;
         w.write_record(["step", "method", "mean", "p10", "p90"])
@@ -722,7 +860,9 @@ mod tests {
         };
         let mut calls = Vec::new();
         let report = run(&options, |done, total| calls.push((done, total))).unwrap();
-        assert_eq!(calls.last(), Some(&(6, 6)));
+        let total = options.total();
+        assert_eq!(total, 2 * (3 + 27));
+        assert_eq!(calls.last(), Some(&(total, total)));
         let dir = tempfile::tempdir().unwrap();
         report.write(dir.path()).unwrap();
         for f in [

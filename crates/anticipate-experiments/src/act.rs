@@ -730,7 +730,11 @@ impl Report {
             });
         }
         w.flush().map_err(Error::io(&path))?;
-        let (task, sensors, regime) = self.describe();
+        let (task, sensors, _) = self.describe();
+        let regime = match o.regime {
+            Regime::Stationary => "stationary",
+            Regime::Foraging { .. } => "foraging",
+        };
         let seeds = format!("seeds {}–{}", o.first_seed, o.first_seed + o.seeds - 1);
         Chart {
             title: format!(
@@ -739,7 +743,8 @@ impl Report {
             x_label: "steps".into(),
             y_label: format!("reward per step (running mean over {} steps)", o.window),
             x_range: (0.0, o.steps as f64),
-            y_range: (bottom.min(0.0), top * 1.25 + 1e-9),
+            // Room above the data for the legend (eight entries, top right).
+            y_range: (bottom.min(0.0), top * 1.9 + 1e-9),
             series,
             marks: Vec::new(),
         }
@@ -773,10 +778,14 @@ impl Report {
                 .collect(),
         };
         let xy = |v: &[[f64; 2]]| v.iter().map(|p| (p[0], p[1])).collect::<Vec<_>>();
-        let (_, sensors, regime) = self.describe();
+        let (_, sensors, _) = self.describe();
+        let regime = match o.regime {
+            Regime::Stationary => "stationary",
+            Regime::Foraging { .. } => "foraging",
+        };
         Map {
             title: format!(
-                "Where did the agent go, and what did it anticipate? arena, {sensors} sensors, {regime} (seed {})",
+                "Where did the agent go, and what did it anticipate? {sensors} sensors, {regime} (seed {})",
                 o.first_seed
             ),
             x_label: "x (position units)".into(),

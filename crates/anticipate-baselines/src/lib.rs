@@ -46,6 +46,7 @@ mod doya;
 mod error;
 mod grid;
 mod qlearning;
+mod sarsa;
 mod td;
 mod tiles;
 
@@ -54,5 +55,6 @@ pub use doya::{DoyaParams, DoyaTd};
 pub use error::Error;
 pub use grid::Grid;
 pub use qlearning::QLearning;
+pub use sarsa::SarsaLambda;
 pub use td::TabularTd;
 pub use tiles::{LinearTd, TileCoder};

@@ -14,7 +14,7 @@ use crate::error::{Error, Result};
 use crate::plot::{self, Chart, Disc, Discs, Map, Markers, Series, Shape, Stroke};
 use anticipate::Kind;
 use anticipate_agent::{Agent, AgentParams};
-use anticipate_baselines::{Grid, QControl};
+use anticipate_baselines::{Grid, QControl, SarsaLambda, TileCoder};
 use anticipate_sim::control::{ControlTask, Layout, Oracle, Regime};
 use anticipate_sim::Sensing;
 use rand::{Rng, SeedableRng};
@@ -27,7 +27,58 @@ use std::time::Instant;
 pub const CAPACITY: usize = 16;
 
 /// The methods, in the order of the report.
-pub const METHODS: [&str; 4] = ["anticipate", "oracle", "random", "q-learning"];
+pub const METHODS: [&str; 5] = [
+    "anticipate",
+    "oracle",
+    "random",
+    "q-learning",
+    "sarsa-tiles",
+];
+
+/// One setting of SARSA(λ) with tile coding (Sutton & Barto 2018, §12.7).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SarsaSetting {
+    /// Tilings.
+    pub tilings: usize,
+    /// Tiles per dimension of each tiling.
+    pub tiles: usize,
+    /// Step size α for a whole feature vector (α / tilings per tile).
+    pub alpha: f64,
+    /// Trace decay λ (replacing traces).
+    pub lambda: f64,
+    /// Exploration ε.
+    pub epsilon: f64,
+    /// Discount γ.
+    pub gamma: f64,
+}
+
+/// The grid of SARSA(λ) settings tried (16 or 24); the best by the last quarter's mean
+/// reward is reported as `sarsa-tiles`. 8 tilings (§9.5.4's usual number); tiles of 0.5 to
+/// 2.5 bump widths on the corridor, 2.5 to 6 in the arena.
+pub fn sarsa_settings(layout: &Layout) -> Vec<SarsaSetting> {
+    let tiles: &[usize] = match layout {
+        Layout::Corridor { .. } => &[10, 25, 50],
+        Layout::Arena(_) => &[4, 10],
+    };
+    let mut out = Vec::new();
+    for &t in tiles {
+        for alpha in [0.1, 0.5] {
+            for lambda in [0.5, 0.9] {
+                for epsilon in [0.05, 0.2] {
+                    out.push(SarsaSetting {
+                        tilings: 8,
+                        tiles: t,
+                        alpha,
+                        lambda,
+                        epsilon,
+                        gamma: 0.95,
+                    });
+                }
+            }
+        }
+    }
+    out
+}
 
 /// One setting of tabular Q-learning's parameters (Sutton & Barto 2018, §6.5).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -127,7 +178,9 @@ impl Options {
 
     /// The number of runs.
     pub fn total(&self) -> u64 {
-        self.seeds * (METHODS.len() as u64 - 1 + q_settings(&self.layout).len() as u64)
+        self.seeds
+            * (3 + q_settings(&self.layout).len() as u64
+                + sarsa_settings(&self.layout).len() as u64)
     }
 }
 
@@ -352,14 +405,7 @@ fn run_simple(o: &Options, method: &'static str, seed: u64, keep_path: bool) -> 
 /// or full speed in one of 8 directions (arena) or 2 (corridor).
 fn run_q(o: &Options, q: QSetting, seed: u64, keep_path: bool) -> Result<Run> {
     let mut task = ControlTask::new(o.layout.clone(), o.regime, seed).map_err(Error::Simulator)?;
-    let v = task.v_max();
-    let (lo, hi): (Vec<f64>, Vec<f64>) = match &o.layout {
-        Layout::Corridor { koala, .. } => (vec![koala.range.0], vec![koala.range.1]),
-        Layout::Arena(a) => match &a.sensing {
-            Sensing::Position => (vec![0.0; 2], vec![a.size; 2]),
-            Sensing::Landmarks(m) => (vec![0.0; m.len()], vec![a.size * 2f64.sqrt(); m.len()]),
-        },
-    };
+    let (lo, hi) = sensation_box(&o.layout);
     let mut rng = Pcg64::seed_from_u64(seed ^ 0x0A11_CE5E_ED00);
     let shift: Vec<f64> = lo
         .iter()
@@ -371,16 +417,7 @@ fn run_q(o: &Options, q: QSetting, seed: u64, keep_path: bool) -> Result<Run> {
         value: q.bins.to_string(),
         expected: e.to_string(),
     })?;
-    let actions: Vec<Vec<f64>> = if task.action_dims() == 1 {
-        vec![vec![0.0], vec![v], vec![-v]]
-    } else {
-        let mut a = vec![vec![0.0, 0.0]];
-        for k in 0..8 {
-            let th = k as f64 * std::f64::consts::FRAC_PI_4;
-            a.push(vec![v * th.cos(), v * th.sin()]);
-        }
-        a
-    };
+    let actions = discrete_actions(&task);
     let mut c =
         QControl::new(grid, shift, actions.len(), q.alpha, q.gamma, q.epsilon).map_err(|e| {
             Error::InvalidOption {
@@ -391,12 +428,81 @@ fn run_q(o: &Options, q: QSetting, seed: u64, keep_path: bool) -> Result<Run> {
         })?;
     let mut run = empty_run("q-learning", seed, o.steps);
     run.bytes = c.bytes();
+    let mut uniform = move || rng.random::<f64>();
+    let policy = |s: &[f64], r: f64| c.act(s, r, &mut uniform);
+    drive(o, &mut task, &actions, policy, &mut run, keep_path);
+    Ok(run)
+}
+
+/// SARSA(λ) on tile features of the sensations over the box they span, the coder's
+/// box shifted per seed by a uniform fraction of a tile; the same actions as Q-learning.
+fn run_sarsa(o: &Options, q: SarsaSetting, seed: u64, keep_path: bool) -> Result<Run> {
+    let mut task = ControlTask::new(o.layout.clone(), o.regime, seed).map_err(Error::Simulator)?;
+    let (mut lo, mut hi) = sensation_box(&o.layout);
+    let mut rng = Pcg64::seed_from_u64(seed ^ 0x05A2_5A00_7115);
+    for (l, h) in lo.iter_mut().zip(hi.iter_mut()) {
+        let shift = rng.random::<f64>() * (*h - *l) / q.tiles as f64;
+        *l -= shift;
+        *h -= shift;
+    }
+    let bad = |e: anticipate_baselines::Error| Error::InvalidOption {
+        name: "sarsa-tiles",
+        value: format!("{q:?}"),
+        expected: e.to_string(),
+    };
+    let coder = TileCoder::new(lo, hi, q.tilings, q.tiles, 1 << 16).map_err(bad)?;
+    let actions = discrete_actions(&task);
+    let mut c = SarsaLambda::new(coder, actions.len(), q.alpha, q.gamma, q.lambda, q.epsilon)
+        .map_err(bad)?;
+    let mut run = empty_run("sarsa-tiles", seed, o.steps);
+    run.bytes = c.bytes();
+    let mut uniform = move || rng.random::<f64>();
+    let policy = |s: &[f64], r: f64| c.act(s, r, &mut uniform);
+    drive(o, &mut task, &actions, policy, &mut run, keep_path);
+    Ok(run)
+}
+
+/// The box the sensations span: the corridor's range, the arena, or distances to
+/// landmarks from 0 to the arena's diagonal.
+fn sensation_box(layout: &Layout) -> (Vec<f64>, Vec<f64>) {
+    match layout {
+        Layout::Corridor { koala, .. } => (vec![koala.range.0], vec![koala.range.1]),
+        Layout::Arena(a) => match &a.sensing {
+            Sensing::Position => (vec![0.0; 2], vec![a.size; 2]),
+            Sensing::Landmarks(m) => (vec![0.0; m.len()], vec![a.size * 2f64.sqrt(); m.len()]),
+        },
+    }
+}
+
+/// Stay, or full speed in one of 2 (corridor) or 8 (arena) directions.
+fn discrete_actions(task: &ControlTask) -> Vec<Vec<f64>> {
+    let v = task.v_max();
+    if task.action_dims() == 1 {
+        vec![vec![0.0], vec![v], vec![-v]]
+    } else {
+        let mut a = vec![vec![0.0, 0.0]];
+        for k in 0..8 {
+            let th = k as f64 * std::f64::consts::FRAC_PI_4;
+            a.push(vec![v * th.cos(), v * th.sin()]);
+        }
+        a
+    }
+}
+
+/// Runs a discrete-action policy on `task` for the steps, into `run`.
+fn drive(
+    o: &Options,
+    task: &mut ControlTask,
+    actions: &[Vec<f64>],
+    mut policy: impl FnMut(&[f64], f64) -> usize,
+    run: &mut Run,
+    keep_path: bool,
+) {
     let mut reward = 0.0;
     let mut elapsed = 0u128;
-    let mut uniform = move || rng.random::<f64>();
     for _ in 0..o.steps {
         let start = Instant::now();
-        let a = c.act(task.sensation(), reward, &mut uniform);
+        let a = policy(task.sensation(), reward);
         elapsed += start.elapsed().as_nanos();
         reward = task.step(&actions[a]);
         run.rewards.push(reward);
@@ -412,7 +518,6 @@ fn run_q(o: &Options, q: QSetting, seed: u64, keep_path: bool) -> Result<Run> {
         }
     }
     run.ns_per_step = elapsed as f64 / o.steps as f64;
-    Ok(run)
 }
 
 /// One method's summary.
@@ -450,6 +555,10 @@ pub struct Report {
     pub q_grid: Vec<(QSetting, f64)>,
     /// The best of them.
     pub q_best: QSetting,
+    /// Each SARSA(λ) setting tried, with its mean reward over the last quarter.
+    pub sarsa_grid: Vec<(SarsaSetting, f64)>,
+    /// The best of them.
+    pub sarsa_best: SarsaSetting,
 }
 
 /// Runs every method on every seed; `progress(done, total)` after each run.
@@ -493,11 +602,30 @@ pub fn run(o: &Options, mut progress: impl FnMut(u64, u64)) -> Result<Report> {
     }
     let (_, q_best, q_runs) = best.expect("at least one setting");
     runs.extend(q_runs);
+    let mut sarsa_grid = Vec::new();
+    let mut best: Option<(f64, SarsaSetting, Vec<Run>)> = None;
+    for q in sarsa_settings(&o.layout) {
+        let mut s_runs = Vec::new();
+        for seed in o.first_seed..o.first_seed + o.seeds {
+            s_runs.push(run_sarsa(o, q, seed, seed == o.first_seed)?);
+            done += 1;
+            progress(done, total);
+        }
+        let mean = s_runs.iter().map(Run::last_quarter).sum::<f64>() / s_runs.len() as f64;
+        sarsa_grid.push((q, mean));
+        if best.as_ref().is_none_or(|b| mean > b.0) {
+            best = Some((mean, q, s_runs));
+        }
+    }
+    let (_, sarsa_best, s_runs) = best.expect("at least one setting");
+    runs.extend(s_runs);
     Ok(Report {
         options: o.clone(),
         runs,
         q_grid,
         q_best,
+        sarsa_grid,
+        sarsa_best,
     })
 }
 
@@ -627,6 +755,10 @@ impl Report {
             "q_learning_grid": self.q_grid.iter().map(|(q, m)| serde_json::json!({
                 "setting": q, "mean_reward_last_quarter": m
             })).collect::<Vec<_>>(),
+            "sarsa_tiles_best": self.sarsa_best,
+            "sarsa_tiles_grid": self.sarsa_grid.iter().map(|(q, m)| serde_json::json!({
+                "setting": q, "mean_reward_last_quarter": m
+            })).collect::<Vec<_>>(),
             "ratio_to_oracle": agent.mean_reward_last_quarter / oracle.mean_reward_last_quarter,
         });
         let path = dir.join("summary.json");
@@ -679,7 +811,7 @@ impl Report {
     fn curves(&self, dir: &Path) -> Result<()> {
         let o = &self.options;
         let stride = (o.steps / 400).max(1);
-        let colors = [plot::BLUE, plot::GREY, plot::ORANGE, plot::GREEN];
+        let colors = [plot::BLUE, plot::GREY, plot::ORANGE, plot::GREEN, plot::RED];
         let path = dir.join("curves.csv");
         let mut w = csv::Writer::from_path(&path).map_err(Error::csv(&path))?;
         w.write_record(["step", "method", "mean", "p10", "p90"])
@@ -743,7 +875,7 @@ impl Report {
             x_label: "steps".into(),
             y_label: format!("reward per step (running mean over {} steps)", o.window),
             x_range: (0.0, o.steps as f64),
-            // Room above the data for the legend (eight entries, top right).
+            // Room above the data for the legend (ten entries, top right).
             y_range: (bottom.min(0.0), top * 1.9 + 1e-9),
             series,
             marks: Vec::new(),
@@ -870,7 +1002,7 @@ mod tests {
         let mut calls = Vec::new();
         let report = run(&options, |done, total| calls.push((done, total))).unwrap();
         let total = options.total();
-        assert_eq!(total, 2 * (3 + 27));
+        assert_eq!(total, 2 * (3 + 27 + 16));
         assert_eq!(calls.last(), Some(&(total, total)));
         let dir = tempfile::tempdir().unwrap();
         report.write(dir.path()).unwrap();

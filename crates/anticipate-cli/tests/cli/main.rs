@@ -8,8 +8,10 @@
 //! - `files`: `anticipate koala` writes every file, and they parse;
 //! - `errors`: bad flags give a clear error and a non-zero exit;
 //! - `learn`: learning from logs and pipes, checkpoints, resuming, bad input, signals;
-//! - `many`: `koala --many` and `arena` write their files, and they parse; their bad flags.
+//! - `many`: `koala --many` and `arena` write their files, and they parse; their bad flags;
+//! - `act`: `anticipate act` writes its files with every method and seed; its bad flags.
 
+mod act;
 mod compare;
 mod errors;
 mod files;

@@ -407,7 +407,19 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                         self.mark_exhausted(&sensation);
                     }
                 }
-                let aim = self.climb(s, r, dt, &sensation, width);
+                // A width below what the agent travels in one horizon cannot be resolved
+                // by its control (a detection made while it moved slowly can measure a
+                // bump as narrow as its own jitter): the climb uses at least that.
+                let reach = (0..D)
+                    .map(|i| {
+                        (0..A)
+                            .map(|j| self.model.jacobian[i][j] * 0.5 * (self.high[j] - self.low[j]))
+                            .map(|v| v * v)
+                            .sum::<f64>()
+                    })
+                    .sum::<f64>();
+                let scale = width.max(p.horizon * libm::sqrt(reach));
+                let aim = self.climb(s, r, dt, &sensation, scale);
                 for i in 0..D {
                     delta[i] = (aim[i] - s[i]) / p.horizon;
                 }
@@ -466,8 +478,10 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
     /// that detected it, which may be a graze of the bump's flank, not its top. Within a
     /// width of it, the agent estimates the reward's local slope g from its own jitter (a
     /// running least-squares fit of the reward on the sensation) and aims at the centre of
-    /// a Gaussian bump of the anticipation's width σ with that slope: s̄ + σ²·g / r̄ (for
-    /// r = h·e^{−|s−c|²/2σ²}, ∇r / r = (c − s)/σ²), at most 2σ from the anticipation.
+    /// a Gaussian bump of width σ with that slope: s̄ + σ²·g / r̄ (for
+    /// r = h·e^{−|s−c|²/2σ²}, ∇r / r = (c − s)/σ²), at most 2σ from the anticipation. σ is
+    /// the anticipation's width, or the distance the agent travels in one horizon if that
+    /// is larger.
     fn climb(
         &mut self,
         s: &[f64; D],

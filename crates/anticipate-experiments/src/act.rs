@@ -208,6 +208,8 @@ pub struct Run {
     pub anticipated: (Vec<[f64; 2]>, Vec<[f64; 2]>),
     /// How many times the agent judged its goal exhausted and left it (agent only).
     pub exhaustions: u64,
+    /// How many of the punishments the agent came to anticipate (agent only).
+    pub punishments_anticipated: usize,
 }
 
 impl Run {
@@ -341,6 +343,7 @@ fn run_agent<const D: usize, const A: usize>(
     };
     run.anticipated = (at(Kind::Reward), at(Kind::Punishment));
     run.exhaustions = agent.exhaustions();
+    run.punishments_anticipated = known.iter().filter(|k| **k).count();
     Ok(run)
 }
 
@@ -356,6 +359,7 @@ fn empty_run(method: &'static str, seed: u64, steps: usize) -> Run {
         core_steps: 0,
         anticipated: (Vec::new(), Vec::new()),
         exhaustions: 0,
+        punishments_anticipated: 0,
     }
 }
 
@@ -541,6 +545,8 @@ pub struct MethodSummary {
     pub core_steps_after_anticipated: u64,
     /// Steps in a punishment's core, summed over seeds.
     pub core_steps: u64,
+    /// Seeds in which the agent came to anticipate at least one punishment (agent).
+    pub seeds_anticipating_a_punishment: u64,
 }
 
 /// The report.
@@ -680,6 +686,10 @@ impl Report {
             ns_per_step: runs.iter().map(|r| r.ns_per_step).sum::<f64>() / n,
             core_steps_after_anticipated: runs.iter().map(|r| r.core_steps_after).sum(),
             core_steps: runs.iter().map(|r| r.core_steps).sum(),
+            seeds_anticipating_a_punishment: runs
+                .iter()
+                .filter(|r| r.punishments_anticipated > 0)
+                .count() as u64,
         }
     }
 
@@ -780,6 +790,7 @@ impl Report {
             "core_steps_after_anticipated",
             "core_steps",
             "exhaustions",
+            "punishments_anticipated",
         ])
         .map_err(Error::csv(&path))?;
         for r in &self.runs {
@@ -794,6 +805,7 @@ impl Report {
                 r.core_steps_after.to_string(),
                 r.core_steps.to_string(),
                 r.exhaustions.to_string(),
+                r.punishments_anticipated.to_string(),
             ])
             .map_err(Error::csv(&path))?;
         }
@@ -1033,6 +1045,44 @@ mod tests {
         }
         // The oracle reaches 80 % of its own rate: its steps are a number.
         assert!(summary["methods"]["oracle"]["steps_to_80pct_oracle"].is_number());
+    }
+
+    fn stationary(layout: Layout, seed: u64) -> Options {
+        Options {
+            layout,
+            regime: Regime::Stationary,
+            steps: 20_000,
+            seeds: 1,
+            first_seed: seed,
+            window: 200,
+            agent: AgentParams::default(),
+        }
+    }
+
+    /// Regression: on the corridor's seed 14 the first detection, made while the agent
+    /// moved slowly, measured the bump 0.5 wide; the climb, scaled by that width, never
+    /// left the bump's flank (0.40 of the oracle's rate). Its scale is now at least the
+    /// distance travelled in one horizon.
+    #[test]
+    fn corridor_seed_14_climbs_to_the_top_of_its_bump() {
+        let o = stationary(Layout::corridor(), 14);
+        let run = run_agent::<1, 1>(&o, 14, false).unwrap();
+        assert!(run.last_quarter() > 0.95, "{}", run.last_quarter());
+    }
+
+    /// Issue 12's target: once anticipated, a punishment's core is never entered in the
+    /// stationary regime (the arena's default layout, a punishment at (380, 400)).
+    #[test]
+    fn a_known_punishment_is_kept_out_of() {
+        let mut anticipated = 0;
+        for seed in 1..=5 {
+            let o = stationary(Layout::Arena(anticipate_sim::ArenaParams::default()), seed);
+            let run = run_agent::<2, 2>(&o, seed, false).unwrap();
+            assert_eq!(run.core_steps_after, 0, "seed {seed}");
+            anticipated += run.punishments_anticipated;
+        }
+        // Not vacuous: in some of these runs the punishment was anticipated.
+        assert!(anticipated > 0);
     }
 
     #[test]

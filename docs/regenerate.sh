@@ -33,3 +33,12 @@ rm -rf "$tmp"
 # The comparison with the discretized methods (docs/comparison.md), about 50 s.
 $bin compare --out docs/compare > /dev/null
 rm -f docs/compare/*.svg
+# Acting on anticipations (docs/control.md), about 30 s.
+for run in "corridor stationary position" "corridor foraging position" \
+    "arena stationary position" "arena foraging position" \
+    "arena stationary landmarks" "arena foraging landmarks"; do
+    set -- $run
+    $bin act --task "$1" --regime "$2" --sensors "$3" --steps 20000 --seeds 10 \
+        --out "docs/control/$1-$2-$3" > /dev/null
+    rm -f "docs/control/$1-$2-$3"/*.svg
+done

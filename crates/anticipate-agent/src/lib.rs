@@ -19,6 +19,10 @@
 //! # Ok::<(), anticipate::Error>(())
 //! ```
 //!
+//! Unlike the core, the agent is `f64` only and its storage is fixed-size arrays
+//! (`Agent<D, A, N>`: D sensations, A action components, N anticipations), not a generic
+//! `V: AsRef<[F]>`.
+//!
 //! # Features
 //!
 //! None. The crate is `no_std` and allocation-free per step; its state serialises with

@@ -41,16 +41,20 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod check;
+mod control;
 mod doya;
 mod error;
 mod grid;
 mod qlearning;
+mod sarsa;
 mod td;
 mod tiles;
 
+pub use control::QControl;
 pub use doya::{DoyaParams, DoyaTd};
 pub use error::Error;
 pub use grid::Grid;
 pub use qlearning::QLearning;
+pub use sarsa::SarsaLambda;
 pub use td::TabularTd;
 pub use tiles::{LinearTd, TileCoder};

@@ -564,7 +564,7 @@ mod tests {
         .to_string();
         assert_eq!(
             msg,
-            "invalid boxes = [600.0]: expected positions inside the sweep range [0, 500]"
+            "invalid boxes = 600: expected positions inside the sweep range [0, 500]"
         );
     }
 }

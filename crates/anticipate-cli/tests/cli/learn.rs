@@ -486,7 +486,7 @@ fn every_kind_of_bad_input_is_named() {
             "e.csv",
             "x,r\n1,1e400\n",
             &[],
-            "line 2, column 2 (\"r\"): inf: expected a finite number",
+            "line 2, column 2 (\"r\"): 1e400: expected a finite number",
         ),
         (
             "f.jsonl",

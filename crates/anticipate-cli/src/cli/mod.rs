@@ -1,0 +1,165 @@
+//! The command line: flags, their conversion to the libraries' typed options (each
+//! `TryFrom`, naming the flag in its errors), and the dispatch. One module per command
+//! (`koala_command`, `learn_command`, `arena_command`, `compare_command` with `study`,
+//! `act_command`); this one holds the subcommands and what they share.
+
+use crate::terminal::{
+    columns_flag_error, experiment_error, flag_error, learn_error, note, progress, progress_bytes,
+};
+use anticipate::ManyParams;
+use anticipate::{Forgetting, Params};
+use anticipate_experiments::anticipated::Many;
+use anticipate_experiments::koala::{Experiment, Folder};
+use anticipate_experiments::{arena, compare, study};
+use anticipate_sim::{ArenaParams, Bump, Heading, KoalaParams};
+use anticipate_stream::input::{Columns, Format};
+use anticipate_stream::session;
+use anyhow::{Context, Result};
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+
+mod act_command;
+mod arena_command;
+mod compare_command;
+mod koala_command;
+mod learn_command;
+
+pub use act_command::*;
+pub use arena_command::*;
+pub use compare_command::*;
+pub use koala_command::*;
+pub use learn_command::*;
+
+/// Reward anticipation in continuous time and space, without discretization
+/// (Blanchard & Cañamero).
+#[derive(Debug, Parser)]
+#[command(name = "anticipate", version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// The paper's robot experiment (section 3): figures 9–11, a trace and a summary;
+    /// with --many, the many-rewards learner beside it (Fig. 12).
+    // Negative values reach the checks, which name them, instead of reading as flags.
+    #[command(allow_negative_numbers = true)]
+    Koala(KoalaArgs),
+    /// The reproduction study: the robot over many seeds, one open detail varied at a time.
+    Study(StudyArgs),
+    /// The comparison with discretized TD, Q-learning, tile coding and Doya's continuous TD.
+    Compare(CompareArgs),
+    /// Learn where the rewards are from a log (CSV or JSON Lines), a file or a pipe.
+    #[command(allow_negative_numbers = true)]
+    Learn(LearnArgs),
+    /// A 2-D walk among rewards and punishments: the many-rewards learner against the
+    /// paper's per-component extremes; a map, a trace and a summary.
+    #[command(allow_negative_numbers = true)]
+    Arena(ArenaArgs),
+    /// An agent that acts on what it anticipates, against an oracle and a random policy,
+    /// on the corridor or the arena (issue 12): summary.json, per-seed CSV, learning
+    /// curves, a map.
+    #[command(allow_negative_numbers = true)]
+    Act(ActArgs),
+}
+
+/// The learner's parameters from the flags, checked once; errors name the flag.
+fn params(k: f64, l: f64, forgetting: Forgetting) -> Result<Params> {
+    Params::new()
+        .k(k)
+        .l(l)
+        .forgetting(forgetting)
+        .validate()
+        .map_err(|e| anyhow::anyhow!("{}", flag_error(e)))
+}
+
+/// Runs the command.
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Koala(args) => {
+            let experiment = Experiment::try_from(&args)?;
+            let many = args.many()?;
+            let folder = match many {
+                Some(_) => Folder::prepare_many(&args.out, &experiment, !args.no_plots),
+                None => Folder::prepare(&args.out, &experiment, !args.no_plots),
+            }
+            .map_err(experiment_error)?;
+            report_files("removed, from an earlier run", &folder.removed);
+            report_files("overwriting", &folder.overwritten);
+            let bar = progress(
+                (experiment.steps * experiment.learners.len()) as u64,
+                "learning",
+            );
+            let set = |done: usize| bar.set_position(done as u64);
+            let outcome = match &many {
+                Some(m) => experiment.run_many_into(&folder, m, set),
+                None => experiment.run_into(&folder, set),
+            };
+            bar.finish_and_clear();
+            let outcome = outcome
+                .map_err(experiment_error)
+                .with_context(|| format!("writing into {}", args.out.display()))?;
+            print!("{}", outcome.table());
+            println!("wrote {}", args.out.display());
+            Ok(())
+        }
+        Command::Learn(args) => learn(args),
+        Command::Compare(args) => {
+            let options = compare::Options::try_from(&args)?;
+            let out = args.out();
+            let bar = progress(0, "runs");
+            let c = compare::run(&options, |done, total| {
+                bar.set_length(total);
+                bar.set_position(done);
+            });
+            bar.finish_and_clear();
+            let c = c.map_err(experiment_error)?;
+            c.write(&out).map_err(experiment_error)?;
+            print!("{}", c.markdown());
+            println!("wrote {}", out.display());
+            Ok(())
+        }
+        Command::Arena(args) => {
+            let experiment = arena::Experiment::try_from(&args)?;
+            let bar = progress(experiment.steps as u64, "walking");
+            let outcome = experiment.run_into(&args.out, !args.no_plots, |done| {
+                bar.set_position(done as u64)
+            });
+            bar.finish_and_clear();
+            let outcome = outcome
+                .map_err(experiment_error)
+                .with_context(|| format!("writing into {}", args.out.display()))?;
+            print!("{}", outcome.table());
+            println!("wrote {}", args.out.display());
+            Ok(())
+        }
+        Command::Act(args) => act(&args),
+        Command::Study(args) => {
+            let options = study::Options::try_from(&args)?;
+            let bar = progress(options.total(), "experiments");
+            let study = study::run(&options, |n| bar.set_position(n));
+            bar.finish_and_clear();
+            let study = study.map_err(experiment_error)?;
+            study.write(&args.out).map_err(experiment_error)?;
+            print!("{}", study.markdown);
+            println!("wrote {}", args.out.display());
+            Ok(())
+        }
+    }
+}
+
+/// Says on standard error which files of an earlier run in the output folder changed.
+fn report_files(what: &str, paths: &[PathBuf]) {
+    if let Some(dir) = paths.first().and_then(|p| p.parent()) {
+        let names: Vec<String> = paths
+            .iter()
+            .filter_map(|p| p.file_name())
+            .map(|n| n.to_string_lossy().into_owned())
+            .collect();
+        eprintln!("{what} in {}: {}", dir.display(), names.join(", "));
+    }
+}

@@ -91,7 +91,7 @@ pub fn stride(len: usize) -> usize {
     len.div_ceil(MAX_POINTS).max(1)
 }
 
-fn register_font() {
+pub(crate) fn register_font() {
     static DONE: OnceLock<()> = OnceLock::new();
     DONE.get_or_init(|| {
         // The bytes are a valid TrueType font shipped by the `dejavu` crate.
@@ -101,6 +101,40 @@ fn register_font() {
             dejavu::sans::regular(),
         );
     });
+}
+
+/// A figure that draws itself on any plotters backend, so that one function saves every
+/// figure as PNG and SVG.
+pub(crate) trait Figure {
+    /// Its size in pixels.
+    const SIZE: (u32, u32);
+
+    /// Draws it; the error is the plotting library's message.
+    fn render<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static;
+}
+
+/// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg`.
+pub(crate) fn save_figure<T: Figure>(figure: &T, dir: &Path, stem: &str) -> Result<()> {
+    register_font();
+    let png = dir.join(format!("{stem}.png"));
+    let svg = dir.join(format!("{stem}.svg"));
+    let failed = |path: &Path| {
+        let path = path.to_path_buf();
+        move |e: String| Error::Plot { path, message: e }
+    };
+    {
+        let root = BitMapBackend::new(&png, T::SIZE).into_drawing_area();
+        figure.render(&root).map_err(failed(&png))?;
+        root.present().map_err(|e| failed(&png)(e.to_string()))?;
+    }
+    {
+        let root = SVGBackend::new(&svg, T::SIZE).into_drawing_area();
+        figure.render(&root).map_err(failed(&svg))?;
+        root.present().map_err(|e| failed(&svg)(e.to_string()))?;
+    }
+    Ok(())
 }
 
 /// A tick label: integers without a decimal point (ab_glyph draws '.' at mid-height).
@@ -116,25 +150,7 @@ fn tick(v: f64) -> String {
 impl Chart {
     /// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg`.
     pub fn save(&self, dir: &Path, stem: &str) -> Result<()> {
-        register_font();
-        let size = (1200, 600);
-        let png = dir.join(format!("{stem}.png"));
-        let svg = dir.join(format!("{stem}.svg"));
-        let failed = |path: &Path| {
-            let path = path.to_path_buf();
-            move |e: String| Error::Plot { path, message: e }
-        };
-        {
-            let root = BitMapBackend::new(&png, size).into_drawing_area();
-            self.draw(&root).map_err(failed(&png))?;
-            root.present().map_err(|e| failed(&png)(e.to_string()))?;
-        }
-        {
-            let root = SVGBackend::new(&svg, size).into_drawing_area();
-            self.draw(&root).map_err(failed(&svg))?;
-            root.present().map_err(|e| failed(&svg)(e.to_string()))?;
-        }
-        Ok(())
+        save_figure(self, dir, stem)
     }
 
     /// Draws the chart; the error is the plotting library's message.
@@ -371,25 +387,7 @@ where
 impl Map {
     /// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg`.
     pub fn save(&self, dir: &Path, stem: &str) -> Result<()> {
-        register_font();
-        let size = (1200, 800);
-        let png = dir.join(format!("{stem}.png"));
-        let svg = dir.join(format!("{stem}.svg"));
-        let failed = |path: &Path| {
-            let path = path.to_path_buf();
-            move |e: String| Error::Plot { path, message: e }
-        };
-        {
-            let root = BitMapBackend::new(&png, size).into_drawing_area();
-            self.draw(&root).map_err(failed(&png))?;
-            root.present().map_err(|e| failed(&png)(e.to_string()))?;
-        }
-        {
-            let root = SVGBackend::new(&svg, size).into_drawing_area();
-            self.draw(&root).map_err(failed(&svg))?;
-            root.present().map_err(|e| failed(&svg)(e.to_string()))?;
-        }
-        Ok(())
+        save_figure(self, dir, stem)
     }
 
     /// Draws the map; returns the plotting area's size in pixels (square: equal aspect).
@@ -522,6 +520,28 @@ impl Map {
                 .map_err(|e| e.to_string())?;
         }
         Ok(plotted)
+    }
+}
+
+impl Figure for Chart {
+    const SIZE: (u32, u32) = (1200, 600);
+
+    fn render<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        self.draw(root)
+    }
+}
+
+impl Figure for Map {
+    const SIZE: (u32, u32) = (1200, 800);
+
+    fn render<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        self.draw(root).map(|_| ())
     }
 }
 

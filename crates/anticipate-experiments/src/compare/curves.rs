@@ -1,8 +1,7 @@
 //! Error against samples: each method's mean over the seeds as a line, and the range over
 //! the seeds as a band around it.
 
-use super::map::register_font;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -26,27 +25,9 @@ pub(crate) struct CurveChart {
 }
 
 impl CurveChart {
-    /// Writes `<dir>/<stem>.png` and `.svg`.
+    /// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg`.
     pub(crate) fn save(&self, dir: &Path, stem: &str) -> Result<()> {
-        register_font();
-        let size = (1250, 620);
-        let png = dir.join(format!("{stem}.png"));
-        let svg = dir.join(format!("{stem}.svg"));
-        let failed = |path: &Path| {
-            let path = path.to_path_buf();
-            move |e: String| Error::Plot { path, message: e }
-        };
-        {
-            let root = BitMapBackend::new(&png, size).into_drawing_area();
-            self.draw(&root).map_err(failed(&png))?;
-            root.present().map_err(|e| failed(&png)(e.to_string()))?;
-        }
-        {
-            let root = SVGBackend::new(&svg, size).into_drawing_area();
-            self.draw(&root).map_err(failed(&svg))?;
-            root.present().map_err(|e| failed(&svg)(e.to_string()))?;
-        }
-        Ok(())
+        crate::plot::save_figure(self, dir, stem)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
@@ -152,5 +133,16 @@ impl CurveChart {
             ))
             .map_err(e)?;
         Ok(())
+    }
+}
+
+impl crate::plot::Figure for CurveChart {
+    const SIZE: (u32, u32) = (1250, 620);
+
+    fn render<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        self.draw(root)
     }
 }

@@ -5,24 +5,11 @@ use super::readout::Found;
 use super::report::color;
 use super::task::Target;
 use super::Method;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use anticipate::Kind;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
-
-/// Registers the embedded font for the figures drawn here.
-pub(crate) fn register_font() {
-    static FONT: std::sync::OnceLock<()> = std::sync::OnceLock::new();
-    FONT.get_or_init(|| {
-        // The bytes are a valid TrueType font shipped by the `dejavu` crate.
-        let _ = plotters::style::register_font(
-            "sans-serif",
-            FontStyle::Normal,
-            dejavu::sans::regular(),
-        );
-    });
-}
 
 /// Draws a legend's sample at a pixel of an area.
 type Sample<'a, DB> = &'a dyn Fn(&DrawingArea<DB, Shift>, (i32, i32)) -> Result<(), String>;
@@ -40,27 +27,9 @@ pub(crate) struct ArenaMap {
 }
 
 impl ArenaMap {
-    /// Writes `<dir>/<stem>.png` and `.svg`.
+    /// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg`.
     pub(crate) fn save(&self, dir: &Path, stem: &str) -> Result<()> {
-        register_font();
-        let size = (1160, 800);
-        let png = dir.join(format!("{stem}.png"));
-        let svg = dir.join(format!("{stem}.svg"));
-        let failed = |path: &Path| {
-            let path = path.to_path_buf();
-            move |e: String| Error::Plot { path, message: e }
-        };
-        {
-            let root = BitMapBackend::new(&png, size).into_drawing_area();
-            self.draw(&root).map_err(failed(&png))?;
-            root.present().map_err(|e| failed(&png)(e.to_string()))?;
-        }
-        {
-            let root = SVGBackend::new(&svg, size).into_drawing_area();
-            self.draw(&root).map_err(failed(&svg))?;
-            root.present().map_err(|e| failed(&svg)(e.to_string()))?;
-        }
-        Ok(())
+        crate::plot::save_figure(self, dir, stem)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
@@ -195,5 +164,16 @@ impl ArenaMap {
             }
         }
         Ok(())
+    }
+}
+
+impl crate::plot::Figure for ArenaMap {
+    const SIZE: (u32, u32) = (1160, 800);
+
+    fn render<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        self.draw(root)
     }
 }

@@ -1,7 +1,7 @@
 //! Memory against D on a logarithmic axis labelled in bytes (1 kB, 1 MB), integer ticks for D.
 
 use super::report::bytes;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -33,27 +33,9 @@ pub(crate) struct MemoryChart {
 }
 
 impl MemoryChart {
-    /// Writes `<dir>/<stem>.png` and `.svg`.
+    /// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg`.
     pub(crate) fn save(&self, dir: &Path, stem: &str) -> Result<()> {
-        super::map::register_font();
-        let size = (1200, 650);
-        let png = dir.join(format!("{stem}.png"));
-        let svg = dir.join(format!("{stem}.svg"));
-        let failed = |path: &Path| {
-            let path = path.to_path_buf();
-            move |e: String| Error::Plot { path, message: e }
-        };
-        {
-            let root = BitMapBackend::new(&png, size).into_drawing_area();
-            self.draw(&root).map_err(failed(&png))?;
-            root.present().map_err(|e| failed(&png)(e.to_string()))?;
-        }
-        {
-            let root = SVGBackend::new(&svg, size).into_drawing_area();
-            self.draw(&root).map_err(failed(&svg))?;
-            root.present().map_err(|e| failed(&svg)(e.to_string()))?;
-        }
-        Ok(())
+        crate::plot::save_figure(self, dir, stem)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
@@ -164,5 +146,16 @@ impl MemoryChart {
             ))
             .map_err(e)?;
         Ok(())
+    }
+}
+
+impl crate::plot::Figure for MemoryChart {
+    const SIZE: (u32, u32) = (1200, 650);
+
+    fn render<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        self.draw(root)
     }
 }

@@ -719,29 +719,20 @@ impl<R: BufRead> Rows for CsvRows<R> {
             let text = std::str::from_utf8(&self.unquoted[a..b])
                 .map_err(|_| row_error(line, at(), "not valid UTF-8".into()))?;
             let v = number(text).map_err(|message| row_error(line, at(), message))?;
-            match k.cmp(&self.sensations) {
-                std::cmp::Ordering::Less => row.sensation.push(v),
-                std::cmp::Ordering::Equal => row.reward = v,
-                std::cmp::Ordering::Greater => row.time = Some(v),
-            }
+            store(row, k, self.sensations, v);
         }
         Ok(true)
     }
 
     fn skip_records(&mut self, n: u64) -> Result<u64, InputError> {
-        let mut done = 0;
-        while done < n {
-            match self.lines.next(&mut self.record, true) {
-                Err(e) => return Err(read_error(self.lines.line + 1, &e)),
-                Ok(Got::End) => break,
-                Ok(_) => {
-                    done += 1;
-                    self.records += 1;
-                    self.last_line = self.lines.line;
-                }
-            }
-        }
-        Ok(done)
+        skip(
+            &mut self.lines,
+            &mut self.record,
+            true,
+            n,
+            &mut self.records,
+            &mut self.last_line,
+        )
     }
 
     fn position(&self) -> Position {
@@ -901,29 +892,20 @@ impl<R: BufRead> Rows for JsonlRows<R> {
                     return Err(bad(format!("{shown}: expected a number")));
                 }
             };
-            match k.cmp(&self.sensations) {
-                std::cmp::Ordering::Less => row.sensation.push(v),
-                std::cmp::Ordering::Equal => row.reward = v,
-                std::cmp::Ordering::Greater => row.time = Some(v),
-            }
+            store(row, k, self.sensations, v);
         }
         Ok(true)
     }
 
     fn skip_records(&mut self, n: u64) -> Result<u64, InputError> {
-        let mut done = 0;
-        while done < n {
-            match self.lines.next(&mut self.record, false) {
-                Err(e) => return Err(read_error(self.lines.line + 1, &e)),
-                Ok(Got::End) => break,
-                Ok(_) => {
-                    done += 1;
-                    self.records += 1;
-                    self.last_line = self.lines.line;
-                }
-            }
-        }
-        Ok(done)
+        skip(
+            &mut self.lines,
+            &mut self.record,
+            false,
+            n,
+            &mut self.records,
+            &mut self.last_line,
+        )
     }
 
     fn position(&self) -> Position {
@@ -946,6 +928,40 @@ impl<R: BufRead> Rows for JsonlRows<R> {
             _ => None,
         }
     }
+}
+
+/// The `k`-th column read of a row: a sensation, then the reward, then the time stamp.
+fn store(row: &mut Row, k: usize, sensations: usize, v: f64) {
+    match k.cmp(&sensations) {
+        std::cmp::Ordering::Less => row.sensation.push(v),
+        std::cmp::Ordering::Equal => row.reward = v,
+        std::cmp::Ordering::Greater => row.time = Some(v),
+    }
+}
+
+/// Skips up to `n` records (CSV when `quoted`, else JSON Lines), counting them and the line
+/// where the last one ends; returns how many there were.
+fn skip<R: BufRead>(
+    lines: &mut Lines<R>,
+    record: &mut Vec<u8>,
+    quoted: bool,
+    n: u64,
+    records: &mut u64,
+    last_line: &mut u64,
+) -> Result<u64, InputError> {
+    let mut done = 0;
+    while done < n {
+        match lines.next(record, quoted) {
+            Err(e) => return Err(read_error(lines.line + 1, &e)),
+            Ok(Got::End) => break,
+            Ok(_) => {
+                done += 1;
+                *records += 1;
+                *last_line = lines.line;
+            }
+        }
+    }
+    Ok(done)
 }
 
 #[cfg(test)]

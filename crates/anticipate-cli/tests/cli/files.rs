@@ -1,30 +1,6 @@
 //! `anticipate koala` writes every file, and they parse.
 
-use crate::anticipate;
-
-fn not_blank(path: &std::path::Path) {
-    let img = image::open(path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-        .to_rgb8();
-    assert!(img.width() >= 800 && img.height() >= 400);
-    let white = img.pixels().filter(|p| p.0 == [255, 255, 255]).count();
-    let total = (img.width() * img.height()) as usize;
-    assert!(
-        white < total * 98 / 100,
-        "{} is nearly blank",
-        path.display()
-    );
-    // Several colours: the curves, not just axes.
-    let mut colours: Vec<[u8; 3]> = img.pixels().map(|p| p.0).collect();
-    colours.sort();
-    colours.dedup();
-    assert!(
-        colours.len() > 20,
-        "{}: {} colours",
-        path.display(),
-        colours.len()
-    );
-}
+use crate::{anticipate, not_blank};
 
 #[test]
 fn koala_writes_every_file() {

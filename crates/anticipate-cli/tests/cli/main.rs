@@ -26,3 +26,29 @@ pub fn anticipate(args: &[&str]) -> Output {
         .output()
         .expect("the binary runs")
 }
+
+/// A PNG that shows something: not nearly all white, and more than a few colours (the
+/// curves, not just the axes).
+pub fn not_blank(path: &std::path::Path) {
+    let img = image::open(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .to_rgb8();
+    assert!(img.width() >= 800 && img.height() >= 400);
+    let white = img.pixels().filter(|p| p.0 == [255, 255, 255]).count();
+    let total = (img.width() * img.height()) as usize;
+    assert!(
+        white < total * 98 / 100,
+        "{} is nearly blank",
+        path.display()
+    );
+    // Several colours: the curves, not just axes.
+    let mut colours: Vec<[u8; 3]> = img.pixels().map(|p| p.0).collect();
+    colours.sort();
+    colours.dedup();
+    assert!(
+        colours.len() > 20,
+        "{}: {} colours",
+        path.display(),
+        colours.len()
+    );
+}

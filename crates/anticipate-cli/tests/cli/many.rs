@@ -1,31 +1,15 @@
 //! `anticipate koala --many` and `anticipate arena`: their files parse, the figures are not
 //! blank, `learn` reads the arena's trace, and bad flags are named.
 
-use crate::anticipate;
-use std::path::Path;
+use crate::{anticipate, not_blank};
 
+/// The shared check, and these figures' own height (fig12 and the map: at least 600).
 fn png_not_blank(path: &Path) {
-    let img = image::open(path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-        .to_rgb8();
-    assert!(img.width() >= 800 && img.height() >= 600);
-    let white = img.pixels().filter(|p| p.0 == [255, 255, 255]).count();
-    let total = (img.width() * img.height()) as usize;
-    assert!(
-        white < total * 98 / 100,
-        "{} is nearly blank",
-        path.display()
-    );
-    let mut colours: Vec<[u8; 3]> = img.pixels().map(|p| p.0).collect();
-    colours.sort();
-    colours.dedup();
-    assert!(
-        colours.len() > 20,
-        "{}: {} colours",
-        path.display(),
-        colours.len()
-    );
+    not_blank(path);
+    let img = image::open(path).unwrap();
+    assert!(img.height() >= 600, "{}", path.display());
 }
+use std::path::Path;
 
 fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()

@@ -278,7 +278,7 @@ impl ReadOut {
 
 impl Anticipated {
     /// One kind, the most extreme first (rewards from the highest, punishments from the
-    /// lowest), as [`ManyRewards::ranked`] orders them.
+    /// lowest), as [`anticipate::ManyRewards::ranked`] orders them.
     pub fn ranked(&self, kind: Kind) -> Vec<&Entry> {
         let mut out: Vec<&Entry> = self.entries.iter().filter(|e| e.kind == kind).collect();
         match kind {

@@ -36,7 +36,7 @@ pub struct ActArgs {
         long,
         value_delimiter = ',',
         default_value = "75,425",
-        value_name = "A,B"
+        value_name = "S[,S...]"
     )]
     pub boxes: Vec<f64>,
     /// Corridor: height of each box; negative for a punishment [default: 1 for every box].
@@ -179,6 +179,7 @@ impl TryFrom<&ActArgs> for anticipate_experiments::act::Options {
 
 pub(super) fn act(args: &ActArgs) -> Result<()> {
     let options = anticipate_experiments::act::Options::try_from(args)?;
+    out_folder(&args.out)?;
     let bar = progress(options.total(), "runs");
     let report = anticipate_experiments::act::run(&options, |done, _| bar.set_position(done));
     bar.finish_and_clear();

@@ -108,6 +108,10 @@ impl TryFrom<&ArenaArgs> for arena::Experiment {
                 args.width,
                 sim.size,
             )?);
+            anyhow::ensure!(
+                !layout.is_empty(),
+                "invalid --rewards/--punishments: no bump given (X:Y,... for either)"
+            );
             sim.bumps = layout;
         } else {
             for b in &mut sim.bumps {

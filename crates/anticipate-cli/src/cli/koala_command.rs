@@ -33,7 +33,7 @@ pub struct KoalaArgs {
         long,
         value_delimiter = ',',
         default_value = "75,425",
-        value_name = "A,B"
+        value_name = "S[,S...]"
     )]
     pub boxes: Vec<f64>,
     /// Height of each box, one per box, in units of --peak; negative for a punishment

@@ -82,6 +82,7 @@ pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Koala(args) => {
             let experiment = Experiment::try_from(&args)?;
+            out_folder(&args.out)?;
             let many = args.many()?;
             let folder = match many {
                 Some(_) => Folder::prepare_many(&args.out, &experiment, !args.no_plots),
@@ -111,6 +112,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Compare(args) => {
             let options = compare::Options::try_from(&args)?;
             let out = args.out();
+            out_folder(&out)?;
             let bar = progress(0, "runs");
             let c = compare::run(&options, |done, total| {
                 bar.set_length(total);
@@ -125,6 +127,7 @@ pub fn run(cli: Cli) -> Result<()> {
         }
         Command::Arena(args) => {
             let experiment = arena::Experiment::try_from(&args)?;
+            out_folder(&args.out)?;
             let bar = progress(experiment.steps as u64, "walking");
             let outcome = experiment.run_into(&args.out, !args.no_plots, |done| {
                 bar.set_position(done as u64)
@@ -140,6 +143,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Act(args) => act(&args),
         Command::Study(args) => {
             let options = study::Options::try_from(&args)?;
+            out_folder(&args.out)?;
             let bar = progress(options.total(), "experiments");
             let study = study::run(&options, |n| bar.set_position(n));
             bar.finish_and_clear();
@@ -150,6 +154,18 @@ pub fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
     }
+}
+
+/// `--out` must be a folder (or not exist yet): checked before any work, so that the error
+/// names the flag instead of the file system's "File exists" at the end.
+fn out_folder(out: &std::path::Path) -> Result<()> {
+    if out.exists() && !out.is_dir() {
+        anyhow::bail!(
+            "invalid --out {}: it is a file; expected a folder (made if it does not exist)",
+            out.display()
+        );
+    }
+    Ok(())
 }
 
 /// Says on standard error which files of an earlier run in the output folder changed.

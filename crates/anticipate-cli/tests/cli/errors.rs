@@ -91,3 +91,26 @@ fn learn_flags_are_named() {
         );
     }
 }
+
+/// Regression (cold test): `--out` naming a file failed at the end with the file system's
+/// "File exists"; now every command that writes a folder refuses it first, naming the flag.
+#[test]
+fn an_out_that_is_a_file_is_refused_first() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("taken.csv");
+    std::fs::write(&file, "keep me").unwrap();
+    let out = file.to_str().unwrap();
+    for command in [
+        vec!["koala", "--out", out],
+        vec!["arena", "--out", out],
+        vec!["study", "--seeds", "1", "--out", out],
+        vec!["compare", "--quick", "--seeds", "1", "--out", out],
+        vec!["act", "--seeds", "1", "--out", out],
+    ] {
+        let o = anticipate(&command);
+        assert!(!o.status.success(), "{command:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("invalid --out"), "{command:?}: {err}");
+    }
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "keep me");
+}

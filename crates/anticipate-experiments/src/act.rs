@@ -658,9 +658,14 @@ impl Report {
             .unwrap_or(f64::NAN)
     }
 
-    /// The first step at which `run` reaches 80 % of the oracle's rate on its seed.
+    /// The first step at which `run` reaches 80 % of the oracle's rate on its seed; `None`
+    /// where the oracle's rate is not positive (80 % of it is no bar to reach).
     pub fn steps_to_80pct(&self, run: &Run) -> Option<usize> {
-        run.first_reaching(self.options.window, 0.8 * self.oracle_rate(run.seed))
+        let oracle = self.oracle_rate(run.seed);
+        if oracle.is_nan() || oracle <= 0.0 {
+            return None;
+        }
+        run.first_reaching(self.options.window, 0.8 * oracle)
     }
 
     /// The summary of `method`.
@@ -812,8 +817,17 @@ impl Report {
         w.flush().map_err(Error::io(&path))?;
 
         self.curves(dir)?;
-        if let Layout::Arena(_) = o.layout {
-            self.map().save(dir, "map")?;
+        match o.layout {
+            Layout::Arena(_) => self.map().save(dir, "map")?,
+            // A map of an earlier arena run in this folder would be taken for this one's.
+            _ => {
+                for stale in ["map.png", "map.svg"] {
+                    let path = dir.join(stale);
+                    if path.exists() {
+                        std::fs::remove_file(&path).map_err(Error::io(&path))?;
+                    }
+                }
+            }
         }
         Ok(())
     }

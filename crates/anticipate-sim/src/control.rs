@@ -420,8 +420,14 @@ impl Oracle {
         let v_max = task.v_max();
         let dims = task.action_dims();
         self.committed = self.goal(task);
+        let push = self.away_from_punishments(task, p, dims);
         let Some(goal) = self.committed else {
-            return vec![0.0; dims];
+            // Nothing worth going for: stay, unless on a punishment, which it leaves.
+            let n = libm::sqrt(push[0] * push[0] + push[1] * push[1]);
+            if n <= 1e-12 {
+                return vec![0.0; dims];
+            }
+            return (0..dims).map(|j| v_max * push[j] / n).collect();
         };
         let c = task.bumps()[goal].center;
         let (dx, dy) = (c[0] - p[0], if dims == 2 { c[1] - p[1] } else { 0.0 });
@@ -431,21 +437,39 @@ impl Oracle {
         }
         let mut dir = [dx / d, dy / d];
         if dims == 2 {
-            for b in task.bumps().iter().filter(|b| b.height < 0.0) {
-                let (ex, ey) = (p[0] - b.center[0], p[1] - b.center[1]);
-                let e = libm::sqrt(ex * ex + ey * ey);
-                let radius = self.avoid * b.width;
-                if e < radius && e > 0.0 {
-                    let push = (radius - e) / b.width;
-                    dir[0] += push * ex / e;
-                    dir[1] += push * ey / e;
-                }
-            }
+            dir[0] += push[0];
+            dir[1] += push[1];
         }
         let n = libm::sqrt(dir[0] * dir[0] + dir[1] * dir[1]).max(1e-12);
         // Full speed, but not past the centre.
         let speed = v_max.min(d / task.dt());
         (0..dims).map(|j| speed * dir[j] / n).collect()
+    }
+
+    /// The push away from every punishment within `avoid` widths, growing towards its
+    /// centre (zero outside them).
+    fn away_from_punishments(&self, task: &ControlTask, p: [f64; 2], dims: usize) -> [f64; 2] {
+        let mut dir = [0.0, 0.0];
+        for b in task.bumps().iter().filter(|b| b.height < 0.0) {
+            let (ex, ey) = (
+                p[0] - b.center[0],
+                if dims == 2 { p[1] - b.center[1] } else { 0.0 },
+            );
+            let e = libm::sqrt(ex * ex + ey * ey);
+            let radius = self.avoid * b.width;
+            if e < radius {
+                let push = (radius - e) / b.width;
+                // At the very centre every way out is as good: +x.
+                let (ux, uy) = if e > 0.0 {
+                    (ex / e, ey / e)
+                } else {
+                    (1.0, 0.0)
+                };
+                dir[0] += push * ux;
+                dir[1] += push * uy;
+            }
+        }
+        dir
     }
 }
 

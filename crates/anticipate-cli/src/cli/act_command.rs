@@ -91,26 +91,47 @@ pub enum SensorsArg {
     Landmarks,
 }
 
-/// `x:y[:h];...` as bumps of sign `sign`, width `width`.
-fn act_bumps(flag: &str, list: &str, sign: f64, width: f64) -> Result<Vec<Bump>> {
-    list.split(';')
-        .filter(|s| !s.trim().is_empty())
+/// The largest |height| a bump may have: far beyond any reward scale, and small enough that
+/// sums and plot ranges of many steps stay finite.
+const MAX_HEIGHT: f64 = 1e9;
+
+/// `x:y[:h];...` as bumps of sign `sign`, width `width`, inside the arena [0, size]²; the
+/// height h > 0 (the depth, for a punishment) defaults to 1.
+fn act_bumps(flag: &str, list: &str, sign: f64, width: f64, size: f64) -> Result<Vec<Bump>> {
+    let quoted = anticipate_stream::input::quote;
+    let bumps = list
+        .split(';')
         .map(|s| {
             let parts: Vec<&str> = s.split(':').map(str::trim).collect();
             let num = |i: usize| parts.get(i).and_then(|v| v.parse::<f64>().ok());
             let h = if parts.len() == 3 { num(2) } else { Some(1.0) };
             match (parts.len(), num(0), num(1), h) {
-                (2 | 3, Some(x), Some(y), Some(h)) => Ok(Bump {
-                    center: [x, y],
-                    height: sign * h.abs(),
-                    width,
-                }),
-                _ => {
-                    anyhow::bail!("invalid --{flag} {s:?}: expected X:Y or X:Y:H, as in 110:390:1")
+                (2 | 3, Some(x), Some(y), Some(h)) => {
+                    anyhow::ensure!(
+                        [x, y].iter().all(|v| (0.0..=size).contains(v)),
+                        "invalid --{flag} {}: expected a position inside the arena, 0 to {size} each",
+                        quoted(s)
+                    );
+                    anyhow::ensure!(
+                        h > 0.0 && h <= MAX_HEIGHT,
+                        "invalid --{flag} {}: expected a height H > 0 (up to {MAX_HEIGHT}){}",
+                        quoted(s),
+                        if sign > 0.0 { "; a punishment goes in --punishments" } else { ", the punishment's depth" }
+                    );
+                    Ok(Bump {
+                        center: [x, y],
+                        height: sign * h,
+                        width,
+                    })
                 }
+                _ => anyhow::bail!(
+                    "invalid --{flag} {}: expected X:Y or X:Y:H, separated by ';', as in 110:390:1;400:120",
+                    quoted(s)
+                ),
             }
         })
-        .collect()
+        .collect::<Result<Vec<_>>>()?;
+    Ok(bumps)
 }
 
 impl TryFrom<&ActArgs> for anticipate_experiments::act::Options {
@@ -128,6 +149,10 @@ impl TryFrom<&ActArgs> for anticipate_experiments::act::Options {
                     args.rewards.is_none() && args.punishments.is_none(),
                     "--rewards and --punishments are for --task arena; the corridor takes --boxes and --heights"
                 );
+                anyhow::ensure!(
+                    args.heights.iter().all(|h| h.abs() <= MAX_HEIGHT),
+                    "invalid --heights: expected heights from -{MAX_HEIGHT} to {MAX_HEIGHT}"
+                );
                 let koala = KoalaParams {
                     boxes: args.boxes.clone(),
                     heights: args.heights.clone(),
@@ -137,14 +162,18 @@ impl TryFrom<&ActArgs> for anticipate_experiments::act::Options {
                 Layout::Corridor { koala, v_max: 2.5 }
             }
             TaskArg::Arena => {
+                anyhow::ensure!(
+                    args.boxes == [75.0, 425.0] && args.heights.is_empty(),
+                    "--boxes and --heights are for --task corridor; the arena takes --rewards and --punishments"
+                );
                 let mut sim = ArenaParams::default();
                 if args.rewards.is_some() || args.punishments.is_some() {
                     let mut bumps = Vec::new();
                     if let Some(r) = &args.rewards {
-                        bumps.extend(act_bumps("rewards", r, 1.0, args.width)?);
+                        bumps.extend(act_bumps("rewards", r, 1.0, args.width, sim.size)?);
                     }
                     if let Some(p) = &args.punishments {
-                        bumps.extend(act_bumps("punishments", p, -1.0, args.width)?);
+                        bumps.extend(act_bumps("punishments", p, -1.0, args.width, sim.size)?);
                     }
                     sim.bumps = bumps;
                 } else {
@@ -156,6 +185,25 @@ impl TryFrom<&ActArgs> for anticipate_experiments::act::Options {
                 Layout::Arena(sim)
             }
         };
+        anyhow::ensure!(
+            args.first_seed.checked_add(args.seeds).is_some(),
+            "invalid --first-seed = {}: the last seed ({} more) would pass 2^64",
+            args.first_seed,
+            args.seeds
+        );
+        // A run keeps its rewards and curves: bounded so that memory is.
+        const MAX_STEPS: usize = 100_000_000;
+        anyhow::ensure!(
+            args.steps <= MAX_STEPS,
+            "invalid --steps = {}: expected at most {MAX_STEPS}",
+            args.steps
+        );
+        if matches!(args.regime, RegimeArg::Stationary) {
+            anyhow::ensure!(
+                args.drain == 50.0 && args.regrow == 500.0,
+                "--drain and --regrow are for --regime foraging"
+            );
+        }
         let regime = match args.regime {
             RegimeArg::Stationary => Regime::Stationary,
             RegimeArg::Foraging => Regime::Foraging {

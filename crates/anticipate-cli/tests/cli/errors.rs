@@ -114,3 +114,56 @@ fn an_out_that_is_a_file_is_refused_first() {
     }
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "keep me");
 }
+
+/// Regression (second cold test): `act --first-seed 2^64−1` panicked (the seed range
+/// wrapped), huge heights hung the figures, huge `--steps` aborted out of memory, and flags
+/// of the other task or regime were ignored in silence.
+#[test]
+fn act_refuses_what_it_cannot_run_or_would_ignore() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("act");
+    for (args, needle) in [
+        (
+            &["--first-seed", "18446744073709551615", "--seeds", "1"][..],
+            "invalid --first-seed",
+        ),
+        (
+            &["--boxes", "100", "--heights", "1e308"][..],
+            "invalid --heights",
+        ),
+        (
+            &["--task", "arena", "--rewards", "100:100:1e308"][..],
+            "invalid --rewards",
+        ),
+        (
+            &["--task", "arena", "--rewards", "100:100:-1"][..],
+            "a punishment goes in --punishments",
+        ),
+        (
+            &["--task", "arena", "--rewards", "9999:9999"][..],
+            "inside the arena, 0 to 500",
+        ),
+        (
+            &["--task", "arena", "--rewards", ""][..],
+            "invalid --rewards",
+        ),
+        (&["--steps", "99999999999999"][..], "invalid --steps"),
+        (
+            &["--task", "arena", "--boxes", "1,2"][..],
+            "--boxes and --heights are for --task corridor",
+        ),
+        (
+            &["--drain", "5"][..],
+            "--drain and --regrow are for --regime foraging",
+        ),
+    ] {
+        let mut all = vec!["act", "--out", out.to_str().unwrap()];
+        all.extend_from_slice(args);
+        let o = anticipate(&all);
+        assert!(!o.status.success(), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(!out.join("summary.json").exists(), "{args:?} wrote files");
+    }
+}

@@ -451,9 +451,13 @@ pub(crate) struct Refused {
 
 impl core::fmt::Display for Refused {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let within = match self.field {
+            "k" | "prominence" | "smoothing" | "merge_widths" | "forget_after" => "params.",
+            _ => "",
+        };
         write!(
             f,
-            "snapshot field {}: expected {}",
+            "snapshot field {within}{}: expected {}",
             self.field, self.expected
         )
     }
@@ -470,8 +474,8 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>, const N: usize> ManyRewards<F, V, N> 
             return refuse("version", "1");
         }
         let p = self.params;
-        if p.validate().is_err() {
-            return refuse("params", "parameters ManyParams::validate accepts");
+        if let Err(Error::InvalidParameter { name, expected, .. }) = p.validate() {
+            return refuse(name, expected);
         }
         let d = self.smooth_s.dim();
         let means = [

@@ -756,10 +756,34 @@ impl Report {
         }
         let agent = self.summary("anticipate");
         let oracle = self.summary("oracle");
+        // What reproduces the run: the layout and the regime's numbers, beside their names.
+        let layout = match &o.layout {
+            Layout::Corridor { koala, v_max } => serde_json::json!({
+                "boxes": koala.boxes,
+                "heights": (0..koala.boxes.len()).map(|i| koala.height(i)).collect::<Vec<_>>(),
+                "width": koala.width,
+                "v_max": v_max,
+            }),
+            Layout::Arena(a) => serde_json::json!({
+                "bumps": a.bumps.iter().map(|b| serde_json::json!({
+                    "x": b.center[0], "y": b.center[1], "height": b.height, "width": b.width,
+                })).collect::<Vec<_>>(),
+                "speed": a.speed,
+            }),
+        };
+        let regime_params = match o.regime {
+            Regime::Foraging { drain, regrow } => {
+                serde_json::json!({ "drain": drain, "regrow": regrow })
+            }
+            _ => serde_json::Value::Null,
+        };
         let summary = serde_json::json!({
             "task": task,
             "sensors": sensors,
             "regime": regime,
+            "layout": layout,
+            "regime_params": regime_params,
+            "first_seed": o.first_seed,
             "steps": o.steps,
             "seeds": seeds,
             "window": o.window,

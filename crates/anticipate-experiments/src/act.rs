@@ -407,6 +407,34 @@ fn run_simple(o: &Options, method: &'static str, seed: u64, keep_path: bool) -> 
 /// Tabular Q-learning on the sensations, its grid over the box the sensations span,
 /// shifted per seed by a uniform fraction of a cell (as in the comparison); actions: stay,
 /// or full speed in one of 8 directions (arena) or 2 (corridor).
+/// A baseline over its grid of settings, every seed each: the setting of the highest mean
+/// reward over the last quarter (the baseline judged at its best), every setting's mean,
+/// and the best setting's runs. `step` is called after each run.
+#[allow(clippy::type_complexity)]
+fn best_setting<S: Copy>(
+    o: &Options,
+    settings: Vec<S>,
+    run: fn(&Options, S, u64, bool) -> Result<Run>,
+    step: &mut dyn FnMut(),
+) -> Result<(S, Vec<(S, f64)>, Vec<Run>)> {
+    let mut grid = Vec::new();
+    let mut best: Option<(f64, S, Vec<Run>)> = None;
+    for q in settings {
+        let mut runs = Vec::new();
+        for seed in o.first_seed..o.first_seed + o.seeds {
+            runs.push(run(o, q, seed, seed == o.first_seed)?);
+            step();
+        }
+        let mean = runs.iter().map(Run::last_quarter).sum::<f64>() / runs.len() as f64;
+        grid.push((q, mean));
+        if best.as_ref().is_none_or(|b| mean > b.0) {
+            best = Some((mean, q, runs));
+        }
+    }
+    let (_, q, runs) = best.expect("at least one setting");
+    Ok((q, grid, runs))
+}
+
 fn run_q(o: &Options, q: QSetting, seed: u64, keep_path: bool) -> Result<Run> {
     let mut task = ControlTask::new(o.layout.clone(), o.regime, seed).map_err(Error::Simulator)?;
     let (lo, hi) = sensation_box(&o.layout);
@@ -591,39 +619,14 @@ pub fn run(o: &Options, mut progress: impl FnMut(u64, u64)) -> Result<Report> {
             progress(done, total);
         }
     }
-    let mut q_grid = Vec::new();
-    let mut best: Option<(f64, QSetting, Vec<Run>)> = None;
-    for q in q_settings(&o.layout) {
-        let mut q_runs = Vec::new();
-        for seed in o.first_seed..o.first_seed + o.seeds {
-            q_runs.push(run_q(o, q, seed, seed == o.first_seed)?);
-            done += 1;
-            progress(done, total);
-        }
-        let mean = q_runs.iter().map(Run::last_quarter).sum::<f64>() / q_runs.len() as f64;
-        q_grid.push((q, mean));
-        if best.as_ref().is_none_or(|b| mean > b.0) {
-            best = Some((mean, q, q_runs));
-        }
-    }
-    let (_, q_best, q_runs) = best.expect("at least one setting");
+    let mut step = || {
+        done += 1;
+        progress(done, total);
+    };
+    let (q_best, q_grid, q_runs) = best_setting(o, q_settings(&o.layout), run_q, &mut step)?;
     runs.extend(q_runs);
-    let mut sarsa_grid = Vec::new();
-    let mut best: Option<(f64, SarsaSetting, Vec<Run>)> = None;
-    for q in sarsa_settings(&o.layout) {
-        let mut s_runs = Vec::new();
-        for seed in o.first_seed..o.first_seed + o.seeds {
-            s_runs.push(run_sarsa(o, q, seed, seed == o.first_seed)?);
-            done += 1;
-            progress(done, total);
-        }
-        let mean = s_runs.iter().map(Run::last_quarter).sum::<f64>() / s_runs.len() as f64;
-        sarsa_grid.push((q, mean));
-        if best.as_ref().is_none_or(|b| mean > b.0) {
-            best = Some((mean, q, s_runs));
-        }
-    }
-    let (_, sarsa_best, s_runs) = best.expect("at least one setting");
+    let (sarsa_best, sarsa_grid, s_runs) =
+        best_setting(o, sarsa_settings(&o.layout), run_sarsa, &mut step)?;
     runs.extend(s_runs);
     Ok(Report {
         options: o.clone(),

@@ -680,21 +680,16 @@ impl<R: BufRead> CsvRows<R> {
 
 impl<R: BufRead> Rows for CsvRows<R> {
     fn next_row(&mut self, row: &mut Row) -> Result<bool, InputError> {
-        let got = self
-            .lines
-            .next(&mut self.record, true)
-            .map_err(|e| read_error(self.lines.line + 1, &e))?;
-        let line = match got {
-            Got::End => return Ok(false),
-            Got::TooLong(line) => {
-                self.records += 1;
-                self.last_line = self.lines.line;
-                return Err(too_long(line));
-            }
-            Got::Record(line) => line,
+        let Some(line) = next_record(
+            &mut self.lines,
+            &mut self.record,
+            true,
+            &mut self.records,
+            &mut self.last_line,
+        )?
+        else {
+            return Ok(false);
         };
-        self.records += 1;
-        self.last_line = self.lines.line;
         row.line = line;
         row.sensation.clear();
         row.time = None;
@@ -836,21 +831,16 @@ fn json_message(e: &serde_json::Error) -> String {
 
 impl<R: BufRead> Rows for JsonlRows<R> {
     fn next_row(&mut self, row: &mut Row) -> Result<bool, InputError> {
-        let got = self
-            .lines
-            .next(&mut self.record, false)
-            .map_err(|e| read_error(self.lines.line + 1, &e))?;
-        let line = match got {
-            Got::End => return Ok(false),
-            Got::TooLong(line) => {
-                self.records += 1;
-                self.last_line = self.lines.line;
-                return Err(too_long(line));
-            }
-            Got::Record(line) => line,
+        let Some(line) = next_record(
+            &mut self.lines,
+            &mut self.record,
+            false,
+            &mut self.records,
+            &mut self.last_line,
+        )?
+        else {
+            return Ok(false);
         };
-        self.records += 1;
-        self.last_line = self.lines.line;
         row.line = line;
         row.sensation.clear();
         row.time = None;
@@ -936,6 +926,30 @@ fn store(row: &mut Row, k: usize, sensations: usize, v: f64) {
         std::cmp::Ordering::Less => row.sensation.push(v),
         std::cmp::Ordering::Equal => row.reward = v,
         std::cmp::Ordering::Greater => row.time = Some(v),
+    }
+}
+
+/// The next record into `record` (CSV when `quoted`, else JSON Lines), counted with the
+/// line where it ends; `Ok(None)` at the end of the input, its line otherwise.
+fn next_record<R: BufRead>(
+    lines: &mut Lines<R>,
+    record: &mut Vec<u8>,
+    quoted: bool,
+    records: &mut u64,
+    last_line: &mut u64,
+) -> Result<Option<u64>, InputError> {
+    let got = lines
+        .next(record, quoted)
+        .map_err(|e| read_error(lines.line + 1, &e))?;
+    let line = match got {
+        Got::End => return Ok(None),
+        Got::TooLong(line) | Got::Record(line) => line,
+    };
+    *records += 1;
+    *last_line = lines.line;
+    match got {
+        Got::TooLong(_) => Err(too_long(line)),
+        _ => Ok(Some(line)),
     }
 }
 

@@ -110,12 +110,88 @@ impl Params {
         })
     }
 
+    /// Checks the parameters and builds a learner whose extremes have one l per component:
+    /// component `j` of the maxima weighs `e^{l[j]·S̄_j}`, of the minima `e^{−l[j]·S̄_j}`
+    /// (eq. (7) with its l per column, so columns of different units get the same
+    /// `l·range`; `docs/parameters.md`). `l` has one value > 0 (+∞ allowed) per component
+    /// of `storage`; [`Params::l`] is then only recorded, not used. Errors name the bad
+    /// parameter and its value, or the lengths that differ.
+    ///
+    /// ```
+    /// use anticipate::Params;
+    /// let a = Params::new().build_per_column::<f64, _>([0.0; 2], &[0.1, 20.0])?;
+    /// assert_eq!((a.l_of(0), a.l_of(1)), (Some(0.1), Some(20.0)));
+    /// assert!(Params::new().build_per_column::<f64, _>([0.0; 2], &[0.1]).is_err());
+    /// # Ok::<(), anticipate::Error>(())
+    /// ```
+    pub fn build_per_column<F: Float, V>(
+        self,
+        storage: V,
+        l: &[f64],
+    ) -> Result<Anticipator<F, V>, Error>
+    where
+        V: AsRef<[F]> + AsMut<[F]> + Clone,
+    {
+        self.build_columns(storage, l.iter().copied(), l.len())
+    }
+
+    /// [`Params::build_per_column`] of `len` values of l given one by one.
+    pub(crate) fn build_columns<F: Float, V>(
+        self,
+        storage: V,
+        l: impl Iterator<Item = f64>,
+        len: usize,
+    ) -> Result<Anticipator<F, V>, Error>
+    where
+        V: AsRef<[F]> + AsMut<[F]> + Clone,
+    {
+        let (k, _, rule) = self.check::<F>()?;
+        let (maxima, minima) = column_scales(l, len, &storage)?;
+        Ok(Anticipator {
+            params: self,
+            desired: SoftmaxMean::with_rule(k, rule, storage.clone()),
+            avoided: SoftmaxMean::with_rule(-k, rule, storage.clone()),
+            desired_max: ExtremumMemory::with_scales(maxima.clone(), storage.clone()),
+            desired_min: ExtremumMemory::with_scales(minima.clone(), storage.clone()),
+            avoided_max: ExtremumMemory::with_scales(maxima, storage.clone()),
+            avoided_min: ExtremumMemory::with_scales(minima, storage),
+            decay_memo: DecayMemo::default(),
+        })
+    }
+
     /// k, l and the rule in the learner's precision, or the first out of range.
     fn check<F: Float>(self) -> Result<(F, F, Rule<F>), Error> {
         let k = check::positive_scale("k", self.k)?;
         let l = check::positive_scale("l", self.l)?;
         Ok((k, l, self.forgetting.validate()?))
     }
+}
+
+/// One l per component, checked, as the scales of the maxima (`l[j]`) and of the minima
+/// (`−l[j]`), in storage like `like`.
+fn column_scales<F: Float, V>(
+    l: impl Iterator<Item = f64>,
+    len: usize,
+    like: &V,
+) -> Result<(V, V), Error>
+where
+    V: AsRef<[F]> + AsMut<[F]> + Clone,
+{
+    let dim = like.as_ref().len();
+    if len != dim {
+        return Err(Error::DimensionMismatch {
+            expected: dim,
+            found: len,
+        });
+    }
+    let mut maxima = like.clone();
+    let mut minima = like.clone();
+    for (j, lj) in l.enumerate() {
+        let scale: F = check::positive_scale("l", lj)?;
+        maxima.as_mut()[j] = scale;
+        minima.as_mut()[j] = -scale;
+    }
+    Ok((maxima, minima))
 }
 
 /// The learning system of the paper: from each (sensation S, reward r[, duration dt]) it
@@ -176,6 +252,35 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
     /// The parameters it was built with.
     pub fn params(&self) -> Params {
         self.params
+    }
+
+    /// The l of component `j`'s extremes ([`Params::l`], or its own with
+    /// [`Params::build_per_column`]); `None` past the dimension.
+    pub fn l_of(&self, j: usize) -> Option<F> {
+        self.desired_max.scale_of(j)
+    }
+
+    /// Whether each component has its own l ([`Params::build_per_column`]).
+    pub fn is_per_column(&self) -> bool {
+        self.desired_max.is_per_component()
+    }
+
+    /// Kish's effective sample size behind one of the six learned sensations, component
+    /// `j` (the means weigh whole sensations, so every `j` gives theirs): how many equally
+    /// weighted rows it rests on. `None` before any sample, past the dimension, or for a
+    /// learner restored from a snapshot that did not record it.
+    pub fn effective_samples(&self, output: Output, j: usize) -> Option<F> {
+        if j >= self.dim() {
+            return None;
+        }
+        match output {
+            Output::Desired => self.desired.effective_samples(),
+            Output::Avoided => self.avoided.effective_samples(),
+            Output::DesiredMax => self.desired_max.effective_samples(j),
+            Output::DesiredMin => self.desired_min.effective_samples(j),
+            Output::AvoidedMax => self.avoided_max.effective_samples(j),
+            Output::AvoidedMin => self.avoided_min.effective_samples(j),
+        }
     }
 
     /// Number of components of a sensation.
@@ -253,6 +358,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
         AnticipatorSnapshot {
             version: snapshot::VERSION,
             params: self.params,
+            l_columns: self.desired_max.scales(),
             desired: self.desired.state(),
             avoided: self.avoided.state(),
             desired_max: self.desired_max.state(),
@@ -265,20 +371,56 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
     /// The learner a snapshot stands for, rebuilt as [`Params::build`] builds it, if updates
     /// could have produced it; errors name the first field that is out of range or
     /// disagrees with another.
-    pub(crate) fn restore(saved: AnticipatorSnapshot<F, V>) -> Result<Self, SnapshotError> {
+    pub(crate) fn restore(saved: AnticipatorSnapshot<F, V>) -> Result<Self, SnapshotError>
+    where
+        V: Clone,
+    {
         snapshot::check_version(saved.version)?;
         let params = saved.params;
         let (k, l, rule) =
             snapshot::parameter(SnapshotField::part("params", None), params.check::<F>())?;
         let part = |name| SnapshotField::part(name, None);
+        // One l per column when the snapshot has them (the maxima's; the minima are −l).
+        let (maxima, minima) = match &saved.l_columns {
+            None => (None, None),
+            Some(columns) => {
+                let given = columns.as_ref();
+                let (hi, lo) = snapshot::parameter(
+                    part("l_columns"),
+                    column_scales(given.iter().map(|l| l.to_f64()), given.len(), columns),
+                )?;
+                (Some(hi), Some(lo))
+            }
+        };
+        let (hi, lo) = (l, -l);
         let learner = Anticipator {
             params,
             desired: SoftmaxMean::restore(k, rule, saved.desired, part("desired"))?,
             avoided: SoftmaxMean::restore(-k, rule, saved.avoided, part("avoided"))?,
-            desired_max: ExtremumMemory::restore(l, saved.desired_max, part("desired_max"))?,
-            desired_min: ExtremumMemory::restore(-l, saved.desired_min, part("desired_min"))?,
-            avoided_max: ExtremumMemory::restore(l, saved.avoided_max, part("avoided_max"))?,
-            avoided_min: ExtremumMemory::restore(-l, saved.avoided_min, part("avoided_min"))?,
+            desired_max: ExtremumMemory::restore(
+                hi,
+                maxima.clone(),
+                saved.desired_max,
+                part("desired_max"),
+            )?,
+            desired_min: ExtremumMemory::restore(
+                lo,
+                minima.clone(),
+                saved.desired_min,
+                part("desired_min"),
+            )?,
+            avoided_max: ExtremumMemory::restore(
+                hi,
+                maxima,
+                saved.avoided_max,
+                part("avoided_max"),
+            )?,
+            avoided_min: ExtremumMemory::restore(
+                lo,
+                minima,
+                saved.avoided_min,
+                part("avoided_min"),
+            )?,
             decay_memo: DecayMemo::default(),
         };
         // One dimension and one count for all, those of the desired sensation.

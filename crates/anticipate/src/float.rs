@@ -58,6 +58,8 @@ pub trait Float:
     const INFINITY: Self;
     /// −∞.
     const NEG_INFINITY: Self;
+    /// Not a number.
+    const NAN: Self;
 
     /// e^self.
     fn exp(self) -> Self;
@@ -84,6 +86,7 @@ macro_rules! impl_float {
             const ONE: Self = 1.0;
             const INFINITY: Self = <$t>::INFINITY;
             const NEG_INFINITY: Self = <$t>::NEG_INFINITY;
+            const NAN: Self = <$t>::NAN;
 
             #[inline]
             fn exp(self) -> Self {

@@ -123,6 +123,7 @@ mod mean;
 pub mod naive;
 mod normalizer;
 mod output;
+mod scale_free;
 #[cfg(feature = "serde")]
 mod serde_array;
 #[cfg(feature = "serde")]
@@ -141,6 +142,7 @@ pub use many::ManyRewardsDyn;
 pub use many::{Anticipation, Kind, ManyParams, ManyRewards};
 pub use mean::SoftmaxMean;
 pub use output::{Output, UnknownOutput};
+pub use scale_free::ScaleFree;
 pub use spectrum::Spectrum;
 
 // The README's examples are tests too.

@@ -1,7 +1,9 @@
 //! The primitive: an online softmax-weighted running mean (eqs. (3)–(6)).
 
 use crate::forgetting::Rule;
-use crate::normalizer::{blend, Decay, Normalizer};
+#[cfg(feature = "serde")]
+use crate::normalizer::recorded;
+use crate::normalizer::{blend, concentrate, effective_samples, Decay, Normalizer};
 #[cfg(feature = "serde")]
 use crate::snapshot::{self, MeanState, SnapshotError, SnapshotField};
 use crate::{check, Error, Float, Forgetting};
@@ -23,6 +25,10 @@ pub struct SoftmaxMean<F, V> {
     normalizer: Normalizer<F>,
     mean: V,
     samples: u64,
+    /// Σ a_i² over the coefficients a_i of the samples in the mean (Σ a_i = 1): Kish's
+    /// effective sample size is its inverse. 0 before any sample; NaN when unknown (a
+    /// learner restored from a snapshot that did not record it).
+    concentration: F,
 }
 
 impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
@@ -43,6 +49,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
             normalizer: Normalizer::default(),
             mean: storage,
             samples: 0,
+            concentration: F::ZERO,
         }
     }
 
@@ -72,6 +79,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
             self.rule.rate(ratio)
         };
         blend(self.mean.as_mut(), x, eta);
+        self.concentration = concentrate(self.concentration, eta);
         // Saturating: a restored count may be the largest, and updates never panic.
         self.samples = self.samples.saturating_add(1);
         eta
@@ -82,6 +90,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
         self.scale = F::from_f64(scale);
         self.normalizer = Normalizer::default();
         self.samples = 0;
+        self.concentration = F::ZERO;
     }
 
     pub(crate) fn rule(&self) -> Rule<F> {
@@ -113,6 +122,15 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
         self.rule.forgetting()
     }
 
+    /// Kish's effective sample size `1 / Σ a_i²` of the mean `Σ a_i·x_i` (`Σ a_i = 1`): how
+    /// many equally weighted samples would carry as much evidence. 1 after one sample, t
+    /// after t samples of equal weight with no forgetting, about (1 + γ)/(1 − γ) under
+    /// `Discount` at equal weights. `None` before any sample, or for a learner restored from
+    /// a snapshot written before it was recorded.
+    pub fn effective_samples(&self) -> Option<F> {
+        effective_samples(self.samples, self.concentration)
+    }
+
     /// `ln r̃_t`, the log of the (decayed) normaliser; `None` before any sample, or when the
     /// scale is infinite or zero (where the normaliser is kept relative to the best key).
     pub fn log_normalizer(&self) -> Option<F> {
@@ -132,6 +150,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
             mass: self.normalizer.mass,
             mean: &self.mean,
             samples: self.samples,
+            concentration: recorded(self.concentration),
         }
     }
 
@@ -148,6 +167,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
             mass,
             mean,
             samples,
+            concentration,
         } = state;
         if samples == 0 {
             // As `with_rule` leaves them; the mean is the storage's contents.
@@ -159,12 +179,15 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
             snapshot::mass(at.field("mass"), None, mass, scale)?;
             snapshot::finite(at.field("mean"), mean.as_ref())?;
         }
+        let concentration =
+            snapshot::concentration(at.field("concentration"), None, concentration, samples)?;
         Ok(SoftmaxMean {
             scale,
             rule,
             normalizer: Normalizer { lead, mass },
             mean,
             samples,
+            concentration,
         })
     }
 }

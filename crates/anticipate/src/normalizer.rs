@@ -147,6 +147,30 @@ impl<F: Float> Normalizer<F> {
     }
 }
 
+/// The concentration `Σ a_i²` of a mean after the update `mean ← (1 − η)·mean + η·x`: every
+/// past coefficient is scaled by 1 − η and the new one is η. Kish (1965), *Survey Sampling*,
+/// §11.7: the effective sample size of weights a_i is (Σ a_i)² / Σ a_i², here 1 / Σ a_i².
+#[inline]
+pub(crate) fn concentrate<F: Float>(concentration: F, eta: F) -> F {
+    if eta == F::ONE {
+        return F::ONE;
+    }
+    let keep = F::ONE - eta;
+    keep * keep * concentration + eta * eta
+}
+
+/// `1 / concentration`, or `None` before any sample or when it is unknown (NaN).
+#[inline]
+pub(crate) fn effective_samples<F: Float>(samples: u64, concentration: F) -> Option<F> {
+    (samples > 0 && concentration > F::ZERO).then(|| F::ONE / concentration)
+}
+
+/// A concentration as a snapshot records it: `None` when unknown.
+#[cfg(feature = "serde")]
+pub(crate) fn recorded<F: Float>(concentration: F) -> Option<F> {
+    (!concentration.is_nan()).then_some(concentration)
+}
+
 /// `mean ← mean + η·(x − mean)`, component by component (eq. (3)).
 #[inline]
 pub(crate) fn blend<F: Float>(mean: &mut [F], x: &[F], eta: F) {

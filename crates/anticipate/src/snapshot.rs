@@ -22,9 +22,14 @@ use core::fmt;
 use serde::de::Error as _;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-/// The version this crate writes and reads. The format before it (anticipate 0.1) had no
-/// version; it serialized the derived values and trusted them.
-pub(crate) const VERSION: u32 = 1;
+/// The version this crate writes. Version 2 added each memory's concentration (for the
+/// effective sample size) and an Anticipator's optional `l_columns`; version 1, which has
+/// neither, is still read (its effective sample sizes are then unknown). The format before
+/// versions (anticipate 0.1) serialized the derived values and trusted them; it is refused.
+pub(crate) const VERSION: u32 = 2;
+
+/// The oldest version read.
+const OLDEST_READ: u32 = 1;
 
 /// Why a snapshot was refused. It reaches the user as the message of the format's error
 /// (`serde::de::Error::custom`), so it is only ever displayed.
@@ -54,7 +59,7 @@ impl fmt::Display for SnapshotError {
         match *self {
             SnapshotError::Version(found) => write!(
                 f,
-                "snapshot format version {found}: anticipate {} reads version {VERSION} only",
+                "snapshot format version {found}: anticipate {} reads versions {OLDEST_READ} to {VERSION}",
                 env!("CARGO_PKG_VERSION")
             ),
             SnapshotError::Parameter(field, error) => write!(f, "snapshot field {field}: {error}"),
@@ -132,7 +137,7 @@ impl fmt::Display for SnapshotField {
 }
 
 pub(crate) fn check_version(found: u32) -> Result<(), SnapshotError> {
-    if found == VERSION {
+    if (OLDEST_READ..=VERSION).contains(&found) {
         Ok(())
     } else {
         Err(SnapshotError::Version(found))
@@ -220,6 +225,33 @@ pub(crate) fn mass<F: Float>(
     }
 }
 
+/// A recorded concentration `Σ a_i²` of a learner that has seen `samples`: in (0, 1] (0
+/// before any sample); an absent one is unknown (NaN).
+pub(crate) fn concentration<F: Float>(
+    field: SnapshotField,
+    j: Option<usize>,
+    recorded: Option<F>,
+    samples: u64,
+) -> Result<F, SnapshotError> {
+    match recorded {
+        None => Ok(F::NAN),
+        Some(c) if samples == 0 => {
+            component(field, j, c, c == F::ZERO, "0 before any sample")?;
+            Ok(c)
+        }
+        Some(c) => {
+            component(
+                field,
+                j,
+                c,
+                c > F::ZERO && c <= F::ONE,
+                "a number in (0, 1]",
+            )?;
+            Ok(c)
+        }
+    }
+}
+
 /// Two lengths or counts of a snapshot that must agree.
 pub(crate) fn same(
     (field, found): (SnapshotField, u64),
@@ -237,22 +269,34 @@ pub(crate) fn same(
     }
 }
 
+/// An absent optional field (serde's `default` would ask `Default` of the generic types).
+fn none<T>() -> Option<T> {
+    None
+}
+
 /// The running state of a [`SoftmaxMean`].
+///
+/// `concentration` (for [`SoftmaxMean::effective_samples`]) came after version 1 was
+/// first written: a snapshot without it is read, and its effective sample size is unknown.
 #[derive(Serialize, Deserialize)]
 pub(crate) struct MeanState<F, V> {
     pub(crate) lead: F,
     pub(crate) mass: F,
     pub(crate) mean: V,
     pub(crate) samples: u64,
+    #[serde(default = "none", skip_serializing_if = "Option::is_none")]
+    pub(crate) concentration: Option<F>,
 }
 
-/// The running state of an [`ExtremumMemory`].
+/// The running state of an [`ExtremumMemory`]; `concentrations` as for [`MeanState`].
 #[derive(Serialize, Deserialize)]
 pub(crate) struct ExtremumState<V> {
     pub(crate) leads: V,
     pub(crate) masses: V,
     pub(crate) values: V,
     pub(crate) samples: u64,
+    #[serde(default = "none", skip_serializing_if = "Option::is_none")]
+    pub(crate) concentrations: Option<V>,
 }
 
 /// An [`Anticipator`]: its [`Params`] and the state of its six parts.
@@ -260,6 +304,10 @@ pub(crate) struct ExtremumState<V> {
 pub(crate) struct AnticipatorSnapshot<F, V> {
     pub(crate) version: u32,
     pub(crate) params: Params,
+    /// One l per column, when the learner was built with them
+    /// ([`Params::build_per_column`]); absent, `params.l` serves every column.
+    #[serde(default = "none", skip_serializing_if = "Option::is_none")]
+    pub(crate) l_columns: Option<V>,
     pub(crate) desired: MeanState<F, V>,
     pub(crate) avoided: MeanState<F, V>,
     pub(crate) desired_max: ExtremumState<V>,
@@ -278,12 +326,15 @@ pub(crate) struct MeanSnapshot<F, V> {
     state: MeanState<F, V>,
 }
 
-/// An [`ExtremumMemory`]: its scale l and its state.
+/// An [`ExtremumMemory`]: its scale l (and its l per component, if it has them) and its
+/// state.
 #[derive(Serialize, Deserialize)]
 pub(crate) struct ExtremumSnapshot<V> {
     version: u32,
     #[serde(with = "crate::serde_scale")]
     scale: f64,
+    #[serde(default = "none", skip_serializing_if = "Option::is_none")]
+    scales: Option<V>,
     state: ExtremumState<V>,
 }
 
@@ -310,7 +361,7 @@ impl<F: Float + Serialize, V: AsRef<[F]> + AsMut<[F]> + Serialize> Serialize for
 impl<'de, F, V> Deserialize<'de> for Anticipator<F, V>
 where
     F: Float + Deserialize<'de>,
-    V: AsRef<[F]> + AsMut<[F]> + Deserialize<'de>,
+    V: AsRef<[F]> + AsMut<[F]> + Clone + Deserialize<'de>,
 {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
         Anticipator::restore(AnticipatorSnapshot::deserialize(deserializer)?)
@@ -359,6 +410,7 @@ impl<F: Float + Serialize, V: AsRef<[F]> + AsMut<[F]> + Serialize> Serialize
         ExtremumSnapshot {
             version: VERSION,
             scale: self.scale().to_f64(),
+            scales: self.scales(),
             state: self.state(),
         }
         .serialize(serializer)
@@ -368,7 +420,7 @@ impl<F: Float + Serialize, V: AsRef<[F]> + AsMut<[F]> + Serialize> Serialize
 impl<'de, F, V> Deserialize<'de> for ExtremumMemory<F, V>
 where
     F: Float + Deserialize<'de>,
-    V: AsRef<[F]> + AsMut<[F]> + Deserialize<'de>,
+    V: AsRef<[F]> + AsMut<[F]> + Clone + Deserialize<'de>,
 {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
         let restore = |s: ExtremumSnapshot<V>| {
@@ -377,7 +429,16 @@ where
                 SnapshotField::part("scale", None),
                 crate::check::extremum_scale(s.scale),
             )?;
-            ExtremumMemory::restore(scale, s.state, SnapshotField::part("state", None))
+            if let Some(scales) = &s.scales {
+                let field = SnapshotField::part("scales", None);
+                let first = scales.as_ref().first().map(|l| l.to_f64() > 0.0);
+                for (j, &l) in scales.as_ref().iter().enumerate() {
+                    let ok = crate::check::extremum_scale::<F>(l.to_f64()).is_ok()
+                        && Some(l.to_f64() > 0.0) == first;
+                    component(field, Some(j), l, ok, "a number ≠ 0 of one sign for all")?;
+                }
+            }
+            ExtremumMemory::restore(scale, s.scales, s.state, SnapshotField::part("state", None))
         };
         restore(ExtremumSnapshot::deserialize(deserializer)?).map_err(D::Error::custom)
     }

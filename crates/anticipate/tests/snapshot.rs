@@ -3,7 +3,7 @@
 //! (one test per field); the format is pinned; the format before versions is refused.
 #![cfg(feature = "serde")]
 
-use anticipate::{Anticipator, ExtremumMemory, Forgetting, Params, SoftmaxMean, Spectrum};
+use anticipate::{Anticipator, ExtremumMemory, Forgetting, Output, Params, SoftmaxMean, Spectrum};
 use serde_json::{json, Value};
 
 fn sweep(t: usize) -> (f64, f64) {
@@ -162,19 +162,29 @@ fn the_format_is_pinned() {
         .unwrap();
     a.update(&[1.0], 0.0).unwrap();
     a.update(&[3.0], 0.5).unwrap();
-    let state = |lead: f64, mass: f64, mean: f64| json!({"lead": lead, "mass": mass, "mean": [mean], "samples": 2});
-    let extreme = |v: f64| json!({"leads": [v], "masses": [1.0], "values": [v], "samples": 2});
+    // Concentration Σ a_i² of a mean of two samples whose second came in at rate η.
+    let concentration = |eta: f64| (1.0 - eta) * (1.0 - eta) + eta * eta;
+    let state = |lead: f64, mass: f64, mean: f64, eta: f64| {
+        json!({"lead": lead, "mass": mass, "mean": [mean], "samples": 2,
+               "concentration": concentration(eta)})
+    };
+    // At l = ±∞ the second point either replaces the extreme (η = 1) or weighs 0: Σ a² = 1.
+    let extreme = |v: f64| {
+        json!({"leads": [v], "masses": [1.0], "values": [v], "samples": 2,
+               "concentrations": [1.0]})
+    };
     let e = std::f64::consts::E;
     let desired_eta = (e / (1.0 + e)).sqrt();
+    let avoided_eta = (1.0 / (e + 1.0)).sqrt();
     let desired = 1.0 + desired_eta * 2.0;
-    let avoided = 1.0 + (1.0 / (e + 1.0)).sqrt() * 2.0;
+    let avoided = 1.0 + avoided_eta * 2.0;
     assert_eq!(
         serde_json::to_value(&a).unwrap(),
         json!({
-            "version": 1,
+            "version": 2,
             "params": {"k": {"Finite": 2.0}, "l": "PlusInfinity", "forgetting": {"Power": {"gamma": 0.5}}},
-            "desired": state(0.5, 1.0 + 1.0 / e, desired),
-            "avoided": state(0.0, 1.0 + 1.0 / e, avoided),
+            "desired": state(0.5, 1.0 + 1.0 / e, desired, desired_eta),
+            "avoided": state(0.0, 1.0 + 1.0 / e, avoided, avoided_eta),
             "desired_max": extreme(desired),
             "desired_min": extreme(1.0),
             "avoided_max": extreme(avoided),
@@ -212,14 +222,44 @@ fn the_format_before_versions_is_refused() {
     // And an explicit other version is refused by number.
     let mut v: Value =
         serde_json::to_value(Params::new().build::<f64, _>(vec![0.0]).unwrap()).unwrap();
-    v["version"] = json!(2);
+    v["version"] = json!(3);
     assert_eq!(
         refused_with(v),
         format!(
-            "snapshot format version 2: anticipate {} reads version 1 only",
+            "snapshot format version 3: anticipate {} reads versions 1 to 2",
             env!("CARGO_PKG_VERSION")
         )
     );
+}
+
+/// Version 1 had no concentrations: it is read, its effective sample sizes are unknown, and
+/// it goes on learning exactly as the learner it was saved from (the means and extremes
+/// never depended on the concentration).
+#[test]
+fn version_1_is_read_with_unknown_effective_samples() {
+    let (mut a, mut v) = learned();
+    v["version"] = json!(1);
+    for part in ["desired", "avoided"] {
+        v[part].as_object_mut().unwrap().remove("concentration");
+    }
+    for part in ["desired_max", "desired_min", "avoided_max", "avoided_min"] {
+        v[part].as_object_mut().unwrap().remove("concentrations");
+    }
+    let mut b: Anticipator<f64, Vec<f64>> = serde_json::from_value(v).unwrap();
+    assert!(a.effective_samples(Output::Desired, 0).is_some());
+    for o in Output::ALL {
+        assert_eq!(b.effective_samples(o, 0), None, "{o:?}");
+    }
+    for t in 50..120 {
+        let (s, r) = sweep(t);
+        a.update(&[s, -s], r).unwrap();
+        b.update(&[s, -s], r).unwrap();
+        assert_eq!(a.outputs(), b.outputs());
+    }
+    // Written again, it stays without concentrations rather than inventing them.
+    let again = serde_json::to_value(&b).unwrap();
+    assert!(again["desired"].get("concentration").is_none());
+    assert!(again["desired_max"].get("concentrations").is_none());
 }
 
 /// A learner of 2 components after 50 samples of the sweep, and its snapshot.
@@ -333,7 +373,7 @@ fn refuses_a_mean_of_another_dimension() {
 #[test]
 fn refuses_extremes_of_another_dimension() {
     let m = edited(|v| {
-        for field in ["leads", "masses", "values"] {
+        for field in ["leads", "masses", "values", "concentrations"] {
             v["avoided_min"][field]
                 .as_array_mut()
                 .unwrap()

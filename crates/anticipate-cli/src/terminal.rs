@@ -13,7 +13,11 @@ pub fn flag_error(e: anticipate::Error) -> String {
             name,
             value,
             expected,
-        } => format!("invalid --{name} = {}: expected {expected}", short(value)),
+        } => format!(
+            "invalid --{} = {}: expected {expected}",
+            name.replace('_', "-"),
+            short(value)
+        ),
         other => other.to_string(),
     }
 }
@@ -86,6 +90,15 @@ pub fn learn_error(e: &Error, options: &Options) -> String {
             problem: StateProblem::Parameters | StateProblem::Columns,
             ..
         } => format!("{e}\n(give the flags it was saved with, or another --state PATH)"),
+        Error::Spreads(anticipate_stream::scales::SpreadError::Stdin(missing)) => format!(
+            "{e}\n(give them with --scale, e.g. --scale {})",
+            missing
+                .iter()
+                .map(|n| format!("{n}=RANGE"))
+                .collect::<Vec<_>>()
+                .join(",")
+        ),
+        Error::Spreads(_) => format!("invalid --scale: {e}"),
         Error::Input { error, .. } => {
             let mut m = e.to_string();
             if error.message.contains("looks like JSON") {

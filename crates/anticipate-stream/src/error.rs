@@ -180,6 +180,8 @@ pub enum Error {
         /// What the state file holds now.
         saved: Box<Saved>,
     },
+    /// The spreads of scale-free learning cannot be known.
+    Spreads(crate::scales::SpreadError),
     /// The signal handlers cannot be installed.
     Signals(std::io::Error),
     /// Writing an output failed.
@@ -243,6 +245,7 @@ impl fmt::Display for Error {
                 error,
                 saved,
             } => write!(f, "{input}: {error}{saved}"),
+            Error::Spreads(e) => write!(f, "{e}"),
             Error::Signals(e) => write!(f, "installing the signal handlers: {e}"),
             Error::Output { what, error, saved } => write!(f, "writing {what}: {error}{saved}"),
         }

@@ -43,6 +43,8 @@
 
 pub mod error;
 pub mod input;
+pub mod scales;
+pub mod seen;
 pub mod session;
 
 pub use error::Error;

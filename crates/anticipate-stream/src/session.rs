@@ -19,7 +19,9 @@ pub use crate::error::{Error, Role, Saved, StateProblem};
 use crate::input::{
     short, Columns, CsvRows, Fingerprint, Format, InputError, JsonlRows, Place, Position, Row, Rows,
 };
-use anticipate::{Anticipator, Forgetting, Kind, ManyParams, ManyRewardsDyn, Params};
+use crate::scales::{ScaleFreeOptions, Spreads};
+use crate::seen::{Seen, Warning};
+use anticipate::{Anticipator, Forgetting, Kind, ManyParams, ManyRewardsDyn, Params, ScaleFree};
 use serde::{Deserialize, Serialize};
 use std::io::{BufRead, BufReader, Read, Seek, Write};
 use std::path::{Path, PathBuf};
@@ -63,6 +65,11 @@ pub struct Options {
     /// Also learn many rewards and punishments ([`anticipate::ManyRewardsDyn`]) at this
     /// capacity, with the core's default [`ManyParams`] but the learner's k.
     pub many: Option<usize>,
+    /// Learn scale-free: k and l in units of the spreads of the reward and of each column
+    /// ([`crate::scales`]); `parameters` then gives only the forgetting rule.
+    pub scale_free: Option<ScaleFreeOptions>,
+    /// The memory the forgetting rule's γ was set from (γ = e^{−1/memory}), for the summary.
+    pub memory: Option<f64>,
 }
 
 impl Options {
@@ -82,6 +89,8 @@ impl Options {
             skip_invalid: false,
             from_start: false,
             many: None,
+            scale_free: None,
+            memory: None,
         }
     }
 }
@@ -217,6 +226,13 @@ pub struct State {
     /// many-rewards learner's clock.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub first_time: Option<f64>,
+    /// The spreads of a scale-free learner.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scales: Option<Spreads>,
+    /// What the run saw ([`Seen`]); absent in a state saved before anticipate kept it, and
+    /// then started at the rows it had learned.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seen: Option<Seen>,
 }
 
 fn state_error(path: &Path, problem: StateProblem, message: String) -> Error {
@@ -228,9 +244,22 @@ fn state_error(path: &Path, problem: StateProblem, message: String) -> Error {
 }
 
 impl State {
-    fn new(parameters: Params, columns: Columns, many: Option<usize>) -> Result<State, Error> {
+    fn new(
+        parameters: Params,
+        columns: Columns,
+        many: Option<usize>,
+        scales: Option<Spreads>,
+    ) -> Result<State, Error> {
         let dim = columns.sensation.len();
-        let learner = parameters.build(vec![0.0; dim])?;
+        let learner: Anticipator<f64, Vec<f64>> = match &scales {
+            None => parameters.build(vec![0.0; dim])?,
+            Some(s) => ScaleFree::new()
+                .k_range(s.k_range)
+                .l_range(s.l_range)
+                .forgetting(parameters.forgetting)
+                .build(s.reward, &s.columns, vec![0.0; dim])?,
+        };
+        let parameters = learner.params();
         let many = many
             .map(|capacity| {
                 let p = ManyParams::new().k(parameters.k);
@@ -251,6 +280,8 @@ impl State {
             learner,
             many,
             first_time: None,
+            scales,
+            seen: Some(Seen::new(dim, 0)),
         })
     }
 
@@ -261,6 +292,7 @@ impl State {
         parameters: &Params,
         columns: &Columns,
         many: Option<usize>,
+        scale_free: Option<&ScaleFreeOptions>,
     ) -> Result<State, Error> {
         use StateProblem::*;
         let text = std::fs::read_to_string(path)
@@ -305,16 +337,50 @@ impl State {
                 ))
             }
         }
-        let state: State = serde_json::from_value(value)
+        let mut state: State = serde_json::from_value(value)
             .map_err(|e| state_error(path, Unreadable, format!("malformed state file: {e}")))?;
-        if state.parameters != *parameters {
+        match (scale_free, &state.scales) {
+            (None, None) => {}
+            (Some(_), None) => {
+                return Err(state_error(
+                    path,
+                    Parameters,
+                    format!(
+                        "saved with absolute parameters ({}), given scale-free ones; refusing to resume",
+                        describe(&state.parameters)
+                    ),
+                ))
+            }
+            (None, Some(s)) => {
+                return Err(state_error(
+                    path,
+                    Parameters,
+                    format!(
+                        "saved scale-free (k·range = {}, l·range = {}), given absolute parameters; refusing to resume",
+                        short(s.k_range),
+                        short(s.l_range)
+                    ),
+                ))
+            }
+            (Some(o), Some(s)) => {
+                s.agree(o, columns).map_err(|m| {
+                    state_error(path, Parameters, format!("{m}; refusing to resume"))
+                })?;
+            }
+        }
+        // Scale-free, the state's k and l are those its spreads gave: only the rule is asked.
+        let asked = match scale_free {
+            None => *parameters,
+            Some(_) => state.parameters.forgetting(parameters.forgetting),
+        };
+        if state.parameters != asked {
             return Err(state_error(
                 path,
                 Parameters,
                 format!(
                     "saved with different parameters; refusing to resume.\n  saved: {}\n  given: {}",
                     describe(&state.parameters),
-                    describe(parameters)
+                    describe(&asked)
                 ),
             ));
         }
@@ -348,6 +414,10 @@ impl State {
         state
             .check_fields()
             .map_err(|m| state_error(path, Field, format!("{m}; refusing to resume")))?;
+        if state.seen.is_none() {
+            let learned = state.learner.samples();
+            state.seen = Some(Seen::new(columns.sensation.len(), learned));
+        }
         Ok(state)
     }
 
@@ -382,6 +452,30 @@ impl State {
                     short(t0)
                 ));
             }
+        }
+        if let Some(seen) = &self.seen {
+            seen.check(dim)?;
+            if seen.since.checked_add(seen.rows) != Some(self.learner.samples()) {
+                return Err(format!(
+                    "field \"seen\" covers {} rows after {}, but \"learner\" holds {} samples",
+                    seen.rows,
+                    seen.since,
+                    self.learner.samples()
+                ));
+            }
+        }
+        if let Some(s) = &self.scales {
+            let fine = s.columns.len() == dim
+                && (0..dim).all(|j| {
+                    let l = s.l_range / s.columns[j];
+                    self.learner.l_of(j) == Some(l)
+                })
+                && self.learner.params().k == s.k_range / s.reward;
+            if !fine {
+                return Err("field \"scales\" is inconsistent with \"learner\"".into());
+            }
+        } else if self.learner.is_per_column() {
+            return Err("field \"learner\" has one l per column but no \"scales\"".into());
         }
         if let Some(m) = &self.many {
             if m.dim() != dim || m.samples() != self.learner.samples() {
@@ -795,6 +889,13 @@ impl Core {
                 m.update_dt(&row.sensation, row.reward, dt).map_err(core)?;
             }
             s.first_time = Some(p.time);
+            if let Some(seen) = s.seen.as_mut() {
+                // What the run saw after each of the two samples, as if learned one by one.
+                let mut first = s.learner.clone();
+                let _ = first.update_dt(&p.sensation, p.reward, dt);
+                seen.push(&p.sensation, p.reward, dt, Some(p.time), &first);
+                seen.push(&row.sensation, row.reward, dt, row.time, &probe);
+            }
             s.learner = probe;
             s.pending = None;
         } else {
@@ -803,6 +904,9 @@ impl Core {
                 .map_err(core)?;
             if let Some(m) = s.many.as_mut() {
                 m.update_dt(&row.sensation, row.reward, dt).map_err(core)?;
+            }
+            if let Some(seen) = s.seen.as_mut() {
+                seen.push(&row.sensation, row.reward, dt, row.time, &s.learner);
             }
         }
         s.last_time = row.time.or(s.last_time);
@@ -976,10 +1080,62 @@ pub fn summary(state: &State, rows_read: u64, rows_skipped: u64) -> serde_json::
         "skipped_total": state.skipped_total,
         "learned": learned_json(state.learned().as_ref(), &state.columns.sensation),
     });
-    if let (Some(m), serde_json::Value::Object(o)) = (&state.many, &mut out) {
-        o.insert("anticipated".into(), anticipated_json(m, state));
+    if let serde_json::Value::Object(o) = &mut out {
+        if let Some(s) = &state.scales {
+            o.insert("scales".into(), s.json(&state.columns));
+        }
+        o.insert("effective_samples".into(), effective_samples_json(state));
+        if let Some(seen) = &state.seen {
+            o.insert(
+                "seen".into(),
+                seen.json(&state.columns.sensation, &state.learner),
+            );
+        }
+        o.insert(
+            "warnings".into(),
+            serde_json::to_value(warnings(state)).unwrap_or_default(),
+        );
+        if let Some(m) = &state.many {
+            o.insert("anticipated".into(), anticipated_json(m, state));
+        }
     }
     out
+}
+
+/// The warnings on what a state saw and learned ([`Seen::warnings`]).
+pub fn warnings(state: &State) -> Vec<Warning> {
+    state.seen.as_ref().map_or_else(Vec::new, |seen| {
+        seen.warnings(
+            &state.columns.sensation,
+            &state.columns.reward,
+            &state.learner,
+            state.columns.time.as_deref(),
+        )
+    })
+}
+
+/// Kish's effective sample size behind each learned sensation: one number for the desired
+/// and avoided sensations (they weigh whole rows), one per column for each extreme; `null`
+/// before any row, or for a state saved before anticipate recorded it.
+fn effective_samples_json(state: &State) -> serde_json::Value {
+    let a = &state.learner;
+    let names = &state.columns.sensation;
+    let mut out = serde_json::Map::new();
+    for o in anticipate::Output::ALL {
+        let value = match o {
+            anticipate::Output::Desired | anticipate::Output::Avoided => {
+                serde_json::json!(a.effective_samples(o, 0))
+            }
+            _ => names
+                .iter()
+                .enumerate()
+                .map(|(j, n)| (n.clone(), serde_json::json!(a.effective_samples(o, j))))
+                .collect::<serde_json::Map<_, _>>()
+                .into(),
+        };
+        out.insert(o.name().into(), value);
+    }
+    out.into()
 }
 
 /// The `anticipated` object of the summary: `rewards` (highest first) and `punishments`
@@ -1334,17 +1490,41 @@ pub fn run_on(
     if options.checkpoint_every == Some(0) {
         return Err(Error::CheckpointEveryZero);
     }
-    let parameters = options.parameters.validate()?;
+    let parameters = match &options.scale_free {
+        // Scale-free, k and l come from the spreads: only the rule is checked here.
+        Some(sf) => {
+            sf.check(&options.columns).map_err(Error::Spreads)?;
+            Params::new()
+                .forgetting(options.parameters.forgetting)
+                .validate()?
+        }
+        None => options.parameters.validate()?,
+    };
     check_files(options)?;
     let loaded = match &options.state {
-        Some(p) if p.exists() => Some(State::load(p, &parameters, &options.columns, options.many)?),
+        Some(p) if p.exists() => Some(State::load(
+            p,
+            &parameters,
+            &options.columns,
+            options.many,
+            options.scale_free.as_ref(),
+        )?),
         _ => None,
     };
     let resuming = loaded.as_ref().is_some_and(|s| s.rows_total > 0);
     let existed = loaded.is_some();
     let mut state = match loaded {
         Some(s) => s,
-        None => State::new(parameters, options.columns.clone(), options.many)?,
+        None => {
+            let spreads = match &options.scale_free {
+                Some(sf) => Some(
+                    sf.spreads(&options.columns, options.input.as_deref(), options.format)
+                        .map_err(Error::Spreads)?,
+                ),
+                None => None,
+            };
+            State::new(parameters, options.columns.clone(), options.many, spreads)?
+        }
     };
     let mut buffered = BufReader::with_capacity(1 << 16, reader);
     let format = match options.format.or_else(|| Format::from_name(name)) {

@@ -1,6 +1,8 @@
 //! `anticipate learn`: its flags, their conversion to the session's options, and the run.
 
 use super::*;
+use anticipate_stream::input::{quote, short};
+use anticipate_stream::scales::ScaleFreeOptions;
 
 /// `anticipate learn`: the paper's whole system (desired and avoided sensations, their
 /// extremes) over the chosen columns. Defaults are the paper's k, γ, l and the `discount` rule.
@@ -28,18 +30,41 @@ pub struct LearnArgs {
     #[arg(long, value_name = "NAME")]
     pub time: Option<String>,
     /// k of the desired sensation; the avoided one uses −k. Any number, `inf` or `-inf`
-    /// is read as a value (and checked).
-    #[arg(long, default_value_t = 400.0, allow_hyphen_values = true)]
-    pub k: f64,
-    /// γ of the forgetting rule, in (0, 1].
-    #[arg(long, default_value_t = 0.9, allow_hyphen_values = true)]
-    pub gamma: f64,
+    /// is read as a value (and checked) [default: 400].
+    #[arg(long, allow_hyphen_values = true)]
+    pub k: Option<f64>,
+    /// γ of the forgetting rule, in (0, 1], per row or per unit of --time [default: 0.9].
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "memory")]
+    pub gamma: Option<f64>,
+    /// The discount rule's memory instead of γ: N rows, or N units of --time. A row's weight
+    /// falls by e after N of them: γ = e^(−1/N) (γ = 0.9 is N = 9.49).
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    pub memory: Option<f64>,
     /// Forgetting rule.
     #[arg(long, value_enum, default_value_t = RuleArg::Discount)]
     pub forgetting: RuleArg,
-    /// l of the maxima; the minima use −l.
-    #[arg(long, default_value_t = 0.1, allow_hyphen_values = true)]
-    pub l: f64,
+    /// l of the maxima; the minima use −l [default: 0.1].
+    #[arg(long, allow_hyphen_values = true)]
+    pub l: Option<f64>,
+    /// Scale-free parameters: k = K_RANGE / (range of the reward), and each column's
+    /// l = L_RANGE / (range of that column), so that one command means the same on data of
+    /// any units. Ranges not given by --scale are measured over the whole input first (a
+    /// file; standard input needs --scale for every column and the reward).
+    /// See docs/parameters.md.
+    #[arg(long, conflicts_with_all = ["k", "l"])]
+    pub scale_free: bool,
+    /// k·(range of the reward), with --scale-free [default: 400, the paper's k on its
+    /// rewards of height 1].
+    #[arg(long, value_name = "K_RANGE", allow_hyphen_values = true)]
+    pub k_range: Option<f64>,
+    /// l·(range of each column), with --scale-free [default: 50, the paper's l = 0.1 on its
+    /// sensor of 0–500].
+    #[arg(long, value_name = "L_RANGE", allow_hyphen_values = true)]
+    pub l_range: Option<f64>,
+    /// The ranges of columns (or of the reward column), with --scale-free, instead of
+    /// measuring them: NAME=RANGE, comma-separated, e.g. `--scale x=500,v=2,reward=1`.
+    #[arg(long, value_delimiter = ',', value_name = "NAME=RANGE")]
+    pub scale: Vec<String>,
     /// Write a CSV trace: one row per input row, the learned sensations after it. A resumed
     /// run appends to the trace its state was writing.
     #[arg(long, value_name = "PATH")]
@@ -113,6 +138,8 @@ impl TryFrom<LearnArgs> for session::Options {
     type Error = anyhow::Error;
 
     fn try_from(args: LearnArgs) -> Result<session::Options> {
+        let scale_free = scale_free_options(&args)?;
+        let forgetting = forgetting(&args)?;
         // Names are trimmed as header names are: `--sensation "x, y"` is x and y.
         let trim = |s: String| s.trim().to_string();
         let columns = Columns {
@@ -146,7 +173,10 @@ impl TryFrom<LearnArgs> for session::Options {
             input: args.input,
             format: args.format.map(Format::from),
             columns,
-            parameters: params(args.k, args.l, args.forgetting.with_gamma(args.gamma))?,
+            parameters: match scale_free {
+                Some(_) => params(400.0, 0.1, forgetting)?,
+                None => params(args.k.unwrap_or(400.0), args.l.unwrap_or(0.1), forgetting)?,
+            },
             trace: args.trace,
             state: args.state,
             checkpoint_every: args.checkpoint_every,
@@ -154,8 +184,76 @@ impl TryFrom<LearnArgs> for session::Options {
             skip_invalid: args.skip_invalid,
             from_start: args.from_start,
             many,
+            scale_free,
+            memory: args.memory,
         })
     }
+}
+
+/// The forgetting rule of `--forgetting` with `--gamma`, or with the γ of `--memory`.
+fn forgetting(args: &LearnArgs) -> Result<Forgetting> {
+    match args.memory {
+        None => Ok(args.forgetting.with_gamma(args.gamma.unwrap_or(0.9))),
+        Some(_) if args.forgetting == RuleArg::Power => anyhow::bail!(
+            "--memory sets the discount rule's γ; under --forgetting power γ is the exponent of the learning rate, not a memory: give --gamma"
+        ),
+        Some(n) => Forgetting::discount_time_constant(n).map_err(|_| {
+            anyhow::anyhow!(
+                "invalid --memory = {}: expected a number of rows (or units of --time) > 0",
+                short(n)
+            )
+        }),
+    }
+}
+
+/// `--scale-free` and the flags that go with it, checked.
+fn scale_free_options(args: &LearnArgs) -> Result<Option<ScaleFreeOptions>> {
+    let wanted = args.scale_free
+        || args.k_range.is_some()
+        || args.l_range.is_some()
+        || !args.scale.is_empty();
+    if !wanted {
+        return Ok(None);
+    }
+    if !args.scale_free {
+        let flag = if args.k_range.is_some() {
+            "--k-range"
+        } else if args.l_range.is_some() {
+            "--l-range"
+        } else {
+            "--scale"
+        };
+        anyhow::bail!("{flag} needs --scale-free (it gives k or l in units of the data's ranges)");
+    }
+    let mut spec = anticipate::ScaleFree::new();
+    if let Some(k) = args.k_range {
+        spec = spec.k_range(k);
+    }
+    if let Some(l) = args.l_range {
+        spec = spec.l_range(l);
+    }
+    // Checked here so that a bad one is named by its flag before anything is read.
+    spec.k(1.0)
+        .and_then(|_| spec.l(1.0))
+        .map_err(|e| anyhow::anyhow!("{}", flag_error(e)))?;
+    let mut given = Vec::new();
+    for entry in &args.scale {
+        let Some((name, value)) = entry.split_once('=') else {
+            anyhow::bail!(
+                "invalid --scale entry {}: expected NAME=RANGE, e.g. x=500",
+                quote(entry)
+            );
+        };
+        let value: f64 = value.trim().parse().map_err(|_| {
+            anyhow::anyhow!(
+                "invalid --scale entry {}: {} is not a number",
+                quote(entry),
+                quote(value.trim())
+            )
+        })?;
+        given.push((name.trim().to_string(), value));
+    }
+    Ok(Some(ScaleFreeOptions { spec, given }))
 }
 
 /// `anticipate learn`: the session, its notes on standard error, and the summary.
@@ -180,6 +278,13 @@ pub(super) fn learn(args: LearnArgs) -> Result<()> {
         b.finish_and_clear();
     }
     let summary = summary.map_err(fail)?;
+    if let Some(warnings) = summary["warnings"].as_array() {
+        for w in warnings {
+            if let Some(m) = w["message"].as_str() {
+                note(&format!("warning: {m}"));
+            }
+        }
+    }
     let count = |key: &str| summary[key].as_u64().unwrap_or(0);
     if count("rows_skipped") > 0 {
         let n = count("rows_skipped");

@@ -1,0 +1,299 @@
+//! Scale-free learning (issue 11): k and l in units of the spreads of the reward and of each
+//! sensation column ([`anticipate::ScaleFree`]), the spreads given or measured.
+//!
+//! A spread is a range, max − min: what the weights `e^{k·r}` and `e^{l·S̄}` compare is a
+//! difference of rewards or of sensations, and the paper's own parameters are set to its
+//! ranges (k = 400 for rewards of height 1, l = 0.1 for a sensor of 0–500). A spread not
+//! given is measured over the whole input before the first row is learned: the file is read
+//! twice (once for the ranges, at the speed of parsing), so every row is learned with the
+//! same k and l and a rerun resumes bit-identically (the spreads are kept in the state and
+//! never measured again). Standard input cannot be read twice: there every spread must be
+//! given.
+
+use crate::input::{Columns, CsvRows, Format, JsonlRows, Row, Rows};
+use anticipate::ScaleFree;
+use serde::{Deserialize, Serialize};
+use std::io::BufReader;
+use std::path::Path;
+
+/// What scale-free learning was asked for.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScaleFreeOptions {
+    /// k·Δr, l·ΔS and the forgetting rule.
+    pub spec: ScaleFree,
+    /// Spreads given by name (sensation columns, or the reward column), in the order given.
+    pub given: Vec<(String, f64)>,
+}
+
+/// The spreads a scale-free learner was built with, kept in the state file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Spreads {
+    /// k·Δr.
+    pub k_range: f64,
+    /// l·ΔS.
+    pub l_range: f64,
+    /// The reward's spread.
+    pub reward: f64,
+    /// Each sensation column's spread, in the order of the columns.
+    pub columns: Vec<f64>,
+    /// The names whose spreads were given (the others were measured).
+    pub given: Vec<String>,
+    /// The names whose measured range was 0 (a constant column): their spread is taken as 1,
+    /// which changes nothing for a column that never varies.
+    pub constant: Vec<String>,
+    /// The input they were measured on, when some were.
+    pub measured_on: Option<String>,
+}
+
+/// Why the spreads cannot be known.
+#[derive(Debug)]
+pub enum SpreadError {
+    /// A name given a spread is neither a sensation column nor the reward.
+    UnknownName(String),
+    /// A name given twice.
+    Twice(String),
+    /// A spread that is not a number > 0 and finite.
+    Bad(String, f64),
+    /// Spreads to measure, but the input is standard input.
+    Stdin(Vec<String>),
+    /// The input could not be read to measure them.
+    Read(String),
+}
+
+impl std::fmt::Display for SpreadError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SpreadError::UnknownName(n) => write!(
+                f,
+                "a spread is given for {}, which is neither a sensation column nor the reward column",
+                crate::input::quote(n)
+            ),
+            SpreadError::Twice(n) => {
+                write!(f, "the spread of {} is given twice", crate::input::quote(n))
+            }
+            SpreadError::Bad(n, v) => write!(
+                f,
+                "the spread of {} is {}: expected a number > 0 and finite (the range the column or reward varies over)",
+                crate::input::quote(n),
+                crate::input::short(*v)
+            ),
+            SpreadError::Stdin(missing) => write!(
+                f,
+                "scale-free learning on standard input needs the spread of every column and of the reward, since a pipe cannot be read twice to measure them; missing: {}",
+                missing.join(", ")
+            ),
+            SpreadError::Read(m) => write!(f, "measuring the spreads: {m}"),
+        }
+    }
+}
+
+impl ScaleFreeOptions {
+    /// Checks the given spreads against the columns.
+    pub fn check(&self, columns: &Columns) -> Result<(), SpreadError> {
+        let mut seen: Vec<&str> = Vec::new();
+        for (name, v) in &self.given {
+            if !(columns.sensation.contains(name) || *name == columns.reward) {
+                return Err(SpreadError::UnknownName(name.clone()));
+            }
+            if seen.contains(&name.as_str()) {
+                return Err(SpreadError::Twice(name.clone()));
+            }
+            seen.push(name);
+            if !(*v > 0.0 && v.is_finite()) {
+                return Err(SpreadError::Bad(name.clone(), *v));
+            }
+        }
+        Ok(())
+    }
+
+    fn given(&self, name: &str) -> Option<f64> {
+        self.given.iter().find(|(n, _)| n == name).map(|&(_, v)| v)
+    }
+
+    /// The names whose spreads are not given, reward last.
+    pub fn missing(&self, columns: &Columns) -> Vec<String> {
+        columns
+            .sensation
+            .iter()
+            .chain(std::iter::once(&columns.reward))
+            .filter(|n| self.given(n).is_none())
+            .cloned()
+            .collect()
+    }
+
+    /// The spreads: given ones as given, the others measured on the file `input` (read in
+    /// `format`), which must then be a file.
+    pub fn spreads(
+        &self,
+        columns: &Columns,
+        input: Option<&Path>,
+        format: Option<Format>,
+    ) -> Result<Spreads, SpreadError> {
+        self.check(columns)?;
+        let missing = self.missing(columns);
+        let measured = if missing.is_empty() {
+            None
+        } else {
+            match input.filter(|p| p.as_os_str() != "-") {
+                None => return Err(SpreadError::Stdin(missing)),
+                Some(path) => Some((path.display().to_string(), measure(path, format, columns)?)),
+            }
+        };
+        let mut constant = Vec::new();
+        let mut spread = |name: &String, j: Option<usize>| {
+            if let Some(v) = self.given(name) {
+                return v;
+            }
+            let ranges = &measured.as_ref().expect("measured when missing").1;
+            let range = match j {
+                Some(j) => ranges.columns[j],
+                None => ranges.reward,
+            };
+            if range > 0.0 && range.is_finite() {
+                range
+            } else {
+                constant.push(name.clone());
+                1.0
+            }
+        };
+        let cols: Vec<f64> = columns
+            .sensation
+            .iter()
+            .enumerate()
+            .map(|(j, n)| spread(n, Some(j)))
+            .collect();
+        let reward = spread(&columns.reward, None);
+        Ok(Spreads {
+            k_range: self.spec.k_range,
+            l_range: self.spec.l_range,
+            reward,
+            columns: cols,
+            given: self.given.iter().map(|(n, _)| n.clone()).collect(),
+            constant,
+            measured_on: measured.map(|(name, _)| name),
+        })
+    }
+}
+
+/// The ranges of an input's columns and reward.
+struct Ranges {
+    columns: Vec<f64>,
+    reward: f64,
+}
+
+/// Reads the whole file once and returns the range of each column and of the reward over
+/// its rows with finite values (bad rows are left to the learning pass to report).
+fn measure(path: &Path, format: Option<Format>, columns: &Columns) -> Result<Ranges, SpreadError> {
+    let name = path.display().to_string();
+    let file = std::fs::File::open(path).map_err(|e| SpreadError::Read(format!("{name}: {e}")))?;
+    let mut reader = BufReader::with_capacity(1 << 16, file);
+    let format = match format.or_else(|| Format::from_name(&name)) {
+        Some(f) => f,
+        None => {
+            use std::io::BufRead;
+            Format::sniff(reader.fill_buf().unwrap_or(&[]))
+        }
+    };
+    let mut rows: Box<dyn Rows> = match format {
+        Format::Csv => Box::new(
+            CsvRows::new(reader, columns).map_err(|e| SpreadError::Read(format!("{name}: {e}")))?,
+        ),
+        Format::Jsonl => Box::new(JsonlRows::new(reader, columns)),
+    };
+    let dim = columns.sensation.len();
+    let (mut lo, mut hi) = (vec![f64::INFINITY; dim], vec![f64::NEG_INFINITY; dim]);
+    let (mut rlo, mut rhi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut row = Row::default();
+    loop {
+        match rows.next_row(&mut row) {
+            Ok(false) => break,
+            Ok(true) => {
+                if !(row.reward.is_finite() && row.sensation.iter().all(|v| v.is_finite())) {
+                    continue;
+                }
+                for (j, &v) in row.sensation.iter().enumerate() {
+                    lo[j] = lo[j].min(v);
+                    hi[j] = hi[j].max(v);
+                }
+                rlo = rlo.min(row.reward);
+                rhi = rhi.max(row.reward);
+            }
+            // A row error: the learning pass reports it (or skips it, if asked).
+            Err(e) if e.row_error => continue,
+            Err(e) => return Err(SpreadError::Read(format!("{name}: {e}"))),
+        }
+    }
+    Ok(Ranges {
+        columns: lo.iter().zip(&hi).map(|(a, b)| b - a).collect(),
+        reward: rhi - rlo,
+    })
+}
+
+impl Spreads {
+    /// Whether a state's spreads were made by the same request (`options`): the same k·Δr,
+    /// l·ΔS and given spreads. Measured ones are the state's and are not measured again.
+    pub fn agree(&self, options: &ScaleFreeOptions, columns: &Columns) -> Result<(), String> {
+        if self.k_range != options.spec.k_range || self.l_range != options.spec.l_range {
+            return Err(format!(
+                "saved with k·range = {}, l·range = {}; given {}, {}",
+                crate::input::short(self.k_range),
+                crate::input::short(self.l_range),
+                crate::input::short(options.spec.k_range),
+                crate::input::short(options.spec.l_range)
+            ));
+        }
+        let spread_of = |name: &str| -> f64 {
+            match columns.sensation.iter().position(|n| n == name) {
+                Some(j) => self.columns[j],
+                None => self.reward,
+            }
+        };
+        for (name, v) in &options.given {
+            if !self.given.contains(name) || spread_of(name) != *v {
+                return Err(format!(
+                    "the spread of {} is given as {}, the state was learned with {} ({})",
+                    crate::input::quote(name),
+                    crate::input::short(*v),
+                    crate::input::short(spread_of(name)),
+                    if self.given.contains(name) {
+                        "given"
+                    } else {
+                        "measured"
+                    }
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The `scales` object of the summary.
+    pub fn json(&self, columns: &Columns) -> serde_json::Value {
+        let source = |name: &String| {
+            if self.given.contains(name) {
+                "given"
+            } else if self.constant.contains(name) {
+                "constant (taken as 1)"
+            } else {
+                "measured"
+            }
+        };
+        let cols: serde_json::Map<String, serde_json::Value> = columns
+            .sensation
+            .iter()
+            .zip(&self.columns)
+            .map(|(n, &v)| {
+                (
+                    n.clone(),
+                    serde_json::json!({"spread": v, "source": source(n), "l": self.l_range / v}),
+                )
+            })
+            .collect();
+        serde_json::json!({
+            "k_range": self.k_range,
+            "l_range": self.l_range,
+            "reward": {"spread": self.reward, "source": source(&columns.reward), "k": self.k_range / self.reward},
+            "columns": cols,
+            "measured_on": self.measured_on,
+        })
+    }
+}

@@ -1,0 +1,578 @@
+//! What a run saw, beside what it learned: the ranges of the columns and of the reward, the
+//! reward's median, eq. (1)'s best and worst sensations, when the first reward came and when
+//! the best rewards were last seen; and the warnings that say when what was learned cannot
+//! mean much (`docs/parameters.md`).
+//!
+//! Everything here is updated row by row, kept in the state file, and resumes bit-identically
+//! as the learner does. Nothing here changes what the learner learns.
+
+use anticipate::{Anticipator, ExtremumMemory, Forgetting, Output, SoftmaxMean};
+use serde::{Deserialize, Serialize};
+
+/// The streaming median of Jain & Chlamtac (1985), "The P² algorithm for dynamic
+/// calculation of quantiles and histograms without storing observations", CACM 28(10):
+/// five markers, their positions and desired positions, adjusted by piecewise-parabolic
+/// interpolation. Deterministic, constant memory, exact for the first five values.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Median {
+    /// Marker heights q_1..q_5 (the first values seen, sorted, until there are five).
+    heights: Vec<f64>,
+    /// Marker positions n_1..n_5 (1-based).
+    positions: [f64; 5],
+    /// Values seen.
+    count: u64,
+}
+
+impl Default for Median {
+    fn default() -> Self {
+        Median {
+            heights: Vec::with_capacity(5),
+            positions: [1.0, 2.0, 3.0, 4.0, 5.0],
+            count: 0,
+        }
+    }
+}
+
+impl Median {
+    /// Takes one value (finite).
+    pub fn push(&mut self, x: f64) {
+        self.count += 1;
+        if self.heights.len() < 5 {
+            let at = self.heights.partition_point(|&h| h <= x);
+            self.heights.insert(at, x);
+            return;
+        }
+        let q = &mut self.heights;
+        let n = &mut self.positions;
+        // The cell k with q_k ≤ x < q_{k+1}, extending the end markers (step B1).
+        let k = if x < q[0] {
+            q[0] = x;
+            0
+        } else if x >= q[4] {
+            q[4] = x;
+            3
+        } else {
+            (0..4).find(|&i| x < q[i + 1]).unwrap_or(3)
+        };
+        for p in n.iter_mut().skip(k + 1) {
+            *p += 1.0;
+        }
+        // Desired positions for p = 0.5 after `count` values (step B2).
+        let c = self.count as f64;
+        let desired = [
+            1.0,
+            (c - 1.0) / 4.0 + 1.0,
+            (c - 1.0) / 2.0 + 1.0,
+            3.0 * (c - 1.0) / 4.0 + 1.0,
+            c,
+        ];
+        // Adjust the three middle markers (step B3).
+        for i in 1..4 {
+            let d = desired[i] - n[i];
+            if (d >= 1.0 && n[i + 1] - n[i] > 1.0) || (d <= -1.0 && n[i - 1] - n[i] < -1.0) {
+                let s = d.signum();
+                let parabolic = q[i]
+                    + s / (n[i + 1] - n[i - 1])
+                        * ((n[i] - n[i - 1] + s) * (q[i + 1] - q[i]) / (n[i + 1] - n[i])
+                            + (n[i + 1] - n[i] - s) * (q[i] - q[i - 1]) / (n[i] - n[i - 1]));
+                q[i] = if q[i - 1] < parabolic && parabolic < q[i + 1] {
+                    parabolic
+                } else {
+                    let j = if s > 0.0 { i + 1 } else { i - 1 };
+                    q[i] + s * (q[j] - q[i]) / (n[j] - n[i])
+                };
+                n[i] += s;
+            }
+        }
+    }
+
+    /// The estimate: exact (the middle value, or the mean of the two middle ones) for up to
+    /// five values, the middle marker after. `None` before any value.
+    pub fn value(&self) -> Option<f64> {
+        let q = &self.heights;
+        match q.len() {
+            0 => None,
+            5 if self.count > 5 => Some(q[2]),
+            len if len % 2 == 1 => Some(q[len / 2]),
+            len => Some(0.5 * (q[len / 2 - 1] + q[len / 2])),
+        }
+    }
+
+    fn check(&self) -> Result<(), String> {
+        let sorted = self.heights.windows(2).all(|w| w[0] <= w[1]);
+        let fine = self.heights.len() <= 5
+            && self.heights.iter().all(|h| h.is_finite())
+            && sorted
+            && (self.count > 5 || self.heights.len() as u64 == self.count)
+            && (self.count <= 5 || self.heights.len() == 5);
+        if fine {
+            Ok(())
+        } else {
+            Err("field \"seen.median\" is inconsistent".into())
+        }
+    }
+}
+
+/// A moment of the run: the 1-based index of a row among those learned, and its time stamp
+/// (with a time column).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Moment {
+    /// The row's 1-based index among the rows learned.
+    pub row: u64,
+    /// Its time stamp, with a time column.
+    pub t: Option<f64>,
+}
+
+/// What the run saw; see the module docs.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Seen {
+    /// Rows learned before it started (a state saved before anticipate kept it): everything
+    /// here is about the rows after them.
+    pub since: u64,
+    /// Rows it has seen.
+    pub rows: u64,
+    /// Time they lasted (rows, without a time column).
+    pub elapsed: f64,
+    /// The smallest value of each sensation column.
+    pub min: Vec<f64>,
+    /// The largest value of each sensation column.
+    pub max: Vec<f64>,
+    /// The smallest reward.
+    pub reward_min: f64,
+    /// The largest reward.
+    pub reward_max: f64,
+    /// The first row's reward.
+    pub reward_first: f64,
+    /// The reward's median.
+    pub median: Median,
+    /// Rows whose reward was above the median as it stood when they came.
+    pub above_median: u64,
+    /// Eq. (1): the sensation of the largest reward (k = +∞, no forgetting; ties averaged).
+    pub best: SoftmaxMean<f64, Vec<f64>>,
+    /// And of the smallest (k = −∞).
+    pub worst: SoftmaxMean<f64, Vec<f64>>,
+    /// The first row whose weight `e^{k·r}` differs from the first row's by a factor e or
+    /// more (|k·(r − r_first)| ≥ 1): where the learner first had something to tell apart.
+    pub first_reward: Option<Moment>,
+    /// The four extremes of eq. (7) over the means since the first reward: what they would
+    /// be without the run-in before it.
+    pub since_first_reward: Option<[ExtremumMemory<f64, Vec<f64>>; 4]>,
+    /// The last row whose reward was in the upper half between the median and the largest
+    /// reward (as they stood then): the last time the best rewards were seen again.
+    pub last_confirmed: Option<Moment>,
+    /// Time elapsed when it came.
+    pub last_confirmed_at: f64,
+}
+
+/// One warning of the summary: a code a script can test, and a message that says what was
+/// seen and what to do.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Warning {
+    /// `reward_constant`, `reward_nearly_constant`, `l_range_small`, `l_range_large`,
+    /// `run_in`, `not_confirmed`.
+    pub warning: &'static str,
+    /// The sensation column it is about, if one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub column: Option<String>,
+    /// What was seen, and what to do.
+    pub message: String,
+}
+
+/// Below this, `l·range` leaves the extremes close to the mean of the trajectory: the
+/// weights `e^{l·S̄}` differ by less than e^5 ≈ 150 over the whole range.
+pub const L_RANGE_SMALL: f64 = 5.0;
+/// Above this, `l·range` makes the extremes the single largest and smallest values the mean
+/// reached (as l = ∞): 100 times the paper's 50 (l = 0.1 over 0–500).
+pub const L_RANGE_LARGE: f64 = 5000.0;
+/// Below this, `k·(reward range)` leaves the desired and avoided sensations close to the
+/// plain mean: the best reward outweighs the worst by less than e.
+pub const K_RANGE_SMALL: f64 = 1.0;
+/// An extreme holds the run-in when it differs from the extreme since the first reward by
+/// more than this fraction of the column's range.
+pub const RUN_IN_FRACTION: f64 = 0.05;
+/// The best rewards are unconfirmed when last seen longer ago than this fraction of the run
+/// (and, under `discount`, than a reward stays dominant).
+pub const UNCONFIRMED_FRACTION: f64 = 0.1;
+
+impl Seen {
+    /// Nothing seen yet, for sensations of `dim` columns, after `since` rows learned.
+    pub fn new(dim: usize, since: u64) -> Seen {
+        let mean = |k: f64| {
+            SoftmaxMean::new(k, Forgetting::NONE, vec![0.0; dim])
+                .expect("±∞ and no forgetting are valid")
+        };
+        Seen {
+            since,
+            rows: 0,
+            elapsed: 0.0,
+            min: vec![f64::INFINITY; dim],
+            max: vec![f64::NEG_INFINITY; dim],
+            reward_min: f64::INFINITY,
+            reward_max: f64::NEG_INFINITY,
+            reward_first: 0.0,
+            median: Median::default(),
+            above_median: 0,
+            best: mean(f64::INFINITY),
+            worst: mean(f64::NEG_INFINITY),
+            first_reward: None,
+            since_first_reward: None,
+            last_confirmed: None,
+            last_confirmed_at: 0.0,
+        }
+    }
+
+    /// Takes a row the learner has just learned (`learner` is after it), of duration `dt`,
+    /// at time stamp `t`.
+    pub fn push(
+        &mut self,
+        sensation: &[f64],
+        reward: f64,
+        dt: f64,
+        t: Option<f64>,
+        learner: &Anticipator<f64, Vec<f64>>,
+    ) {
+        self.rows += 1;
+        self.elapsed += dt;
+        let now = Moment { row: self.rows, t };
+        for (j, &s) in sensation.iter().enumerate() {
+            self.min[j] = self.min[j].min(s);
+            self.max[j] = self.max[j].max(s);
+        }
+        if self.rows == 1 {
+            self.reward_first = reward;
+        }
+        self.reward_min = self.reward_min.min(reward);
+        self.reward_max = self.reward_max.max(reward);
+        let median = self.median.value();
+        if median.is_some_and(|m| reward > m) {
+            self.above_median += 1;
+        }
+        self.median.push(reward);
+        // The learner took the row, so these cannot refuse it.
+        let _ = self.best.update_dt(sensation, reward, dt);
+        let _ = self.worst.update_dt(sensation, reward, dt);
+        let k = learner.params().k;
+        if self.first_reward.is_none() && (k * (reward - self.reward_first)).abs() >= 1.0 {
+            self.first_reward = Some(now);
+            let dim = sensation.len();
+            let l: Vec<f64> = (0..dim).map(|j| learner.l_of(j).unwrap_or(1.0)).collect();
+            let minus: Vec<f64> = l.iter().map(|&l| -l).collect();
+            let memory = |l: &[f64]| {
+                ExtremumMemory::per_component(l, vec![0.0; dim]).expect("the learner's l are valid")
+            };
+            self.since_first_reward =
+                Some([memory(&l), memory(&minus), memory(&l), memory(&minus)]);
+        }
+        if let Some([dmax, dmin, amax, amin]) = self.since_first_reward.as_mut() {
+            let _ = dmax.update_dt(learner.desired(), dt);
+            let _ = dmin.update_dt(learner.desired(), dt);
+            let _ = amax.update_dt(learner.avoided(), dt);
+            let _ = amin.update_dt(learner.avoided(), dt);
+        }
+        let m = self.median.value().unwrap_or(reward);
+        let upper_half = m + 0.5 * (self.reward_max - m);
+        if reward > m && reward >= upper_half {
+            self.last_confirmed = Some(now);
+            self.last_confirmed_at = self.elapsed;
+        }
+    }
+
+    /// The `seen` object of the summary, its columns named by `names`.
+    pub fn json(
+        &self,
+        names: &[String],
+        learner: &Anticipator<f64, Vec<f64>>,
+    ) -> serde_json::Value {
+        if self.rows == 0 {
+            return serde_json::Value::Null;
+        }
+        let columns: serde_json::Map<String, serde_json::Value> = names
+            .iter()
+            .enumerate()
+            .map(|(j, name)| {
+                let range = self.max[j] - self.min[j];
+                let l = learner.l_of(j).unwrap_or(f64::NAN);
+                (
+                    name.clone(),
+                    serde_json::json!({
+                        "min": self.min[j],
+                        "max": self.max[j],
+                        "range": range,
+                        "l": l,
+                        "l_range": l * range,
+                    }),
+                )
+            })
+            .collect();
+        let by_name = |v: &[f64]| -> serde_json::Value {
+            names
+                .iter()
+                .cloned()
+                .zip(v.iter().map(|&x| serde_json::json!(x)))
+                .collect::<serde_json::Map<_, _>>()
+                .into()
+        };
+        let range = self.reward_max - self.reward_min;
+        let moment = |m: &Option<Moment>| match m {
+            None => serde_json::Value::Null,
+            Some(Moment { row, t: None }) => serde_json::json!({ "row": row + self.since }),
+            Some(Moment { row, t: Some(t) }) => {
+                serde_json::json!({ "row": row + self.since, "t": t })
+            }
+        };
+        serde_json::json!({
+            "rows": self.rows,
+            "since_row": self.since,
+            "columns": columns,
+            "reward": {
+                "min": self.reward_min,
+                "max": self.reward_max,
+                "range": range,
+                "k_range": learner.params().k * range,
+                "median": self.median.value(),
+                "rows_above_median": self.above_median,
+            },
+            "best": {"reward": self.reward_max, "sensation": by_name(self.best.mean())},
+            "worst": {"reward": self.reward_min, "sensation": by_name(self.worst.mean())},
+            "first_reward": moment(&self.first_reward),
+            "last_confirmed": moment(&self.last_confirmed),
+        })
+    }
+
+    /// The warnings on what was seen and learned (none before any row).
+    pub fn warnings(
+        &self,
+        names: &[String],
+        reward_name: &str,
+        learner: &Anticipator<f64, Vec<f64>>,
+        time_name: Option<&str>,
+    ) -> Vec<Warning> {
+        let mut out = Vec::new();
+        if self.rows == 0 {
+            return out;
+        }
+        let warn = |warning, column: Option<&String>, message: String| Warning {
+            warning,
+            column: column.cloned(),
+            message,
+        };
+        let p = learner.params();
+        let range = self.reward_max - self.reward_min;
+        let n = few_digits;
+        if range == 0.0 {
+            out.push(warn(
+                "reward_constant",
+                None,
+                format!(
+                    "the reward {reward_name} was {} on every one of the {} rows: nothing tells one sensation from another, so the desired and avoided sensations are the plain mean of the sensations. Learn from a reward that differs between states (a shaped reward, or a success or termination flag written as a reward column)",
+                    n(self.reward_max),
+                    self.rows
+                ),
+            ));
+            return out;
+        }
+        if p.k * range < K_RANGE_SMALL {
+            out.push(warn(
+                "reward_nearly_constant",
+                None,
+                format!(
+                    "k·(reward range) = {} · {} = {} < {K_RANGE_SMALL}: the best reward outweighs the worst by less than a factor e, so the desired and avoided sensations are nearly the plain mean. Give k in units of the reward's range (--scale-free), or raise --k to {} or more",
+                    n(p.k),
+                    n(range),
+                    n(p.k * range),
+                    n(400.0 / range)
+                ),
+            ));
+        }
+        for (j, name) in names.iter().enumerate() {
+            let l = learner.l_of(j).unwrap_or(f64::NAN);
+            let span = self.max[j] - self.min[j];
+            let lr = l * span;
+            if span > 0.0 && lr < L_RANGE_SMALL {
+                out.push(warn(
+                    "l_range_small",
+                    Some(name),
+                    format!(
+                        "column {name}: l·range = {} · {} = {} < {L_RANGE_SMALL}: its extremes are close to the mean of the sensation's trajectory, not its extremes. Give l in units of each column's range (--scale-free), or set --l to about {} for this column",
+                        n(l),
+                        n(span),
+                        n(lr),
+                        n(50.0 / span)
+                    ),
+                ));
+            } else if lr > L_RANGE_LARGE {
+                out.push(warn(
+                    "l_range_large",
+                    Some(name),
+                    format!(
+                        "column {name}: l·range = {} · {} = {} > {L_RANGE_LARGE}: its extremes are the single largest and smallest values the mean reached (as l = ∞), so one noisy excursion sets them. Give l in units of each column's range (--scale-free), or set --l to about {} for this column",
+                        n(l),
+                        n(span),
+                        n(lr),
+                        n(50.0 / span)
+                    ),
+                ));
+            }
+        }
+        if let (Some(first), Some(since)) = (&self.first_reward, &self.since_first_reward) {
+            let parts = [
+                (Output::DesiredMax, &since[0]),
+                (Output::DesiredMin, &since[1]),
+                (Output::AvoidedMax, &since[2]),
+                (Output::AvoidedMin, &since[3]),
+            ];
+            for (j, name) in names.iter().enumerate() {
+                let span = self.max[j] - self.min[j];
+                let held: Vec<String> = parts
+                    .iter()
+                    .filter(|(o, e)| {
+                        e.samples() > 0
+                            && (learner.get(*o)[j] - e.value()[j]).abs() > RUN_IN_FRACTION * span
+                    })
+                    .map(|(o, e)| {
+                        format!(
+                            "{} = {} (since then {})",
+                            o.name(),
+                            n(learner.get(*o)[j]),
+                            n(e.value()[j])
+                        )
+                    })
+                    .collect();
+                if !held.is_empty() {
+                    let at = match (first.t, time_name) {
+                        (Some(t), Some(tn)) => {
+                            format!("row {}, {tn} = {}", first.row + self.since, n(t))
+                        }
+                        _ => format!("row {}", first.row + self.since),
+                    };
+                    out.push(warn(
+                        "run_in",
+                        Some(name),
+                        format!(
+                            "column {name}: {} still hold the run-in before the first reward ({at}): eq. (7) forgets nothing, and before any reward the desired and avoided sensations follow the sensation itself. Learn from the first reward on (drop the rows before it), or read the sensations of --many, whose entries start at rewards",
+                            held.join(", ")
+                        ),
+                    ));
+                }
+            }
+        }
+        if let Some(last) = &self.last_confirmed {
+            let stretch = self.elapsed - self.last_confirmed_at;
+            let median = self.median.value().unwrap_or(self.reward_min);
+            let dominance = match p.forgetting {
+                Forgetting::Discount { gamma } if gamma < 1.0 => {
+                    p.k * (self.reward_max - median) / (1.0 / gamma).ln()
+                }
+                _ => 0.0,
+            };
+            let unit = if time_name.is_some() {
+                "time units"
+            } else {
+                "rows"
+            };
+            if stretch > UNCONFIRMED_FRACTION * self.elapsed && stretch > dominance {
+                let at = match (last.t, time_name) {
+                    (Some(t), Some(tn)) => {
+                        format!("row {}, {tn} = {}", last.row + self.since, n(t))
+                    }
+                    _ => format!("row {}", last.row + self.since),
+                };
+                let why = if dominance > 0.0 {
+                    format!(
+                        ", longer than the k·δr/ln(1/γ) = {} {unit} a reward stays dominant",
+                        n(dominance)
+                    )
+                } else {
+                    String::new()
+                };
+                out.push(warn(
+                    "not_confirmed",
+                    None,
+                    format!(
+                        "the best rewards (≥ {}, halfway from the median {} to the largest {}) were last seen at {at}, {} {unit} before the end ({}% of the run){why}: the desired sensation now rests on what came after. If those rewards are gone, that is right; to remember them, use a longer --memory, --forgetting power, or --many (its entries are kept, with when each was last seen)",
+                        n(median + 0.5 * (self.reward_max - median)),
+                        n(median),
+                        n(self.reward_max),
+                        n(stretch),
+                        n((100.0 * stretch / self.elapsed).round())
+                    ),
+                ));
+            }
+        }
+        out
+    }
+
+    /// Every field consistent with a learner of `dim` columns.
+    pub(crate) fn check(&self, dim: usize) -> Result<(), String> {
+        let fine = self.min.len() == dim
+            && self.max.len() == dim
+            && self.best.dim() == dim
+            && self.worst.dim() == dim
+            && self.best.samples() == self.rows
+            && self.worst.samples() == self.rows
+            && self.above_median <= self.rows
+            && self.elapsed.is_finite()
+            && self.elapsed >= 0.0
+            && self
+                .since_first_reward
+                .as_ref()
+                .is_none_or(|e| e.iter().all(|m| m.dim() == dim && m.samples() <= self.rows))
+            && self.first_reward.is_some() == self.since_first_reward.is_some();
+        if !fine {
+            return Err("field \"seen\" is inconsistent (edited or corrupted)".into());
+        }
+        self.median.check()
+    }
+}
+
+/// A number for a message: 4 significant digits, no trailing zeros (the JSON has them all).
+fn few_digits(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return crate::input::short(v);
+    }
+    let digits = (3 - v.abs().log10().floor() as i32).clamp(0, 12) as usize;
+    let text = format!("{v:.digits$}");
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        text
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_in_messages_have_four_digits() {
+        assert_eq!(few_digits(0.49910000000000004), "0.4991");
+        assert_eq!(few_digits(499.1), "499.1");
+        assert_eq!(few_digits(385.7652618381714), "385.8");
+        assert_eq!(few_digits(1234567.0), "1234567");
+        assert_eq!(few_digits(-0.000123456), "-0.0001235");
+        assert_eq!(few_digits(2.0), "2");
+    }
+
+    #[test]
+    fn median_is_exact_for_five_values_and_close_after() {
+        let mut m = Median::default();
+        assert_eq!(m.value(), None);
+        for (x, want) in [(5.0, 5.0), (1.0, 3.0), (3.0, 3.0), (9.0, 4.0), (7.0, 5.0)] {
+            m.push(x);
+            assert_eq!(m.value(), Some(want));
+        }
+        // A deterministic shuffle of 0..10001: the median is 5000.
+        let mut m = Median::default();
+        for i in 0..10_001u64 {
+            m.push(((i * 7919) % 10_001) as f64);
+        }
+        let v = m.value().unwrap();
+        assert!((v - 5000.0).abs() < 50.0, "{v}");
+        // A reward that is 0 on most rows: the median is 0.
+        let mut m = Median::default();
+        for i in 0..5000 {
+            m.push(if i % 97 == 0 { 1.0 } else { 0.0 });
+        }
+        assert_eq!(m.value(), Some(0.0));
+    }
+}

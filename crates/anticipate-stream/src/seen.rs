@@ -205,10 +205,11 @@ impl Seen {
             since,
             rows: 0,
             elapsed: 0.0,
-            min: vec![f64::INFINITY; dim],
-            max: vec![f64::NEG_INFINITY; dim],
-            reward_min: f64::INFINITY,
-            reward_max: f64::NEG_INFINITY,
+            // Set by the first row (every value a state file holds is finite).
+            min: vec![0.0; dim],
+            max: vec![0.0; dim],
+            reward_min: 0.0,
+            reward_max: 0.0,
             reward_first: 0.0,
             median: Median::default(),
             above_median: 0,
@@ -234,12 +235,14 @@ impl Seen {
         self.rows += 1;
         self.elapsed += dt;
         let now = Moment { row: self.rows, t };
+        if self.rows == 1 {
+            self.min.copy_from_slice(sensation);
+            self.max.copy_from_slice(sensation);
+            (self.reward_first, self.reward_min, self.reward_max) = (reward, reward, reward);
+        }
         for (j, &s) in sensation.iter().enumerate() {
             self.min[j] = self.min[j].min(s);
             self.max[j] = self.max[j].max(s);
-        }
-        if self.rows == 1 {
-            self.reward_first = reward;
         }
         self.reward_min = self.reward_min.min(reward);
         self.reward_max = self.reward_max.max(reward);
@@ -504,7 +507,14 @@ impl Seen {
 
     /// Every field consistent with a learner of `dim` columns.
     pub(crate) fn check(&self, dim: usize) -> Result<(), String> {
-        let fine = self.min.len() == dim
+        let finite = self
+            .min
+            .iter()
+            .chain(&self.max)
+            .chain([&self.reward_min, &self.reward_max, &self.last_confirmed_at])
+            .all(|v| v.is_finite());
+        let fine = finite
+            && self.min.len() == dim
             && self.max.len() == dim
             && self.best.dim() == dim
             && self.worst.dim() == dim

@@ -65,11 +65,26 @@ pub struct KoalaArgs {
     #[arg(long, default_value_t = 400.0)]
     pub k: f64,
     /// γ of the forgetting rule, in (0, 1].
-    #[arg(long, default_value_t = 0.9)]
+    #[arg(long, default_value_t = 0.9, conflicts_with = "memory")]
     pub gamma: f64,
+    /// The memory instead of γ, in steps: γ = e^(−1/N) for both rules (γ = 0.9 is
+    /// N = 9.49).
+    #[arg(long, value_name = "N")]
+    pub memory: Option<f64>,
     /// l of the maxima; the minima use −l.
     #[arg(long, default_value_t = 0.1)]
     pub l: f64,
+    /// Scale-free parameters: k = K_RANGE / (range of the reward: the bumps' heights,
+    /// punishments included) and l = L_RANGE / (the sensor's range, --range). At the
+    /// defaults they are the paper's k = 400 and l = 0.1. See docs/parameters.md.
+    #[arg(long, conflicts_with_all = ["k", "l"])]
+    pub scale_free: bool,
+    /// k·(range of the reward), with --scale-free [default: 400].
+    #[arg(long, value_name = "K_RANGE", requires = "scale_free")]
+    pub k_range: Option<f64>,
+    /// l·(range of the sensor), with --scale-free [default: 50].
+    #[arg(long, value_name = "L_RANGE", requires = "scale_free")]
+    pub l_range: Option<f64>,
     /// Forgetting rule(s) to run.
     #[arg(long, value_enum, default_value_t = Which::Both)]
     pub forgetting: Which,
@@ -161,7 +176,32 @@ impl TryFrom<&KoalaArgs> for Experiment {
             reward_noise: args.reward_noise,
         };
         sim.validate().map_err(|e| experiment_error(e.into()))?;
-        let gamma = args.gamma;
+        let gamma = match args.memory {
+            None => args.gamma,
+            Some(n) => Forgetting::discount_time_constant(n)
+                .map_err(|_| {
+                    anyhow::anyhow!("invalid --memory = {n}: expected a number of steps > 0")
+                })?
+                .gamma(),
+        };
+        let (k, l) = if args.scale_free {
+            let mut spec = anticipate::ScaleFree::new();
+            if let Some(k) = args.k_range {
+                spec = spec.k_range(k);
+            }
+            if let Some(l) = args.l_range {
+                spec = spec.l_range(l);
+            }
+            let heights = (0..sim.boxes.len()).map(|i| sim.height(i));
+            let (lo, hi) = heights.fold((0.0f64, 0.0f64), |(lo, hi), h| (lo.min(h), hi.max(h)));
+            let sensor = (sim.range.1 - sim.range.0).abs();
+            let p = spec
+                .params(hi - lo, sensor)
+                .map_err(|e| anyhow::anyhow!("{}", flag_error(e)))?;
+            (p.k, p.l)
+        } else {
+            (args.k, args.l)
+        };
         let rules = match args.forgetting {
             Which::Power => vec![Forgetting::Power { gamma }],
             Which::Discount => vec![Forgetting::Discount { gamma }],
@@ -169,7 +209,7 @@ impl TryFrom<&KoalaArgs> for Experiment {
         };
         let learners = rules
             .into_iter()
-            .map(|rule| params(args.k, args.l, rule))
+            .map(|rule| params(k, l, rule))
             .collect::<Result<Vec<_>>>()?;
         let steps = args
             .steps

@@ -17,6 +17,7 @@ mod errors;
 mod files;
 mod learn;
 mod many;
+mod parameters;
 
 use std::process::{Command, Output};
 

@@ -192,6 +192,28 @@ pub fn stream(task: &Task, seed: u64, samples: usize) -> Result<Stream> {
     })
 }
 
+/// The ranges a scale-free learner is built with: of the rewards, then of each dimension
+/// of the sensations, over the whole stream (a range of 0 taken as 1, as `learn` does).
+fn spreads(s: &Stream) -> (f64, Vec<f64>) {
+    let range = |values: &mut dyn Iterator<Item = f64>| {
+        let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+        if hi > lo {
+            hi - lo
+        } else {
+            1.0
+        }
+    };
+    let dims = s.xs.first().map_or(0, |x| x.len());
+    (
+        range(&mut s.rewards.iter().copied()),
+        (0..dims)
+            .map(|j| range(&mut s.xs.iter().map(|x| x[j])))
+            .collect(),
+    )
+}
+
 /// Runs one setting on one task for `budget` samples ([`Task::budget`] of it: more in the
 /// arena).
 pub fn run_one(task: &Task, setting: &Setting, seed: u64, budget: usize) -> Result<Run> {
@@ -199,7 +221,8 @@ pub fn run_one(task: &Task, setting: &Setting, seed: u64, budget: usize) -> Resu
     let s = stream(task, seed, budget)?;
     let (dims, range) = (task.dims(), s.range);
     let shift = rand_pcg::Pcg64::seed_from_u64(seed ^ SHIFT_STREAM).random::<f64>();
-    let mut learner = match build(setting, dims, range, shift, task.actions())? {
+    let spreads = spreads(&s);
+    let mut learner = match build(setting, dims, range, shift, task.actions(), &spreads)? {
         Ok(l) => l,
         Err(too_big) => {
             return Ok(Run {

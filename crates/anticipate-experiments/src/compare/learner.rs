@@ -45,15 +45,18 @@ pub struct TooBig {
 /// (grid, tilings, centres) by that fraction of its spacing: a discretization is chosen
 /// without knowing where the rewards are, so no setting may profit from one that happens
 /// to sit on them. The Q-learner has `actions` actions.
+/// `spreads` (the range of the rewards, then of each dimension) is what a
+/// [`Setting::ScaleFree`] learner is built with.
 pub(crate) fn build(
     setting: &Setting,
     dims: usize,
     range: (f64, f64),
     shift: f64,
     actions: usize,
+    spreads: &(f64, Vec<f64>),
 ) -> Result<Result<Learner, TooBig>> {
     Ok(
-        build_kind(setting, dims, range, shift, actions)?.map(|kind| Learner {
+        build_kind(setting, dims, range, shift, actions, spreads)?.map(|kind| Learner {
             kind,
             lowest: f64::INFINITY,
         }),
@@ -66,6 +69,7 @@ fn build_kind(
     range: (f64, f64),
     shift: f64,
     actions: usize,
+    spreads: &(f64, Vec<f64>),
 ) -> Result<Result<Kinds, TooBig>> {
     let window = |spacing: f64| {
         (
@@ -85,6 +89,9 @@ fn build_kind(
     let memory_cap = || format!("memory: over the cap of {MAX_ENTRIES} entries");
     Ok(Ok(match *setting {
         Setting::Anticipate(p) => Kinds::Ours(Box::new(p.build(vec![0.0; dims])?)),
+        Setting::ScaleFree(p) => {
+            Kinds::Ours(Box::new(p.build(spreads.0, &spreads.1, vec![0.0; dims])?))
+        }
         Setting::Many(p) => Kinds::Many(Box::new(p.build(vec![0.0; dims])?)),
         Setting::TdReward { bins, alpha } | Setting::TdValue { bins, alpha } => {
             let (lo, hi) = window(span / bins as f64);

@@ -367,12 +367,14 @@ pub(crate) fn color(m: Method) -> plotters::style::RGBColor {
         Method::Tiles => GREY,
         Method::Doya => plotters::style::RGBColor(148, 103, 189),
         Method::Many => plotters::style::RGBColor(0, 0, 0),
+        // tab10's cyan.
+        Method::ScaleFree => plotters::style::RGBColor(23, 190, 207),
     }
 }
 
 /// Ours solid, the baselines dashed.
 fn stroke(m: Method) -> Stroke {
-    if matches!(m, Method::Anticipate | Method::Many) {
+    if matches!(m, Method::Anticipate | Method::Many | Method::ScaleFree) {
         Stroke::Solid
     } else {
         Stroke::Dashed

@@ -2,7 +2,7 @@
 //! grid).
 
 use crate::values::Values;
-use anticipate::{Forgetting, ManyParams, Params};
+use anticipate::{Forgetting, ManyParams, Params, ScaleFree};
 use std::fmt;
 
 /// A method under comparison.
@@ -23,6 +23,10 @@ pub enum Method {
     /// Many rewards and punishments (`anticipate::ManyRewards`, capacity [`CAPACITY`]):
     /// successive desired and avoided detections, the paper's Fig. 12 (issue 10).
     Many,
+    /// The paper's learner with scale-free parameters (issue 11): k and each dimension's l
+    /// in units of the ranges of the reward and of the sensation, measured over the task's
+    /// whole stream as `anticipate learn --scale-free` measures them over its input.
+    ScaleFree,
 }
 
 /// Capacity of the [`Method::Many`] learner: issue 10's default.
@@ -30,8 +34,9 @@ pub const CAPACITY: usize = 16;
 
 impl Method {
     /// Every method, in the order of the tables (and of the figures' colours).
-    pub const ALL: [Method; 7] = [
+    pub const ALL: [Method; 8] = [
         Method::Anticipate,
+        Method::ScaleFree,
         Method::TdReward,
         Method::TdValue,
         Method::QLearning,
@@ -50,6 +55,7 @@ impl Method {
             Method::Tiles => "tile-coding",
             Method::Doya => "doya",
             Method::Many => "many",
+            Method::ScaleFree => "scale-free",
         }
     }
 }
@@ -102,6 +108,8 @@ pub enum Setting {
     },
     /// Many rewards and punishments with these parameters, capacity [`CAPACITY`].
     Many(ManyParams),
+    /// The paper's learner, scale-free ([`Method::ScaleFree`]).
+    ScaleFree(ScaleFree),
 }
 
 impl Setting {
@@ -125,6 +133,7 @@ impl Setting {
             Setting::Tiles { .. } => Method::Tiles,
             Setting::Doya { .. } => Method::Doya,
             Setting::Many(_) => Method::Many,
+            Setting::ScaleFree(_) => Method::ScaleFree,
         }
     }
 }
@@ -146,6 +155,13 @@ impl fmt::Display for Setting {
                 f,
                 "N={CAPACITY} k={} p={} γs={}",
                 p.k, p.prominence, p.smoothing
+            ),
+            Setting::ScaleFree(p) => write!(
+                f,
+                "k·Δr={} l·ΔS={} γ={}",
+                p.k_range,
+                p.l_range,
+                p.forgetting.gamma()
             ),
         }
     }
@@ -176,6 +192,15 @@ pub fn settings(quick: bool) -> Vec<Setting> {
     };
     for p in prominences {
         out.push(Setting::Many(ManyParams::new().prominence(p)));
+    }
+    // Scale-free: k·Δr around the paper's 400, l·ΔS around its 50, γ = 0.9.
+    let free: &[(f64, f64)] = if quick {
+        &[(400.0, 50.0)]
+    } else {
+        &[(40.0, 50.0), (400.0, 50.0), (4000.0, 50.0), (400.0, 10.0), (400.0, 250.0)]
+    };
+    for &(k, l) in free {
+        out.push(Setting::ScaleFree(ScaleFree::new().k_range(k).l_range(l)));
     }
     let bins: &[usize] = if quick { &[25] } else { &[10, 25, 50, 100] };
     let alphas: &[f64] = if quick { &[0.5] } else { &[0.1, 0.5] };

@@ -8,6 +8,11 @@ use rand_pcg::Pcg64;
 
 /// Which way the robot first moves.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize),
+    serde(rename_all = "lowercase")
+)]
 pub enum Heading {
     /// Towards the landmark: S decreases.
     Forwards,
@@ -19,6 +24,7 @@ pub enum Heading {
 /// the range ("about 0–500", Figs. 9–10) and the alternating motion; the rest is open, and
 /// `docs/reproduction.md` measures how much each of them matters.
 #[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct KoalaParams {
     /// Sensations at which a box stands on the robot's right. Default `[75, 425]` (Fig. 9).
     pub boxes: Vec<f64>,
@@ -208,6 +214,18 @@ impl KoalaParams {
         (lo, hi)
     }
 
+    /// The ground truth: each reward box (signed height > 0) as the point of sensation
+    /// space where its bump peaks, with that height (the noiseless reward there, where the
+    /// boxes are far apart). Empty when no box is a reward.
+    pub fn rewarded_states(&self) -> Vec<crate::RewardedState<1>> {
+        self.boxes
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| self.height(i) > 0.0)
+            .map(|(i, &b)| crate::RewardedState::point([b], self.height(i)))
+            .collect()
+    }
+
     /// The signed height of box `i`'s bump: `peak`·`heights[i]` (1 where no heights are
     /// given).
     pub fn height(&self, i: usize) -> f64 {
@@ -257,6 +275,19 @@ pub struct Sample {
     pub sensation: f64,
     /// The reward r from the right-hand sensor (plus noise).
     pub reward: f64,
+}
+
+impl From<Sample> for crate::Row<1> {
+    /// The sample as a row of a log: `t` the step, the sensation the distance reading, the
+    /// episode the pass (the robot has no episodes; a pass is its nearest kin).
+    fn from(s: Sample) -> Self {
+        crate::Row {
+            t: s.t as f64,
+            sensation: [s.sensation],
+            reward: s.reward,
+            episode: s.sweep,
+        }
+    }
 }
 
 /// The robot: an endless iterator of [`Sample`]s, reproducible from its seed.

@@ -19,6 +19,12 @@ impl Shown for usize {
     }
 }
 
+impl Shown for u64 {
+    fn shown(&self) -> String {
+        format!("{self}")
+    }
+}
+
 impl Shown for (f64, f64) {
     fn shown(&self) -> String {
         format!("{},{}", self.0, self.1)

@@ -1,7 +1,7 @@
 //! The command line: flags, their conversion to the libraries' typed options (each
 //! `TryFrom`, naming the flag in its errors), and the dispatch. One module per command
 //! (`koala_command`, `learn_command`, `arena_command`, `compare_command` with `study`,
-//! `act_command`); this one holds the subcommands and what they share.
+//! `act_command`, `simulate_command`); this one holds the subcommands and what they share.
 
 use crate::terminal::{
     columns_flag_error, experiment_error, flag_error, learn_error, note, progress, progress_bytes,
@@ -24,12 +24,14 @@ mod arena_command;
 mod compare_command;
 mod koala_command;
 mod learn_command;
+mod simulate_command;
 
 pub use act_command::*;
 pub use arena_command::*;
 pub use compare_command::*;
 pub use koala_command::*;
 pub use learn_command::*;
+pub use simulate_command::*;
 
 /// Reward anticipation in continuous time and space, without discretization
 /// (Blanchard & Cañamero).
@@ -65,6 +67,11 @@ pub enum Command {
     /// curves, a map.
     #[command(allow_negative_numbers = true)]
     Act(ActArgs),
+    /// Write a simulator's log as CSV (t, sensations, reward, episode) for `learn`: the
+    /// pendulum, the mountain car, a furnace, the cart-pole or the paper's robot; with --out
+    /// FILE.csv, FILE.json beside it holds the seed, the parameters and the ground truth.
+    #[command(allow_negative_numbers = true)]
+    Simulate(SimulateArgs),
 }
 
 /// The learner's parameters from the flags, checked once; errors name the flag.
@@ -141,6 +148,7 @@ pub fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::Act(args) => act(&args),
+        Command::Simulate(args) => simulate(&args),
         Command::Study(args) => {
             let options = study::Options::try_from(&args)?;
             out_folder(&args.out)?;

@@ -9,7 +9,9 @@
 //! - `errors`: bad flags give a clear error and a non-zero exit;
 //! - `learn`: learning from logs and pipes, checkpoints, resuming, bad input, signals;
 //! - `many`: `koala --many` and `arena` write their files, and they parse; their bad flags;
-//! - `act`: `anticipate act` writes its files with every method and seed; its bad flags.
+//! - `act`: `anticipate act` writes its files with every method and seed; its bad flags;
+//! - `simulate`: `anticipate simulate` writes each simulator's log and its description, the
+//!   same for a seed, the robot's as `anticipate koala` runs it; `learn` reads them; bad flags.
 
 mod act;
 mod compare;
@@ -17,6 +19,7 @@ mod errors;
 mod files;
 mod learn;
 mod many;
+mod simulate;
 
 use std::process::{Command, Output};
 

@@ -4,7 +4,7 @@
 //! Dynamics, reward and resets are Gymnasium's
 //! (<https://gymnasium.farama.org/environments/classic_control/cart_pole/>, source
 //! `gymnasium/envs/classic_control/cartpole.py`, after Barto, Sutton & Anderson 1983 and
-//! Florian 2007, <https://coneural.org/florian/papers/05_cart_pole.pdf>): a force of
+//! Florian 2005, <https://coneural.org/florian/papers/05_cart_pole.pdf>): a force of
 //! ±`force_mag` on the cart, with `temp` = (F + m_p·l·θ̇²·sin θ)/(m_c + m_p),
 //!
 //! - θ̈ = (g·sin θ − cos θ·temp) / (l·(4/3 − m_p·cos²θ/(m_c + m_p))),

@@ -3,7 +3,7 @@
 //!
 //! The furnace is one lumped heat capacity C behind a heater of power P·u (u ∈ [0, 1]) and a
 //! loss h·(T − T_amb) to the room (Newton's law of cooling; e.g. Incropera & DeWitt,
-//! *Fundamentals of Heat and Mass Transfer*, §5.3, the lumped capacitance method):
+//! *Fundamentals of Heat and Mass Transfer*, ch. 5, the lumped capacitance method):
 //! C·dT/dt = P·u − h·(T − T_amb). With u held over a step dt it has the exact solution
 //!
 //! T' = T_eq + (T − T_eq)·e^{−dt/τ}, T_eq = T_amb + (P/h)·u, τ = C/h,

@@ -121,7 +121,7 @@ impl MountainCarParams {
                 format!("a position in [{lo}, {hi}]"),
             ));
         }
-        if !(self.goal_velocity.abs() <= self.max_speed) {
+        if !(-self.max_speed..=self.max_speed).contains(&self.goal_velocity) {
             return Err(bad(
                 "goal_velocity",
                 self.goal_velocity,

@@ -46,11 +46,11 @@ pub struct PendulumParams {
     pub episode_steps: u64,
     /// Range of the per-episode target energy E* of the swing-up, with
     /// E = θ̇²/2 − (3g/(2l))·(1 − cos θ) (0 upright at rest, −3g/l = −30 hanging at rest;
-    /// in (rad/s)²). Default (−12, 2): swings up to 53° from upright, up to going over the
-    /// top at 2 rad/s. Finite, low ≤ high.
+    /// in (rad/s)²). Default (−12, 2): from swings that turn back 78° from upright to going
+    /// over the top at 2 rad/s. Finite, low ≤ high.
     pub target_energy: (f64, f64),
-    /// Gain of the energy pump: u = gain·(E* − E)·θ̇, N·m per (rad/s)³. Default 0.2
-    /// (saturates the torque from rest at the bottom). Finite, ≥ 0.
+    /// Gain of the energy pump: u = gain·(E* − E)·θ̇, N·m per (rad/s)³. Default 0.2: the
+    /// torque saturates while the energy is far from its target. Finite, ≥ 0.
     pub pump_gain: f64,
     /// Probability that an episode balances once near upright. Default 0.5. In [0, 1].
     pub balance_probability: f64,

@@ -47,6 +47,7 @@ pub mod arena;
 pub mod compare;
 mod error;
 pub mod koala;
+pub mod parameters;
 pub mod plot;
 pub mod study;
 mod table;

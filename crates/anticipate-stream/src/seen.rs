@@ -452,8 +452,9 @@ impl Seen {
                         "run_in",
                         Some(name),
                         format!(
-                            "column {name}: {} still hold the run-in before the first reward ({at}): eq. (7) forgets nothing, and before any reward the desired and avoided sensations follow the sensation itself. Learn from the first reward on (drop the rows before it), or read the sensations of --many, whose entries start at rewards",
-                            held.join(", ")
+                            "column {name}: {} still {} the run-in before the first reward ({at}): eq. (7) forgets nothing, and before any reward the desired and avoided sensations follow the sensation itself. Learn from the first reward on (drop the rows before it), or read the sensations of --many, whose entries start at rewards",
+                            held.join(", "),
+                            if held.len() == 1 { "holds" } else { "hold" }
                         ),
                     ));
                 }

@@ -66,3 +66,14 @@ impl TryFrom<&StudyArgs> for study::Options {
         study::Options::new(args.seeds, args.sweeps).map_err(experiment_error)
     }
 }
+
+/// `anticipate parameters`: the measurements and figures of docs/parameters.md.
+#[derive(Debug, Args)]
+pub struct ParametersArgs {
+    /// Output folder (parameters.md, trace-*.png/svg).
+    #[arg(long, default_value = "out/parameters")]
+    pub out: PathBuf,
+    /// Seeds 1..=N of every simulator (written into parameters.md).
+    #[arg(long, default_value_t = 5)]
+    pub seeds: u64,
+}

@@ -53,6 +53,9 @@ pub enum Command {
     Koala(KoalaArgs),
     /// The reproduction study: the robot over many seeds, one open detail varied at a time.
     Study(StudyArgs),
+    /// The guide to the parameters (docs/parameters.md): the paper's k and l against the
+    /// scale-free ones on the robot, a pendulum, a mountain car and a furnace.
+    Parameters(ParametersArgs),
     /// The comparison with discretized TD, Q-learning, tile coding and Doya's continuous TD.
     Compare(CompareArgs),
     /// Learn where the rewards are from a log (CSV or JSON Lines), a file or a pipe.
@@ -149,6 +152,18 @@ pub fn run(cli: Cli) -> Result<()> {
         }
         Command::Act(args) => act(&args),
         Command::Simulate(args) => simulate(&args),
+        Command::Parameters(args) => {
+            anyhow::ensure!(
+                args.seeds >= 1,
+                "invalid --seeds = 0: expected a number of seeds ≥ 1"
+            );
+            out_folder(&args.out)?;
+            let table = anticipate_experiments::parameters::run(&args.out, args.seeds)
+                .map_err(experiment_error)?;
+            print!("{table}");
+            println!("wrote {}", args.out.display());
+            Ok(())
+        }
         Command::Study(args) => {
             let options = study::Options::try_from(&args)?;
             out_folder(&args.out)?;

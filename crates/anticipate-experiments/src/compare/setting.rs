@@ -197,7 +197,13 @@ pub fn settings(quick: bool) -> Vec<Setting> {
     let free: &[(f64, f64)] = if quick {
         &[(400.0, 50.0)]
     } else {
-        &[(40.0, 50.0), (400.0, 50.0), (4000.0, 50.0), (400.0, 10.0), (400.0, 250.0)]
+        &[
+            (40.0, 50.0),
+            (400.0, 50.0),
+            (4000.0, 50.0),
+            (400.0, 10.0),
+            (400.0, 250.0),
+        ]
     };
     for &(k, l) in free {
         out.push(Setting::ScaleFree(ScaleFree::new().k_range(k).l_range(l)));

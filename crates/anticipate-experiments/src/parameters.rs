@@ -1,0 +1,350 @@
+//! The guide to the parameters (`docs/parameters.md`, issue 11): the paper's absolute k and
+//! l against the scale-free ones on logs of four scales, and what each parameter does.
+//!
+//! Each log is a simulator's (`crates/anticipate-sim`, as `anticipate simulate` writes it),
+//! learned row by row without a time column (γ per row). The scale-free learner measures
+//! the ranges of the reward and of each column over the whole log first, as
+//! `anticipate learn --scale-free` does.
+
+use crate::error::Result;
+use crate::plot::{faded, Chart, Mark, Series, Stroke, BLUE, GREEN, RED};
+use anticipate::{Anticipator, Params, ScaleFree};
+use anticipate_sim::{
+    Furnace, FurnaceParams, Koala, KoalaParams, MountainCar, MountainCarParams, Pendulum,
+    PendulumParams, RewardedState, Row,
+};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// A log in memory: its rows (sensation, reward), its column names and its ground truth
+/// (each rewarded state's interval per column).
+#[derive(Debug)]
+pub struct Log {
+    /// The simulator's name, as `anticipate simulate` spells it.
+    pub name: &'static str,
+    /// Sensation column names.
+    pub columns: Vec<&'static str>,
+    /// Sensations.
+    pub xs: Vec<Vec<f64>>,
+    /// Rewards.
+    pub rewards: Vec<f64>,
+    /// Rewarded states: (low, high) per column.
+    pub truth: Vec<Vec<(f64, f64)>>,
+}
+
+fn collect<const N: usize>(
+    name: &'static str,
+    columns: &[&'static str],
+    rows: impl Iterator<Item = Row<N>>,
+    n: usize,
+    truth: Vec<RewardedState<N>>,
+) -> Log {
+    let (mut xs, mut rewards) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    for row in rows.take(n) {
+        xs.push(row.sensation.to_vec());
+        rewards.push(row.reward);
+    }
+    Log {
+        name,
+        columns: columns.to_vec(),
+        xs,
+        rewards,
+        truth: truth
+            .iter()
+            .map(|t| (0..N).map(|j| (t.low[j], t.high[j])).collect())
+            .collect(),
+    }
+}
+
+/// The four logs of `seed`: the robot (4000 rows, as `anticipate koala`), the pendulum, the
+/// mountain car and the furnace (20 000 rows each).
+pub fn logs(seed: u64) -> Result<Vec<Log>> {
+    let sim = |e: anticipate_sim::ParamError| crate::error::Error::Simulator(e);
+    let koala = KoalaParams::default();
+    let pendulum = PendulumParams::default();
+    let car = MountainCarParams::default();
+    let furnace = FurnaceParams::default();
+    Ok(vec![
+        collect(
+            "koala",
+            &["distance"],
+            Koala::new(koala.clone(), seed).map_err(sim)?.map(Row::from),
+            4000,
+            koala.rewarded_states(),
+        ),
+        collect(
+            "pendulum",
+            &["cos_theta", "sin_theta", "theta_dot"],
+            Pendulum::new(pendulum.clone(), seed).map_err(sim)?,
+            20_000,
+            vec![pendulum.rewarded_state()],
+        ),
+        collect(
+            "mountain-car",
+            &["position", "velocity"],
+            MountainCar::new(car.clone(), seed).map_err(sim)?,
+            20_000,
+            vec![car.rewarded_state()],
+        ),
+        collect(
+            "furnace",
+            &["temperature"],
+            Furnace::new(furnace.clone(), seed).map_err(sim)?,
+            20_000,
+            vec![furnace.rewarded_state()],
+        ),
+    ])
+}
+
+impl Log {
+    /// The range of the reward and of each column (a range of 0 taken as 1, as `learn`).
+    pub fn spreads(&self) -> (f64, Vec<f64>) {
+        let range = |it: &mut dyn Iterator<Item = f64>| {
+            let (lo, hi) = it.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+            if hi > lo {
+                hi - lo
+            } else {
+                1.0
+            }
+        };
+        let dims = self.columns.len();
+        (
+            range(&mut self.rewards.iter().copied()),
+            (0..dims)
+                .map(|j| range(&mut self.xs.iter().map(|x| x[j])))
+                .collect(),
+        )
+    }
+
+    /// The distance of `s` to the nearest rewarded state, each column in units of its range
+    /// (so 0.05 is 5 % of the range), Euclidean over the columns.
+    pub fn error(&self, s: &[f64]) -> f64 {
+        let (_, spreads) = self.spreads();
+        self.truth
+            .iter()
+            .map(|t| {
+                t.iter()
+                    .zip(s)
+                    .zip(&spreads)
+                    .map(|((&(lo, hi), &v), &d)| {
+                        let e = if v < lo {
+                            lo - v
+                        } else if v > hi {
+                            v - hi
+                        } else {
+                            0.0
+                        };
+                        (e / d).powi(2)
+                    })
+                    .sum::<f64>()
+                    .sqrt()
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Learns the whole log; returns the learner and the trace of column 0's desired,
+    /// desired_max and desired_min.
+    pub fn learn(
+        &self,
+        mut a: Anticipator<f64, Vec<f64>>,
+    ) -> (Anticipator<f64, Vec<f64>>, Vec<[f64; 3]>) {
+        let mut trace = Vec::with_capacity(self.xs.len());
+        for (x, &r) in self.xs.iter().zip(&self.rewards) {
+            a.update(x, r).expect("finite simulator rows");
+            trace.push([a.desired()[0], a.desired_max()[0], a.desired_min()[0]]);
+        }
+        (a, trace)
+    }
+
+    /// The paper's learner (absolute parameters) for this log.
+    pub fn absolute(&self, p: Params) -> Result<Anticipator<f64, Vec<f64>>> {
+        Ok(p.build(vec![0.0; self.columns.len()])?)
+    }
+
+    /// The scale-free learner for this log, its ranges measured over the whole log.
+    pub fn scale_free(&self, p: ScaleFree) -> Result<Anticipator<f64, Vec<f64>>> {
+        let (r, cols) = self.spreads();
+        Ok(p.build(r, &cols, vec![0.0; self.columns.len()])?)
+    }
+}
+
+/// What a learner found on a log: the error of the desired sensation and, for the robot's
+/// two boxes, of the extremes (each box's own nearest extreme).
+#[derive(Clone, Copy, Debug)]
+pub struct Found {
+    /// Error of the desired sensation (units of the ranges).
+    pub desired: f64,
+    /// The larger of the two extremes' errors to their nearest rewarded state.
+    pub extremes: f64,
+}
+
+/// A rewarded state counts as found within this error (5 % of each column's range).
+pub const FOUND_WITHIN: f64 = 0.05;
+
+fn found(log: &Log, a: &Anticipator<f64, Vec<f64>>) -> Found {
+    Found {
+        desired: log.error(a.desired()),
+        extremes: log.error(a.desired_max()).max(log.error(a.desired_min())),
+    }
+}
+
+/// Runs the guide's measurements over `seeds` and writes its table (`parameters.md`) and
+/// figures into `out`; returns the table.
+pub fn run(out: &Path, seeds: u64) -> Result<String> {
+    std::fs::create_dir_all(out).map_err(crate::error::Error::io(out))?;
+    let mut table = String::new();
+    let _ = writeln!(
+        table,
+        "Seeds 1–{seeds}; error = distance to the rewarded state, each column in units of its range; found = error ≤ {FOUND_WITHIN}.\n\n| log | learner | k | l (column 0) | desired found | desired error (median) | both extremes found | extremes error (median) |\n|---|---|---|---|---|---|---|---|"
+    );
+    let mut first: Vec<(Log, Vec<[f64; 3]>, Vec<[f64; 3]>)> = Vec::new();
+    let names = ["koala", "pendulum", "mountain-car", "furnace"];
+    for (i, name) in names.iter().enumerate() {
+        for (label, scale_free) in [("paper (absolute)", false), ("scale-free", true)] {
+            let mut finds = Vec::new();
+            let mut params = None;
+            for seed in 1..=seeds {
+                let log = logs(seed)?.swap_remove(i);
+                let a = if scale_free {
+                    log.scale_free(ScaleFree::new())?
+                } else {
+                    log.absolute(Params::new())?
+                };
+                let (a, trace) = log.learn(a);
+                params = Some((a.params().k, a.l_of(0).unwrap_or(f64::NAN)));
+                finds.push(found(&log, &a));
+                if seed == 1 {
+                    match first.iter_mut().find(|(l, _, _)| l.name == *name) {
+                        Some(entry) => entry.2 = trace,
+                        None => first.push((log, trace, Vec::new())),
+                    }
+                }
+            }
+            let median = |mut v: Vec<f64>| {
+                v.sort_by(f64::total_cmp);
+                v[v.len() / 2]
+            };
+            let d: Vec<f64> = finds.iter().map(|f| f.desired).collect();
+            let e: Vec<f64> = finds.iter().map(|f| f.extremes).collect();
+            let (k, l) = params.unwrap_or((f64::NAN, f64::NAN));
+            let _ = writeln!(
+                table,
+                "| {name} | {label} | {} | {} | {}/{seeds} | {:.3} | {}/{seeds} | {:.3} |",
+                short(k),
+                short(l),
+                d.iter().filter(|&&x| x <= FOUND_WITHIN).count(),
+                median(d.clone()),
+                e.iter().filter(|&&x| x <= FOUND_WITHIN).count(),
+                median(e.clone()),
+            );
+        }
+    }
+    let _ = writeln!(
+        table,
+        "\n### Sensitivity: desired found (of {seeds}) against k·Δr, scale-free, l·ΔS = 50, γ = 0.9 per row\n\n| log | k·Δr = 40 | 400 | 4000 | 40000 |\n|---|---|---|---|---|"
+    );
+    let ks = [40.0, 400.0, 4000.0, 40000.0];
+    let all: Vec<Vec<Log>> = (1..=seeds).map(logs).collect::<Result<_>>()?;
+    for (i, name) in names.iter().enumerate() {
+        let mut row = format!("| {name} |");
+        for &k in &ks {
+            let mut hits = 0;
+            for seed_logs in &all {
+                let log = &seed_logs[i];
+                let (a, _) = log.learn(log.scale_free(ScaleFree::new().k_range(k))?);
+                hits += usize::from(found(log, &a).desired <= FOUND_WITHIN);
+            }
+            let _ = write!(row, " {hits}/{seeds} |");
+        }
+        let _ = writeln!(table, "{row}");
+    }
+    for (log, paper, free) in &first {
+        figure(log, paper, free).save(out, &format!("trace-{}", log.name))?;
+    }
+    std::fs::write(out.join("parameters.md"), &table).map_err(crate::error::Error::io(out))?;
+    Ok(table)
+}
+
+/// Four significant digits.
+fn short(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let digits = (3 - v.abs().log10().floor() as i32).clamp(0, 12) as usize;
+    let t = format!("{v:.digits$}");
+    if t.contains('.') {
+        t.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        t
+    }
+}
+
+/// Column 0's desired sensation and extremes over the log, the paper's parameters faded,
+/// the scale-free ones bold, the rewarded states marked.
+fn figure(log: &Log, paper: &[[f64; 3]], free: &[[f64; 3]]) -> Chart {
+    let (_, spreads) = log.spreads();
+    let lo = log.xs.iter().map(|x| x[0]).fold(f64::INFINITY, f64::min);
+    let pad = 0.05 * spreads[0];
+    let n = paper.len();
+    let stride = crate::plot::stride(n);
+    let series = |trace: &[[f64; 3]], which: usize, name: &str, color, stroke| Series {
+        name: name.to_string(),
+        points: trace
+            .iter()
+            .enumerate()
+            .step_by(stride)
+            .map(|(t, v)| (t as f64, v[which]))
+            .collect(),
+        stroke,
+        color,
+    };
+    let mut all = Vec::new();
+    for (trace, tag, fade) in [(paper, "paper", true), (free, "scale-free", false)] {
+        let c = |c| if fade { faded(c) } else { c };
+        let stroke = if fade { Stroke::Dashed } else { Stroke::Solid };
+        all.push(series(
+            trace,
+            0,
+            &format!("desired ({tag})"),
+            c(BLUE),
+            stroke,
+        ));
+        all.push(series(
+            trace,
+            1,
+            &format!("desired_max ({tag})"),
+            c(RED),
+            stroke,
+        ));
+        all.push(series(
+            trace,
+            2,
+            &format!("desired_min ({tag})"),
+            c(GREEN),
+            stroke,
+        ));
+    }
+    let marks = log
+        .truth
+        .iter()
+        .map(|t| Mark {
+            at: 0.5 * (t[0].0 + t[0].1),
+            label: "rewarded".into(),
+            horizontal: true,
+        })
+        .collect();
+    Chart {
+        title: format!(
+            "{}: {} learned, paper's k, l (dashed) and scale-free (solid), seed 1",
+            log.name, log.columns[0]
+        ),
+        x_label: "row".into(),
+        y_label: log.columns[0].into(),
+        x_range: (0.0, n as f64),
+        y_range: (lo - pad, lo + spreads[0] + pad),
+        series: all,
+        marks,
+    }
+}

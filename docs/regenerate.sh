@@ -6,6 +6,8 @@ cargo build --release -p anticipate-cli
 bin=target/release/anticipate
 tmp=$(mktemp -d)
 $bin study --out docs/study
+# The guide to the parameters (docs/parameters.md quotes docs/parameters/parameters.md).
+$bin parameters --out docs/parameters > /dev/null
 $bin koala --out "$tmp/default" > docs/figures/koala-default.txt
 cp "$tmp"/default/*.png docs/figures/
 $bin koala --forgetting discount --start 0 --heading backwards --out "$tmp/start0" > /dev/null

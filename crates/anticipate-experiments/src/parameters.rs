@@ -180,6 +180,9 @@ pub struct Found {
     pub extremes: f64,
 }
 
+/// Column 0's desired sensation, desired_max and desired_min after each row.
+type Trace = Vec<[f64; 3]>;
+
 /// A rewarded state counts as found within this error (5 % of each column's range).
 pub const FOUND_WITHIN: f64 = 0.05;
 
@@ -194,12 +197,23 @@ fn found(log: &Log, a: &Anticipator<f64, Vec<f64>>) -> Found {
 /// figures into `out`; returns the table.
 pub fn run(out: &Path, seeds: u64) -> Result<String> {
     std::fs::create_dir_all(out).map_err(crate::error::Error::io(out))?;
+    // Figures of an earlier run that this one would not remake would pass for its own.
+    if let Ok(entries) = std::fs::read_dir(out) {
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().to_string();
+            let ours = name.starts_with("choice-") || name.starts_with("trace-");
+            if ours && (name.ends_with(".png") || name.ends_with(".svg")) {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
     let mut table = String::new();
     let _ = writeln!(
         table,
         "Seeds 1–{seeds}; error = distance to the rewarded state, each column in units of its range; found = error ≤ {FOUND_WITHIN}.\n\n| log | learner | k | l (column 0) | desired found | desired error (median) | both extremes found | extremes error (median) |\n|---|---|---|---|---|---|---|---|"
     );
-    let mut first: Vec<(Log, Vec<[f64; 3]>, Vec<[f64; 3]>)> = Vec::new();
+    // Seed 1 of each log with the traces of column 0: the paper's, then the scale-free.
+    let mut first: Vec<(Log, Trace, Trace)> = Vec::new();
     let names = ["koala", "pendulum", "mountain-car", "furnace"];
     for (i, name) in names.iter().enumerate() {
         for (label, scale_free) in [("paper (absolute)", false), ("scale-free", true)] {
@@ -260,6 +274,8 @@ pub fn run(out: &Path, seeds: u64) -> Result<String> {
         }
         let _ = writeln!(table, "{row}");
     }
+    table.push_str(&choices(out, &all[0])?);
+    table.push_str(&dominance());
     for (log, paper, free) in &first {
         figure(log, paper, free).save(out, &format!("trace-{}", log.name))?;
     }
@@ -346,5 +362,285 @@ fn figure(log: &Log, paper: &[[f64; 3]], free: &[[f64; 3]]) -> Chart {
         y_range: (lo - pad, lo + spreads[0] + pad),
         series: all,
         marks,
+    }
+}
+
+/// One parameter varied from a good value to bad ones, on one log.
+struct Choice {
+    /// The parameter (`k`, `memory`, `l`, `rule`): names the figure.
+    parameter: &'static str,
+    /// The log (its name).
+    log: &'static str,
+    /// The values, each with its learner's parameters; the first is the good one.
+    values: Vec<(String, Learner)>,
+}
+
+/// A learner's parameters: absolute, or scale-free (one l per column, from the log's ranges).
+#[derive(Clone, Copy)]
+enum Learner {
+    Absolute(Params),
+    Free(ScaleFree),
+}
+
+/// The learner of `p` on `log`, and the warnings the summary of `anticipate learn` gives
+/// on it (the stream crate's `Seen`, replayed row by row).
+fn learn_with_warnings(
+    log: &Log,
+    p: Learner,
+) -> Result<(Anticipator<f64, Vec<f64>>, Trace, Vec<String>)> {
+    let dim = log.columns.len();
+    let mut a = match p {
+        Learner::Absolute(p) => log.absolute(p)?,
+        Learner::Free(p) => log.scale_free(p)?,
+    };
+    let mut seen = anticipate_stream::seen::Seen::new(dim, 0);
+    let mut trace = Vec::with_capacity(log.xs.len());
+    for (x, &r) in log.xs.iter().zip(&log.rewards) {
+        a.update(x, r).expect("finite simulator rows");
+        seen.push(x, r, 1.0, None, &a);
+        trace.push([a.desired()[0], a.desired_max()[0], a.desired_min()[0]]);
+    }
+    let names: Vec<String> = log.columns.iter().map(|c| c.to_string()).collect();
+    let warnings = seen
+        .warnings(&names, "reward", &a, None)
+        .into_iter()
+        .map(|w| w.warning.to_string())
+        .collect();
+    Ok((a, trace, warnings))
+}
+
+/// Good and bad choices of each parameter on the robot and on a log of another scale: a
+/// table of what is found and which warnings the summary gives, and a figure per choice.
+fn choices(out: &Path, logs: &[Log]) -> Result<String> {
+    let by = |name: &str| logs.iter().find(|l| l.name == name).expect("the four logs");
+    let absolute = Learner::Absolute;
+    let paper = Params::new();
+    let gamma = |g: f64| absolute(paper.forgetting(anticipate::Forgetting::Discount { gamma: g }));
+    let free = |k_range: f64, l_range: f64, g: f64| {
+        Learner::Free(
+            ScaleFree::new()
+                .k_range(k_range)
+                .l_range(l_range)
+                .forgetting(anticipate::Forgetting::Discount { gamma: g }),
+        )
+    };
+    let list = vec![
+        Choice {
+            parameter: "k",
+            log: "furnace",
+            values: vec![
+                ("k·Δr = 400 (scale-free)".into(), free(400.0, 50.0, 0.9)),
+                (
+                    "k·Δr = 8 (≈ the paper's k = 400)".into(),
+                    free(8.0, 50.0, 0.9),
+                ),
+                ("k·Δr = 0.5".into(), free(0.5, 50.0, 0.9)),
+            ],
+        },
+        Choice {
+            parameter: "k",
+            log: "koala",
+            values: vec![
+                ("k = 400 (paper)".into(), absolute(paper)),
+                ("k = 8".into(), absolute(paper.k(8.0))),
+                ("k = 0.5".into(), absolute(paper.k(0.5))),
+            ],
+        },
+        Choice {
+            parameter: "memory",
+            log: "koala",
+            values: vec![
+                ("γ = 0.9 (9.5 rows)".into(), absolute(paper)),
+                ("γ = 0.5 (1.4 rows)".into(), gamma(0.5)),
+                ("γ = 0.9999 (10 000 rows)".into(), gamma(0.9999)),
+            ],
+        },
+        Choice {
+            parameter: "memory",
+            log: "pendulum",
+            values: vec![
+                ("γ = 0.9 (9.5 rows)".into(), absolute(paper)),
+                ("γ = 0.5 (1.4 rows)".into(), gamma(0.5)),
+                ("γ = 0.9999 (10 000 rows)".into(), gamma(0.9999)),
+            ],
+        },
+        Choice {
+            parameter: "l",
+            log: "koala",
+            values: vec![
+                ("l·range = 50 (paper)".into(), absolute(paper)),
+                ("l·range = 0.5".into(), absolute(paper.l(0.001))),
+                ("l·range = 50 000".into(), absolute(paper.l(100.0))),
+            ],
+        },
+        Choice {
+            parameter: "l",
+            log: "furnace",
+            values: vec![
+                ("l·range = 50, scale-free".into(), free(400.0, 50.0, 0.9)),
+                ("l·range = 0.5, scale-free".into(), free(400.0, 0.5, 0.9)),
+            ],
+        },
+        Choice {
+            parameter: "rule",
+            log: "koala",
+            values: vec![
+                ("discount".into(), absolute(paper)),
+                (
+                    "power (eq. (6) as printed)".into(),
+                    absolute(paper.forgetting(anticipate::Forgetting::Power { gamma: 0.9 })),
+                ),
+            ],
+        },
+    ];
+    let mut md = String::from(
+        "\n### One parameter at a time (seed 1)\n\n| parameter | log | choice | k | γ | l | desired error | extremes error | warnings |\n|---|---|---|---|---|---|---|---|---|\n",
+    );
+    let colours = [BLUE, RED, GREEN];
+    for c in &list {
+        let log = by(c.log);
+        let mut series = Vec::new();
+        for (i, (label, p)) in c.values.iter().enumerate() {
+            let (a, trace, warnings) = learn_with_warnings(log, *p)?;
+            let p = a.params();
+            let l = a.l_of(0).unwrap_or(p.l);
+            let f = found(log, &a);
+            let _ = writeln!(
+                md,
+                "| {} | {} | {label} | {} | {} | {} | {:.3} | {:.3} | {} |",
+                c.parameter,
+                c.log,
+                short(p.k),
+                short(p.forgetting.gamma()),
+                short(l),
+                f.desired,
+                f.extremes,
+                if warnings.is_empty() {
+                    "none".to_string()
+                } else {
+                    warnings.join(", ")
+                }
+            );
+            let stride = crate::plot::stride(trace.len());
+            let colour = colours[i % colours.len()];
+            let stroke = if i == 0 {
+                Stroke::Solid
+            } else {
+                Stroke::Dashed
+            };
+            for (which, what) in [(1, "max"), (2, "min")] {
+                series.push(Series {
+                    name: if which == 1 {
+                        label.clone()
+                    } else {
+                        String::new()
+                    },
+                    points: trace
+                        .iter()
+                        .enumerate()
+                        .step_by(stride)
+                        .map(|(t, v)| (t as f64, v[which]))
+                        .collect(),
+                    stroke,
+                    color: if what == "max" { colour } else { faded(colour) },
+                });
+            }
+        }
+        let (_, spreads) = log.spreads();
+        let lo = log.xs.iter().map(|x| x[0]).fold(f64::INFINITY, f64::min);
+        let pad = 0.05 * spreads[0];
+        Chart {
+            title: format!(
+                "{}: {} (desired_max, and desired_min faded) for {} choices of {}",
+                c.log,
+                log.columns[0],
+                ["no", "one", "two", "three"]
+                    .get(c.values.len())
+                    .unwrap_or(&"several"),
+                c.parameter
+            ),
+            x_label: "row".into(),
+            y_label: log.columns[0].into(),
+            x_range: (0.0, log.xs.len() as f64),
+            y_range: (lo - pad, lo + spreads[0] + pad),
+            series,
+            marks: log
+                .truth
+                .iter()
+                .map(|t| Mark {
+                    at: 0.5 * (t[0].0 + t[0].1),
+                    label: "rewarded".into(),
+                    horizontal: true,
+                })
+                .collect(),
+        }
+        .save(out, &format!("choice-{}-{}", c.parameter, c.log))?;
+    }
+    Ok(md)
+}
+
+/// The dominance rule, measured: one row of sensation 1 leads the others (sensation 0) by
+/// δr; after how many rows does the desired sensation fall below 1/2, against the rule
+/// k·δr / ln(1/γ) and its exact form (k·δr + ln(1 − γ)) / ln(1/γ) (the old row's weight
+/// e^{k·δr}·γ^n against the new rows' Σ γ^i → 1/(1 − γ))?
+fn dominance() -> String {
+    let mut md = String::from(
+        "\n### How long a reward stays dominant (discount, γ = 0.9)\n\n| k·δr | rows measured | k·δr / ln(1/γ) | (k·δr + ln(1 − γ)) / ln(1/γ) |\n|---|---|---|---|\n",
+    );
+    let gamma: f64 = 0.9;
+    for kdr in [5.0, 20.0, 200.0, 2000.0] {
+        let mut a = Params::new()
+            .k(kdr)
+            .build::<f64, _>(vec![0.0])
+            .expect("valid");
+        for _ in 0..100 {
+            a.update(&[0.0], 0.0).expect("finite");
+        }
+        a.update(&[1.0], 1.0).expect("finite");
+        let mut n = 0u64;
+        while a.desired()[0] >= 0.5 && n < 1_000_000 {
+            a.update(&[0.0], 0.0).expect("finite");
+            n += 1;
+        }
+        let ln = (1.0 / gamma).ln();
+        let _ = writeln!(
+            md,
+            "| {kdr} | {n} | {:.0} | {:.0} |",
+            kdr / ln,
+            (kdr + (1.0 - gamma).ln()) / ln
+        );
+    }
+    md
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_dominance_rule_matches_its_exact_form() {
+        // The measured rows equal (k·δr + ln(1 − γ)) / ln(1/γ) to within a row.
+        let md = dominance();
+        for line in md
+            .lines()
+            .filter(|l| l.starts_with("| ") && !l.contains("k·δr"))
+        {
+            let cells: Vec<f64> = line
+                .split('|')
+                .filter_map(|c| c.trim().parse().ok())
+                .collect();
+            assert_eq!(cells.len(), 4, "{line}");
+            assert!((cells[1] - cells[3]).abs() <= 1.0, "{line}");
+        }
+    }
+
+    #[test]
+    fn errors_are_zero_inside_the_rewarded_state_and_in_units_of_the_range() {
+        let log = &logs(1).unwrap()[3];
+        assert_eq!(log.name, "furnace");
+        assert_eq!(log.error(&[1100.0]), 0.0);
+        let (_, spreads) = log.spreads();
+        let e = log.error(&[1100.0 + 0.1 * spreads[0]]);
+        assert!((e - 0.1).abs() < 1e-12, "{e}");
     }
 }

@@ -148,8 +148,8 @@ fn a_quick_run_is_deterministic() {
         a.lines().next().unwrap().split(',').nth(10),
         Some("ns_per_update")
     );
-    // robot, corridor-4, corridor-7, arena, robot+1; 7 quick settings; 2 seeds.
-    assert_eq!(a.lines().count(), 1 + 5 * 7 * 2);
+    // robot, corridor-4, corridor-7, arena, robot+1; 8 quick settings; 2 seeds.
+    assert_eq!(a.lines().count(), 1 + 5 * 8 * 2);
     assert_eq!(strip(&a), strip(&b));
 }
 
@@ -173,7 +173,7 @@ fn summaries_group_runs_by_task_and_setting_whatever_their_order() {
     };
     let mut a: Vec<_> = c.summaries().iter().map(key).collect();
     let mut b: Vec<_> = shuffled.summaries().iter().map(key).collect();
-    assert_eq!(a.len(), 3 * 7, "3 tasks × 7 quick settings");
+    assert_eq!(a.len(), 3 * 8, "3 tasks × 8 quick settings");
     a.sort();
     b.sort();
     assert_eq!(a, b);

@@ -154,9 +154,10 @@ pub struct Seen {
     /// The first row whose weight `e^{k·r}` differs from the first row's by a factor e or
     /// more (|k·(r − r_first)| ≥ 1): where the learner first had something to tell apart.
     pub first_reward: Option<Moment>,
-    /// The four extremes of eq. (7) over the means since the first reward: what they would
-    /// be without the run-in before it.
-    pub since_first_reward: Option<[ExtremumMemory<f64, Vec<f64>>; 4]>,
+    /// The four extremes of eq. (7) over the means since the first reward (desired max and
+    /// min, avoided max and min), per column, each with its column's l: what they would be
+    /// without the run-in before it.
+    pub since_first_reward: Option<Vec<[ExtremumMemory<f64, [f64; 1]>; 4]>>,
     /// The last row whose reward was in the upper half between the median and the largest
     /// reward (as they stood then): the last time the best rewards were seen again.
     pub last_confirmed: Option<Moment>,
@@ -257,20 +258,23 @@ impl Seen {
         let k = learner.params().k;
         if self.first_reward.is_none() && (k * (reward - self.reward_first)).abs() >= 1.0 {
             self.first_reward = Some(now);
-            let dim = sensation.len();
-            let l: Vec<f64> = (0..dim).map(|j| learner.l_of(j).unwrap_or(1.0)).collect();
-            let minus: Vec<f64> = l.iter().map(|&l| -l).collect();
-            let memory = |l: &[f64]| {
-                ExtremumMemory::per_component(l, vec![0.0; dim]).expect("the learner's l are valid")
-            };
-            self.since_first_reward =
-                Some([memory(&l), memory(&minus), memory(&l), memory(&minus)]);
+            let memory = |l: f64| ExtremumMemory::new(l, [0.0]).expect("the learner's l are valid");
+            let columns = (0..sensation.len())
+                .map(|j| {
+                    let l = learner.l_of(j).unwrap_or(1.0);
+                    [memory(l), memory(-l), memory(l), memory(-l)]
+                })
+                .collect();
+            self.since_first_reward = Some(columns);
         }
-        if let Some([dmax, dmin, amax, amin]) = self.since_first_reward.as_mut() {
-            let _ = dmax.update_dt(learner.desired(), dt);
-            let _ = dmin.update_dt(learner.desired(), dt);
-            let _ = amax.update_dt(learner.avoided(), dt);
-            let _ = amin.update_dt(learner.avoided(), dt);
+        if let Some(columns) = self.since_first_reward.as_mut() {
+            let (desired, avoided) = (learner.desired(), learner.avoided());
+            for (j, [dmax, dmin, amax, amin]) in columns.iter_mut().enumerate() {
+                let _ = dmax.update_dt(&[desired[j]], dt);
+                let _ = dmin.update_dt(&[desired[j]], dt);
+                let _ = amax.update_dt(&[avoided[j]], dt);
+                let _ = amin.update_dt(&[avoided[j]], dt);
+            }
         }
         let m = self.median.value().unwrap_or(reward);
         let upper_half = m + 0.5 * (self.reward_max - m);
@@ -418,26 +422,27 @@ impl Seen {
             }
         }
         if let (Some(first), Some(since)) = (&self.first_reward, &self.since_first_reward) {
-            let parts = [
-                (Output::DesiredMax, &since[0]),
-                (Output::DesiredMin, &since[1]),
-                (Output::AvoidedMax, &since[2]),
-                (Output::AvoidedMin, &since[3]),
-            ];
             for (j, name) in names.iter().enumerate() {
+                let column = &since[j];
+                let parts = [
+                    (Output::DesiredMax, &column[0]),
+                    (Output::DesiredMin, &column[1]),
+                    (Output::AvoidedMax, &column[2]),
+                    (Output::AvoidedMin, &column[3]),
+                ];
                 let span = self.max[j] - self.min[j];
                 let held: Vec<String> = parts
                     .iter()
                     .filter(|(o, e)| {
                         e.samples() > 0
-                            && (learner.get(*o)[j] - e.value()[j]).abs() > RUN_IN_FRACTION * span
+                            && (learner.get(*o)[j] - e.value()[0]).abs() > RUN_IN_FRACTION * span
                     })
                     .map(|(o, e)| {
                         format!(
                             "{} = {} (since then {})",
                             o.name(),
                             n(learner.get(*o)[j]),
-                            n(e.value()[j])
+                            n(e.value()[0])
                         )
                     })
                     .collect();
@@ -524,10 +529,9 @@ impl Seen {
             && self.above_median <= self.rows
             && self.elapsed.is_finite()
             && self.elapsed >= 0.0
-            && self
-                .since_first_reward
-                .as_ref()
-                .is_none_or(|e| e.iter().all(|m| m.dim() == dim && m.samples() <= self.rows))
+            && self.since_first_reward.as_ref().is_none_or(|columns| {
+                columns.len() == dim && columns.iter().flatten().all(|m| m.samples() <= self.rows)
+            })
             && self.first_reward.is_some() == self.since_first_reward.is_some();
         if !fine {
             return Err("field \"seen\" is inconsistent (edited or corrupted)".into());
@@ -579,11 +583,12 @@ mod tests {
         }
         let v = m.value().unwrap();
         assert!((v - 5000.0).abs() < 50.0, "{v}");
-        // A reward that is 0 on most rows: the median is 0.
+        // A reward that is 0 on most rows: the median is 0, to P²'s interpolation.
         let mut m = Median::default();
         for i in 0..5000 {
             m.push(if i % 97 == 0 { 1.0 } else { 0.0 });
         }
-        assert_eq!(m.value(), Some(0.0));
+        let v = m.value().unwrap();
+        assert!(v.abs() < 1e-6, "{v}");
     }
 }

@@ -106,6 +106,7 @@ impl Params {
             desired_min: ExtremumMemory::with_scale(-l, storage.clone()),
             avoided_max: ExtremumMemory::with_scale(l, storage.clone()),
             avoided_min: ExtremumMemory::with_scale(-l, storage),
+            l_columns: None,
             decay_memo: DecayMemo::default(),
         })
     }
@@ -145,18 +146,10 @@ impl Params {
     where
         V: AsRef<[F]> + AsMut<[F]> + Clone,
     {
-        let (k, _, rule) = self.check::<F>()?;
-        let (maxima, minima) = column_scales(l, len, &storage)?;
-        Ok(Anticipator {
-            params: self,
-            desired: SoftmaxMean::with_rule(k, rule, storage.clone()),
-            avoided: SoftmaxMean::with_rule(-k, rule, storage.clone()),
-            desired_max: ExtremumMemory::with_scales(maxima.clone(), storage.clone()),
-            desired_min: ExtremumMemory::with_scales(minima.clone(), storage.clone()),
-            avoided_max: ExtremumMemory::with_scales(maxima, storage.clone()),
-            avoided_min: ExtremumMemory::with_scales(minima, storage),
-            decay_memo: DecayMemo::default(),
-        })
+        let columns = column_scales(l, len, &storage)?;
+        let mut learner = self.build(storage)?;
+        learner.l_columns = Some(columns);
+        Ok(learner)
     }
 
     /// k, l and the rule in the learner's precision, or the first out of range.
@@ -167,13 +160,12 @@ impl Params {
     }
 }
 
-/// One l per component, checked, as the scales of the maxima (`l[j]`) and of the minima
-/// (`−l[j]`), in storage like `like`.
+/// One l per component, checked, in storage like `like`.
 fn column_scales<F: Float, V>(
     l: impl Iterator<Item = f64>,
     len: usize,
     like: &V,
-) -> Result<(V, V), Error>
+) -> Result<V, Error>
 where
     V: AsRef<[F]> + AsMut<[F]> + Clone,
 {
@@ -184,14 +176,11 @@ where
             found: len,
         });
     }
-    let mut maxima = like.clone();
-    let mut minima = like.clone();
+    let mut columns = like.clone();
     for (j, lj) in l.enumerate() {
-        let scale: F = check::positive_scale("l", lj)?;
-        maxima.as_mut()[j] = scale;
-        minima.as_mut()[j] = -scale;
+        columns.as_mut()[j] = check::positive_scale("l", lj)?;
     }
-    Ok((maxima, minima))
+    Ok(columns)
 }
 
 /// The learning system of the paper: from each (sensation S, reward r[, duration dt]) it
@@ -218,6 +207,9 @@ pub struct Anticipator<F, V> {
     desired_min: ExtremumMemory<F, V>,
     avoided_max: ExtremumMemory<F, V>,
     avoided_min: ExtremumMemory<F, V>,
+    /// One l per column ([`Params::build_per_column`]), given to the extremes at each
+    /// update; `None`: `params.l` for all.
+    l_columns: Option<V>,
     decay_memo: DecayMemo<F>,
 }
 
@@ -243,10 +235,15 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
         self.desired.update_unchecked(sensation, reward, dt, decay);
         self.avoided.update_unchecked(sensation, reward, dt, decay);
         // Eq. (7) follows the means at the same step, so it sees S̄_t, not S̄_{t−1}.
-        self.desired_max.update_unchecked(self.desired.mean(), dt);
-        self.desired_min.update_unchecked(self.desired.mean(), dt);
-        self.avoided_max.update_unchecked(self.avoided.mean(), dt);
-        self.avoided_min.update_unchecked(self.avoided.mean(), dt);
+        let columns = self.l_columns.as_ref().map(|l| l.as_ref());
+        self.desired_max
+            .update_scaled(self.desired.mean(), dt, columns);
+        self.desired_min
+            .update_scaled(self.desired.mean(), dt, columns);
+        self.avoided_max
+            .update_scaled(self.avoided.mean(), dt, columns);
+        self.avoided_min
+            .update_scaled(self.avoided.mean(), dt, columns);
     }
 
     /// The parameters it was built with.
@@ -257,12 +254,18 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
     /// The l of component `j`'s extremes ([`Params::l`], or its own with
     /// [`Params::build_per_column`]); `None` past the dimension.
     pub fn l_of(&self, j: usize) -> Option<F> {
-        self.desired_max.scale_of(j)
+        if j >= self.dim() {
+            return None;
+        }
+        Some(match &self.l_columns {
+            Some(l) => l.as_ref()[j],
+            None => self.desired_max.scale(),
+        })
     }
 
     /// Whether each component has its own l ([`Params::build_per_column`]).
     pub fn is_per_column(&self) -> bool {
-        self.desired_max.is_per_component()
+        self.l_columns.is_some()
     }
 
     /// Kish's effective sample size behind one of the six learned sensations, component
@@ -358,7 +361,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
         AnticipatorSnapshot {
             version: snapshot::VERSION,
             params: self.params,
-            l_columns: self.desired_max.scales(),
+            l_columns: self.l_columns.as_ref(),
             desired: self.desired.state(),
             avoided: self.avoided.state(),
             desired_max: self.desired_max.state(),
@@ -380,18 +383,29 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
         let (k, l, rule) =
             snapshot::parameter(SnapshotField::part("params", None), params.check::<F>())?;
         let part = |name| SnapshotField::part(name, None);
-        // One l per column when the snapshot has them (the maxima's; the minima are −l).
-        let (maxima, minima) = match &saved.l_columns {
-            None => (None, None),
+        // One l per column when the snapshot has them.
+        let l_columns = match &saved.l_columns {
+            None => None,
             Some(columns) => {
                 let given = columns.as_ref();
-                let (hi, lo) = snapshot::parameter(
+                Some(snapshot::parameter(
                     part("l_columns"),
                     column_scales(given.iter().map(|l| l.to_f64()), given.len(), columns),
-                )?;
-                (Some(hi), Some(lo))
+                )?)
             }
         };
+        let columns = l_columns.as_ref().map(|l: &V| l.as_ref());
+        for (name, e) in [
+            ("desired_max", &saved.desired_max),
+            ("desired_min", &saved.desired_min),
+            ("avoided_max", &saved.avoided_max),
+            ("avoided_min", &saved.avoided_min),
+        ] {
+            if let Some(c) = columns {
+                let values = (part(name).field("values"), e.values.as_ref().len() as u64);
+                snapshot::same((part("l_columns"), c.len() as u64), values)?;
+            }
+        }
         let (hi, lo) = (l, -l);
         let learner = Anticipator {
             params,
@@ -399,28 +413,29 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
             avoided: SoftmaxMean::restore(-k, rule, saved.avoided, part("avoided"))?,
             desired_max: ExtremumMemory::restore(
                 hi,
-                maxima.clone(),
+                columns,
                 saved.desired_max,
                 part("desired_max"),
             )?,
             desired_min: ExtremumMemory::restore(
                 lo,
-                minima.clone(),
+                columns,
                 saved.desired_min,
                 part("desired_min"),
             )?,
             avoided_max: ExtremumMemory::restore(
                 hi,
-                maxima,
+                columns,
                 saved.avoided_max,
                 part("avoided_max"),
             )?,
             avoided_min: ExtremumMemory::restore(
                 lo,
-                minima,
+                columns,
                 saved.avoided_min,
                 part("avoided_min"),
             )?,
+            l_columns,
             decay_memo: DecayMemo::default(),
         };
         // One dimension and one count for all, those of the desired sensation.

@@ -10,17 +10,15 @@ use crate::{check, Error, Float};
 /// `l < 0` to its minimum; `l = ±∞` is the running max/min exactly.
 ///
 /// It is the same primitive as [`SoftmaxMean`](crate::SoftmaxMean), with the tracked value as
-/// its own key, so each component has its own weight. One `l` serves every component
-/// ([`ExtremumMemory::new`], the paper's), or each has its own
-/// ([`ExtremumMemory::per_component`]: a sensation whose columns have different units needs
-/// l·(range of the column) alike in each, see `docs/parameters.md`). Storage as for
-/// `SoftmaxMean`.
+/// its own key, so each component has its own weight. One `l` serves every component (the
+/// paper's); an [`Anticipator`](crate::Anticipator) built with one l per column
+/// ([`Params::build_per_column`](crate::Params::build_per_column)) keeps those l itself and
+/// gives them to its extremes at each update, so that they cost no memory here. Storage as
+/// for `SoftmaxMean`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExtremumMemory<F, V> {
-    /// The one l, or that of component 0 when `scales` holds one per component.
+    /// The one l (the owner's per-column l, when it has them, are given at each update).
     scale: F,
-    /// One l per component, when they differ (`per_component`).
-    scales: Option<V>,
     leads: V,
     masses: V,
     values: V,
@@ -36,33 +34,6 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone> ExtremumMemory<F, V> {
         Ok(Self::with_scale(check::extremum_scale(l)?, storage))
     }
 
-    /// A memory whose component `j` weighs `e^{l[j]·m[j]}`: `l` has one value per
-    /// component of `storage`, all of one sign (all maxima or all minima). Errors: a
-    /// length other than the dimension, an `l[j]` NaN or 0, or signs that differ.
-    pub fn per_component(l: &[f64], storage: V) -> Result<Self, Error> {
-        let dim = storage.as_ref().len();
-        if l.len() != dim {
-            return Err(Error::DimensionMismatch {
-                expected: dim,
-                found: l.len(),
-            });
-        }
-        let mut scales = storage.clone();
-        for (s, &lj) in scales.as_mut().iter_mut().zip(l) {
-            *s = check::extremum_scale(lj)?;
-        }
-        if let Some(&first) = l.first() {
-            if let Some(&other) = l.iter().find(|&&lj| (lj > 0.0) != (first > 0.0)) {
-                return Err(Error::InvalidParameter {
-                    name: "l",
-                    value: other,
-                    expected: "the sign of every other component's l (all maxima or all minima)",
-                });
-            }
-        }
-        Ok(Self::with_scales(scales, storage))
-    }
-
     /// [`ExtremumMemory::new`] of a checked scale.
     pub(crate) fn with_scale(scale: F, storage: V) -> Self {
         // The normalisers start at 0, as a mean's does; the values are the storage's.
@@ -70,21 +41,12 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone> ExtremumMemory<F, V> {
         leads.as_mut().fill(F::ZERO);
         ExtremumMemory {
             scale,
-            scales: None,
             masses: leads.clone(),
             concentrations: leads.clone(),
             leads,
             values: storage,
             samples: 0,
         }
-    }
-
-    /// [`ExtremumMemory::per_component`] of checked scales (`scales` as long as `storage`).
-    pub(crate) fn with_scales(scales: V, storage: V) -> Self {
-        let first = scales.as_ref().first().copied().unwrap_or(F::ONE);
-        let mut memory = Self::with_scale(first, storage);
-        memory.scales = Some(scales);
-        memory
     }
 }
 
@@ -106,12 +68,23 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> ExtremumMemory<F, V> {
 
     #[inline]
     pub(crate) fn update_unchecked(&mut self, point: &[F], dt: F) {
+        self.update_scaled(point, dt, None);
+    }
+
+    /// The update with, if `columns` is given, `sign·columns[j]` as component `j`'s scale
+    /// instead of the one l (`sign` is that of the one l: maxima or minima).
+    #[inline]
+    pub(crate) fn update_scaled(&mut self, point: &[F], dt: F, columns: Option<&[F]>) {
         let leads = self.leads.as_mut();
         let masses = self.masses.as_mut();
         let values = self.values.as_mut();
         let concentrations = self.concentrations.as_mut();
-        let scales = self.scales.as_ref().map(|s| s.as_ref());
-        let scale_of = |j: usize| scales.map_or(self.scale, |s| s[j]);
+        let scale = self.scale;
+        let scale_of = |j: usize| match columns {
+            Some(l) if scale < F::ZERO => -l[j],
+            Some(l) => l[j],
+            None => scale,
+        };
         // Each component has a normaliser of its own, its (lead, mass) kept in two `V`s.
         if self.samples == 0 {
             for j in 0..values.len() {
@@ -148,23 +121,9 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> ExtremumMemory<F, V> {
         self.values.as_ref().len()
     }
 
-    /// The scale l (that of component 0 when each component has its own: see
-    /// [`ExtremumMemory::scale_of`]).
+    /// The scale l (of every component, unless its owner gives one per column).
     pub fn scale(&self) -> F {
         self.scale
-    }
-
-    /// The scale l of component `j` (`None` past the dimension).
-    pub fn scale_of(&self, j: usize) -> Option<F> {
-        if j >= self.dim() {
-            return None;
-        }
-        Some(self.scales.as_ref().map_or(self.scale, |s| s.as_ref()[j]))
-    }
-
-    /// Whether each component has its own l ([`ExtremumMemory::per_component`]).
-    pub fn is_per_component(&self) -> bool {
-        self.scales.is_some()
     }
 
     /// Points taken so far.
@@ -196,16 +155,12 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> ExtremumMemory<F, V> {
         }
     }
 
-    /// The per-component scales, for a snapshot (`None` when one l serves all).
-    pub(crate) fn scales(&self) -> Option<&V> {
-        self.scales.as_ref()
-    }
-
-    /// The memory of checked scales (one, or `scales` per component) in the state `state`,
-    /// if updates could have produced that state; errors name the field, in the part `at`.
+    /// The memory of a checked scale (and, when its owner has them, of the per-column l
+    /// `columns`, whose sign it takes) in the state `state`, if updates could have produced
+    /// that state; errors name the field, in the part `at`.
     pub(crate) fn restore(
         scale: F,
-        scales: Option<V>,
+        columns: Option<&[F]>,
         state: ExtremumState<V>,
         at: SnapshotField,
     ) -> Result<Self, SnapshotError>
@@ -226,7 +181,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> ExtremumMemory<F, V> {
         if let Some(c) = &concentrations {
             snapshot::same((at.field("concentrations"), c.as_ref().len() as u64), dim)?;
         }
-        let scale_of = |j: usize| scales.as_ref().map_or(scale, |s| s.as_ref()[j]);
+        let scale_of = |j: usize| columns.map_or(scale, |l| l[j]);
         if samples == 0 {
             // As `with_scale` leaves them; the values are the storage's contents.
             snapshot::zeros(at.field("leads"), leads.as_ref())?;
@@ -244,14 +199,8 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> ExtremumMemory<F, V> {
             known.as_mut()[j] =
                 snapshot::concentration(at.field("concentrations"), Some(j), recorded, samples)?;
         }
-        // As `with_scales` keeps it: the one l, or that of component 0.
-        let scale = scales
-            .as_ref()
-            .and_then(|s| s.as_ref().first().copied())
-            .unwrap_or(scale);
         Ok(ExtremumMemory {
             scale,
-            scales,
             leads,
             masses,
             values,

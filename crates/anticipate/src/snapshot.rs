@@ -326,15 +326,12 @@ pub(crate) struct MeanSnapshot<F, V> {
     state: MeanState<F, V>,
 }
 
-/// An [`ExtremumMemory`]: its scale l (and its l per component, if it has them) and its
-/// state.
+/// An [`ExtremumMemory`]: its scale l and its state.
 #[derive(Serialize, Deserialize)]
 pub(crate) struct ExtremumSnapshot<V> {
     version: u32,
     #[serde(with = "crate::serde_scale")]
     scale: f64,
-    #[serde(default = "none", skip_serializing_if = "Option::is_none")]
-    scales: Option<V>,
     state: ExtremumState<V>,
 }
 
@@ -410,7 +407,6 @@ impl<F: Float + Serialize, V: AsRef<[F]> + AsMut<[F]> + Serialize> Serialize
         ExtremumSnapshot {
             version: VERSION,
             scale: self.scale().to_f64(),
-            scales: self.scales(),
             state: self.state(),
         }
         .serialize(serializer)
@@ -429,16 +425,7 @@ where
                 SnapshotField::part("scale", None),
                 crate::check::extremum_scale(s.scale),
             )?;
-            if let Some(scales) = &s.scales {
-                let field = SnapshotField::part("scales", None);
-                let first = scales.as_ref().first().map(|l| l.to_f64() > 0.0);
-                for (j, &l) in scales.as_ref().iter().enumerate() {
-                    let ok = crate::check::extremum_scale::<F>(l.to_f64()).is_ok()
-                        && Some(l.to_f64() > 0.0) == first;
-                    component(field, Some(j), l, ok, "a number ≠ 0 of one sign for all")?;
-                }
-            }
-            ExtremumMemory::restore(scale, s.scales, s.state, SnapshotField::part("state", None))
+            ExtremumMemory::restore(scale, None, s.state, SnapshotField::part("state", None))
         };
         restore(ExtremumSnapshot::deserialize(deserializer)?).map_err(D::Error::custom)
     }

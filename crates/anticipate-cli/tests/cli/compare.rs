@@ -22,8 +22,9 @@ fn a_quick_compare_writes_files_that_parse() {
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     assert_eq!(header[..5], ["task", "dims", "method", "setting", "seed"]);
     let rows = csv.lines().skip(1).count();
-    // 5 tasks (robot, corridor-4, corridor-7, arena, robot+1) × 7 quick settings × 2 seeds.
-    assert_eq!(rows, 5 * 7 * 2);
+    // 5 tasks (robot, corridor-4, corridor-7, arena, robot+1) × 8 quick settings (one per
+    // method, the scale-free learner included) × 2 seeds.
+    assert_eq!(rows, 5 * 8 * 2);
     for line in csv.lines().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
         assert_eq!(f.len(), header.len(), "{line}");

@@ -181,9 +181,13 @@ impl Learner {
     /// Bytes of learned state.
     pub(crate) fn bytes(&self) -> usize {
         match &self.kind {
-            // Six means, each a struct plus its Vecs: 2 of D (the two means) + 12 of D (leads,
-            // masses and values of the four extremes).
-            Kinds::Ours(a) => std::mem::size_of_val(a.as_ref()) + 14 * a.dim() * 8,
+            // Six means, each a struct plus its Vecs: 2 of D (the two means) + 16 of D (leads,
+            // masses, values and concentrations of the four extremes), and D more for one l
+            // per column (scale-free).
+            Kinds::Ours(a) => {
+                let per_column = if a.is_per_column() { a.dim() } else { 0 };
+                std::mem::size_of_val(a.as_ref()) + (18 * a.dim() + per_column) * 8
+            }
             // The struct (its CAPACITY entries inline) plus the Vecs of D: the smoothed
             // sensation, the candidate, the scratch, and one per entry.
             Kinds::Many(m) => std::mem::size_of_val(m.as_ref()) + (3 + CAPACITY) * m.dim() * 8,

@@ -19,7 +19,7 @@
 //! // One seed, 100 samples, D = 1, one setting per method.
 //! let options = Options::new(1, 100, 1, true)?;
 //! let comparison = compare::run(&options, |_, _| {})?;
-//! assert_eq!(comparison.runs.len(), 3 * 7, "3 tasks × 7 methods");
+//! assert_eq!(comparison.runs.len(), 3 * 8, "3 tasks × 8 methods");
 //! let dir = tempfile::tempdir().unwrap();
 //! comparison.write(dir.path())?;
 //! assert!(dir.path().join("compare.csv").is_file());

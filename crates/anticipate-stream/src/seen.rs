@@ -123,6 +123,9 @@ pub struct Moment {
     pub t: Option<f64>,
 }
 
+/// One column's four extremes (desired max, desired min, avoided max, avoided min).
+pub type ColumnExtremes = [ExtremumMemory<f64, [f64; 1]>; 4];
+
 /// What the run saw; see the module docs.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Seen {
@@ -157,7 +160,7 @@ pub struct Seen {
     /// The four extremes of eq. (7) over the means since the first reward (desired max and
     /// min, avoided max and min), per column, each with its column's l: what they would be
     /// without the run-in before it.
-    pub since_first_reward: Option<Vec<[ExtremumMemory<f64, [f64; 1]>; 4]>>,
+    pub since_first_reward: Option<Vec<ColumnExtremes>>,
     /// The last row whose reward was in the upper half between the median and the largest
     /// reward (as they stood then): the last time the best rewards were seen again.
     pub last_confirmed: Option<Moment>,

@@ -183,6 +183,9 @@ pub struct Found {
 /// Column 0's desired sensation, desired_max and desired_min after each row.
 type Trace = Vec<[f64; 3]>;
 
+/// A learner after a whole log, its trace, and the codes of the warnings it gives.
+type Learned = (Anticipator<f64, Vec<f64>>, Trace, Vec<String>);
+
 /// A rewarded state counts as found within this error (5 % of each column's range).
 pub const FOUND_WITHIN: f64 = 0.05;
 
@@ -387,7 +390,7 @@ enum Learner {
 fn learn_with_warnings(
     log: &Log,
     p: Learner,
-) -> Result<(Anticipator<f64, Vec<f64>>, Trace, Vec<String>)> {
+) -> Result<Learned> {
     let dim = log.columns.len();
     let mut a = match p {
         Learner::Absolute(p) => log.absolute(p)?,

@@ -4,6 +4,7 @@
 
 use anticipate::Forgetting;
 use anticipate_stream::input::{Columns, Format};
+use anticipate_stream::scales::ScaleFreeOptions;
 use anticipate_stream::session::{run_on, Options};
 use libfuzzer_sys::fuzz_target;
 
@@ -24,5 +25,13 @@ fuzz_target!(|data: &[u8]| {
     });
     options.online = flags & 8 != 0;
     options.skip_invalid = flags & 16 != 0;
+    options.many = (flags & 32 != 0).then_some(4);
+    if flags & 64 != 0 {
+        // Scale-free with every range given (standard input cannot be measured), some tiny.
+        options.scale_free = Some(ScaleFreeOptions {
+            spec: anticipate::ScaleFree::new(),
+            given: vec![("x".into(), 500.0), ("y".into(), 1e-300), ("r".into(), 1e-9)],
+        });
+    }
     let _ = run_on(&options, "fuzz", Box::new(std::io::Cursor::new(bytes.to_vec())), Box::new(std::io::sink()));
 });

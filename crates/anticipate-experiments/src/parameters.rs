@@ -387,10 +387,7 @@ enum Learner {
 
 /// The learner of `p` on `log`, and the warnings the summary of `anticipate learn` gives
 /// on it (the stream crate's `Seen`, replayed row by row).
-fn learn_with_warnings(
-    log: &Log,
-    p: Learner,
-) -> Result<Learned> {
+fn learn_with_warnings(log: &Log, p: Learner) -> Result<Learned> {
     let dim = log.columns.len();
     let mut a = match p {
         Learner::Absolute(p) => log.absolute(p)?,

@@ -1,27 +1,41 @@
 //! No input makes `learn` panic: arbitrary bytes give a summary or an error.
 
 use anticipate_stream::input::{Columns, Format};
+use anticipate_stream::scales::ScaleFreeOptions;
 use anticipate_stream::session::{run_on, Options};
 use proptest::prelude::*;
 
-fn options(format: Format, time: bool, skip_invalid: bool) -> Options {
+fn options(format: Format, time: bool, skip_invalid: bool, free: Option<[f64; 3]>) -> Options {
     let columns = Columns {
         sensation: vec!["x".into(), "y".into()],
         reward: "r".into(),
         time: time.then(|| "t".into()),
     };
+    // Scale-free with every range given (a reader cannot be measured), however extreme.
+    let scale_free = free.map(|[x, y, r]| ScaleFreeOptions {
+        spec: anticipate::ScaleFree::new(),
+        given: vec![("x".into(), x), ("y".into(), y), ("r".into(), r)],
+    });
     Options {
         format: Some(format),
         online: true,
         skip_invalid,
+        many: free.map(|_| 4),
+        scale_free,
         ..Options::new(columns)
     }
 }
 
-fn check(bytes: Vec<u8>, format: Format, time: bool, skip: bool) -> Result<(), TestCaseError> {
+fn check(
+    bytes: Vec<u8>,
+    format: Format,
+    time: bool,
+    skip: bool,
+    free: Option<[f64; 3]>,
+) -> Result<(), TestCaseError> {
     let result = std::panic::catch_unwind(|| {
         run_on(
-            &options(format, time, skip),
+            &options(format, time, skip, free),
             "fuzz",
             Box::new(std::io::Cursor::new(bytes)),
             Box::new(std::io::sink()),
@@ -98,11 +112,22 @@ proptest! {
 
     #[test]
     fn arbitrary_bytes_never_panic(bytes in prop::collection::vec(any::<u8>(), 0..400), jsonl in any::<bool>(), time in any::<bool>(), skip in any::<bool>()) {
-        check(bytes, if jsonl { Format::Jsonl } else { Format::Csv }, time, skip)?;
+        check(bytes, if jsonl { Format::Jsonl } else { Format::Csv }, time, skip, None)?;
     }
 
     #[test]
     fn loglike_text_never_panics(bytes in loglike(), time in any::<bool>(), skip in any::<bool>()) {
-        check(bytes, Format::Csv, time, skip)?;
+        check(bytes, Format::Csv, time, skip, None)?;
+    }
+
+    /// Scale-free, with many rewards, spreads from 1e-300 to 1e300 (issue 11).
+    #[test]
+    fn loglike_text_never_panics_scale_free(
+        bytes in loglike(),
+        time in any::<bool>(),
+        skip in any::<bool>(),
+        spreads in prop::array::uniform3(-300.0f64..300.0),
+    ) {
+        check(bytes, Format::Csv, time, skip, Some(spreads.map(|e| 10f64.powf(e))))?;
     }
 }

@@ -13,6 +13,7 @@ use anticipate_sim::{
     Furnace, FurnaceParams, Koala, KoalaParams, MountainCar, MountainCarParams, Pendulum,
     PendulumParams, RewardedState, Row,
 };
+use anticipate_stream::scales::{range, Spread};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -97,23 +98,19 @@ pub fn logs(seed: u64) -> Result<Vec<Log>> {
 }
 
 impl Log {
-    /// The range of the reward and of each column (a range of 0 taken as 1, as `learn`).
+    /// The spread of the reward (max − median) and the range of each column, as `learn
+    /// --scale-free` measures them (a spread of 0 taken as 1).
     pub fn spreads(&self) -> (f64, Vec<f64>) {
-        let range = |it: &mut dyn Iterator<Item = f64>| {
-            let (lo, hi) = it.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                (a.min(v), b.max(v))
-            });
-            if hi > lo {
-                hi - lo
-            } else {
-                1.0
-            }
-        };
+        let or_one = |v: f64| if v > 0.0 { v } else { 1.0 };
+        let mut reward = Spread::default();
+        for &r in &self.rewards {
+            reward.push(r);
+        }
         let dims = self.columns.len();
         (
-            range(&mut self.rewards.iter().copied()),
+            or_one(reward.value()),
             (0..dims)
-                .map(|j| range(&mut self.xs.iter().map(|x| x[j])))
+                .map(|j| or_one(range(self.xs.iter().map(|x| x[j]))))
                 .collect(),
         )
     }

@@ -1,9 +1,14 @@
 //! Scale-free learning (issue 11): k and l in units of the spreads of the reward and of each
 //! sensation column ([`anticipate::ScaleFree`]), the spreads given or measured.
 //!
-//! A spread is a range, max − min: what the weights `e^{k·r}` and `e^{l·S̄}` compare is a
-//! difference of rewards or of sensations, and the paper's own parameters are set to its
-//! ranges (k = 400 for rewards of height 1, l = 0.1 for a sensor of 0–500). A spread not
+//! What the weights `e^{k·r}` and `e^{l·S̄}` compare is a difference of rewards or of
+//! sensations, and the paper's own parameters are set to its ranges (k = 400 for rewards of
+//! height 1, l = 0.1 for a sensor of 0–500). A column's spread is its range, max − min. The
+//! reward's is how far the best rewards stand above the typical one, max − median ([`Spread`]):
+//! the desired sensation is made of the rows above the typical reward, and a reward given on
+//! every row (a pendulum's −16…0, whose typical row is −3) would otherwise make k far too soft
+//! for the few rows near its best (`docs/parameters.md` measures both). Only when nothing is
+//! above the median (a log of punishments alone) is it median − min. A spread not
 //! given is measured over the whole input before the first row is learned: the file is read
 //! twice (once for the ranges, at the speed of parsing), so every row is learned with the
 //! same k and l and a rerun resumes bit-identically (the spreads are kept in the state and
@@ -32,7 +37,7 @@ pub struct Spreads {
     pub k_range: f64,
     /// l·ΔS.
     pub l_range: f64,
-    /// The reward's spread.
+    /// The reward's spread ([`Spread`]: max − median).
     pub reward: f64,
     /// Each sensation column's spread, in the order of the columns.
     pub columns: Vec<f64>,
@@ -175,10 +180,53 @@ impl ScaleFreeOptions {
     }
 }
 
-/// The ranges of an input's columns and reward.
+/// The ranges of an input's columns and the spread of its reward.
 struct Ranges {
     columns: Vec<f64>,
     reward: f64,
+}
+
+/// The spread of a reward, row by row: its min, max and streaming median (P², see
+/// [`crate::seen::Median`]), so that measuring needs constant memory.
+#[derive(Clone, Debug, Default)]
+pub struct Spread {
+    min: Option<f64>,
+    max: Option<f64>,
+    median: crate::seen::Median,
+}
+
+impl Spread {
+    /// Takes one (finite) reward.
+    pub fn push(&mut self, r: f64) {
+        self.min = Some(self.min.map_or(r, |m| m.min(r)));
+        self.max = Some(self.max.map_or(r, |m| m.max(r)));
+        self.median.push(r);
+    }
+
+    /// max − median, or median − min when nothing is above the median; 0 for a constant
+    /// reward or none.
+    pub fn value(&self) -> f64 {
+        let (Some(lo), Some(hi), Some(m)) = (self.min, self.max, self.median.value()) else {
+            return 0.0;
+        };
+        if hi > m {
+            hi - m
+        } else {
+            m - lo
+        }
+    }
+}
+
+/// The range of some values (0 for none).
+pub fn range(values: impl Iterator<Item = f64>) -> f64 {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
+    if hi >= lo {
+        hi - lo
+    } else {
+        0.0
+    }
 }
 
 /// Reads the whole file once and returns the range of each column and of the reward over
@@ -202,7 +250,7 @@ fn measure(path: &Path, format: Option<Format>, columns: &Columns) -> Result<Ran
     };
     let dim = columns.sensation.len();
     let (mut lo, mut hi) = (vec![f64::INFINITY; dim], vec![f64::NEG_INFINITY; dim]);
-    let (mut rlo, mut rhi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut reward = Spread::default();
     let mut row = Row::default();
     loop {
         match rows.next_row(&mut row) {
@@ -215,8 +263,7 @@ fn measure(path: &Path, format: Option<Format>, columns: &Columns) -> Result<Ran
                     lo[j] = lo[j].min(v);
                     hi[j] = hi[j].max(v);
                 }
-                rlo = rlo.min(row.reward);
-                rhi = rhi.max(row.reward);
+                reward.push(row.reward);
             }
             // A row error: the learning pass reports it (or skips it, if asked).
             Err(e) if e.row_error => continue,
@@ -225,7 +272,7 @@ fn measure(path: &Path, format: Option<Format>, columns: &Columns) -> Result<Ran
     }
     Ok(Ranges {
         columns: lo.iter().zip(&hi).map(|(a, b)| b - a).collect(),
-        reward: rhi - rlo,
+        reward: reward.value(),
     })
 }
 

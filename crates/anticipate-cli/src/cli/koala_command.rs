@@ -192,11 +192,14 @@ impl TryFrom<&KoalaArgs> for Experiment {
             if let Some(l) = args.l_range {
                 spec = spec.l_range(l);
             }
+            // The reward's spread as learn measures it, max − median: the bumps are sparse, so
+            // the median is 0; median − min when there is no reward, only punishments.
             let heights = (0..sim.boxes.len()).map(|i| sim.height(i));
             let (lo, hi) = heights.fold((0.0f64, 0.0f64), |(lo, hi), h| (lo.min(h), hi.max(h)));
+            let spread = if hi > 0.0 { hi } else { -lo };
             let sensor = (sim.range.1 - sim.range.0).abs();
             let p = spec
-                .params(hi - lo, sensor)
+                .params(spread, sensor)
                 .map_err(|e| anyhow::anyhow!("{}", flag_error(e)))?;
             (p.k, p.l)
         } else {

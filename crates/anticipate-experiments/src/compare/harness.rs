@@ -7,6 +7,7 @@ use super::task::Target;
 use super::{settings, tasks, Setting, Task, EVERY};
 use crate::error::{Error, Result};
 use anticipate_sim::{Arena, Koala};
+use anticipate_stream::scales::{range, Spread};
 use rand::{Rng, SeedableRng};
 use std::time::Instant;
 
@@ -192,24 +193,20 @@ pub fn stream(task: &Task, seed: u64, samples: usize) -> Result<Stream> {
     })
 }
 
-/// The ranges a scale-free learner is built with: of the rewards, then of each dimension
-/// of the sensations, over the whole stream (a range of 0 taken as 1, as `learn` does).
+/// The spreads a scale-free learner is built with, over the whole stream, as `anticipate
+/// learn --scale-free` measures them: the reward's ([`Spread`]: max − median), then each
+/// dimension's range (a spread of 0 taken as 1, as `learn` does).
 fn spreads(s: &Stream) -> (f64, Vec<f64>) {
-    let range = |values: &mut dyn Iterator<Item = f64>| {
-        let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        });
-        if hi > lo {
-            hi - lo
-        } else {
-            1.0
-        }
-    };
+    let or_one = |v: f64| if v > 0.0 { v } else { 1.0 };
+    let mut reward = Spread::default();
+    for &r in &s.rewards {
+        reward.push(r);
+    }
     let dims = s.xs.first().map_or(0, |x| x.len());
     (
-        range(&mut s.rewards.iter().copied()),
+        or_one(reward.value()),
         (0..dims)
-            .map(|j| range(&mut s.xs.iter().map(|x| x[j])))
+            .map(|j| or_one(range(s.xs.iter().map(|x| x[j]))))
             .collect(),
     )
 }

@@ -265,48 +265,8 @@ impl State {
         use StateProblem::*;
         let text = std::fs::read_to_string(path)
             .map_err(|e| state_error(path, Unreadable, format!("cannot be read: {e}")))?;
-        let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
-            state_error(
-                path,
-                Unreadable,
-                format!("not a state file (not JSON: {e})"),
-            )
-        })?;
-        if value.get("format").and_then(|f| f.as_str()) != Some(STATE_FORMAT) {
-            return Err(state_error(
-                path,
-                Unreadable,
-                format!("not a state file of anticipate learn (no \"format\": \"{STATE_FORMAT}\")"),
-            ));
-        }
-        match value.get("version").and_then(|v| v.as_u64()) {
-            Some(v) if v == u64::from(STATE_VERSION) => {}
-            Some(1) => {
-                return Err(state_error(
-                    path,
-                    Version,
-                    format!(
-                        "state format version 1, written by an older anticipate learn that did not record how far into its input it got; this program reads version {STATE_VERSION} and cannot resume it safely: move it away to learn from the start"
-                    ),
-                ))
-            }
-            Some(v) => {
-                return Err(state_error(
-                    path,
-                    Version,
-                    format!("state format version {v}, this program reads version {STATE_VERSION}"),
-                ))
-            }
-            None => {
-                return Err(state_error(
-                    path,
-                    Version,
-                    format!("no state format version (this program reads version {STATE_VERSION})"),
-                ))
-            }
-        }
-        let state: State = serde_json::from_value(value)
-            .map_err(|e| state_error(path, Unreadable, format!("malformed state file: {e}")))?;
+        let state = State::parse(&text)
+            .map_err(|(problem, message)| state_error(path, problem, message))?;
         if state.parameters != *parameters {
             return Err(state_error(
                 path,
@@ -349,6 +309,71 @@ impl State {
             .check_fields()
             .map_err(|m| state_error(path, Field, format!("{m}; refusing to resume")))?;
         Ok(state)
+    }
+
+    /// A state from the text of a state file, refusing one of another format or version,
+    /// or with a field out of range or contradicting another: the checks of
+    /// [`State::load`] but for the comparison with a run's parameters and columns. For
+    /// programs that keep a state elsewhere than in a file (the Python package's
+    /// `Anticipator.from_json`). The message names the field.
+    pub fn from_json_str(text: &str) -> Result<State, String> {
+        let state = State::parse(text).map_err(|(_, message)| message)?;
+        state.check_fields()?;
+        Ok(state)
+    }
+
+    /// The state's text, as [`State::save`] writes it.
+    pub fn to_json_string(&self) -> serde_json::Result<String> {
+        serde_json::to_string(self)
+    }
+
+    /// A new state of `columns`, as a run that has read no row holds it; with `many`, the
+    /// many-rewards learner at that capacity (see [`Options::many`]).
+    pub fn fresh(
+        parameters: Params,
+        columns: Columns,
+        many: Option<usize>,
+    ) -> Result<State, Error> {
+        columns.check()?;
+        State::new(parameters.validate()?, columns, many)
+    }
+
+    /// The format, version and fields of a state file's text, unchecked against each other.
+    fn parse(text: &str) -> Result<State, (StateProblem, String)> {
+        use StateProblem::*;
+        let value: serde_json::Value = serde_json::from_str(text)
+            .map_err(|e| (Unreadable, format!("not a state file (not JSON: {e})")))?;
+        if value.get("format").and_then(|f| f.as_str()) != Some(STATE_FORMAT) {
+            return Err((
+                Unreadable,
+                format!("not a state file of anticipate learn (no \"format\": \"{STATE_FORMAT}\")"),
+            ));
+        }
+        match value.get("version").and_then(|v| v.as_u64()) {
+            Some(v) if v == u64::from(STATE_VERSION) => {}
+            Some(1) => {
+                return Err((
+                    Version,
+                    format!(
+                        "state format version 1, written by an older anticipate learn that did not record how far into its input it got; this program reads version {STATE_VERSION} and cannot resume it safely: move it away to learn from the start"
+                    ),
+                ))
+            }
+            Some(v) => {
+                return Err((
+                    Version,
+                    format!("state format version {v}, this program reads version {STATE_VERSION}"),
+                ))
+            }
+            None => {
+                return Err((
+                    Version,
+                    format!("no state format version (this program reads version {STATE_VERSION})"),
+                ))
+            }
+        }
+        serde_json::from_value(value)
+            .map_err(|e| (Unreadable, format!("malformed state file: {e}")))
     }
 
     /// Every field in range and consistent with the others; the message names the field.

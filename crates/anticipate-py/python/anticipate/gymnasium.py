@@ -1,0 +1,204 @@
+"""Gymnasium environments: a wrapper that learns what each step anticipates, and a runner
+that lets :class:`anticipate.Agent` act.
+
+Which observation a reward goes with. Gymnasium's ``step(action)`` returns the next
+observation and "the reward as a result of taking the action"
+(https://gymnasium.farama.org/api/env/#gymnasium.Env.step): the reward of the transition
+from the observation the action was taken in to the one returned with it. By default
+(``pair="next"``) the wrapper learns the reward with the observation returned with it,
+the sensation at the moment the reward arrives, as the paper's robot senses S_t and
+receives r_t together and as ``anticipate learn`` reads a log row. Environments whose
+reward is a function of the state *before* the step (Pendulum-v1's cost is computed from
+the angle and velocity the torque was applied at; see its source,
+``gymnasium/envs/classic_control/pendulum.py``) are better learned with
+``pair="previous"``: the reward with the observation the action was taken in.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Dict, List, Optional, SupportsFloat, Tuple
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from ._anticipate import OUTPUTS, Agent, Anticipator, ManyRewards
+
+__all__ = ["AnticipationWrapper", "run", "action_bounds"]
+
+
+def _observation_dim(space: gymnasium.Space) -> int:
+    if not isinstance(space, spaces.Box):
+        raise TypeError(
+            f"observation space {space}: expected a Box (the learners take vectors of numbers)"
+        )
+    return int(np.prod(space.shape))
+
+
+def _sensation(obs: Any) -> np.ndarray:
+    return np.asarray(obs, dtype=np.float64).reshape(-1)
+
+
+class AnticipationWrapper(gymnasium.Wrapper):
+    """Learns from every step's observation and reward, and puts what it anticipates in
+    ``info["anticipate"]``: the six learned sensations (``desired``, ``avoided``,
+    ``desired_max``, ``desired_min``, ``avoided_max``, ``avoided_min``, arrays of the
+    flattened observation's size) and, with ``many``, ``anticipated`` (the list of
+    :meth:`ManyRewards.anticipated`).
+
+    AnticipationWrapper(env, learner=None, *, many=None, pair="next", dt=None,
+                        k=400.0, gamma=0.9, l=0.1, forgetting="discount")
+
+    - ``learner``: an :class:`Anticipator` or :class:`ManyRewards` to learn into (to go on
+      from a saved one); else one is made of the observation's size with the parameters
+      given, a :class:`ManyRewards` of capacity ``many`` if it is set.
+    - ``pair``: "next" (default) learns each reward with the observation returned with it,
+      "previous" with the observation the action was taken in (see the module's docs).
+    - ``dt``: each step's duration (None: the paper's unit step), e.g. the environment's
+      integration step ``env.unwrapped.tau`` for CartPole.
+
+    ``reset`` learns nothing (there is no reward yet); every ``step`` learns one sample.
+    Observations must be a Box; the environment is otherwise unchanged.
+    """
+
+    def __init__(
+        self,
+        env: gymnasium.Env,
+        learner: Optional[Anticipator] = None,
+        *,
+        many: Optional[int] = None,
+        pair: str = "next",
+        dt: Optional[float] = None,
+        **params: Any,
+    ) -> None:
+        super().__init__(env)
+        dim = _observation_dim(env.observation_space)
+        if pair not in ("next", "previous"):
+            raise ValueError(f'pair = {pair!r}: expected "next" or "previous"')
+        if learner is None:
+            if many is None:
+                learner = Anticipator(dim, **params)
+            else:
+                learner = ManyRewards(dim, capacity=many, **params)
+        elif learner.dim != dim:
+            raise ValueError(
+                f"the learner has dim {learner.dim}, the observations {dim} numbers"
+            )
+        self.learner = learner
+        self.pair = pair
+        self.dt = dt
+        self._previous: Optional[np.ndarray] = None
+
+    def anticipation(self) -> Dict[str, Any]:
+        """What the learner anticipates now (the content of ``info["anticipate"]``)."""
+        out: Dict[str, Any] = {what: getattr(self.learner, what) for what in OUTPUTS}
+        if isinstance(self.learner, ManyRewards):
+            out["anticipated"] = self.learner.anticipated()
+        return out
+
+    def reset(self, **kwargs: Any) -> Tuple[Any, Dict[str, Any]]:
+        obs, info = self.env.reset(**kwargs)
+        self._previous = _sensation(obs)
+        info = dict(info)
+        info["anticipate"] = self.anticipation()
+        return obs, info
+
+    def step(self, action: Any) -> Tuple[Any, SupportsFloat, bool, bool, Dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        current = _sensation(obs)
+        if self.pair == "previous":
+            if self._previous is None:
+                raise RuntimeError("step before reset: call reset() first")
+            sample = self._previous
+        else:
+            sample = current
+        self.learner.update(sample, float(reward), self.dt)
+        self._previous = current
+        info = dict(info)
+        info["anticipate"] = self.anticipation()
+        return obs, reward, terminated, truncated, info
+
+
+def action_bounds(space: gymnasium.Space) -> Tuple[np.ndarray, np.ndarray]:
+    """The bounds of the agent's continuous action for an action space: a Box's own
+    (finite) bounds, flattened; for Discrete(n), one component in [0, n), whose floor is
+    the action (actions taken as ordered along one axis, as CartPole's left/right,
+    MountainCar's and Acrobot's −1/0/+1 are)."""
+    if isinstance(space, spaces.Box):
+        low = np.asarray(space.low, dtype=np.float64).reshape(-1)
+        high = np.asarray(space.high, dtype=np.float64).reshape(-1)
+        if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high))):
+            raise ValueError(f"action space {space}: the agent needs finite bounds")
+        return low, high
+    if isinstance(space, spaces.Discrete):
+        return np.array([0.0]), np.array([float(space.n)])
+    raise TypeError(f"action space {space}: expected a Box or a Discrete")
+
+
+def _to_env(space: gymnasium.Space, action: np.ndarray) -> Any:
+    if isinstance(space, spaces.Discrete):
+        index = min(int(np.floor(action[0])), int(space.n) - 1)
+        return int(space.start) + max(index, 0)
+    return np.asarray(action, dtype=space.dtype).reshape(space.shape)
+
+
+def run(
+    env: gymnasium.Env,
+    agent: Optional[Agent] = None,
+    *,
+    steps: int = 1000,
+    seed: Optional[int] = None,
+    dt: float = 1.0,
+    **agent_params: Any,
+) -> Dict[str, Any]:
+    """Lets an :class:`Agent` act in ``env`` for ``steps`` steps, resetting it whenever an
+    episode ends, and returns what happened.
+
+    - ``env``: any environment with a Box observation (at most 8 numbers) and a Box (at
+      most 3 components, finite bounds) or Discrete action space (see
+      :func:`action_bounds`).
+    - ``agent``: an :class:`Agent` of the right sizes to go on with; else one is made
+      with ``agent_params`` (``seed``, ``capacity``, ``horizon``, …: see :class:`Agent`).
+    - ``seed``: the first ``reset``'s seed (then the environment's own generator goes on).
+    - ``dt``: the duration the agent is told each step lasts.
+
+    Each step the agent gets the observation and the reward that came with it (0 before
+    the first step; after a reset, the last reward received, since a reset brings none)
+    and its action is taken. Returns a dict: ``agent``, ``rewards`` (array of each step's
+    reward), ``episode_returns`` (the sum of rewards of each finished episode), ``episodes``
+    (how many finished), ``episode_ends`` (the step at which each ended) and ``actions`` (array of the actions taken, as the environment got
+    them).
+    """
+    low, high = action_bounds(env.action_space)
+    dim = _observation_dim(env.observation_space)
+    if agent is None:
+        agent = Agent(dim, low, high, **agent_params)
+    elif agent.dim != dim:
+        raise ValueError(f"the agent has dim {agent.dim}, the observations {dim} numbers")
+    obs, _ = env.reset(seed=seed)
+    reward = 0.0
+    rewards = np.empty(steps, dtype=np.float64)
+    actions: List[Any] = []
+    returns: List[float] = []
+    ends: List[int] = []
+    episode = 0.0
+    for i in range(steps):
+        action = _to_env(env.action_space, agent.act(_sensation(obs), reward, dt))
+        obs, r, terminated, truncated, _ = env.step(action)
+        reward = float(r)
+        rewards[i] = reward
+        actions.append(action)
+        episode += reward
+        if terminated or truncated:
+            returns.append(episode)
+            ends.append(i)
+            episode = 0.0
+            obs, _ = env.reset()
+    return {
+        "agent": agent,
+        "rewards": rewards,
+        "episode_returns": np.asarray(returns, dtype=np.float64),
+        "episodes": len(returns),
+        "episode_ends": np.asarray(ends, dtype=np.int64),
+        "actions": np.asarray(actions),
+    }

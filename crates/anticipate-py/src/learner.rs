@@ -1,0 +1,701 @@
+//! `anticipate.Anticipator` and `anticipate.ManyRewards`: a state of `anticipate learn`
+//! (`--state`, with `--many` for the second), learned from numpy arrays.
+
+use crate::arrays::{self, shape_text, Durations, Slice};
+use crate::pyjson;
+use anticipate::{Forgetting, ManyParams, ManyRewardsDyn, Output, Params};
+use anticipate_stream::input::Columns;
+use anticipate_stream::session::{self, State};
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList, PyTuple, PyType};
+
+fn value_error(message: impl Into<String>) -> PyErr {
+    PyValueError::new_err(message.into())
+}
+
+/// The core's parameters from Python's keywords; the core checks them.
+fn params(k: f64, gamma: f64, l: f64, forgetting: &str) -> PyResult<Params> {
+    let rule = Forgetting::from_name(forgetting, gamma).ok_or_else(|| {
+        value_error(format!(
+            "forgetting = {forgetting:?}: expected \"discount\" or \"power\""
+        ))
+    })?;
+    Params::new()
+        .k(k)
+        .l(l)
+        .forgetting(rule)
+        .validate()
+        .map_err(|e| value_error(e.to_string()))
+}
+
+/// The state file's columns: the sensations' names (`s0`, `s1`, … by default) and the
+/// reward's; no time column (the Python learners take durations, not time stamps).
+fn columns(dim: usize, names: Option<Vec<String>>, reward_name: String) -> PyResult<Columns> {
+    if dim == 0 {
+        return Err(value_error(
+            "dim = 0: expected at least one sensation component",
+        ));
+    }
+    let sensation = match names {
+        Some(n) if n.len() != dim => {
+            return Err(value_error(format!(
+                "names has {} names, dim is {dim}: expected one name per sensation component",
+                n.len()
+            )))
+        }
+        Some(n) => n,
+        None => (0..dim).map(|j| format!("s{j}")).collect(),
+    };
+    let c = Columns {
+        sensation,
+        reward: reward_name,
+        time: None,
+    };
+    c.check().map_err(|e| value_error(e.to_string()))?;
+    Ok(c)
+}
+
+/// States learned from a time column (`anticipate learn --time`) hold the last time stamp,
+/// from which the CLI computes the next row's duration; the Python learners take
+/// durations, which would leave it behind. Such a state is read, not continued.
+fn refuse_timed(state: &State) -> PyResult<()> {
+    match &state.columns.time {
+        Some(t) => Err(value_error(format!(
+            "this state was learned from the time column {t:?} (anticipate learn --time): \
+             update and learn take durations and would leave its last time stamp behind; \
+             continue it with anticipate learn --time"
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// One sample into the state, as `anticipate learn` learns a row: the paper's learner,
+/// then the many-rewards learner (which checks the same and so cannot refuse what the
+/// first took), then the row count.
+#[inline]
+fn step(state: &mut State, s: &[f64], r: f64, dt: Option<f64>) -> Result<(), anticipate::Error> {
+    match dt {
+        None => state.learner.update(s, r)?,
+        Some(dt) => state.learner.update_dt(s, r, dt)?,
+    }
+    if let Some(m) = state.many.as_mut() {
+        match dt {
+            None => m.update(s, r)?,
+            Some(dt) => m.update_dt(s, r, dt)?,
+        }
+    }
+    state.rows_total += 1;
+    Ok(())
+}
+
+/// Durations as plain data, so that the loop runs without the GIL.
+#[derive(Clone, Copy)]
+enum Dt<'a> {
+    Unit,
+    Each(f64),
+    Per(Slice<'a>),
+}
+
+impl Dt<'_> {
+    #[inline]
+    fn get(&self, i: usize) -> Option<f64> {
+        match self {
+            Dt::Unit => None,
+            Dt::Each(dt) => Some(*dt),
+            Dt::Per(s) => Some(s.get(i)),
+        }
+    }
+}
+
+/// The learned sensations after each row, as `anticipate learn --trace` writes them.
+struct Trace {
+    outputs: [Vec<f64>; 6],
+    anticipated: Option<Vec<i64>>,
+}
+
+impl Trace {
+    fn new(t: usize, dim: usize, many: bool) -> PyResult<Trace> {
+        let n = t.checked_mul(dim).ok_or_else(|| value_error("trace too large"))?;
+        let vec = |n: usize| -> PyResult<Vec<f64>> {
+            let mut v = Vec::new();
+            v.try_reserve_exact(n).map_err(|_| {
+                pyo3::exceptions::PyMemoryError::new_err(format!(
+                    "trace of {t} rows of {dim} components: not enough memory"
+                ))
+            })?;
+            Ok(v)
+        };
+        Ok(Trace {
+            outputs: [vec(n)?, vec(n)?, vec(n)?, vec(n)?, vec(n)?, vec(n)?],
+            anticipated: many.then(|| Vec::with_capacity(t)),
+        })
+    }
+
+    #[inline]
+    fn record(&mut self, state: &State) {
+        for (out, what) in self.outputs.iter_mut().zip(Output::ALL) {
+            out.extend_from_slice(state.learner.get(what));
+        }
+        if let (Some(a), Some(m)) = (self.anticipated.as_mut(), state.many.as_ref()) {
+            a.push(m.len() as i64);
+        }
+    }
+}
+
+fn run(
+    state: &mut State,
+    s: Slice<'_>,
+    r: Slice<'_>,
+    dt: Dt<'_>,
+    t: usize,
+    dim: usize,
+    mut trace: Option<&mut Trace>,
+) -> Result<(), (usize, anticipate::Error)> {
+    let mut buf = vec![0.0; dim];
+    for i in 0..t {
+        let row = s.row(i, dim, &mut buf);
+        step(state, row, r.get(i), dt.get(i)).map_err(|e| (i, e))?;
+        if let Some(tr) = trace.as_deref_mut() {
+            tr.record(state);
+        }
+    }
+    Ok(())
+}
+
+/// `learn` for both classes: checks the shapes, learns every row without the GIL, and on
+/// an error restores the state as it was and names the row.
+fn learn<'py>(
+    py: Python<'py>,
+    state: &mut State,
+    s: &Bound<'py, PyAny>,
+    r: &Bound<'py, PyAny>,
+    dt: Option<&Bound<'py, PyAny>>,
+    trace: bool,
+) -> PyResult<Option<Bound<'py, PyDict>>> {
+    refuse_timed(state)?;
+    let dim = state.learner.dim();
+    let sensations = arrays::read(s, "S")?;
+    let t = match sensations.shape.as_slice() {
+        [t, d] if *d == dim => *t,
+        [t] if dim == 1 => *t,
+        other => {
+            return Err(value_error(format!(
+                "S has shape {}: expected (T, {dim}), one row of {dim} sensation components per sample",
+                shape_text(other)
+            )))
+        }
+    };
+    let rewards = arrays::read(r, "r")?;
+    if rewards.shape != [t] {
+        return Err(value_error(format!(
+            "r has shape {}: expected ({t},), one reward per row of S",
+            shape_text(&rewards.shape)
+        )));
+    }
+    let durations = arrays::durations(dt, t)?;
+    let dt = match &durations {
+        Durations::Unit => Dt::Unit,
+        Durations::Each(v) => Dt::Each(*v),
+        Durations::Array(x) => Dt::Per(x.slice()?),
+    };
+    let (ss, rs) = (sensations.slice()?, rewards.slice()?);
+    let mut buffer = if trace {
+        Some(Trace::new(t, dim, state.many.is_some())?)
+    } else {
+        None
+    };
+    let backup = state.clone();
+    let result = py.detach(|| run(state, ss, rs, dt, t, dim, buffer.as_mut()));
+    if let Err((i, e)) = result {
+        *state = backup;
+        return Err(value_error(format!("row {i}: {e}")));
+    }
+    let Some(buffer) = buffer else {
+        return Ok(None);
+    };
+    let out = PyDict::new(py);
+    for (values, name) in buffer.outputs.into_iter().zip(anticipate::OUTPUTS) {
+        let a = PyArray1::from_vec(py, values).reshape([t, dim])?;
+        out.set_item(name, a)?;
+    }
+    if let Some(a) = buffer.anticipated {
+        out.set_item("anticipated", PyArray1::from_vec(py, a))?;
+    }
+    Ok(Some(out))
+}
+
+/// `update` for both classes.
+fn update(
+    state: &mut State,
+    s: &Bound<'_, PyAny>,
+    r: &Bound<'_, PyAny>,
+    dt: Option<&Bound<'_, PyAny>>,
+) -> PyResult<()> {
+    refuse_timed(state)?;
+    let dim = state.learner.dim();
+    let x = arrays::read(s, "s")?;
+    match x.shape.as_slice() {
+        [d] if *d == dim => {}
+        [] if dim == 1 => {}
+        other => {
+            return Err(value_error(format!(
+                "s has shape {}: expected ({dim},), one value per sensation component",
+                shape_text(other)
+            )))
+        }
+    }
+    let r = arrays::number(r, "r")?;
+    let dt = match dt.filter(|d| !d.is_none()) {
+        Some(d) => Some(arrays::number(d, "dt")?),
+        None => None,
+    };
+    let mut buf = vec![0.0; dim];
+    let slice = x.slice()?;
+    let row = slice.row(0, dim, &mut buf);
+    step(state, row, r, dt).map_err(|e| value_error(e.to_string()))
+}
+
+/// One learned sensation as a read-only array; NaN before any sample (the CLI's `null`).
+fn output<'py>(py: Python<'py>, state: &State, what: Output) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let values = match state.learned() {
+        Some(l) => l.values[what as usize].clone(),
+        None => vec![f64::NAN; state.learner.dim()],
+    };
+    let a = PyArray1::from_vec(py, values);
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("write", false)?;
+    a.call_method("setflags", (), Some(&kwargs))?;
+    Ok(a)
+}
+
+fn parse(text: &str) -> PyResult<State> {
+    State::from_json_str(text).map_err(|m| value_error(format!("state: {m}")))
+}
+
+fn to_json(state: &State) -> PyResult<String> {
+    state
+        .to_json_string()
+        .map_err(|e| value_error(format!("state cannot be written: {e}")))
+}
+
+fn describe_params(state: &State) -> String {
+    let p = state.parameters;
+    format!(
+        "k={:?}, gamma={:?}, l={:?}, forgetting='{}'",
+        p.k,
+        p.forgetting.gamma(),
+        p.l,
+        p.forgetting.name()
+    )
+}
+
+/// The paper's learning system (eqs. (4)–(7)): from each sample (a sensation vector `s`,
+/// a reward `r`, optionally its duration `dt`) it learns the desired sensation (weighted
+/// by e^{k·r}) and the avoided one (e^{−k·r}), partly forgetting the past, and the extremes
+/// each reaches (eq. (7), weighted by e^{±l·S̄}).
+///
+/// Anticipator(dim, k=400.0, gamma=0.9, l=0.1, forgetting="discount", *, names=None,
+///             reward_name="reward")
+///
+/// The defaults are the paper's section 3. `forgetting` is "discount" (constant memory of
+/// 1/(1−γ) samples, the behaviour of the paper's Fig. 10) or "power" (eq. (6) as printed).
+/// `names` (default s0, s1, …) and `reward_name` name the columns in the state file
+/// (`to_json`), as `anticipate learn --sensation … --reward …` does.
+///
+/// The state is that of `anticipate learn --state`: `to_json()` writes a state file the
+/// command line resumes, `Anticipator.from_json()` reads one it wrote. Pickling and
+/// `copy()` keep every bit. Bad input raises ValueError with the Rust message and changes
+/// nothing.
+#[pyclass(module = "anticipate", name = "Anticipator", subclass)]
+#[derive(Debug)]
+pub struct PyAnticipator {
+    pub(crate) state: State,
+}
+
+#[pymethods]
+impl PyAnticipator {
+    #[new]
+    #[pyo3(signature = (dim, k=400.0, gamma=0.9, l=0.1, forgetting="discount", *, names=None, reward_name="reward".to_string()))]
+    fn new(
+        dim: usize,
+        k: f64,
+        gamma: f64,
+        l: f64,
+        forgetting: &str,
+        names: Option<Vec<String>>,
+        reward_name: String,
+    ) -> PyResult<Self> {
+        let p = params(k, gamma, l, forgetting)?;
+        let c = columns(dim, names, reward_name)?;
+        let state = State::fresh(p, c, None).map_err(|e| value_error(e.to_string()))?;
+        Ok(PyAnticipator { state })
+    }
+
+    /// update(s, r, dt=None)
+    ///
+    /// Learns one sample: `s` of shape (dim,) (a number if dim is 1), the reward `r`, and
+    /// its duration `dt` > 0 (None: the paper's unit step). Raises ValueError, and changes
+    /// nothing, on a non-finite value, a wrong shape or a duration that is not > 0.
+    #[pyo3(signature = (s, r, dt=None))]
+    fn update(
+        &mut self,
+        s: &Bound<'_, PyAny>,
+        r: &Bound<'_, PyAny>,
+        dt: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        update(&mut self.state, s, r, dt)
+    }
+
+    /// learn(S, r, dt=None, trace=False)
+    ///
+    /// Learns every row of `S` (shape (T, dim); (T,) if dim is 1) with its reward `r[i]`
+    /// (shape (T,)) and duration: `dt` None (unit steps), a number, or shape (T,). float64
+    /// and float32 arrays are read in place when C-contiguous; the GIL is released while
+    /// learning. With `trace=True`, returns a dict of arrays of shape (T, dim), keyed
+    /// desired, avoided, desired_max, desired_min, avoided_max, avoided_min: the learned
+    /// sensations after each row (those of `anticipate learn --trace`). Otherwise None.
+    ///
+    /// An invalid row raises ValueError naming its index ("row 17: reward is NaN: …")
+    /// and leaves the learner as it was before the call.
+    #[pyo3(signature = (S, r, dt=None, trace=false))]
+    #[allow(non_snake_case)]
+    fn learn<'py>(
+        &mut self,
+        py: Python<'py>,
+        S: &Bound<'py, PyAny>,
+        r: &Bound<'py, PyAny>,
+        dt: Option<&Bound<'py, PyAny>>,
+        trace: bool,
+    ) -> PyResult<Option<Bound<'py, PyDict>>> {
+        learn(py, &mut self.state, S, r, dt, trace)
+    }
+
+    /// The desired sensation S̄^{k,γ} (eq. (6)), shape (dim,); NaN before any sample.
+    #[getter]
+    fn desired<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        output(py, &self.state, Output::Desired)
+    }
+
+    /// The avoided sensation S̄^{−k,γ} (eq. (6)), shape (dim,); NaN before any sample.
+    #[getter]
+    fn avoided<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        output(py, &self.state, Output::Avoided)
+    }
+
+    /// The largest value the desired sensation reached, Ŝ^{k,γ,l} (eq. (7)).
+    #[getter]
+    fn desired_max<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        output(py, &self.state, Output::DesiredMax)
+    }
+
+    /// The smallest value the desired sensation reached, Ŝ^{k,γ,−l} (eq. (7)).
+    #[getter]
+    fn desired_min<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        output(py, &self.state, Output::DesiredMin)
+    }
+
+    /// The largest value the avoided sensation reached, Ŝ^{−k,γ,l} (eq. (7)).
+    #[getter]
+    fn avoided_max<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        output(py, &self.state, Output::AvoidedMax)
+    }
+
+    /// The smallest value the avoided sensation reached, Ŝ^{−k,γ,−l} (eq. (7)).
+    #[getter]
+    fn avoided_min<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        output(py, &self.state, Output::AvoidedMin)
+    }
+
+    /// Number of sensation components.
+    #[getter]
+    fn dim(&self) -> usize {
+        self.state.learner.dim()
+    }
+
+    /// Samples learned.
+    #[getter]
+    fn samples(&self) -> u64 {
+        self.state.learner.samples()
+    }
+
+    /// k, the scale of the reward weights e^{±k·r}.
+    #[getter]
+    fn k(&self) -> f64 {
+        self.state.parameters.k
+    }
+
+    /// γ, the forgetting parameter.
+    #[getter]
+    fn gamma(&self) -> f64 {
+        self.state.parameters.forgetting.gamma()
+    }
+
+    /// l, the scale of the extremes' weights e^{±l·S̄} (eq. (7)).
+    #[getter]
+    fn l(&self) -> f64 {
+        self.state.parameters.l
+    }
+
+    /// The forgetting rule: "discount" or "power".
+    #[getter]
+    fn forgetting(&self) -> &'static str {
+        self.state.parameters.forgetting.name()
+    }
+
+    /// The columns of the state file: {"sensation": [...], "reward": ..., "time": ...}.
+    #[getter]
+    fn columns<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let c = &self.state.columns;
+        let d = PyDict::new(py);
+        d.set_item("sensation", PyList::new(py, &c.sensation)?)?;
+        d.set_item("reward", &c.reward)?;
+        d.set_item("time", c.time.as_deref())?;
+        Ok(d)
+    }
+
+    /// The summary `anticipate learn` prints for this state (its `rows_read` and
+    /// `rows_skipped` are 0: they count one run's rows): parameters, columns, row counts,
+    /// the six learned sensations by column (None before any sample), and with many
+    /// rewards `anticipated`.
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        pyjson::to_python(py, &session::summary(&self.state, 0, 0))
+    }
+
+    /// to_json() -> str
+    ///
+    /// The state as `anticipate learn --state` writes it: `anticipate learn` resumes it
+    /// (with the same parameters and column names), and `from_json` reads it back, bit for bit.
+    fn to_json(&self) -> PyResult<String> {
+        to_json(&self.state)
+    }
+
+    /// from_json(text) -> Anticipator
+    ///
+    /// Reads a state written by `to_json` or by `anticipate learn --state` (without
+    /// `--many`: use ManyRewards.from_json for those). Raises ValueError naming the field
+    /// of a state that is malformed, of another format or version, or edited into values
+    /// no learner could hold.
+    #[staticmethod]
+    fn from_json(text: &str) -> PyResult<Self> {
+        let state = parse(text)?;
+        if state.many.is_some() {
+            return Err(value_error(
+                "this state holds many rewards (anticipate learn --many): read it with anticipate.ManyRewards.from_json",
+            ));
+        }
+        Ok(PyAnticipator { state })
+    }
+
+    /// A copy, learning on independently.
+    fn copy(&self) -> Self {
+        PyAnticipator {
+            state: self.state.clone(),
+        }
+    }
+
+    fn __copy__(&self) -> Self {
+        self.copy()
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.copy()
+    }
+
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyType>, Bound<'py, PyTuple>, String)> {
+        let me = slf.borrow();
+        let dim = me.state.learner.dim();
+        Ok((
+            slf.get_type(),
+            PyTuple::new(slf.py(), [dim])?,
+            to_json(&me.state)?,
+        ))
+    }
+
+    fn __setstate__(&mut self, text: &str) -> PyResult<()> {
+        let state = parse(text)?;
+        if state.many.is_some() != self.state.many.is_some() {
+            return Err(value_error("pickled state of the other class"));
+        }
+        self.state = state;
+        Ok(())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Anticipator(dim={}, {}, samples={})",
+            self.state.learner.dim(),
+            describe_params(&self.state),
+            self.state.learner.samples()
+        )
+    }
+}
+
+/// As many rewards and punishments as there are (beyond the paper: its Fig. 12), each a
+/// whole sensation vector with its reward level, learned along with the paper's system:
+/// the state of `anticipate learn --many`.
+///
+/// ManyRewards(dim, capacity=16, k=400.0, prominence=0.1, smoothing=0.7, merge_widths=1.0,
+///             forget_after=inf, gamma=0.9, l=0.1, forgetting="discount", *, names=None,
+///             reward_name="reward")
+///
+/// `capacity` is 4, 8, 16, 32 or 64 entries; k, prominence (reward units), smoothing
+/// (γ_s), merge_widths and forget_after are the many-rewards learner's (the core's
+/// `ManyParams`, whose docs give each range); k, gamma, l and forgetting also set the
+/// paper's learner, which it is too (the six properties of Anticipator). `anticipated()`
+/// lists what it anticipates, as the CLI's summary does.
+#[pyclass(module = "anticipate", name = "ManyRewards", extends = PyAnticipator)]
+#[derive(Debug)]
+pub struct PyManyRewards;
+
+fn many_state<'a>(
+    slf: &'a PyRef<'_, PyManyRewards>,
+) -> Result<&'a ManyRewardsDyn<f64, Vec<f64>>, PyErr> {
+    slf.as_super()
+        .state
+        .many
+        .as_ref()
+        .ok_or_else(|| value_error("no many-rewards learner in this state"))
+}
+
+fn with_many(state: State) -> PyClassInitializer<PyManyRewards> {
+    PyClassInitializer::from(PyAnticipator { state }).add_subclass(PyManyRewards)
+}
+
+#[pymethods]
+impl PyManyRewards {
+    #[new]
+    #[pyo3(signature = (dim, capacity=16, k=400.0, prominence=0.1, smoothing=0.7, merge_widths=1.0, forget_after=f64::INFINITY, gamma=0.9, l=0.1, forgetting="discount", *, names=None, reward_name="reward".to_string()))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        dim: usize,
+        capacity: usize,
+        k: f64,
+        prominence: f64,
+        smoothing: f64,
+        merge_widths: f64,
+        forget_after: f64,
+        gamma: f64,
+        l: f64,
+        forgetting: &str,
+        names: Option<Vec<String>>,
+        reward_name: String,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let p = params(k, gamma, l, forgetting)?;
+        let c = columns(dim, names, reward_name)?;
+        let err = |e: anticipate::Error| value_error(e.to_string());
+        let many = ManyParams::new()
+            .k(k)
+            .prominence(prominence)
+            .smoothing(smoothing)
+            .merge_widths(merge_widths)
+            .forget_after(forget_after);
+        let learner = ManyRewardsDyn::build(many, capacity, vec![0.0; dim]).map_err(err)?;
+        let mut state = State::fresh(p, c, Some(capacity)).map_err(|e| value_error(e.to_string()))?;
+        state.many = Some(learner);
+        Ok(with_many(state))
+    }
+
+    /// anticipated() -> list[dict]
+    ///
+    /// What it anticipates now: the rewards, highest first, then the punishments, lowest
+    /// first, each a dict as the entries of `anticipate learn --many`'s summary:
+    /// kind ("reward" or "punishment"), sensation (by column name), reward (its level, in
+    /// reward units), weight, visits, width and last_seen (the CLI's convention without a
+    /// time column: the 1-based index of the row of its last detection, when every row
+    /// lasts 1; with durations, 1 + the rounded sum of the durations up to it).
+    fn anticipated<'py>(slf: PyRef<'py, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let summary = session::summary(&slf.as_super().state, 0, 0);
+        let out = PyList::empty(py);
+        for (key, kind) in [("rewards", "reward"), ("punishments", "punishment")] {
+            let entries = summary["anticipated"][key].as_array().cloned().unwrap_or_default();
+            for e in entries {
+                let d = PyDict::new(py);
+                d.set_item("kind", kind)?;
+                if let Ok(entry) = pyjson::to_python(py, &e)?.cast_into::<PyDict>() {
+                    d.update(entry.as_mapping())?;
+                }
+                out.append(d)?;
+            }
+        }
+        Ok(out)
+    }
+
+    /// How many rewards and punishments it anticipates now.
+    fn __len__(slf: PyRef<'_, Self>) -> PyResult<usize> {
+        Ok(many_state(&slf)?.len())
+    }
+
+    /// The most entries it keeps.
+    #[getter]
+    fn capacity(slf: PyRef<'_, Self>) -> PyResult<usize> {
+        Ok(many_state(&slf)?.capacity())
+    }
+
+    /// The typical reward: the running median of the smoothed reward (0 before any).
+    #[getter]
+    fn typical_reward(slf: PyRef<'_, Self>) -> PyResult<f64> {
+        Ok(many_state(&slf)?.typical_reward())
+    }
+
+    /// The many-rewards learner's parameters: k, prominence, smoothing, merge_widths,
+    /// forget_after.
+    #[getter]
+    fn many_params<'py>(slf: PyRef<'py, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let p = many_state(&slf)?.params();
+        let d = PyDict::new(py);
+        d.set_item("k", p.k)?;
+        d.set_item("prominence", p.prominence)?;
+        d.set_item("smoothing", p.smoothing)?;
+        d.set_item("merge_widths", p.merge_widths)?;
+        d.set_item("forget_after", p.forget_after)?;
+        Ok(d)
+    }
+
+    /// from_json(text) -> ManyRewards
+    ///
+    /// Reads a state written by `to_json` or by `anticipate learn --many --state`.
+    #[staticmethod]
+    fn from_json(py: Python<'_>, text: &str) -> PyResult<Py<Self>> {
+        let state = parse(text)?;
+        if state.many.is_none() {
+            return Err(value_error(
+                "this state holds no many-rewards learner (saved without anticipate learn --many): read it with anticipate.Anticipator.from_json",
+            ));
+        }
+        Py::new(py, with_many(state))
+    }
+
+    /// A copy, learning on independently.
+    fn copy(slf: PyRef<'_, Self>, py: Python<'_>) -> PyResult<Py<Self>> {
+        Py::new(py, with_many(slf.as_super().state.clone()))
+    }
+
+    fn __copy__(slf: PyRef<'_, Self>, py: Python<'_>) -> PyResult<Py<Self>> {
+        Self::copy(slf, py)
+    }
+
+    fn __deepcopy__(
+        slf: PyRef<'_, Self>,
+        py: Python<'_>,
+        _memo: &Bound<'_, PyAny>,
+    ) -> PyResult<Py<Self>> {
+        Self::copy(slf, py)
+    }
+
+    fn __repr__(slf: PyRef<'_, Self>) -> PyResult<String> {
+        let m = many_state(&slf)?;
+        let state = &slf.as_super().state;
+        Ok(format!(
+            "ManyRewards(dim={}, capacity={}, {}, samples={}, anticipated={})",
+            state.learner.dim(),
+            m.capacity(),
+            describe_params(state),
+            state.learner.samples(),
+            m.len()
+        ))
+    }
+}

@@ -1,0 +1,60 @@
+//! Python bindings of anticipate: `import anticipate`.
+//!
+//! The Rust crates stay the single source of behaviour; this crate converts and delegates:
+//!
+//! - [`learner::PyAnticipator`] (`anticipate.Anticipator`) and [`learner::PyManyRewards`]
+//!   (`anticipate.ManyRewards`) each hold an [`anticipate_stream::session::State`], the
+//!   content of a state file of `anticipate learn --state` (with `--many` for the second):
+//!   their learners are the core's, their JSON is the state file's, read and written by the
+//!   stream crate's serde code and checked by its checks.
+//! - [`agent::PyAgent`] (`anticipate.Agent`) holds an [`anticipate_agent::Agent`], whose
+//!   sizes are const generics: one monomorphization per supported size, behind a trait
+//!   object.
+//! - [`arrays`] reads numpy arrays (float64 and float32 without a copy when they are
+//!   C-contiguous, anything else through `numpy.asarray`), and names what is wrong with one.
+//!
+//! Every error is a Python exception (`ValueError` for bad input, with the Rust message);
+//! a learner that refuses an input is left as it was.
+
+#![deny(missing_docs)]
+#![deny(missing_debug_implementations)]
+#![forbid(unsafe_code)]
+
+mod agent;
+mod arrays;
+mod learner;
+mod pyjson;
+
+use pyo3::prelude::*;
+
+/// Whether `learn` reads `array` where it is (a C-contiguous float64 or float32 array),
+/// rather than a float64 copy of it. For tests and for users who want to know.
+#[pyfunction]
+#[pyo3(name = "_reads_in_place")]
+fn reads_in_place(array: &Bound<'_, PyAny>) -> PyResult<bool> {
+    Ok(arrays::read(array, "array")?.borrowed())
+}
+
+/// The native part of the `anticipate` package (`anticipate._anticipate`).
+#[pymodule]
+fn _anticipate(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<learner::PyAnticipator>()?;
+    m.add_class::<learner::PyManyRewards>()?;
+    m.add_class::<agent::PyAgent>()?;
+    m.add_function(wrap_pyfunction!(reads_in_place, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add(
+        "STATE_FORMAT",
+        anticipate_stream::session::STATE_FORMAT,
+    )?;
+    m.add(
+        "STATE_VERSION",
+        anticipate_stream::session::STATE_VERSION,
+    )?;
+    m.add("OUTPUTS", anticipate::OUTPUTS.to_vec())?;
+    m.add(
+        "AGENT_SIZES",
+        agent::SIZES.iter().map(|&(d, a, n)| (d, a, n)).collect::<Vec<_>>(),
+    )?;
+    Ok(())
+}

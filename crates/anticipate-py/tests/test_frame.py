@@ -1,0 +1,144 @@
+"""learn_frame on pandas and polars, and on Dask (a distributed.LocalCluster)."""
+
+import numpy as np
+import pandas as pd
+import polars as pl
+import pytest
+
+import anticipate
+from anticipate.frame import durations
+
+
+def fleet(robots=4, rows=500, seed=0):
+    """A log of several robots, rows shuffled: robot, t (irregular), x, y, reward."""
+    rng = np.random.default_rng(seed)
+    parts = []
+    for i in range(robots):
+        t = np.cumsum(rng.uniform(0.5, 1.5, rows))
+        x = 250 + 200 * np.sin(t / 30 + i)
+        y = rng.normal(0, 1, rows)
+        reward = np.exp(-0.5 * ((x - (100 + 50 * i)) / 20) ** 2)
+        parts.append(pd.DataFrame({"robot": f"r{i}", "t": t, "x": x, "y": y, "reward": reward}))
+    df = pd.concat(parts, ignore_index=True)
+    return df.sample(frac=1.0, random_state=seed).reset_index(drop=True)
+
+
+def alone(df, robot):
+    """That robot's learner, learned alone from its rows in time order."""
+    g = df[df.robot == robot].sort_values("t")
+    a = anticipate.Anticipator(2, names=["x", "y"])
+    a.learn(g[["x", "y"]].to_numpy(), g.reward.to_numpy(), dt=durations(g.t.to_numpy()))
+    return a
+
+
+def check_rows(frame, df):
+    for _, row in frame.iterrows():
+        a = alone(df, row["robot"])
+        assert row["samples"] == a.samples
+        for what in anticipate.OUTPUTS:
+            for j, c in enumerate(["x", "y"]):
+                assert row[f"{what}_{c}"] == getattr(a, what)[j], (row["robot"], what, c)
+
+
+def test_pandas_groups_equal_each_group_alone():
+    df = fleet()
+    out = anticipate.learn_frame(df, sensation=["x", "y"], reward="reward", time="t", by="robot")
+    assert list(out.robot) == ["r0", "r1", "r2", "r3"]
+    assert list(out.columns[:3]) == ["robot", "samples", "desired_x"]
+    check_rows(out, df)
+    # Each robot learned its own reward: the desired x differs between robots.
+    assert out.desired_x.nunique() == 4
+
+
+def test_polars_gives_the_same_numbers():
+    df = fleet()
+    a = anticipate.learn_frame(df, ["x", "y"], "reward", time="t", by="robot")
+    b = anticipate.learn_frame(pl.from_pandas(df), ["x", "y"], "reward", time="t", by="robot")
+    assert isinstance(b, pl.DataFrame)
+    pd.testing.assert_frame_equal(a, b.to_pandas(), check_exact=True, check_dtype=False)
+
+
+def test_without_by_and_time_it_learns_the_frame_in_order():
+    df = fleet(robots=1)
+    out, learners = anticipate.learn_frame(df, ["x"], "reward", learners=True)
+    a = anticipate.Anticipator(1, names=["x"])
+    a.learn(df[["x"]].to_numpy(), df.reward.to_numpy())
+    assert learners[None].to_json() == a.to_json()
+    assert out.desired_max_x[0] == a.desired_max[0]
+
+
+def test_many_and_several_keys():
+    df = fleet()
+    df["episode"] = (df.t > 200).astype(int)
+    out, learners = anticipate.learn_frame(df, ["x"], "reward", time="t", by=["robot", "episode"], many=8, learners=True)
+    assert len(out) == 8 and "anticipated" in out.columns
+    assert (out.anticipated >= 1).all()
+    key = ("r1", 0)
+    assert isinstance(learners[key], anticipate.ManyRewards)
+    g = df[(df.robot == "r1") & (df.episode == 0)].sort_values("t")
+    m = anticipate.ManyRewards(1, capacity=8, names=["x"])
+    m.learn(g[["x"]].to_numpy(), g.reward.to_numpy(), dt=durations(g.t.to_numpy()))
+    assert learners[key].to_json() == m.to_json()
+
+
+def test_errors_name_the_group_and_the_column():
+    df = fleet()
+    with pytest.raises(ValueError, match="column 'z' is not in the dataframe"):
+        anticipate.learn_frame(df, ["z"], "reward")
+    bad = df.copy()
+    bad.loc[bad.index[bad.robot == "r2"][3], "reward"] = np.nan
+    with pytest.raises(ValueError, match=r"group 'r2': row \d+: reward is NaN"):
+        anticipate.learn_frame(bad, ["x"], "reward", time="t", by="robot")
+    tie = df.copy()
+    tie.loc[tie.robot == "r0", "t"] = 1.0
+    with pytest.raises(ValueError, match=r"group 'r0': row \d+: duration dt = 0"):
+        anticipate.learn_frame(tie, ["x"], "reward", time="t", by="robot")
+    with pytest.raises(TypeError, match="pandas or polars"):
+        anticipate.learn_frame({"x": [1]}, ["x"], "reward")
+
+
+@pytest.fixture(scope="module")
+def client():
+    distributed = pytest.importorskip("distributed")
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+    with distributed.Client(cluster) as c:
+        yield c
+    cluster.close()
+
+
+def test_dask_groups_equal_each_group_alone(client):
+    import dask.dataframe as dd
+
+    import anticipate.dask
+
+    df = fleet(robots=6, rows=800)
+    ddf = dd.from_pandas(df, npartitions=4)
+    out = anticipate.dask.learn_frame(ddf, ["x", "y"], "reward", time="t", by="robot").compute()
+    out = out.sort_values("robot").reset_index(drop=True)
+    want = anticipate.learn_frame(df, ["x", "y"], "reward", time="t", by="robot")
+    pd.testing.assert_frame_equal(out, want, check_exact=True, check_dtype=False)
+    check_rows(out, df)
+
+
+def test_dask_partitioned_logs_need_no_shuffle(client):
+    import dask
+    import dask.dataframe as dd
+
+    import anticipate.dask
+
+    df = fleet(robots=4, rows=600)
+    logs = [df[df.robot == f"r{i}"].sort_values("t") for i in range(4)]
+    ddf = dd.from_delayed([dask.delayed(g) for g in logs], meta=df.iloc[:0])
+    out = anticipate.dask.learn_frame(ddf, ["x", "y"], "reward", time="t", by="robot", partitioned=True).compute()
+    want = anticipate.learn_frame(df, ["x", "y"], "reward", time="t", by="robot")
+    pd.testing.assert_frame_equal(out.sort_values("robot").reset_index(drop=True), want, check_exact=True, check_dtype=False)
+
+
+def test_dask_without_time_is_refused():
+    import dask.dataframe as dd
+
+    import anticipate.dask
+
+    ddf = dd.from_pandas(fleet(), npartitions=2)
+    with pytest.raises(ValueError, match="time: a shuffle"):
+        anticipate.dask.learn_frame(ddf, ["x"], "reward", by="robot")

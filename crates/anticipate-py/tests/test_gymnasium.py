@@ -1,0 +1,106 @@
+"""The Gymnasium wrapper and runner on real classic-control environments (no rendering)."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import anticipate
+from anticipate.gymnasium import AnticipationWrapper, action_bounds, run
+from conftest import bits
+
+ENVS = ["CartPole-v1", "MountainCar-v0", "Pendulum-v1", "Acrobot-v1", "MountainCarContinuous-v0"]
+
+
+def rollout(env, steps, seed):
+    """Random actions from a seeded action space; the (obs, reward) pairs seen."""
+    env.action_space.seed(seed)
+    obs, info = env.reset(seed=seed)
+    seen = [("reset", obs, None, info)]
+    for _ in range(steps):
+        obs, r, term, trunc, info = env.step(env.action_space.sample())
+        seen.append(("step", obs, r, info))
+        if term or trunc:
+            obs, info = env.reset()
+            seen.append(("reset", obs, None, info))
+    return seen
+
+
+@pytest.mark.parametrize("name", ENVS)
+@pytest.mark.parametrize("pair", ["next", "previous"])
+def test_the_wrapper_learns_each_reward_with_the_documented_observation(name, pair):
+    env = AnticipationWrapper(gym.make(name), pair=pair)
+    seen = rollout(env, 400, seed=3)
+    # The same samples, learned by hand: the reward with the observation returned with it
+    # ("next") or with the one before ("previous").
+    mine = anticipate.Anticipator(env.learner.dim)
+    previous = None
+    for kind, obs, r, info in seen:
+        o = np.asarray(obs, dtype=np.float64).ravel()
+        if kind == "step":
+            mine.update(o if pair == "next" else previous, r)
+        previous = o
+        for what in anticipate.OUTPUTS:
+            got, want = info["anticipate"][what], getattr(mine, what)
+            assert np.array_equal(got, want, equal_nan=True), (what, kind)
+    assert env.learner.samples == sum(1 for k, *_ in seen if k == "step")
+    assert env.learner.to_json() == mine.to_json()
+
+
+def test_pair_changes_what_is_learned():
+    a = AnticipationWrapper(gym.make("Pendulum-v1"), pair="next")
+    b = AnticipationWrapper(gym.make("Pendulum-v1"), pair="previous")
+    rollout(a, 200, seed=1)
+    rollout(b, 200, seed=1)
+    assert a.learner.to_json() != b.learner.to_json()
+
+
+def test_the_wrapper_with_many_rewards_puts_the_list_in_info():
+    env = AnticipationWrapper(gym.make("MountainCarContinuous-v0"), many=8, dt=1.0)
+    seen = rollout(env, 300, seed=0)
+    last = seen[-1][3]["anticipate"]
+    assert last["anticipated"] == env.learner.anticipated()
+    assert isinstance(env.learner, anticipate.ManyRewards)
+
+
+def test_the_wrapper_refuses_what_it_cannot_learn():
+    with pytest.raises(TypeError, match="expected a Box"):
+        AnticipationWrapper(gym.make("FrozenLake-v1"))
+    with pytest.raises(ValueError, match="dim 3"):
+        AnticipationWrapper(gym.make("CartPole-v1"), learner=anticipate.Anticipator(3))
+    with pytest.raises(ValueError, match="pair"):
+        AnticipationWrapper(gym.make("CartPole-v1"), pair="both")
+
+
+@pytest.mark.parametrize("name", ENVS)
+def test_the_agent_acts_within_the_action_space(name):
+    env = gym.make(name)
+    out = run(env, steps=600, seed=5)
+    assert out["rewards"].shape == (600,)
+    assert all(env.action_space.contains(a if not isinstance(a, np.ndarray) else a.astype(env.action_space.dtype)) for a in out["actions"])
+    agent = out["agent"]
+    assert agent.samples == 600
+    # Episodes that ended are counted, and their returns add up to the rewards received.
+    assert out["episodes"] == len(out["episode_returns"]) == len(out["episode_ends"])
+    starts = np.r_[0, out["episode_ends"][:-1] + 1]
+    for start, end, ret in zip(starts, out["episode_ends"], out["episode_returns"]):
+        assert ret == pytest.approx(out["rewards"][start : end + 1].sum())
+
+
+@pytest.mark.parametrize("name", ["CartPole-v1", "Pendulum-v1"])
+def test_runs_are_reproducible_and_resume_from_a_copy(name):
+    a = run(gym.make(name), steps=300, seed=2, capacity=8)
+    b = run(gym.make(name), steps=300, seed=2, capacity=8)
+    assert (bits(a["rewards"]) == bits(b["rewards"])).all()
+    assert a["agent"].to_json() == b["agent"].to_json()
+    assert run(gym.make(name), steps=300, seed=2, capacity=8, dither=0.5)["agent"].to_json() != a["agent"].to_json()
+
+
+def test_action_bounds():
+    low, high = action_bounds(gym.spaces.Discrete(3))
+    assert (low.tolist(), high.tolist()) == ([0.0], [3.0])
+    low, high = action_bounds(gym.make("Pendulum-v1").action_space)
+    assert (low.tolist(), high.tolist()) == ([-2.0], [2.0])
+    with pytest.raises(ValueError, match="finite bounds"):
+        action_bounds(gym.spaces.Box(-np.inf, np.inf, shape=(1,)))
+    with pytest.raises(TypeError):
+        action_bounds(gym.spaces.MultiBinary(2))

@@ -35,6 +35,34 @@ fn reads_in_place(array: &Bound<'_, PyAny>) -> PyResult<bool> {
     Ok(arrays::read(array, "array")?.borrowed())
 }
 
+/// The benchmarks' baseline: the seconds the bare Rust learner takes to learn `s` (a
+/// C-contiguous float64 array of shape (T, dim)) with rewards `r` (float64, shape (T,)),
+/// as a Rust program would: `anticipate::Anticipator::update` on each row of the slices,
+/// without the GIL. `Anticipator.learn` on the same arrays is timed against it
+/// (crates/anticipate-py/bench/bench.py).
+#[pyfunction]
+#[pyo3(name = "_rust_learn_seconds")]
+fn rust_learn_seconds(
+    py: Python<'_>,
+    s: numpy::PyReadonlyArray2<'_, f64>,
+    r: numpy::PyReadonlyArray1<'_, f64>,
+) -> PyResult<f64> {
+    use numpy::PyUntypedArrayMethods;
+    let dim = s.shape()[1];
+    let bad = |e: numpy::AsSliceError| pyo3::exceptions::PyValueError::new_err(e.to_string());
+    let (s, r) = (s.as_slice().map_err(bad)?, r.as_slice().map_err(bad)?);
+    let seconds = py.detach(|| {
+        let mut learner = anticipate::Params::new().build::<f64, _>(vec![0.0; dim])?;
+        let start = std::time::Instant::now();
+        for (row, &reward) in s.chunks_exact(dim.max(1)).zip(r) {
+            learner.update(row, reward)?;
+        }
+        std::hint::black_box(&learner);
+        Ok::<f64, anticipate::Error>(start.elapsed().as_secs_f64())
+    });
+    seconds.map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))
+}
+
 /// The native part of the `anticipate` package (`anticipate._anticipate`).
 #[pymodule]
 fn _anticipate(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -42,6 +70,7 @@ fn _anticipate(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<learner::PyManyRewards>()?;
     m.add_class::<agent::PyAgent>()?;
     m.add_function(wrap_pyfunction!(reads_in_place, m)?)?;
+    m.add_function(wrap_pyfunction!(rust_learn_seconds, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add(
         "STATE_FORMAT",

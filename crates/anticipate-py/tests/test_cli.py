@@ -25,24 +25,34 @@ def halves(tmp_path):
     return first, second
 
 
+def irregular(robot, tmp_path):
+    """The robot's log with irregular time stamps (numbers written in shortest round-trip
+    form, as Python's repr writes them): what --time makes of durations other than 1."""
+    t = np.cumsum(np.random.default_rng(4).uniform(0.01, 0.2, len(robot["t"])))
+    path = tmp_path / "irregular.csv"
+    rows = [f"{float(a)!r},{float(b)!r},{float(c)!r}" for a, b, c in zip(t, robot["distance"], robot["reward"])]
+    path.write_text("t,distance,reward\n" + "\n".join(rows) + "\n")
+    return path, t
+
+
 @pytest.mark.parametrize("timed", [False, True])
 def test_the_trace_is_the_clis_to_the_last_bit(cli, robot, tmp_path, timed):
+    log, t = irregular(robot, tmp_path)
     trace = tmp_path / "trace.csv"
-    args = ["learn", "--input", ROBOT, *COLUMNS, "--trace", trace]
+    args = ["learn", "--input", log, *COLUMNS, "--trace", trace]
     if timed:
         args += ["--time", "t"]
     summary = run_cli(cli, *args)
     want = read_trace(trace)
     a = anticipate.Anticipator(1)
-    dt = durations(robot["t"]) if timed else None
-    got = a.learn(robot["distance"], robot["reward"], dt=dt, trace=True)
+    got = a.learn(robot["distance"], robot["reward"], dt=durations(t) if timed else None, trace=True)
     for what in anticipate.OUTPUTS:
         assert (bits(got[what][:, 0]) == bits(want[f"{what}_distance"])).all(), what
         assert getattr(a, what)[0] == summary["learned"][what]["distance"]
-    # Not vacuous: the timed and untimed runs differ.
-    assert summary["learned"]["desired"]["distance"] != (
-        run_cli(cli, "learn", "--input", ROBOT, *COLUMNS, *([] if timed else ["--time", "t"]))["learned"]["desired"]["distance"]
-    )
+    # Not vacuous: with these durations the learner is another one.
+    other = anticipate.Anticipator(1)
+    other.learn(robot["distance"], robot["reward"], dt=None if timed else durations(t))
+    assert (bits(other.desired) != bits(a.desired)).any()
 
 
 def test_a_cli_state_loads_in_python_and_goes_on_as_the_cli_would(cli, robot, tmp_path):

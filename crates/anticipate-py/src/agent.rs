@@ -50,10 +50,12 @@ trait Dyn: Send + Sync + std::fmt::Debug {
 
 impl<const D: usize, const A: usize, const N: usize> Dyn for Agent<D, A, N> {
     fn act(&mut self, s: &[f64], r: f64, dt: f64) -> Result<Vec<f64>, anticipate::Error> {
-        let s: &[f64; D] = s.try_into().map_err(|_| anticipate::Error::DimensionMismatch {
-            expected: D,
-            found: s.len(),
-        })?;
+        let s: &[f64; D] = s
+            .try_into()
+            .map_err(|_| anticipate::Error::DimensionMismatch {
+                expected: D,
+                found: s.len(),
+            })?;
         Agent::act(self, s, r, dt).map(|a| a.to_vec())
     }
 
@@ -251,7 +253,9 @@ impl PyAgent {
             serde_json::from_value(v.get("names").cloned().unwrap_or(Value::Null))
                 .map_err(|e| bad(format!("field \"names\": {e}")))?;
         if low.len() != sizes.1 || high.len() != sizes.1 || names.len() != sizes.0 {
-            return Err(bad("fields \"low\", \"high\" or \"names\" disagree with the sizes".into()));
+            return Err(bad(
+                "fields \"low\", \"high\" or \"names\" disagree with the sizes".into(),
+            ));
         }
         let agent = restore(sizes, v.get("agent").cloned().unwrap_or(Value::Null))
             .map_err(|m| bad(format!("field \"agent\": {m}")))?;

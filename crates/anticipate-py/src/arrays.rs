@@ -164,9 +164,7 @@ pub fn read<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Input<'py>> {
     kwargs.set_item("dtype", np.getattr("float64")?)?;
     let converted = np
         .call_method("asarray", (obj,), Some(&kwargs))
-        .map_err(|e| {
-            PyTypeError::new_err(format!("{what} cannot be read as numbers: {e}"))
-        })?;
+        .map_err(|e| PyTypeError::new_err(format!("{what} cannot be read as numbers: {e}")))?;
     let a = converted.cast::<PyArrayDyn<f64>>().map_err(|_| {
         PyTypeError::new_err(format!("{what} cannot be read as an array of float64"))
     })?;

@@ -117,7 +117,9 @@ struct Trace {
 
 impl Trace {
     fn new(t: usize, dim: usize, many: bool) -> PyResult<Trace> {
-        let n = t.checked_mul(dim).ok_or_else(|| value_error("trace too large"))?;
+        let n = t
+            .checked_mul(dim)
+            .ok_or_else(|| value_error("trace too large"))?;
         let vec = |n: usize| -> PyResult<Vec<f64>> {
             let mut v = Vec::new();
             v.try_reserve_exact(n).map_err(|_| {
@@ -180,12 +182,10 @@ fn learn<'py>(
     let t = match sensations.shape.as_slice() {
         [t, d] if *d == dim => *t,
         [t] if dim == 1 => *t,
-        other => {
-            return Err(value_error(format!(
-                "S has shape {}: expected (T, {dim}), one row of {dim} sensation components per sample",
-                shape_text(other)
-            )))
-        }
+        other => return Err(value_error(format!(
+            "S has shape {}: expected (T, {dim}), one row of {dim} sensation components per sample",
+            shape_text(other)
+        ))),
     };
     let rewards = arrays::read(r, "r")?;
     if rewards.shape != [t] {
@@ -258,7 +258,11 @@ fn update(
 }
 
 /// One learned sensation as a read-only array; NaN before any sample (the CLI's `null`).
-fn output<'py>(py: Python<'py>, state: &State, what: Output) -> PyResult<Bound<'py, PyArray1<f64>>> {
+fn output<'py>(
+    py: Python<'py>,
+    state: &State,
+    what: Output,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let values = match state.learned() {
         Some(l) => l.values[what as usize].clone(),
         None => vec![f64::NAN; state.learner.dim()],
@@ -594,7 +598,8 @@ impl PyManyRewards {
             .merge_widths(merge_widths)
             .forget_after(forget_after);
         let learner = ManyRewardsDyn::build(many, capacity, vec![0.0; dim]).map_err(err)?;
-        let mut state = State::fresh(p, c, Some(capacity)).map_err(|e| value_error(e.to_string()))?;
+        let mut state =
+            State::fresh(p, c, Some(capacity)).map_err(|e| value_error(e.to_string()))?;
         state.many = Some(learner);
         Ok(with_many(state))
     }
@@ -611,7 +616,10 @@ impl PyManyRewards {
         let summary = session::summary(&slf.as_super().state, 0, 0);
         let out = PyList::empty(py);
         for (key, kind) in [("rewards", "reward"), ("punishments", "punishment")] {
-            let entries = summary["anticipated"][key].as_array().cloned().unwrap_or_default();
+            let entries = summary["anticipated"][key]
+                .as_array()
+                .cloned()
+                .unwrap_or_default();
             for e in entries {
                 let d = PyDict::new(py);
                 d.set_item("kind", kind)?;

@@ -72,18 +72,15 @@ fn _anticipate(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(reads_in_place, m)?)?;
     m.add_function(wrap_pyfunction!(rust_learn_seconds, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add(
-        "STATE_FORMAT",
-        anticipate_stream::session::STATE_FORMAT,
-    )?;
-    m.add(
-        "STATE_VERSION",
-        anticipate_stream::session::STATE_VERSION,
-    )?;
+    m.add("STATE_FORMAT", anticipate_stream::session::STATE_FORMAT)?;
+    m.add("STATE_VERSION", anticipate_stream::session::STATE_VERSION)?;
     m.add("OUTPUTS", anticipate::OUTPUTS.to_vec())?;
     m.add(
         "AGENT_SIZES",
-        agent::SIZES.iter().map(|&(d, a, n)| (d, a, n)).collect::<Vec<_>>(),
+        agent::SIZES
+            .iter()
+            .map(|&(d, a, n)| (d, a, n))
+            .collect::<Vec<_>>(),
     )?;
     Ok(())
 }

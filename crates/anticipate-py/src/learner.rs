@@ -550,7 +550,8 @@ impl PyAnticipator {
 /// (γ_s), merge_widths and forget_after are the many-rewards learner's (the core's
 /// `ManyParams`, whose docs give each range); k, gamma, l and forgetting also set the
 /// paper's learner, which it is too (the six properties of Anticipator). `anticipated()`
-/// lists what it anticipates, as the CLI's summary does.
+/// lists what it anticipates, as the CLI's summary does; `learn(..., trace=True)` adds to
+/// the six arrays `anticipated`, the count after each row (the trace's last column).
 #[pyclass(module = "anticipate", name = "ManyRewards", extends = PyAnticipator)]
 #[derive(Debug)]
 pub struct PyManyRewards;

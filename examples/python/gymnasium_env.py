@@ -1,5 +1,5 @@
-"""Wrapping a Gymnasium environment: what MountainCarContinuous-v0 anticipates under random
-actions, then the acting agent on MountainCar-v0 and Pendulum-v1.
+"""Wrapping a Gymnasium environment: what Pendulum-v1 anticipates under random torques,
+then the acting agent on MountainCar-v0 and Pendulum-v1.
 
     python examples/python/gymnasium_env.py    # after pip install .[gymnasium]
 """
@@ -11,7 +11,8 @@ from anticipate.gymnasium import AnticipationWrapper, run
 
 # Learn from every step; info["anticipate"] holds the six learned sensations (and, with
 # many=..., the list of anticipated rewards and punishments).
-env = AnticipationWrapper(gym.make("MountainCarContinuous-v0"), many=8)
+# Pendulum's reward is computed from the state the torque was applied in: pair="previous".
+env = AnticipationWrapper(gym.make("Pendulum-v1"), many=8, pair="previous")
 obs, info = env.reset(seed=0)
 env.action_space.seed(0)
 for _ in range(5000):
@@ -19,7 +20,8 @@ for _ in range(5000):
     if terminated or truncated:
         obs, info = env.reset()
 print(env.learner)
-print("desired (position, velocity):", info["anticipate"]["desired"].round(3))
+# Observations are (cos θ, sin θ, θ'): the reward is highest upright (cos θ = 1, at rest).
+print("desired (cos, sin, velocity):", info["anticipate"]["desired"].round(3))
 for entry in info["anticipate"]["anticipated"][:3]:
     print(f"  {entry['kind']}: at {entry['sensation']}, level {entry['reward']:.3f}")
 

@@ -182,10 +182,12 @@ fn learn<'py>(
     let t = match sensations.shape.as_slice() {
         [t, d] if *d == dim => *t,
         [t] if dim == 1 => *t,
-        other => return Err(value_error(format!(
+        other => {
+            return Err(value_error(format!(
             "S has shape {}: expected (T, {dim}), one row of {dim} sensation components per sample",
             shape_text(other)
-        ))),
+        )))
+        }
     };
     let rewards = arrays::read(r, "r")?;
     if rewards.shape != [t] {

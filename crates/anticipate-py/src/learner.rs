@@ -76,16 +76,8 @@ fn refuse_timed(state: &State) -> PyResult<()> {
 /// first took), then the row count.
 #[inline]
 fn step(state: &mut State, s: &[f64], r: f64, dt: Option<f64>) -> Result<(), anticipate::Error> {
-    match dt {
-        None => state.learner.update(s, r)?,
-        Some(dt) => state.learner.update_dt(s, r, dt)?,
-    }
-    if let Some(m) = state.many.as_mut() {
-        match dt {
-            None => m.update(s, r)?,
-            Some(dt) => m.update_dt(s, r, dt)?,
-        }
-    }
+    // A row without a duration lasts 1, as `anticipate learn` without `--time` learns it.
+    state.learn_sample(s, r, dt.unwrap_or(1.0), None)?;
     state.rows_total += 1;
     Ok(())
 }

@@ -6,7 +6,7 @@
 //! Everything here is updated row by row, kept in the state file, and resumes bit-identically
 //! as the learner does. Nothing here changes what the learner learns.
 
-use anticipate::{Anticipator, ExtremumMemory, Forgetting, Output, SoftmaxMean};
+use anticipate::{Anticipator, Forgetting, Output, SoftmaxMean};
 use serde::{Deserialize, Serialize};
 
 /// The streaming median of Jain & Chlamtac (1985), "The P² algorithm for dynamic
@@ -123,8 +123,30 @@ pub struct Moment {
     pub t: Option<f64>,
 }
 
-/// One column's four extremes (desired max, desired min, avoided max, avoided min).
-pub type ColumnExtremes = [ExtremumMemory<f64, [f64; 1]>; 4];
+/// One extreme of eq. (7), one column, as it stood at the first reward: its value and the
+/// log of its normaliser. Eq. (7) forgets nothing, so the run-in before the first reward
+/// keeps the weight it had then, and its share of the extreme now is
+/// `e^{ln S̃_then − ln S̃_now}`: what the extreme would be without it follows exactly, with
+/// no second memory to update on every row.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AtFirstReward {
+    /// The extreme's value.
+    pub value: f64,
+    /// `ln S̃` (`None` at l = ±∞).
+    pub log_normalizer: Option<f64>,
+}
+
+/// The four extremes of one column at the first reward (desired max, desired min, avoided
+/// max, avoided min).
+pub type ColumnExtremes = [AtFirstReward; 4];
+
+/// The four extremes, in the order of [`ColumnExtremes`].
+const EXTREMES: [Output; 4] = [
+    Output::DesiredMax,
+    Output::DesiredMin,
+    Output::AvoidedMax,
+    Output::AvoidedMin,
+];
 
 /// What the run saw; see the module docs.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -157,15 +179,17 @@ pub struct Seen {
     /// The first row whose weight `e^{k·r}` differs from the first row's by a factor e or
     /// more (|k·(r − r_first)| ≥ 1): where the learner first had something to tell apart.
     pub first_reward: Option<Moment>,
-    /// The four extremes of eq. (7) over the means since the first reward (desired max and
-    /// min, avoided max and min), per column, each with its column's l: what they would be
-    /// without the run-in before it.
+    /// The four extremes of eq. (7) per column as they stood at the first reward (after the
+    /// row before it), from which what they would be without the run-in follows.
     pub since_first_reward: Option<Vec<ColumnExtremes>>,
     /// The last row whose reward was in the upper half between the median and the largest
     /// reward (as they stood then): the last time the best rewards were seen again.
     pub last_confirmed: Option<Moment>,
     /// Time elapsed when it came.
     pub last_confirmed_at: f64,
+    /// The extremes after the latest row, until the first reward.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub previous: Option<Vec<ColumnExtremes>>,
 }
 
 /// One warning of the summary: a code a script can test, and a message that says what was
@@ -223,6 +247,7 @@ impl Seen {
             since_first_reward: None,
             last_confirmed: None,
             last_confirmed_at: 0.0,
+            previous: None,
         }
     }
 
@@ -261,23 +286,21 @@ impl Seen {
         let k = learner.params().k;
         if self.first_reward.is_none() && (k * (reward - self.reward_first)).abs() >= 1.0 {
             self.first_reward = Some(now);
-            let memory = |l: f64| ExtremumMemory::new(l, [0.0]).expect("the learner's l are valid");
-            let columns = (0..sensation.len())
-                .map(|j| {
-                    let l = learner.l_of(j).unwrap_or(1.0);
-                    [memory(l), memory(-l), memory(l), memory(-l)]
-                })
-                .collect();
-            self.since_first_reward = Some(columns);
+            // The extremes before this row: the run-in. `previous` holds them.
+            self.since_first_reward = self.previous.take();
         }
-        if let Some(columns) = self.since_first_reward.as_mut() {
-            let (desired, avoided) = (learner.desired(), learner.avoided());
-            for (j, [dmax, dmin, amax, amin]) in columns.iter_mut().enumerate() {
-                let _ = dmax.update_dt(&[desired[j]], dt);
-                let _ = dmin.update_dt(&[desired[j]], dt);
-                let _ = amax.update_dt(&[avoided[j]], dt);
-                let _ = amin.update_dt(&[avoided[j]], dt);
-            }
+        if self.first_reward.is_none() {
+            // Kept until the first reward, and then never again (no cost per row after it).
+            self.previous = Some(
+                (0..sensation.len())
+                    .map(|j| {
+                        EXTREMES.map(|o| AtFirstReward {
+                            value: learner.get(o)[j],
+                            log_normalizer: learner.extreme_log_normalizer(o, j),
+                        })
+                    })
+                    .collect(),
+            );
         }
         let m = self.median.value().unwrap_or(reward);
         let upper_half = m + 0.5 * (self.reward_max - m);
@@ -426,27 +449,21 @@ impl Seen {
         }
         if let (Some(first), Some(since)) = (&self.first_reward, &self.since_first_reward) {
             for (j, name) in names.iter().enumerate() {
-                let column = &since[j];
-                let parts = [
-                    (Output::DesiredMax, &column[0]),
-                    (Output::DesiredMin, &column[1]),
-                    (Output::AvoidedMax, &column[2]),
-                    (Output::AvoidedMin, &column[3]),
-                ];
                 let span = self.max[j] - self.min[j];
-                let held: Vec<String> = parts
+                let held: Vec<String> = EXTREMES
                     .iter()
-                    .filter(|(o, e)| {
-                        e.samples() > 0
-                            && (learner.get(*o)[j] - e.value()[0]).abs() > RUN_IN_FRACTION * span
-                    })
-                    .map(|(o, e)| {
-                        format!(
-                            "{} = {} (since then {})",
-                            o.name(),
-                            n(learner.get(*o)[j]),
-                            n(e.value()[0])
-                        )
+                    .zip(&since[j])
+                    .filter_map(|(&o, then)| {
+                        let now = learner.get(o)[j];
+                        let log_now = learner.extreme_log_normalizer(o, j);
+                        let shown = match without_run_in(then, now, log_now)? {
+                            Some(v) if (now - v).abs() > RUN_IN_FRACTION * span => {
+                                format!("since then {}", n(v))
+                            }
+                            Some(_) => return None,
+                            None => "the rows since hardly weigh".to_string(),
+                        };
+                        Some(format!("{} = {} ({shown})", o.name(), n(now)))
                     })
                     .collect();
                 if !held.is_empty() {
@@ -533,14 +550,34 @@ impl Seen {
             && self.elapsed.is_finite()
             && self.elapsed >= 0.0
             && self.since_first_reward.as_ref().is_none_or(|columns| {
-                columns.len() == dim && columns.iter().flatten().all(|m| m.samples() <= self.rows)
+                columns.len() == dim
+                    && columns
+                        .iter()
+                        .flatten()
+                        .all(|e| e.value.is_finite() && e.log_normalizer.is_none_or(f64::is_finite))
             })
-            && self.first_reward.is_some() == self.since_first_reward.is_some();
+            && self.first_reward.is_some() == self.since_first_reward.is_some()
+            && self
+                .previous
+                .as_ref()
+                .is_none_or(|columns| columns.len() == dim);
         if !fine {
             return Err("field \"seen\" is inconsistent (edited or corrupted)".into());
         }
         self.median.check()
     }
+}
+
+/// What an extreme would be without the run-in, from its value and normaliser `then` (at
+/// the first reward) and now: `Some(Some(v))`; `Some(None)` when the rows since weigh too
+/// little next to the run-in to say (its share 99 % or more: the run-in holds it); `None`
+/// when it cannot be known (l = ±∞).
+fn without_run_in(then: &AtFirstReward, now: f64, log_now: Option<f64>) -> Option<Option<f64>> {
+    let share = (then.log_normalizer? - log_now?).exp();
+    if !(share < 0.99) {
+        return Some(None);
+    }
+    Some(Some((now - share * then.value) / (1.0 - share)))
 }
 
 /// A number for a message: 4 significant digits, no trailing zeros (the JSON has them all).

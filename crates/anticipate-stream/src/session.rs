@@ -396,6 +396,27 @@ impl State {
         Ok(state)
     }
 
+    /// Learns one sample of duration `dt` (at time stamp `t`, for what the state saw): the
+    /// paper's learner, the many-rewards learner if any (which checks the same, so it cannot
+    /// refuse what the first took), and [`Seen`]. Counts no row (`rows_total` is the
+    /// caller's). On error nothing has changed.
+    pub fn learn_sample(
+        &mut self,
+        sensation: &[f64],
+        reward: f64,
+        dt: f64,
+        t: Option<f64>,
+    ) -> Result<(), anticipate::Error> {
+        self.learner.update_dt(sensation, reward, dt)?;
+        if let Some(m) = self.many.as_mut() {
+            m.update_dt(sensation, reward, dt)?;
+        }
+        if let Some(seen) = self.seen.as_mut() {
+            seen.push(sensation, reward, dt, t, &self.learner);
+        }
+        Ok(())
+    }
+
     /// The state's text, as [`State::save`] writes it.
     pub fn to_json_string(&self) -> serde_json::Result<String> {
         serde_json::to_string(self)
@@ -928,15 +949,8 @@ impl Core {
             s.learner = probe;
             s.pending = None;
         } else {
-            s.learner
-                .update_dt(&row.sensation, row.reward, dt)
+            s.learn_sample(&row.sensation, row.reward, dt, row.time)
                 .map_err(core)?;
-            if let Some(m) = s.many.as_mut() {
-                m.update_dt(&row.sensation, row.reward, dt).map_err(core)?;
-            }
-            if let Some(seen) = s.seen.as_mut() {
-                seen.push(&row.sensation, row.reward, dt, row.time, &s.learner);
-            }
         }
         s.last_time = row.time.or(s.last_time);
         Ok(())

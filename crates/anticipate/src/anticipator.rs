@@ -286,6 +286,20 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
         }
     }
 
+    /// `ln S̃`, the log of eq. (7)'s normaliser of one of the four extremes, component `j`
+    /// (see [`ExtremumMemory::log_normalizer`]): `None` for the desired and avoided
+    /// sensations, before any sample, past the dimension, or at l = ±∞.
+    pub fn extreme_log_normalizer(&self, output: Output, j: usize) -> Option<F> {
+        let (memory, sign) = match output {
+            Output::Desired | Output::Avoided => return None,
+            Output::DesiredMax => (&self.desired_max, F::ONE),
+            Output::DesiredMin => (&self.desired_min, -F::ONE),
+            Output::AvoidedMax => (&self.avoided_max, F::ONE),
+            Output::AvoidedMin => (&self.avoided_min, -F::ONE),
+        };
+        memory.log_normalizer_at(j, sign * self.l_of(j)?)
+    }
+
     /// Number of components of a sensation.
     pub fn dim(&self) -> usize {
         self.desired.dim()

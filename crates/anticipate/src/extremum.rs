@@ -131,6 +131,22 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> ExtremumMemory<F, V> {
         self.samples
     }
 
+    /// `ln S̃_j`, the log of component `j`'s normaliser of eq. (7) (`Σ_i dt_i·e^{l·m_i[j]}`);
+    /// `None` before any point, past the dimension, or at l = ±∞ (where the normaliser is
+    /// kept relative to the extreme). Eq. (7) forgets nothing, so the weight of a stretch of
+    /// the trajectory stays what it was: its share of the whole is `e^{ln S̃_then − ln S̃_now}`.
+    pub fn log_normalizer(&self, j: usize) -> Option<F> {
+        self.log_normalizer_at(j, self.scale)
+    }
+
+    /// [`ExtremumMemory::log_normalizer`] of a component whose scale is `scale`.
+    pub(crate) fn log_normalizer_at(&self, j: usize, scale: F) -> Option<F> {
+        if self.samples == 0 || j >= self.dim() || !scale.is_finite() {
+            return None;
+        }
+        Some(scale * self.leads.as_ref()[j] + self.masses.as_ref()[j].ln())
+    }
+
     /// Kish's effective sample size of component `j`'s extreme (as
     /// [`SoftmaxMean::effective_samples`](crate::SoftmaxMean::effective_samples)): how many
     /// points of the trajectory it rests on. `None` before any point, past the dimension, or

@@ -399,7 +399,7 @@ fn learn_with_warnings(log: &Log, p: Learner) -> Result<Learned> {
     }
     let names: Vec<String> = log.columns.iter().map(|c| c.to_string()).collect();
     let warnings = seen
-        .warnings(&names, "reward", &a, None)
+        .warnings(&names, "reward", &a, None, None)
         .into_iter()
         .map(|w| w.warning.to_string())
         .collect();

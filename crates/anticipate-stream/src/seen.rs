@@ -176,21 +176,36 @@ pub struct Seen {
     pub best: SoftmaxMean<f64, Vec<f64>>,
     /// And of the smallest (k = −∞).
     pub worst: SoftmaxMean<f64, Vec<f64>>,
-    /// The first row whose weight `e^{k·r}` differs from the first row's by a factor e or
-    /// more (|k·(r − r_first)| ≥ 1): where the learner first had something to tell apart.
-    pub first_reward: Option<Moment>,
-    /// The four extremes of eq. (7) per column as they stood at the first reward (after the
-    /// row before it), from which what they would be without the run-in follows.
-    pub since_first_reward: Option<Vec<ColumnExtremes>>,
+    /// The rows whose reward differed from the first row's by at least twice the last such
+    /// record (and by 1/k at first), each with the extremes after it: the first reward is the
+    /// first of them to differ by [`FIRST_REWARD_FRACTION`] of the reward's range, which is
+    /// known only at the end (at most [`RECORDS`] are kept: they double).
+    pub records: Vec<Record>,
     /// The last row whose reward was in the upper half between the median and the largest
     /// reward (as they stood then): the last time the best rewards were seen again.
     pub last_confirmed: Option<Moment>,
     /// Time elapsed when it came.
     pub last_confirmed_at: f64,
-    /// The extremes after the latest row, until the first reward.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub previous: Option<Vec<ColumnExtremes>>,
 }
+
+/// A row whose reward set a record gap from the first row's, with the extremes after it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Record {
+    /// |r − r_first|.
+    pub gap: f64,
+    /// The row.
+    pub at: Moment,
+    /// Elapsed time after it.
+    pub elapsed: f64,
+    /// The four extremes of each column after it.
+    pub extremes: Vec<ColumnExtremes>,
+}
+
+/// The first reward differs from the first row's by this fraction of the reward's range.
+pub const FIRST_REWARD_FRACTION: f64 = 0.25;
+/// Records kept at most (each gap at least doubles the last, so 64 span any f64 range of
+/// interest).
+pub const RECORDS: usize = 64;
 
 /// One warning of the summary: a code a script can test, and a message that says what was
 /// seen and what to do.
@@ -243,11 +258,9 @@ impl Seen {
             above_median: 0,
             best: mean(f64::INFINITY),
             worst: mean(f64::NEG_INFINITY),
-            first_reward: None,
-            since_first_reward: None,
+            records: Vec::new(),
             last_confirmed: None,
             last_confirmed_at: 0.0,
-            previous: None,
         }
     }
 
@@ -284,27 +297,33 @@ impl Seen {
         let _ = self.best.update_dt(sensation, reward, dt);
         let _ = self.worst.update_dt(sensation, reward, dt);
         let k = learner.params().k;
-        if self.first_reward.is_none() && (k * (reward - self.reward_first)).abs() >= 1.0 {
-            self.first_reward = Some(now);
-            // The extremes before this row: the run-in. `previous` holds them.
-            self.since_first_reward = self.previous.take();
-        }
-        if self.first_reward.is_none() {
-            // Kept until the first reward, and then never again (no cost per row after it).
-            self.previous = Some(
-                (0..sensation.len())
-                    .map(|j| {
-                        EXTREMES.map(|o| AtFirstReward {
-                            value: learner.get(o)[j],
-                            log_normalizer: learner.extreme_log_normalizer(o, j),
-                        })
+        let gap = (reward - self.reward_first).abs();
+        let last = self.records.last().map_or(0.0, |r| r.gap);
+        let record = if last == 0.0 {
+            k * gap >= 1.0
+        } else {
+            gap >= 2.0 * last
+        };
+        if record && self.records.len() < RECORDS {
+            // The extremes after this row (the run-in and this one row): no cost on other rows.
+            let extremes = (0..sensation.len())
+                .map(|j| {
+                    EXTREMES.map(|o| AtFirstReward {
+                        value: learner.get(o)[j],
+                        log_normalizer: learner.extreme_log_normalizer(o, j),
                     })
-                    .collect(),
-            );
+                })
+                .collect();
+            self.records.push(Record {
+                gap,
+                at: now,
+                elapsed: self.elapsed,
+                extremes,
+            });
         }
         let m = self.median.value().unwrap_or(reward);
         let upper_half = m + 0.5 * (self.reward_max - m);
-        if reward > m && reward >= upper_half {
+        if reward >= upper_half {
             self.last_confirmed = Some(now);
             self.last_confirmed_at = self.elapsed;
         }
@@ -367,7 +386,7 @@ impl Seen {
             },
             "best": {"reward": self.reward_max, "sensation": by_name(self.best.mean())},
             "worst": {"reward": self.reward_min, "sensation": by_name(self.worst.mean())},
-            "first_reward": moment(&self.first_reward),
+            "first_reward": moment(&self.first_reward().map(|r| r.at)),
             "last_confirmed": moment(&self.last_confirmed),
         })
     }
@@ -379,6 +398,7 @@ impl Seen {
         reward_name: &str,
         learner: &Anticipator<f64, Vec<f64>>,
         time_name: Option<&str>,
+        scale_free: Option<(f64, f64)>,
     ) -> Vec<Warning> {
         let mut out = Vec::new();
         if self.rows == 0 {
@@ -409,11 +429,20 @@ impl Seen {
                 "reward_nearly_constant",
                 None,
                 format!(
-                    "k·(reward range) = {} · {} = {} < {K_RANGE_SMALL}: the best reward outweighs the worst by less than a factor e, so the desired and avoided sensations are nearly the plain mean. Give k in units of the reward's range (--scale-free), or raise --k to {} or more",
+                    "k·(reward range) = {} · {} = {} < {K_RANGE_SMALL}: the best reward outweighs the worst by less than a factor e, so the desired and avoided sensations are nearly the plain mean. {}",
                     n(p.k),
                     n(range),
                     n(p.k * range),
-                    n(400.0 / range)
+                    match scale_free {
+                        Some((k_range, _)) => format!(
+                            "Raise --k-range to {} or more (k·range = 400, the paper's on its robot)",
+                            n(k_range * 400.0 / (p.k * range))
+                        ),
+                        None => format!(
+                            "Give k in units of the reward's spread (--scale-free), or raise --k to {} or more",
+                            n(400.0 / range)
+                        ),
+                    }
                 ),
             ));
         }
@@ -426,11 +455,11 @@ impl Seen {
                     "l_range_small",
                     Some(name),
                     format!(
-                        "column {name}: l·range = {} · {} = {} < {L_RANGE_SMALL}: its extremes are close to the mean of the sensation's trajectory, not its extremes. Give l in units of each column's range (--scale-free), or set --l to about {} for this column",
+                        "column {name}: l·range = {} · {} = {} < {L_RANGE_SMALL}: its extremes are close to the mean of the sensation's trajectory, not its extremes. {}",
                         n(l),
                         n(span),
                         n(lr),
-                        n(50.0 / span)
+                        l_advice(scale_free, lr, span)
                     ),
                 ));
             } else if lr > L_RANGE_LARGE {
@@ -438,16 +467,17 @@ impl Seen {
                     "l_range_large",
                     Some(name),
                     format!(
-                        "column {name}: l·range = {} · {} = {} > {L_RANGE_LARGE}: its extremes are the single largest and smallest values the mean reached (as l = ∞), so one noisy excursion sets them. Give l in units of each column's range (--scale-free), or set --l to about {} for this column",
+                        "column {name}: l·range = {} · {} = {} > {L_RANGE_LARGE}: its extremes are the single largest and smallest values the mean reached (as l = ∞), so one noisy excursion sets them. {}",
                         n(l),
                         n(span),
                         n(lr),
-                        n(50.0 / span)
+                        l_advice(scale_free, lr, span)
                     ),
                 ));
             }
         }
-        if let (Some(first), Some(since)) = (&self.first_reward, &self.since_first_reward) {
+        if let Some(first) = self.first_reward() {
+            let (since, first) = (&first.extremes, &first.at);
             for (j, name) in names.iter().enumerate() {
                 let span = self.max[j] - self.min[j];
                 let held: Vec<String> = EXTREMES
@@ -485,7 +515,10 @@ impl Seen {
                 }
             }
         }
-        if let Some(last) = &self.last_confirmed {
+        // Under `power` (or γ = 1) nothing is forgotten: the desired sensation still rests on
+        // the best rewards however long ago they were seen, so there is nothing to warn of.
+        let forgets = matches!(p.forgetting, Forgetting::Discount { gamma } if gamma < 1.0);
+        if let Some(last) = self.last_confirmed.as_ref().filter(|_| forgets) {
             let stretch = self.elapsed - self.last_confirmed_at;
             let median = self.median.value().unwrap_or(self.reward_min);
             let dominance = match p.forgetting {
@@ -518,7 +551,7 @@ impl Seen {
                     "not_confirmed",
                     None,
                     format!(
-                        "the best rewards (≥ {}, halfway from the median {} to the largest {}) were last seen at {at}, {} {unit} before the end ({}% of the run){why}: the desired sensation now rests on what came after. If those rewards are gone, that is right; to remember them, use a longer --memory, --forgetting power, or --many (its entries are kept, with when each was last seen)",
+                        "the best rewards (≥ {}, halfway from the median {} to the largest {}) were last seen at {at}, {} {unit} before the end ({}% of the run){why}: the desired sensation now rests on what came after. If those rewards are gone, that is right; to remember them, use a longer --memory, --forgetting power (which forgets nothing), or --many (its entries are kept, with when each was last seen)",
                         n(median + 0.5 * (self.reward_max - median)),
                         n(median),
                         n(self.reward_max),
@@ -529,6 +562,15 @@ impl Seen {
             }
         }
         out
+    }
+
+    /// The first reward: the first record at least [`FIRST_REWARD_FRACTION`] of the reward's
+    /// range from the first row's reward.
+    pub fn first_reward(&self) -> Option<&Record> {
+        let range = self.reward_max - self.reward_min;
+        self.records
+            .iter()
+            .find(|r| r.gap >= FIRST_REWARD_FRACTION * range)
     }
 
     /// Every field consistent with a learner of `dim` columns.
@@ -549,22 +591,43 @@ impl Seen {
             && self.above_median <= self.rows
             && self.elapsed.is_finite()
             && self.elapsed >= 0.0
-            && self.since_first_reward.as_ref().is_none_or(|columns| {
-                columns.len() == dim
-                    && columns
+            && self.records.len() <= RECORDS
+            && self
+                .records
+                .windows(2)
+                .all(|w| w[1].gap >= 2.0 * w[0].gap && w[1].at.row > w[0].at.row)
+            && self.records.iter().all(|r| {
+                r.gap.is_finite()
+                    && r.gap > 0.0
+                    && r.at.row <= self.rows
+                    && r.elapsed.is_finite()
+                    && r.extremes.len() == dim
+                    && r.extremes
                         .iter()
                         .flatten()
                         .all(|e| e.value.is_finite() && e.log_normalizer.is_none_or(f64::is_finite))
             })
-            && self.first_reward.is_some() == self.since_first_reward.is_some()
-            && self
-                .previous
-                .as_ref()
-                .is_none_or(|columns| columns.len() == dim);
+            && self.min.iter().zip(&self.max).all(|(a, b)| a <= b)
+            && self.reward_min <= self.reward_first
+            && self.reward_first <= self.reward_max;
         if !fine {
             return Err("field \"seen\" is inconsistent (edited or corrupted)".into());
         }
         self.median.check()
+    }
+}
+
+/// What to do about an l·range `lr` out of bounds on a column of range `span`.
+fn l_advice(scale_free: Option<(f64, f64)>, lr: f64, span: f64) -> String {
+    match scale_free {
+        Some((_, l_range)) => format!(
+            "Set --l-range to about {} (l·range = 50, the paper's on its robot)",
+            few_digits(l_range * 50.0 / lr)
+        ),
+        None => format!(
+            "Give l in units of each column's range (--scale-free), or set --l to about {} for this column",
+            few_digits(50.0 / span)
+        ),
     }
 }
 
@@ -585,6 +648,13 @@ fn few_digits(v: f64) -> String {
     if v == 0.0 || !v.is_finite() {
         return crate::input::short(v);
     }
+    if !(1e-4..1e7).contains(&v.abs()) {
+        // 1.235e-9, 4.5e300: four digits, the exponent as Rust writes it.
+        let text = format!("{v:.3e}");
+        let (mantissa, exponent) = text.split_once('e').unwrap_or((&text, "0"));
+        let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
+        return format!("{mantissa}e{exponent}");
+    }
     let digits = (3 - v.abs().log10().floor() as i32).clamp(0, 12) as usize;
     let text = format!("{v:.digits$}");
     if text.contains('.') {
@@ -604,6 +674,8 @@ mod tests {
         assert_eq!(few_digits(499.1), "499.1");
         assert_eq!(few_digits(385.7652618381714), "385.8");
         assert_eq!(few_digits(1234567.0), "1234567");
+        assert_eq!(few_digits(1e300), "1e300");
+        assert_eq!(few_digits(4.5678e-9), "4.568e-9");
         assert_eq!(few_digits(-0.000123456), "-0.0001235");
         assert_eq!(few_digits(2.0), "2");
     }

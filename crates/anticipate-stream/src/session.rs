@@ -1153,6 +1153,7 @@ pub fn warnings(state: &State) -> Vec<Warning> {
             &state.columns.reward,
             &state.learner,
             state.columns.time.as_deref(),
+            state.scales.as_ref().map(|s| (s.k_range, s.l_range)),
         )
     })
 }

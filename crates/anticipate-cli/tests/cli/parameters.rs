@@ -521,10 +521,65 @@ fn best_rewards_not_seen_again_are_reported() {
     assert!(ok, "{err}");
     assert!(codes(&v).contains(&"not_confirmed".to_string()), "{err}");
     assert!(err.contains("were last seen at row"), "{err}");
-    // With the paper's other rule (no constant memory) the stretch is still reported.
+    // Under the paper's other rule nothing is forgotten: the desired sensation still rests
+    // on the early reward, and nothing is reported.
     let (_, v, _) = run(
         &["--sensation", "x", "--reward", "r", "--forgetting", "power"],
         Some(&text),
     );
-    assert!(codes(&v).contains(&"not_confirmed".to_string()));
+    assert!(!codes(&v).contains(&"not_confirmed".to_string()), "{v}");
+    let desired = v["learned"]["desired"]["x"].as_f64().unwrap();
+    assert!((desired - 50.0).abs() < 5.0, "{desired}");
+    // Best rewards at the very start are confirmations too (regression: the running median
+    // of the first rows was their own reward, so they never counted).
+    let mut early = String::from("x,r\n");
+    for t in 0..20_000 {
+        let r = if t < 5 {
+            1.0
+        } else {
+            0.01 * ((t * 7919 % 200) as f64 / 100.0 - 1.0)
+        };
+        early.push_str(&format!("{t},{r}\n"));
+    }
+    let (_, v, err) = run(&["--sensation", "x", "--reward", "r"], Some(&early));
+    assert!(codes(&v).contains(&"not_confirmed".to_string()), "{err}");
+}
+
+#[test]
+fn the_run_in_is_reported_under_reward_noise() {
+    // The README's known case: the robot starts at 0 heading backwards, so desired_min keeps
+    // the start; its reward noise (0.01, k·noise = 4) must not pass for the first reward.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("start0");
+    let o = anticipate(&[
+        "koala",
+        "--no-plots",
+        "--start",
+        "0",
+        "--heading",
+        "backwards",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let trace = out.join("trace.csv");
+    let (ok, v, err) = run(
+        &[
+            "--input",
+            trace.to_str().unwrap(),
+            "--sensation",
+            "S",
+            "--reward",
+            "r",
+            "--time",
+            "t",
+        ],
+        None,
+    );
+    assert!(ok, "{err}");
+    assert_eq!(codes(&v), ["run_in"], "{err}");
+    assert!(
+        err.contains("desired_min = 15.91 (since then 73.17)"),
+        "{err}"
+    );
 }

@@ -69,6 +69,7 @@ pub fn columns_flag_error(e: &ColumnsError, columns: &Columns) -> String {
 
 /// A session error of `learn`, with the flags that bear on it.
 pub fn learn_error(e: &Error, options: &Options) -> String {
+    use anticipate_stream::scales::SpreadError;
     let flag = |role: Role| match role {
         Role::Input => "--input",
         Role::Trace => "--trace",
@@ -90,7 +91,7 @@ pub fn learn_error(e: &Error, options: &Options) -> String {
             problem: StateProblem::Parameters | StateProblem::Columns,
             ..
         } => format!("{e}\n(give the flags it was saved with, or another --state PATH)"),
-        Error::Spreads(anticipate_stream::scales::SpreadError::Stdin(missing)) => format!(
+        Error::Spreads(SpreadError::Stdin(missing)) => format!(
             "{e}\n(give them with --scale, e.g. --scale {})",
             missing
                 .iter()
@@ -98,7 +99,12 @@ pub fn learn_error(e: &Error, options: &Options) -> String {
                 .collect::<Vec<_>>()
                 .join(",")
         ),
-        Error::Spreads(_) => format!("invalid --scale: {e}"),
+        Error::Spreads(
+            SpreadError::UnknownName(_) | SpreadError::Twice(_) | SpreadError::Bad(..),
+        ) => format!("invalid --scale: {e}"),
+        Error::Spreads(SpreadError::Overflow(name)) => {
+            format!("{e}\n(give --scale {name}=SPREAD)")
+        }
         Error::Input { error, .. } => {
             let mut m = e.to_string();
             if error.message.contains("looks like JSON") {

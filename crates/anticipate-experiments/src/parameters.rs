@@ -210,7 +210,7 @@ pub fn run(out: &Path, seeds: u64) -> Result<String> {
     let mut table = String::new();
     let _ = writeln!(
         table,
-        "Seeds 1–{seeds}; error = distance to the rewarded state, each column in units of its range; found = error ≤ {FOUND_WITHIN}.\n\n| log | learner | k | l (column 0) | desired found | desired error (median) | both extremes found | extremes error (median) |\n|---|---|---|---|---|---|---|---|"
+        "Seeds 1–{seeds}; error = distance to the rewarded state, each column in units of its range; found = error ≤ {FOUND_WITHIN}.\n\n| log | learner | k (seed 1) | l (column 0, seed 1) | desired found | desired error (median) | both extremes found | extremes error (median) |\n|---|---|---|---|---|---|---|---|"
     );
     // Seed 1 of each log with the traces of column 0: the paper's, then the scale-free.
     let mut first: Vec<(Log, Trace, Trace)> = Vec::new();
@@ -227,7 +227,9 @@ pub fn run(out: &Path, seeds: u64) -> Result<String> {
                     log.absolute(Params::new())?
                 };
                 let (a, trace) = log.learn(a);
-                params = Some((a.params().k, a.l_of(0).unwrap_or(f64::NAN)));
+                if seed == 1 {
+                    params = Some((a.params().k, a.l_of(0).unwrap_or(f64::NAN)));
+                }
                 finds.push(found(&log, &a));
                 if seed == 1 {
                     match first.iter_mut().find(|(l, _, _)| l.name == *name) {

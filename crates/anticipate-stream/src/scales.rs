@@ -34,8 +34,10 @@ pub struct ScaleFreeOptions {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Spreads {
     /// k·Δr.
+    #[serde(with = "crate::session::number")]
     pub k_range: f64,
     /// l·ΔS.
+    #[serde(with = "crate::session::number")]
     pub l_range: f64,
     /// The reward's spread ([`Spread`]: max − median).
     pub reward: f64,
@@ -63,6 +65,8 @@ pub enum SpreadError {
     Stdin(Vec<String>),
     /// The input could not be read to measure them.
     Read(String),
+    /// A measured range too large for a double (±1e308 both ways).
+    Overflow(String),
 }
 
 impl std::fmt::Display for SpreadError {
@@ -88,6 +92,11 @@ impl std::fmt::Display for SpreadError {
                 missing.join(", ")
             ),
             SpreadError::Read(m) => write!(f, "measuring the spreads: {m}"),
+            SpreadError::Overflow(n) => write!(
+                f,
+                "the spread of {} is too large for a double (its values span more than 1.8e308): rescale it, or give its spread",
+                crate::input::quote(n)
+            ),
         }
     }
 }
@@ -139,12 +148,15 @@ impl ScaleFreeOptions {
         let measured = if missing.is_empty() {
             None
         } else {
-            match input.filter(|p| p.as_os_str() != "-") {
+            // A pipe given as a path (/dev/stdin, <(…)) cannot be read twice either.
+            let file = input.filter(|p| p.as_os_str() != "-" && !is_pipe(p));
+            match file {
                 None => return Err(SpreadError::Stdin(missing)),
                 Some(path) => Some((path.display().to_string(), measure(path, format, columns)?)),
             }
         };
         let mut constant = Vec::new();
+        let mut overflow: Option<String> = None;
         let mut spread = |name: &String, j: Option<usize>| {
             if let Some(v) = self.given(name) {
                 return v;
@@ -154,7 +166,10 @@ impl ScaleFreeOptions {
                 Some(j) => ranges.columns[j],
                 None => ranges.reward,
             };
-            if range > 0.0 && range.is_finite() {
+            if range.is_infinite() {
+                overflow.get_or_insert_with(|| name.clone());
+                1.0
+            } else if range > 0.0 {
                 range
             } else {
                 constant.push(name.clone());
@@ -168,6 +183,9 @@ impl ScaleFreeOptions {
             .map(|(j, n)| spread(n, Some(j)))
             .collect();
         let reward = spread(&columns.reward, None);
+        if let Some(name) = overflow {
+            return Err(SpreadError::Overflow(name));
+        }
         Ok(Spreads {
             k_range: self.spec.k_range,
             l_range: self.spec.l_range,
@@ -229,8 +247,14 @@ pub fn range(values: impl Iterator<Item = f64>) -> f64 {
     }
 }
 
+/// Whether `path` is a pipe or another input that cannot be read twice (not a regular file).
+fn is_pipe(path: &Path) -> bool {
+    std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir())
+}
+
 /// Reads the whole file once and returns the range of each column and of the reward over
-/// its rows with finite values (bad rows are left to the learning pass to report).
+/// the rows the learning pass would learn: finite values and, with a time column, a time
+/// that increases (bad rows are left to the learning pass to report or skip).
 fn measure(path: &Path, format: Option<Format>, columns: &Columns) -> Result<Ranges, SpreadError> {
     let name = path.display().to_string();
     let file = std::fs::File::open(path).map_err(|e| SpreadError::Read(format!("{name}: {e}")))?;
@@ -252,12 +276,22 @@ fn measure(path: &Path, format: Option<Format>, columns: &Columns) -> Result<Ran
     let (mut lo, mut hi) = (vec![f64::INFINITY; dim], vec![f64::NEG_INFINITY; dim]);
     let mut reward = Spread::default();
     let mut row = Row::default();
+    let mut last_time: Option<f64> = None;
     loop {
         match rows.next_row(&mut row) {
             Ok(false) => break,
             Ok(true) => {
                 if !(row.reward.is_finite() && row.sensation.iter().all(|v| v.is_finite())) {
                     continue;
+                }
+                if let Some(t) = row.time {
+                    // As the learning pass: a time that does not increase, or whose gap to
+                    // the last is not finite, is a bad row.
+                    let fine = last_time.is_none_or(|last| t > last && (t - last).is_finite());
+                    if !fine {
+                        continue;
+                    }
+                    last_time = Some(t);
                 }
                 for (j, &v) in row.sensation.iter().enumerate() {
                     lo[j] = lo[j].min(v);
@@ -296,17 +330,30 @@ impl Spreads {
             }
         };
         for (name, v) in &options.given {
-            if !self.given.contains(name) || spread_of(name) != *v {
+            if !self.given.contains(name) {
                 return Err(format!(
-                    "the spread of {} is given as {}, the state was learned with {} ({})",
+                    "the spread of {} is given ({}), but the state measured it ({}): give the flags it was learned with (without {}=… in --scale)",
                     crate::input::quote(name),
                     crate::input::short(*v),
                     crate::input::short(spread_of(name)),
-                    if self.given.contains(name) {
-                        "given"
-                    } else {
-                        "measured"
-                    }
+                    name
+                ));
+            }
+            if spread_of(name) != *v {
+                return Err(format!(
+                    "the spread of {} is given as {}, the state was learned with {}",
+                    crate::input::quote(name),
+                    crate::input::short(*v),
+                    crate::input::short(spread_of(name)),
+                ));
+            }
+        }
+        for name in &self.given {
+            if !options.given.iter().any(|(n, _)| n == name) {
+                return Err(format!(
+                    "the state was learned with the spread of {} given ({}), and none is given now",
+                    crate::input::quote(name),
+                    crate::input::short(spread_of(name)),
                 ));
             }
         }
@@ -336,9 +383,9 @@ impl Spreads {
             })
             .collect();
         serde_json::json!({
-            "k_range": self.k_range,
-            "l_range": self.l_range,
-            "reward": {"spread": self.reward, "source": source(&columns.reward), "k": self.k_range / self.reward},
+            "k_range": crate::session::number::json(self.k_range),
+            "l_range": crate::session::number::json(self.l_range),
+            "reward": {"spread": self.reward, "source": source(&columns.reward), "k": crate::session::number::json(self.k_range / self.reward)},
             "columns": cols,
             "measured_on": self.measured_on,
         })

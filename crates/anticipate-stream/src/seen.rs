@@ -350,8 +350,8 @@ impl Seen {
                         "min": self.min[j],
                         "max": self.max[j],
                         "range": range,
-                        "l": l,
-                        "l_range": l * range,
+                        "l": crate::session::number::json(l),
+                        "l_range": crate::session::number::json(l * range),
                     }),
                 )
             })
@@ -379,8 +379,8 @@ impl Seen {
             "reward": {
                 "min": self.reward_min,
                 "max": self.reward_max,
-                "range": range,
-                "k_range": learner.params().k * range,
+                "range": crate::session::number::json(range),
+                "k_range": crate::session::number::json(learner.params().k * range),
                 "median": self.median.value(),
                 "rows_above_median": self.above_median,
             },

@@ -108,9 +108,11 @@ mod params_in_file {
 
     #[derive(Serialize, Deserialize)]
     struct InFile {
+        #[serde(with = "super::number")]
         k: f64,
         gamma: f64,
         forgetting: String,
+        #[serde(with = "super::number")]
         l: f64,
     }
 
@@ -134,6 +136,52 @@ mod params_in_file {
             ))
         })?;
         Ok(Params::new().k(f.k).l(f.l).forgetting(rule))
+    }
+}
+
+/// A number of a state file or summary that may be infinite (k or l = ∞, the paper's
+/// eq. (1)): JSON has no infinity, so ±∞ are the strings `"inf"` and `"-inf"`; finite
+/// numbers are numbers. Both are read back.
+pub mod number {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    /// `v` as JSON: a number, or `"inf"`/`"-inf"`.
+    pub fn json(v: f64) -> serde_json::Value {
+        if v == f64::INFINITY {
+            "inf".into()
+        } else if v == f64::NEG_INFINITY {
+            "-inf".into()
+        } else {
+            serde_json::json!(v)
+        }
+    }
+
+    /// Serde's side of [`json`].
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if v.is_infinite() {
+            s.serialize_str(if *v > 0.0 { "inf" } else { "-inf" })
+        } else {
+            s.serialize_f64(*v)
+        }
+    }
+
+    /// A number, or `"inf"`/`"-inf"`.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Either {
+            Number(f64),
+            Text(String),
+        }
+        match Either::deserialize(d)? {
+            Either::Number(v) => Ok(v),
+            Either::Text(t) if t == "inf" => Ok(f64::INFINITY),
+            Either::Text(t) if t == "-inf" => Ok(f64::NEG_INFINITY),
+            Either::Text(t) => Err(serde::de::Error::custom(format!(
+                "{}: expected a number, \"inf\" or \"-inf\"",
+                crate::input::quote(&t)
+            ))),
+        }
     }
 }
 
@@ -262,7 +310,12 @@ impl State {
         let parameters = learner.params();
         let many = many
             .map(|capacity| {
-                let p = ManyParams::new().k(parameters.k);
+                let mut p = ManyParams::new().k(parameters.k);
+                if let Some(s) = &scales {
+                    // The prominence is a reward difference (0.1 for the paper's rewards of
+                    // height 1): scale-free, it is in units of the reward's spread too.
+                    p = p.prominence(p.prominence * s.reward);
+                }
                 ManyRewardsDyn::build(p, capacity, vec![0.0; dim])
             })
             .transpose()?;
@@ -523,6 +576,13 @@ impl State {
                 && self.learner.params().k == s.k_range / s.reward;
             if !fine {
                 return Err("field \"scales\" is inconsistent with \"learner\"".into());
+            }
+            let named =
+                |n: &String| self.columns.sensation.contains(n) || *n == self.columns.reward;
+            if !s.given.iter().chain(&s.constant).all(named) {
+                return Err(
+                    "field \"scales\" names a column that is not one of the state's".into(),
+                );
             }
         } else if self.learner.is_per_column() {
             return Err("field \"learner\" has one l per column but no \"scales\"".into());
@@ -1111,10 +1171,10 @@ pub fn summary(state: &State, rows_read: u64, rows_skipped: u64) -> serde_json::
     let (k, rule, l) = values(&state.parameters);
     let mut out = serde_json::json!({
         "parameters": {
-            "k": k,
+            "k": number::json(k),
             "gamma": rule.gamma(),
             "forgetting": rule.name(),
-            "l": l,
+            "l": number::json(l),
         },
         "columns": state.columns,
         "rows_read": rows_read,
@@ -1123,6 +1183,22 @@ pub fn summary(state: &State, rows_read: u64, rows_skipped: u64) -> serde_json::
         "skipped_total": state.skipped_total,
         "learned": learned_json(state.learned().as_ref(), &state.columns.sensation),
     });
+    if state.learner.is_per_column() {
+        // One l per column (scale-free): `l` above is column 0's.
+        let l: serde_json::Map<String, serde_json::Value> = state
+            .columns
+            .sensation
+            .iter()
+            .enumerate()
+            .map(|(j, n)| {
+                (
+                    n.clone(),
+                    number::json(state.learner.l_of(j).unwrap_or(f64::NAN)),
+                )
+            })
+            .collect();
+        out["parameters"]["l_columns"] = l.into();
+    }
     if let serde_json::Value::Object(o) = &mut out {
         if let Some(s) = &state.scales {
             o.insert("scales".into(), s.json(&state.columns));

@@ -178,7 +178,16 @@ where
     }
     let mut columns = like.clone();
     for (j, lj) in l.enumerate() {
-        columns.as_mut()[j] = check::positive_scale("l", lj)?;
+        let l: F = check::positive_scale("l", lj)?;
+        if !l.is_finite() {
+            // A snapshot stores these as numbers; l = ∞ for every column is `Params::l`.
+            return Err(Error::InvalidParameter {
+                name: "l",
+                value: lj,
+                expected: "a finite number > 0 for one l per column",
+            });
+        }
+        columns.as_mut()[j] = l;
     }
     Ok(columns)
 }

@@ -66,15 +66,40 @@ impl ScaleFree {
     }
 
     /// k for a reward of spread `reward_range`: `k_range / reward_range`.
+    ///
+    /// Errors: `k_range` not > 0, a spread not > 0 and finite, or a quotient that underflows
+    /// to 0 (k = +∞, from `k_range` = ∞ or an overflow, is the paper's eq. (1) and allowed).
     pub fn k(self, reward_range: f64) -> Result<f64, Error> {
         check::positive_scale::<f64>("k_range", self.k_range)?;
-        Ok(self.k_range / spread("reward_range", reward_range)?)
+        let k = self.k_range / spread("reward_range", reward_range)?;
+        if k > 0.0 {
+            Ok(k)
+        } else {
+            Err(Error::InvalidParameter {
+                name: "k_range",
+                value: self.k_range,
+                expected: "a k·spread that leaves k > 0 for this spread (it underflows to 0)",
+            })
+        }
     }
 
     /// l for a column of spread `range`: `l_range / range`.
+    ///
+    /// Errors: `l_range` not > 0 and finite (one l per column is stored as a number; the exact
+    /// extremes of l = ∞ are [`Params::l`]'s), a spread not > 0 and finite, or a quotient that
+    /// is not finite and > 0.
     pub fn l(self, range: f64) -> Result<f64, Error> {
         check::positive_scale::<f64>("l_range", self.l_range)?;
-        Ok(self.l_range / spread("range", range)?)
+        let l = self.l_range / spread("range", range)?;
+        if l > 0.0 && l.is_finite() {
+            Ok(l)
+        } else {
+            Err(Error::InvalidParameter {
+                name: "l_range",
+                value: self.l_range,
+                expected: "an l·range that gives a finite l > 0 for this range (l = ∞ is --l inf, without scale-free)",
+            })
+        }
     }
 
     /// The absolute [`Params`] for a reward of spread `reward_range` and sensations of one
@@ -107,9 +132,8 @@ impl ScaleFree {
             });
         }
         for &range in ranges {
-            spread("range", range)?;
+            self.l(range)?;
         }
-        check::positive_scale::<f64>("l_range", self.l_range)?;
         let l_range = self.l_range;
         let first = ranges.first().map_or(l_range, |&r| l_range / r);
         let params = Params::new()

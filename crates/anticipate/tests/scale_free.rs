@@ -97,6 +97,28 @@ fn per_column_l_survives_a_snapshot_bit_for_bit() {
         m,
         "snapshot field l_columns: invalid parameter l = -2: expected a number > 0 (+∞ allowed)"
     );
+    // Of another length than the learner's: refused, not a panic (regression).
+    for edited in [
+        serde_json::json!([]),
+        serde_json::json!([0.1]),
+        serde_json::json!([0.1, 1.0, 2.0]),
+    ] {
+        let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        v["l_columns"] = edited;
+        let m = serde_json::from_value::<Anticipator<f64, Vec<f64>>>(v)
+            .unwrap_err()
+            .to_string();
+        assert!(m.starts_with("snapshot field l_columns has "), "{m}");
+    }
+    // One l per column must be finite (stored as numbers).
+    let m = Params::new()
+        .build_per_column::<f64, _>([0.0; 2], &[0.1, f64::INFINITY])
+        .unwrap_err()
+        .to_string();
+    assert_eq!(
+        m,
+        "invalid parameter l = inf: expected a finite number > 0 for one l per column"
+    );
 }
 
 #[test]

@@ -67,8 +67,8 @@ pub struct KoalaArgs {
     /// γ of the forgetting rule, in (0, 1].
     #[arg(long, default_value_t = 0.9, conflicts_with = "memory")]
     pub gamma: f64,
-    /// The memory instead of γ, in steps: γ = e^(−1/N) for both rules (γ = 0.9 is
-    /// N = 9.49).
+    /// The memory instead of γ, in steps: γ = e^(−1/N) (γ = 0.9 is N = 9.49); with
+    /// --forgetting discount (under power γ is an exponent, not a memory).
     #[arg(long, value_name = "N")]
     pub memory: Option<f64>,
     /// l of the maxima; the minima use −l.
@@ -178,11 +178,15 @@ impl TryFrom<&KoalaArgs> for Experiment {
         sim.validate().map_err(|e| experiment_error(e.into()))?;
         let gamma = match args.memory {
             None => args.gamma,
-            Some(n) => Forgetting::discount_time_constant(n)
-                .map_err(|_| {
-                    anyhow::anyhow!("invalid --memory = {n}: expected a number of steps > 0")
-                })?
-                .gamma(),
+            Some(_) if args.forgetting != Which::Discount => anyhow::bail!(
+                "--memory sets the discount rule's γ; under power γ is the exponent of the learning rate, not a memory: give --forgetting discount, or --gamma"
+            ),
+            Some(n) => match Forgetting::discount_time_constant(n) {
+                Ok(f) if f.gamma() > 0.0 => f.gamma(),
+                _ => anyhow::bail!(
+                    "invalid --memory = {n}: expected a number of steps > 0 and long enough that γ = e^(−1/N) > 0 (N ≥ 0.0014)"
+                ),
+            },
         };
         let (k, l) = if args.scale_free {
             let mut spec = anticipate::ScaleFree::new();
@@ -197,6 +201,10 @@ impl TryFrom<&KoalaArgs> for Experiment {
             let heights = (0..sim.boxes.len()).map(|i| sim.height(i));
             let (lo, hi) = heights.fold((0.0f64, 0.0f64), |(lo, hi), h| (lo.min(h), hi.max(h)));
             let spread = if hi > 0.0 { hi } else { -lo };
+            anyhow::ensure!(
+                spread > 0.0,
+                "--scale-free needs a reward that varies: every bump's height (--peak × --heights) is 0"
+            );
             let sensor = (sim.range.1 - sim.range.0).abs();
             let p = spec
                 .params(spread, sensor)

@@ -46,10 +46,10 @@ pub struct LearnArgs {
     /// l of the maxima; the minima use −l [default: 0.1].
     #[arg(long, allow_hyphen_values = true)]
     pub l: Option<f64>,
-    /// Scale-free parameters: k = K_RANGE / (range of the reward), and each column's
-    /// l = L_RANGE / (range of that column), so that one command means the same on data of
-    /// any units. Ranges not given by --scale are measured over the whole input first (a
-    /// file; standard input needs --scale for every column and the reward).
+    /// Scale-free parameters: k = K_RANGE / (spread of the reward: max − median), and each
+    /// column's l = L_RANGE / (range of that column), so that one command means the same on
+    /// data of any units. Spreads not given by --scale are measured over the whole input
+    /// first (a file; standard input needs --scale for every column and the reward).
     /// See docs/parameters.md.
     #[arg(long, conflicts_with_all = ["k", "l"])]
     pub scale_free: bool,
@@ -61,9 +61,10 @@ pub struct LearnArgs {
     /// sensor of 0–500].
     #[arg(long, value_name = "L_RANGE", allow_hyphen_values = true)]
     pub l_range: Option<f64>,
-    /// The ranges of columns (or of the reward column), with --scale-free, instead of
-    /// measuring them: NAME=RANGE, comma-separated, e.g. `--scale x=500,v=2,reward=1`.
-    #[arg(long, value_delimiter = ',', value_name = "NAME=RANGE")]
+    /// The spreads of columns (their range) or of the reward column (how far its best rows
+    /// stand above the median), with --scale-free, instead of measuring them:
+    /// NAME=SPREAD, comma-separated, e.g. `--scale x=500,v=2,reward=1`.
+    #[arg(long, value_delimiter = ',', value_name = "NAME=SPREAD")]
     pub scale: Vec<String>,
     /// Write a CSV trace: one row per input row, the learned sensations after it. A resumed
     /// run appends to the trace its state was writing.
@@ -197,12 +198,13 @@ fn forgetting(args: &LearnArgs) -> Result<Forgetting> {
         Some(_) if args.forgetting == RuleArg::Power => anyhow::bail!(
             "--memory sets the discount rule's γ; under --forgetting power γ is the exponent of the learning rate, not a memory: give --gamma"
         ),
-        Some(n) => Forgetting::discount_time_constant(n).map_err(|_| {
-            anyhow::anyhow!(
-                "invalid --memory = {}: expected a number of rows (or units of --time) > 0",
+        Some(n) => match Forgetting::discount_time_constant(n) {
+            Ok(f) if f.gamma() > 0.0 => Ok(f),
+            _ => anyhow::bail!(
+                "invalid --memory = {}: expected a number of rows (or units of --time) > 0 and long enough that γ = e^(−1/N) > 0 (N ≥ 0.0014)",
                 short(n)
-            )
-        }),
+            ),
+        },
     }
 }
 
@@ -238,7 +240,8 @@ fn scale_free_options(args: &LearnArgs) -> Result<Option<ScaleFreeOptions>> {
         .map_err(|e| anyhow::anyhow!("{}", flag_error(e)))?;
     let mut given = Vec::new();
     for entry in &args.scale {
-        let Some((name, value)) = entry.split_once('=') else {
+        // At the last `=`: a column's name may hold one, a number never does.
+        let Some((name, value)) = entry.rsplit_once('=') else {
             anyhow::bail!(
                 "invalid --scale entry {}: expected NAME=RANGE, e.g. x=500",
                 quote(entry)

@@ -362,10 +362,18 @@ fn describe<const N: usize>(
             })
         })
         .collect();
-    let file = csv
+    // The log's name in the folder of the JSON file beside it, quoted for a POSIX shell when
+    // it holds anything but letters, digits and `._-/` (run the command from that folder).
+    let name = csv
         .file_name()
         .map(|f| f.to_string_lossy().into_owned())
         .unwrap_or_default();
+    let plain = |c: char| c.is_ascii_alphanumeric() || "._-/".contains(c);
+    let file = if !name.is_empty() && name.chars().all(plain) {
+        name
+    } else {
+        format!("'{}'", name.replace('\'', "'\\''"))
+    };
     serde_json::json!({
         "simulator": log.name,
         "seed": args.seed,

@@ -583,3 +583,222 @@ fn the_run_in_is_reported_under_reward_noise() {
         "{err}"
     );
 }
+
+// Regressions from the cold test of issue 11.
+
+#[test]
+fn an_infinite_k_is_saved_and_resumed() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = two_scales(1.0, 1.0, 1.0);
+    let lines: Vec<&str> = text.lines().collect();
+    let part = write(dir.path(), "part.csv", &(lines[..1000].join("\n") + "\n"));
+    let state = dir.path().join("s.json");
+    let s = state.to_str().unwrap();
+    let args = |input: &str| {
+        run(
+            &[
+                "--input",
+                input,
+                "--sensation",
+                "x,v",
+                "--reward",
+                "r",
+                "--k",
+                "inf",
+                "--state",
+                s,
+            ],
+            None,
+        )
+    };
+    let (ok, v, err) = args(&part);
+    assert!(ok, "{err}");
+    assert_eq!(v["parameters"]["k"], "inf");
+    std::fs::write(&part, &text).unwrap();
+    let (ok, v, err) = args(&part);
+    assert!(ok, "{err}");
+    assert_eq!(v["resumed_after"], 999);
+}
+
+#[test]
+fn a_pipe_given_as_a_path_is_not_measured() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = write(dir.path(), "log.csv", &two_scales(1.0, 1.0, 1.0));
+    let o = std::process::Command::new("bash")
+        .arg("-c")
+        .arg(format!(
+            "cat {file} | {} learn --input /dev/stdin --sensation x,v --reward r --scale-free",
+            env!("CARGO_BIN_EXE_anticipate")
+        ))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(err.contains("missing: x, v, r"), "{err}");
+}
+
+#[test]
+fn measuring_skips_the_rows_learning_skips() {
+    // A row whose time does not increase, with huge values: skipped by learning, and so by
+    // measuring (regression: it set the ranges).
+    let mut text = String::from("t,x,r\n");
+    for t in 0..400 {
+        text.push_str(&format!(
+            "{t},{},{}\n",
+            t % 100,
+            if t % 100 == 40 { 1 } else { 0 }
+        ));
+    }
+    text.push_str("5,1000000,1000\n");
+    let dir = tempfile::tempdir().unwrap();
+    let file = write(dir.path(), "log.csv", &text);
+    let (ok, v, err) = run(
+        &[
+            "--input",
+            &file,
+            "--sensation",
+            "x",
+            "--reward",
+            "r",
+            "--time",
+            "t",
+            "--scale-free",
+            "--skip-invalid",
+        ],
+        None,
+    );
+    assert!(ok, "{err}");
+    assert_eq!(v["rows_skipped"], 1);
+    assert_eq!(v["scales"]["columns"]["x"]["spread"], 99.0);
+    assert_eq!(
+        v["scales"]["reward"]["spread"].as_f64().unwrap() > 0.9,
+        true
+    );
+}
+
+#[test]
+fn a_range_beyond_a_double_is_refused() {
+    let text = "x,r\n1e308,1\n-1e308,0\n0,0\n";
+    let dir = tempfile::tempdir().unwrap();
+    let file = write(dir.path(), "log.csv", text);
+    let (ok, _, err) = run(
+        &[
+            "--input",
+            &file,
+            "--sensation",
+            "x",
+            "--reward",
+            "r",
+            "--scale-free",
+        ],
+        None,
+    );
+    assert!(!ok);
+    assert!(
+        err.contains("the spread of \"x\" is too large for a double"),
+        "{err}"
+    );
+    assert!(err.contains("give --scale x=SPREAD"), "{err}");
+}
+
+#[test]
+fn many_rewards_scale_free_find_the_furnace() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("furnace.csv");
+    let o = anticipate(&[
+        "simulate",
+        "furnace",
+        "--seed",
+        "1",
+        "--rows",
+        "20000",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let (ok, v, err) = run(
+        &[
+            "--input",
+            csv.to_str().unwrap(),
+            "--sensation",
+            "temperature",
+            "--reward",
+            "reward",
+            "--many",
+            "--scale-free",
+        ],
+        None,
+    );
+    assert!(ok, "{err}");
+    let best = &v["anticipated"]["rewards"][0]["sensation"]["temperature"];
+    assert!((best.as_f64().unwrap() - 1100.0).abs() < 10.0, "{v}");
+}
+
+#[test]
+fn flags_named_in_errors_are_the_ones_given() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = write(dir.path(), "log.csv", &two_scales(1.0, 1.0, 1.0));
+    let base = [
+        "--input",
+        file.as_str(),
+        "--sensation",
+        "x,v",
+        "--reward",
+        "r",
+    ];
+    let fails = |extra: &[&str], want: &str| {
+        let mut a = base.to_vec();
+        a.extend_from_slice(extra);
+        let (ok, _, err) = run(&a, None);
+        assert!(!ok && err.contains(want), "{extra:?}: {err}");
+    };
+    fails(&["--memory", "1e-300"], "invalid --memory = 1e-300");
+    fails(
+        &["--scale-free", "--l-range", "5e-324"],
+        "invalid --l-range",
+    );
+    fails(
+        &["--scale-free", "--l-range", "inf"],
+        "invalid --l-range = inf",
+    );
+    let (ok, _, err) = run(
+        &[
+            "--input",
+            "/nonexistent.csv",
+            "--sensation",
+            "x",
+            "--reward",
+            "r",
+            "--scale-free",
+        ],
+        None,
+    );
+    assert!(!ok && !err.contains("--scale"), "{err}");
+    let o = anticipate(&[
+        "koala",
+        "--no-plots",
+        "--memory",
+        "9.49",
+        "--out",
+        dir.path().join("k").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("--forgetting discount"),
+        "{err}"
+    );
+    let o = anticipate(&[
+        "koala",
+        "--no-plots",
+        "--scale-free",
+        "--peak",
+        "0",
+        "--out",
+        dir.path().join("k").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("needs a reward that varies"),
+        "{err}"
+    );
+}

@@ -637,7 +637,7 @@ fn l_advice(scale_free: Option<(f64, f64)>, lr: f64, span: f64) -> String {
 /// when it cannot be known (l = ±∞).
 fn without_run_in(then: &AtFirstReward, now: f64, log_now: Option<f64>) -> Option<Option<f64>> {
     let share = (then.log_normalizer? - log_now?).exp();
-    if !(share < 0.99) {
+    if share.is_nan() || share >= 0.99 {
         return Some(None);
     }
     Some(Some((now - share * then.value) / (1.0 - share)))

@@ -670,10 +670,7 @@ fn measuring_skips_the_rows_learning_skips() {
     assert!(ok, "{err}");
     assert_eq!(v["rows_skipped"], 1);
     assert_eq!(v["scales"]["columns"]["x"]["spread"], 99.0);
-    assert_eq!(
-        v["scales"]["reward"]["spread"].as_f64().unwrap() > 0.9,
-        true
-    );
+    assert!(v["scales"]["reward"]["spread"].as_f64().unwrap() > 0.9);
 }
 
 #[test]

@@ -15,13 +15,31 @@ fn value_error(message: impl Into<String>) -> PyErr {
     PyValueError::new_err(message.into())
 }
 
-/// The core's parameters from Python's keywords; the core checks them.
-fn params(k: f64, gamma: f64, l: f64, forgetting: &str) -> PyResult<Params> {
+/// The forgetting rule from Python's keywords: `memory` (rows, or units of `dt`) sets the
+/// discount rule's γ = e^(−1/memory) instead of `gamma`.
+fn rule(gamma: f64, forgetting: &str, memory: Option<f64>) -> PyResult<Forgetting> {
     let rule = Forgetting::from_name(forgetting, gamma).ok_or_else(|| {
         value_error(format!(
             "forgetting = {forgetting:?}: expected \"discount\" or \"power\""
         ))
     })?;
+    match memory {
+        None => Ok(rule),
+        Some(_) if forgetting == "power" => Err(value_error(
+            "memory sets the discount rule's gamma; under forgetting=\"power\" gamma is the exponent of the learning rate: give gamma",
+        )),
+        Some(n) => match Forgetting::discount_time_constant(n) {
+            Ok(f) if f.gamma() > 0.0 => Ok(f),
+            _ => Err(value_error(format!(
+                "memory = {n}: expected a number of samples > 0 long enough that gamma = exp(-1/memory) > 0"
+            ))),
+        },
+    }
+}
+
+/// The core's parameters from Python's keywords; the core checks them.
+fn params(k: f64, gamma: f64, l: f64, forgetting: &str) -> PyResult<Params> {
+    let rule = rule(gamma, forgetting, None)?;
     Params::new()
         .k(k)
         .l(l)
@@ -315,20 +333,110 @@ pub struct PyAnticipator {
 #[pymethods]
 impl PyAnticipator {
     #[new]
-    #[pyo3(signature = (dim, k=400.0, gamma=0.9, l=0.1, forgetting="discount", *, names=None, reward_name="reward".to_string()))]
+    #[pyo3(signature = (dim, k=400.0, gamma=0.9, l=0.1, forgetting="discount", *, memory=None, names=None, reward_name="reward".to_string()))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         dim: usize,
         k: f64,
         gamma: f64,
         l: f64,
         forgetting: &str,
+        memory: Option<f64>,
         names: Option<Vec<String>>,
         reward_name: String,
     ) -> PyResult<Self> {
-        let p = params(k, gamma, l, forgetting)?;
+        let p = params(k, gamma, l, forgetting)?.forgetting(rule(gamma, forgetting, memory)?);
         let c = columns(dim, names, reward_name)?;
         let state = State::fresh(p, c, None).map_err(|e| value_error(e.to_string()))?;
         Ok(PyAnticipator { state })
+    }
+
+    /// Anticipator.scale_free(reward_spread, spreads, k_range=400.0, l_range=50.0,
+    ///                        gamma=0.9, forgetting="discount", *, memory=None, names=None,
+    ///                        reward_name="reward")
+    ///
+    /// A learner with scale-free parameters (`anticipate learn --scale-free`,
+    /// docs/parameters.md): k = k_range / reward_spread and, per column j, l_j = l_range /
+    /// spreads[j]. `anticipate.spreads(S, r)` measures them as the command line does (the
+    /// reward's max − median, each column's range). The defaults are the paper's parameters
+    /// in these units (k = 400 on rewards of height 1, l = 0.1 on a sensor of 0–500).
+    #[classmethod]
+    #[pyo3(signature = (reward_spread, spreads, k_range=400.0, l_range=50.0, gamma=0.9, forgetting="discount", *, memory=None, names=None, reward_name="reward".to_string()))]
+    #[allow(clippy::too_many_arguments)]
+    fn scale_free(
+        _cls: &Bound<'_, PyType>,
+        reward_spread: f64,
+        spreads: Vec<f64>,
+        k_range: f64,
+        l_range: f64,
+        gamma: f64,
+        forgetting: &str,
+        memory: Option<f64>,
+        names: Option<Vec<String>>,
+        reward_name: String,
+    ) -> PyResult<Self> {
+        let c = columns(spreads.len(), names, reward_name)?;
+        let bad = |what: &str, v: f64| {
+            value_error(format!(
+                "{what} = {v}: expected a spread > 0 and finite (the range a column or the reward varies over)"
+            ))
+        };
+        if !(reward_spread > 0.0 && reward_spread.is_finite()) {
+            return Err(bad("reward_spread", reward_spread));
+        }
+        if let Some((j, &v)) = spreads
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !(**v > 0.0 && v.is_finite()))
+        {
+            return Err(bad(&format!("spreads[{j}]"), v));
+        }
+        let spec = anticipate::ScaleFree::new()
+            .k_range(k_range)
+            .l_range(l_range);
+        for &v in &spreads {
+            spec.l(v).map_err(|e| value_error(e.to_string()))?;
+        }
+        spec.k(reward_spread)
+            .map_err(|e| value_error(e.to_string()))?;
+        let given = c
+            .sensation
+            .iter()
+            .chain(std::iter::once(&c.reward))
+            .cloned()
+            .collect();
+        let spreads = anticipate_stream::scales::Spreads {
+            k_range,
+            l_range,
+            reward: reward_spread,
+            columns: spreads,
+            given,
+            constant: Vec::new(),
+            measured_on: None,
+        };
+        let state = State::fresh_scale_free(rule(gamma, forgetting, memory)?, c, None, spreads)
+            .map_err(|e| value_error(e.to_string()))?;
+        Ok(PyAnticipator { state })
+    }
+
+    /// The warnings of the summary (a list of dicts with `warning`, `message` and, for a
+    /// column, `column`): what `anticipate learn` prints on standard error
+    /// (docs/parameters.md).
+    #[getter]
+    fn warnings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let w = serde_json::to_value(session::warnings(&self.state))
+            .map_err(|e| value_error(e.to_string()))?;
+        pyjson::to_python(py, &w)
+    }
+
+    /// l of each column's extremes (one value for all, unless built scale-free), shape (dim,).
+    #[getter]
+    fn l_columns<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let a = &self.state.learner;
+        let values: Vec<f64> = (0..a.dim())
+            .map(|j| a.l_of(j).unwrap_or(f64::NAN))
+            .collect();
+        Ok(PyArray1::from_vec(py, values))
     }
 
     /// update(s, r, dt=None)

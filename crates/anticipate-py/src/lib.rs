@@ -64,12 +64,67 @@ fn rust_learn_seconds(
 }
 
 /// The native part of the `anticipate` package (`anticipate._anticipate`).
+/// spreads(S, r) -> (reward_spread, [column ranges])
+///
+/// The spreads `anticipate learn --scale-free` measures over a log, for
+/// `Anticipator.scale_free`: the reward's max − median (P², as the command line), and each
+/// column's range (max − min); a spread of 0 (a constant column or reward) is 1.
+#[pyfunction]
+#[allow(non_snake_case)]
+fn spreads(S: &Bound<'_, PyAny>, r: &Bound<'_, PyAny>) -> PyResult<(f64, Vec<f64>)> {
+    let x = arrays::read(S, "S")?;
+    let rewards = arrays::read(r, "r")?;
+    let (t, dim) = match x.shape.as_slice() {
+        [t] => (*t, 1),
+        [t, d] => (*t, *d),
+        other => {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "S has shape {}: expected (T, dim) or (T,)",
+                arrays::shape_text(other)
+            )))
+        }
+    };
+    if rewards.shape.as_slice() != [t] {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "r has shape {}: expected ({t},), one reward per row of S",
+            arrays::shape_text(&rewards.shape)
+        )));
+    }
+    let (xs, rs) = (x.slice()?, rewards.slice()?);
+    let or_one = |v: f64| if v > 0.0 { v } else { 1.0 };
+    let mut spread = anticipate_stream::scales::Spread::default();
+    for i in 0..t {
+        let v = rs.get(i);
+        if !v.is_finite() {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "row {i}: reward is {v}: expected a finite number"
+            )));
+        }
+        spread.push(v);
+    }
+    let mut columns = Vec::with_capacity(dim);
+    for j in 0..dim {
+        let column = (0..t).map(|i| xs.get(i * dim + j));
+        if let Some((i, v)) = (0..t)
+            .map(|i| (i, xs.get(i * dim + j)))
+            .find(|(_, v)| !v.is_finite())
+        {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "row {i}: sensation component {j} is {v}: expected a finite number"
+            )));
+        }
+        columns.push(or_one(anticipate_stream::scales::range(column)));
+    }
+    Ok((or_one(spread.value()), columns))
+}
+
 #[pymodule]
 fn _anticipate(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<learner::PyAnticipator>()?;
     m.add_class::<learner::PyManyRewards>()?;
     m.add_class::<agent::PyAgent>()?;
     m.add_function(wrap_pyfunction!(reads_in_place, m)?)?;
+    m.add_function(wrap_pyfunction!(spreads, m)?)?;
     m.add_function(wrap_pyfunction!(rust_learn_seconds, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("STATE_FORMAT", anticipate_stream::session::STATE_FORMAT)?;

@@ -143,3 +143,42 @@ def test_a_python_many_state_resumes_in_the_cli(cli, robot, tmp_path):
     whole = run_cli(cli, "learn", "--input", ROBOT, *COLUMNS, "--many", "--capacity", "16")
     assert resumed["anticipated"] == whole["anticipated"]
     assert resumed["learned"] == whole["learned"]
+
+
+def test_scale_free_is_the_clis_to_the_last_bit(cli, robot, tmp_path):
+    # anticipate.spreads measures what `learn --scale-free` measures, and the learner built
+    # from them learns the same bits; the summary's warnings are the CLI's too.
+    trace = tmp_path / "trace.csv"
+    summary = run_cli(cli, "learn", "--input", ROBOT, *COLUMNS, "--scale-free", "--trace", trace)
+    reward_spread, spreads = anticipate.spreads(robot["distance"], robot["reward"])
+    assert reward_spread == summary["scales"]["reward"]["spread"]
+    assert spreads == [summary["scales"]["columns"]["distance"]["spread"]]
+    a = anticipate.Anticipator.scale_free(reward_spread, spreads, names=["distance"])
+    got = a.learn(robot["distance"], robot["reward"], trace=True)
+    want = read_trace(trace)
+    for what in anticipate.OUTPUTS:
+        assert (bits(got[what][:, 0]) == bits(want[f"{what}_distance"])).all(), what
+    assert a.k == summary["parameters"]["k"]
+    assert list(a.l_columns) == [summary["parameters"]["l_columns"]["distance"]]
+    assert a.warnings == summary["warnings"] == []
+    s = a.summary()
+    assert s["seen"]["reward"]["median"] == summary["seen"]["reward"]["median"]
+    assert s["effective_samples"] == summary["effective_samples"]
+
+
+def test_memory_and_warnings():
+    a = anticipate.Anticipator(1, memory=20.0)
+    assert a.gamma == np.exp(-1 / 20.0)
+    with pytest.raises(ValueError, match="forgetting=\"power\""):
+        anticipate.Anticipator(1, memory=20.0, forgetting="power")
+    with pytest.raises(ValueError, match="memory = 0"):
+        anticipate.Anticipator(1, memory=0.0)
+    c = anticipate.Anticipator(1)
+    c.learn(np.arange(100.0) % 7, -np.ones(100))
+    assert [w["warning"] for w in c.warnings] == ["reward_constant"]
+    with pytest.raises(ValueError, match="reward_spread = 0"):
+        anticipate.Anticipator.scale_free(0.0, [1.0])
+    with pytest.raises(ValueError, match=r"spreads\[1\] = -1"):
+        anticipate.Anticipator.scale_free(1.0, [1.0, -1.0])
+    with pytest.raises(ValueError, match="row 2: reward is nan"):
+        anticipate.spreads(np.zeros(4), np.array([0.0, 1.0, np.nan, 0.0]))

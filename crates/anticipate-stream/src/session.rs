@@ -486,6 +486,19 @@ impl State {
         State::new(parameters.validate()?, columns, many, None)
     }
 
+    /// A new scale-free state of `columns` ([`crate::scales`]): k and each column's l from
+    /// `spreads`, the rule `forgetting`; with `many`, the many-rewards learner at that capacity.
+    pub fn fresh_scale_free(
+        forgetting: Forgetting,
+        columns: Columns,
+        many: Option<usize>,
+        spreads: Spreads,
+    ) -> Result<State, Error> {
+        columns.check()?;
+        let parameters = Params::new().forgetting(forgetting).validate()?;
+        State::new(parameters, columns, many, Some(spreads))
+    }
+
     /// The format, version and fields of a state file's text, unchecked against each other.
     fn parse(text: &str) -> Result<State, (StateProblem, String)> {
         use StateProblem::*;

@@ -9,6 +9,8 @@ and Space without Discretization* (LNCS 4520, 2007), on numpy arrays:
 - :class:`ManyRewards`: as many rewards and punishments as there are (the paper's Fig. 12),
   the state of ``anticipate learn --many``.
 - :class:`Agent`: an agent that acts on what it anticipates.
+- :func:`spreads` and :meth:`Anticipator.scale_free`: parameters in units of the data's
+  spreads (``anticipate learn --scale-free``, docs/parameters.md).
 - :func:`learn_frame`: one learner per group of a pandas or polars dataframe;
   :mod:`anticipate.dask` the same on a Dask cluster; :mod:`anticipate.gymnasium` a wrapper
   and a runner for Gymnasium environments.
@@ -23,6 +25,7 @@ from ._anticipate import (
     Anticipator,
     ManyRewards,
     __version__,
+    spreads,
 )
 from .frame import learn_frame
 
@@ -36,4 +39,5 @@ __all__ = [
     "ManyRewards",
     "__version__",
     "learn_frame",
+    "spreads",
 ]

@@ -25,9 +25,28 @@ class Anticipator:
         l: float = 0.1,
         forgetting: str = "discount",
         *,
+        memory: Optional[float] = None,
         names: Optional[List[str]] = None,
         reward_name: str = "reward",
     ) -> None: ...
+    @classmethod
+    def scale_free(
+        cls,
+        reward_spread: float,
+        spreads: List[float],
+        k_range: float = 400.0,
+        l_range: float = 50.0,
+        gamma: float = 0.9,
+        forgetting: str = "discount",
+        *,
+        memory: Optional[float] = None,
+        names: Optional[List[str]] = None,
+        reward_name: str = "reward",
+    ) -> "Anticipator": ...
+    @property
+    def warnings(self) -> List[Dict[str, Any]]: ...
+    @property
+    def l_columns(self) -> npt.NDArray[np.float64]: ...
     def update(self, s: _Array, r: float, dt: Optional[float] = None) -> None: ...
     def learn(
         self, S: _Array, r: _Array, dt: _Durations = None, trace: bool = False
@@ -154,3 +173,5 @@ class Agent:
     def copy(self) -> "Agent": ...
     def __copy__(self) -> "Agent": ...
     def __deepcopy__(self, memo: Any) -> "Agent": ...
+
+def spreads(S: _Array, r: _Array) -> Tuple[float, List[float]]: ...

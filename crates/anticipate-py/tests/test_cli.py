@@ -180,5 +180,5 @@ def test_memory_and_warnings():
         anticipate.Anticipator.scale_free(0.0, [1.0])
     with pytest.raises(ValueError, match=r"spreads\[1\] = -1"):
         anticipate.Anticipator.scale_free(1.0, [1.0, -1.0])
-    with pytest.raises(ValueError, match="row 2: reward is nan"):
+    with pytest.raises(ValueError, match="row 2: reward is NaN"):
         anticipate.spreads(np.zeros(4), np.array([0.0, 1.0, np.nan, 0.0]))

@@ -1,8 +1,10 @@
 """Benchmarks of the Python package, each against a baseline timed in the same run.
 
-1. ``Anticipator.learn`` on numpy arrays against the bare Rust learner on the same arrays
-   (``anticipate._anticipate._rust_learn_seconds``: ``anticipate::Anticipator::update`` on
-   each row, in Rust, without the GIL), in alternating rounds: the throughput ratio.
+1. ``Anticipator.learn`` on numpy arrays against two Rust loops over the same arrays,
+   without the GIL, in alternating rounds: the bare learner
+   (``_rust_learn_seconds``: ``anticipate::Anticipator::update`` on each row) and the same
+   work ``learn()`` does per row (``_rust_state_seconds``: ``State::learn_sample``, the
+   learner and what the run saw for the summary's warnings, issue 11): throughput ratios.
 2. The per-call cost of ``Anticipator.update`` from Python, against the Rust learner's
    per-row time: the overhead of one call across the boundary.
 3. A fleet of logs: ``anticipate.learn_frame`` in one process against
@@ -20,7 +22,7 @@ import time
 import numpy as np
 
 import anticipate
-from anticipate._anticipate import _rust_learn_seconds
+from anticipate._anticipate import _rust_learn_seconds, _rust_state_seconds
 
 QUICK = "--quick" in sys.argv
 
@@ -46,16 +48,22 @@ def learn_vs_rust(rows, dim, rounds, dtype=np.float64):
     S, r = data(rows, dim)
     python_learn_seconds(S, r, dtype)
     _rust_learn_seconds(S, r)
-    ratios, py, rs = [], [], []
+    _rust_state_seconds(S, r)
+    ratios, state_ratios, py, rs, st = [], [], [], [], []
     for i in range(rounds):
         if i % 2 == 0:
-            p, q = python_learn_seconds(S, r, dtype), _rust_learn_seconds(S, r)
+            p = python_learn_seconds(S, r, dtype)
+            q, w = _rust_learn_seconds(S, r), _rust_state_seconds(S, r)
         else:
-            q, p = _rust_learn_seconds(S, r), python_learn_seconds(S, r, dtype)
+            w, q = _rust_state_seconds(S, r), _rust_learn_seconds(S, r)
+            p = python_learn_seconds(S, r, dtype)
         py.append(p)
         rs.append(q)
+        st.append(w)
         ratios.append(q / p)
+        state_ratios.append(w / p)
     ratios.sort()
+    state_ratios.sort()
     return {
         "rows": rows,
         "dim": dim,
@@ -63,6 +71,10 @@ def learn_vs_rust(rows, dim, rounds, dtype=np.float64):
         "python_ns": statistics.median(py) / rows * 1e9,
         "rust_ns": statistics.median(rs) / rows * 1e9,
         "throughput": statistics.median(ratios),
+        "state_ns": statistics.median(st) / rows * 1e9,
+        "state_throughput": statistics.median(state_ratios),
+        "state_p10": state_ratios[int(0.1 * (len(state_ratios) - 1))],
+        "state_p90": state_ratios[round(0.9 * (len(state_ratios) - 1))],
         "p10": ratios[int(0.1 * (len(ratios) - 1))],
         "p90": ratios[round(0.9 * (len(ratios) - 1))],
     }
@@ -130,14 +142,16 @@ def fleet(robots, rows, dim, many):
 def main():
     rows = 1_000_000 if QUICK else 10_000_000
     rounds = 3 if QUICK else 9
-    print("## learn() against the bare Rust learner on the same arrays\n")
-    print("| rows | dim | dtype | learn() ns/row | Rust ns/row | throughput, learn() / Rust (median) | p10–p90 |")
-    print("|---|---|---|---|---|---|---|")
+    print("## learn() against Rust on the same arrays\n")
+    print("| rows | dim | dtype | learn() ns/row | bare learner ns/row | learn() / bare (median) | p10–p90 | same work in Rust ns/row | learn() / same work (median) | p10–p90 |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for dim, dtype in [(1, np.float64), (4, np.float64), (4, np.float32)]:
         m = learn_vs_rust(rows, dim, rounds, dtype)
         print(
             f"| {m['rows']:,} | {dim} | {m['dtype']} | {m['python_ns']:.1f} | {m['rust_ns']:.1f} | "
-            f"{100 * m['throughput']:.0f} % | {100 * m['p10']:.0f}–{100 * m['p90']:.0f} % |"
+            f"{100 * m['throughput']:.0f} % | {100 * m['p10']:.0f}–{100 * m['p90']:.0f} % | "
+            f"{m['state_ns']:.1f} | {100 * m['state_throughput']:.0f} % | "
+            f"{100 * m['state_p10']:.0f}–{100 * m['state_p90']:.0f} % |"
         )
     print("\n## update() per call\n")
     print("| dim | update() ns/call | Rust update ns/row | overhead per call, ns |")

@@ -63,6 +63,40 @@ fn rust_learn_seconds(
     seconds.map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))
 }
 
+/// Seconds the same rows take through what `Anticipator.learn` calls per row in Rust,
+/// `anticipate_stream::session::State::learn_sample` (the paper's system and what the run
+/// saw, `seen`, for the summary and its warnings; issue 11), without the GIL: the baseline
+/// that leaves only the boundary's cost (bench.py).
+#[pyfunction]
+#[pyo3(name = "_rust_state_seconds")]
+fn rust_state_seconds(
+    py: Python<'_>,
+    s: numpy::PyReadonlyArray2<'_, f64>,
+    r: numpy::PyReadonlyArray1<'_, f64>,
+) -> PyResult<f64> {
+    use numpy::PyUntypedArrayMethods;
+    let dim = s.shape()[1];
+    let bad = |e: numpy::AsSliceError| pyo3::exceptions::PyValueError::new_err(e.to_string());
+    let (s, r) = (s.as_slice().map_err(bad)?, r.as_slice().map_err(bad)?);
+    let columns = anticipate_stream::input::Columns {
+        sensation: (0..dim).map(|j| format!("s{j}")).collect(),
+        reward: "reward".into(),
+        time: None,
+    };
+    let mut state = anticipate_stream::session::State::fresh(anticipate::Params::new(), columns, None)
+        .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
+    let seconds = py.detach(|| {
+        let start = std::time::Instant::now();
+        for (row, &reward) in s.chunks_exact(dim.max(1)).zip(r) {
+            state.learn_sample(row, reward, 1.0, None)?;
+            state.rows_total += 1;
+        }
+        std::hint::black_box(&state);
+        Ok::<f64, anticipate::Error>(start.elapsed().as_secs_f64())
+    });
+    seconds.map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))
+}
+
 /// The native part of the `anticipate` package (`anticipate._anticipate`).
 /// spreads(S, r) -> (reward_spread, [column ranges])
 ///
@@ -126,6 +160,7 @@ fn _anticipate(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(reads_in_place, m)?)?;
     m.add_function(wrap_pyfunction!(spreads, m)?)?;
     m.add_function(wrap_pyfunction!(rust_learn_seconds, m)?)?;
+    m.add_function(wrap_pyfunction!(rust_state_seconds, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("STATE_FORMAT", anticipate_stream::session::STATE_FORMAT)?;
     m.add("STATE_VERSION", anticipate_stream::session::STATE_VERSION)?;

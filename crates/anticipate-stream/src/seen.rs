@@ -6,7 +6,7 @@
 //! Everything here is updated row by row, kept in the state file, and resumes bit-identically
 //! as the learner does. Nothing here changes what the learner learns.
 
-use anticipate::{Anticipator, Forgetting, Output, SoftmaxMean};
+use anticipate::{Anticipator, Forgetting, Output};
 use serde::{Deserialize, Serialize};
 
 /// The streaming median of Jain & Chlamtac (1985), "The P² algorithm for dynamic
@@ -19,6 +19,9 @@ pub struct Median {
     heights: Vec<f64>,
     /// Marker positions n_1..n_5 (1-based).
     positions: [f64; 5],
+    /// Desired positions n'_1..n'_5, advanced by (0, 1/4, 1/2, 3/4, 1) per value (step B2).
+    #[serde(default = "Median::first_desired")]
+    desired: [f64; 5],
     /// Values seen.
     count: u64,
 }
@@ -28,12 +31,18 @@ impl Default for Median {
         Median {
             heights: Vec::with_capacity(5),
             positions: [1.0, 2.0, 3.0, 4.0, 5.0],
+            desired: Median::first_desired(),
             count: 0,
         }
     }
 }
 
 impl Median {
+    /// The desired positions after five values.
+    fn first_desired() -> [f64; 5] {
+        [1.0, 2.0, 3.0, 4.0, 5.0]
+    }
+
     /// Takes one value (finite).
     pub fn push(&mut self, x: f64) {
         self.count += 1;
@@ -57,15 +66,11 @@ impl Median {
         for p in n.iter_mut().skip(k + 1) {
             *p += 1.0;
         }
-        // Desired positions for p = 0.5 after `count` values (step B2).
-        let c = self.count as f64;
-        let desired = [
-            1.0,
-            (c - 1.0) / 4.0 + 1.0,
-            (c - 1.0) / 2.0 + 1.0,
-            3.0 * (c - 1.0) / 4.0 + 1.0,
-            c,
-        ];
+        // Desired positions for p = 0.5, advanced (step B2): exact, the steps are powers of 2.
+        for (d, step) in self.desired.iter_mut().zip([0.0, 0.25, 0.5, 0.75, 1.0]) {
+            *d += step;
+        }
+        let desired = self.desired;
         // Adjust the three middle markers (step B3).
         for i in 1..4 {
             let d = desired[i] - n[i];
@@ -104,7 +109,11 @@ impl Median {
             && self.heights.iter().all(|h| h.is_finite())
             && sorted
             && (self.count > 5 || self.heights.len() as u64 == self.count)
-            && (self.count <= 5 || self.heights.len() == 5);
+            && (self.count <= 5 || self.heights.len() == 5)
+            && self.positions.windows(2).all(|w| w[0] < w[1])
+            && self.positions[0] == 1.0
+            && (self.count <= 5 || self.positions[4] == self.count as f64)
+            && self.desired.iter().all(|d| d.is_finite());
         if fine {
             Ok(())
         } else {
@@ -148,6 +157,45 @@ const EXTREMES: [Output; 4] = [
     Output::AvoidedMin,
 ];
 
+/// Eq. (1) with ties: the sensation at the largest (or smallest) reward seen, the rows of
+/// that reward averaged by their durations. What a `SoftmaxMean` at k = ±∞ with no
+/// forgetting learns, for a compare per row (and an update only at a tie or a new extreme).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Extreme {
+    /// The extreme reward (0 before any row).
+    pub reward: f64,
+    /// The mean sensation of the rows with that reward.
+    pub sensation: Vec<f64>,
+    /// Their total duration (0 before any row).
+    pub weight: f64,
+}
+
+impl Extreme {
+    fn new(dim: usize) -> Extreme {
+        Extreme {
+            reward: 0.0,
+            sensation: vec![0.0; dim],
+            weight: 0.0,
+        }
+    }
+
+    /// Takes a row; `beats(new, old)` says whether `new` replaces the extreme `old`.
+    #[inline]
+    fn push(&mut self, s: &[f64], r: f64, dt: f64, beats: impl Fn(f64, f64) -> bool) {
+        if self.weight == 0.0 || beats(r, self.reward) {
+            self.reward = r;
+            self.sensation.copy_from_slice(s);
+            self.weight = dt;
+        } else if r == self.reward {
+            self.weight += dt;
+            let eta = dt / self.weight;
+            for (m, &x) in self.sensation.iter_mut().zip(s) {
+                *m += eta * (x - *m);
+            }
+        }
+    }
+}
+
 /// What the run saw; see the module docs.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Seen {
@@ -172,10 +220,11 @@ pub struct Seen {
     pub median: Median,
     /// Rows whose reward was above the median as it stood when they came.
     pub above_median: u64,
-    /// Eq. (1): the sensation of the largest reward (k = +∞, no forgetting; ties averaged).
-    pub best: SoftmaxMean<f64, Vec<f64>>,
-    /// And of the smallest (k = −∞).
-    pub worst: SoftmaxMean<f64, Vec<f64>>,
+    /// Eq. (1): the sensation of the largest reward (ties averaged by duration, as the limit
+    /// k → +∞ of eq. (4) averages them).
+    pub best: Extreme,
+    /// And of the smallest (k → −∞).
+    pub worst: Extreme,
     /// The rows whose reward differed from the first row's by at least twice the last such
     /// record (and by 1/k at first), each with the extremes after it: the first reward is the
     /// first of them to differ by [`FIRST_REWARD_FRACTION`] of the reward's range, which is
@@ -240,10 +289,6 @@ pub const UNCONFIRMED_FRACTION: f64 = 0.1;
 impl Seen {
     /// Nothing seen yet, for sensations of `dim` columns, after `since` rows learned.
     pub fn new(dim: usize, since: u64) -> Seen {
-        let mean = |k: f64| {
-            SoftmaxMean::new(k, Forgetting::NONE, vec![0.0; dim])
-                .expect("±∞ and no forgetting are valid")
-        };
         Seen {
             since,
             rows: 0,
@@ -256,8 +301,8 @@ impl Seen {
             reward_first: 0.0,
             median: Median::default(),
             above_median: 0,
-            best: mean(f64::INFINITY),
-            worst: mean(f64::NEG_INFINITY),
+            best: Extreme::new(dim),
+            worst: Extreme::new(dim),
             records: Vec::new(),
             last_confirmed: None,
             last_confirmed_at: 0.0,
@@ -294,8 +339,8 @@ impl Seen {
         }
         self.median.push(reward);
         // The learner took the row, so these cannot refuse it.
-        let _ = self.best.update_dt(sensation, reward, dt);
-        let _ = self.worst.update_dt(sensation, reward, dt);
+        self.best.push(sensation, reward, dt, |new, old| new > old);
+        self.worst.push(sensation, reward, dt, |new, old| new < old);
         let k = learner.params().k;
         let gap = (reward - self.reward_first).abs();
         let last = self.records.last().map_or(0.0, |r| r.gap);
@@ -384,8 +429,8 @@ impl Seen {
                 "median": self.median.value(),
                 "rows_above_median": self.above_median,
             },
-            "best": {"reward": self.reward_max, "sensation": by_name(self.best.mean())},
-            "worst": {"reward": self.reward_min, "sensation": by_name(self.worst.mean())},
+            "best": {"reward": self.reward_max, "sensation": by_name(&self.best.sensation)},
+            "worst": {"reward": self.reward_min, "sensation": by_name(&self.worst.sensation)},
             "first_reward": moment(&self.first_reward().map(|r| r.at)),
             "last_confirmed": moment(&self.last_confirmed),
         })
@@ -584,10 +629,14 @@ impl Seen {
         let fine = finite
             && self.min.len() == dim
             && self.max.len() == dim
-            && self.best.dim() == dim
-            && self.worst.dim() == dim
-            && self.best.samples() == self.rows
-            && self.worst.samples() == self.rows
+            && self.best.sensation.len() == dim
+            && self.worst.sensation.len() == dim
+            && [&self.best, &self.worst].iter().all(|e| {
+                e.sensation.iter().all(|v| v.is_finite())
+                    && (self.rows == 0 || (e.weight > 0.0 && e.weight.is_finite()))
+            })
+            && self.best.reward == self.reward_max
+            && self.worst.reward == self.reward_min
             && self.above_median <= self.rows
             && self.elapsed.is_finite()
             && self.elapsed >= 0.0

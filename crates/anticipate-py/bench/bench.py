@@ -25,6 +25,8 @@ import anticipate
 from anticipate._anticipate import _rust_learn_seconds, _rust_state_seconds
 
 QUICK = "--quick" in sys.argv
+# Only the fleet of logs (the third table).
+FLEET_ONLY = "--fleet" in sys.argv
 
 
 def data(rows, dim, seed=0):
@@ -125,13 +127,26 @@ def fleet(robots, rows, dim, many):
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, distributed.Client(cluster):
         # Each worker makes its own logs: only the results travel.
         meta = logs[0].iloc[:0]
-        ddf = dd.from_delayed([dask.delayed(fleet_log)(i, rows, dim) for i in range(robots)], meta=meta)
-        anticipate.dask.learn_frame(ddf, sensation, "reward", time="t", by="robot", partitioned=True, many=many).compute()
+
+        def frame():
+            # New keys for every run (pure=False): a timed run never reuses a result the
+            # cluster still holds from the run before it.
+            return dd.from_delayed(
+                [dask.delayed(fleet_log, pure=False)(i, rows, dim) for i in range(robots)], meta=meta
+            )
+
+        anticipate.dask.learn_frame(frame(), sensation, "reward", time="t", by="robot", partitioned=True, many=many).compute()
+        # The median of 3 timed runs (a full run once timed one at 0.01 s, which 8 M rows
+        # cannot take: each run is now timed and printed on standard error).
+        times = []
+        for _ in range(3):
+            start = time.perf_counter()
+            part = anticipate.dask.learn_frame(frame(), sensation, "reward", time="t", by="robot", partitioned=True, many=many).compute()
+            times.append(time.perf_counter() - start)
+        print(f"partitioned runs, s: {times}", file=sys.stderr)
+        out["dask_partitioned_s"] = statistics.median(times)
         start = time.perf_counter()
-        part = anticipate.dask.learn_frame(ddf, sensation, "reward", time="t", by="robot", partitioned=True, many=many).compute()
-        out["dask_partitioned_s"] = time.perf_counter() - start
-        start = time.perf_counter()
-        shuffled = anticipate.dask.learn_frame(ddf, sensation, "reward", time="t", by="robot", many=many).compute()
+        shuffled = anticipate.dask.learn_frame(frame(), sensation, "reward", time="t", by="robot", many=many).compute()
         out["dask_shuffle_s"] = time.perf_counter() - start
     for got in (part, shuffled):
         got = got.sort_values("robot").reset_index(drop=True)
@@ -142,6 +157,8 @@ def fleet(robots, rows, dim, many):
 def main():
     rows = 1_000_000 if QUICK else 10_000_000
     rounds = 3 if QUICK else 9
+    if FLEET_ONLY:
+        return fleet_table()
     print("## learn() against Rust on the same arrays\n")
     print("| rows | dim | dtype | learn() ns/row | bare learner ns/row | learn() / bare (median) | p10–p90 | same work in Rust ns/row | learn() / same work (median) | p10–p90 |")
     print("|---|---|---|---|---|---|---|---|---|---|")
@@ -159,6 +176,10 @@ def main():
     for dim in (1, 4):
         u = update_overhead(100_000 if QUICK else 1_000_000, dim)
         print(f"| {dim} | {u['update_ns']:.0f} | {u['rust_ns']:.1f} | {u['overhead_ns']:.0f} |")
+    fleet_table()
+
+
+def fleet_table():
     print("\n## A fleet of logs: one process against Dask, 2 workers\n")
     print("| robots × rows | dim | learner | one process, s | Dask, partitioned, s | speedup | Dask, shuffle, s | speedup |")
     print("|---|---|---|---|---|---|---|---|")

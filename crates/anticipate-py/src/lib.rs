@@ -83,8 +83,9 @@ fn rust_state_seconds(
         reward: "reward".into(),
         time: None,
     };
-    let mut state = anticipate_stream::session::State::fresh(anticipate::Params::new(), columns, None)
-        .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
+    let mut state =
+        anticipate_stream::session::State::fresh(anticipate::Params::new(), columns, None)
+            .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
     let seconds = py.detach(|| {
         let start = std::time::Instant::now();
         for (row, &reward) in s.chunks_exact(dim.max(1)).zip(r) {

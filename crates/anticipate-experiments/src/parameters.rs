@@ -13,7 +13,7 @@ use anticipate_sim::{
     Furnace, FurnaceParams, Koala, KoalaParams, MountainCar, MountainCarParams, Pendulum,
     PendulumParams, RewardedState, Row,
 };
-use anticipate_stream::scales::{range, Spread};
+use anticipate_stream::scales::measured;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -101,18 +101,7 @@ impl Log {
     /// The spread of the reward (max − median) and the range of each column, as `learn
     /// --scale-free` measures them (a spread of 0 taken as 1).
     pub fn spreads(&self) -> (f64, Vec<f64>) {
-        let or_one = |v: f64| if v > 0.0 { v } else { 1.0 };
-        let mut reward = Spread::default();
-        for &r in &self.rewards {
-            reward.push(r);
-        }
-        let dims = self.columns.len();
-        (
-            or_one(reward.value()),
-            (0..dims)
-                .map(|j| or_one(range(self.xs.iter().map(|x| x[j]))))
-                .collect(),
-        )
+        measured(&self.xs, &self.rewards)
     }
 
     /// The distance of `s` to the nearest rewarded state, each column in units of its range

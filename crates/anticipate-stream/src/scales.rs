@@ -235,6 +235,22 @@ impl Spread {
     }
 }
 
+/// The spreads of rows held in memory, as [`ScaleFreeOptions::spreads`] measures a file's:
+/// the reward's ([`Spread`]), then each column's range; a spread of 0 (constant, or no rows)
+/// is taken as 1. For the experiments, which hold their streams.
+pub fn measured(rows: &[Vec<f64>], rewards: &[f64]) -> (f64, Vec<f64>) {
+    let or_one = |v: f64| if v > 0.0 { v } else { 1.0 };
+    let mut reward = Spread::default();
+    for &r in rewards {
+        reward.push(r);
+    }
+    let dims = rows.first().map_or(0, |x| x.len());
+    let columns = (0..dims)
+        .map(|j| or_one(range(rows.iter().map(|x| x[j]))))
+        .collect();
+    (or_one(reward.value()), columns)
+}
+
 /// The range of some values (0 for none).
 pub fn range(values: impl Iterator<Item = f64>) -> f64 {
     let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {

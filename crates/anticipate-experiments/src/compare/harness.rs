@@ -7,7 +7,7 @@ use super::task::Target;
 use super::{settings, tasks, Setting, Task, EVERY};
 use crate::error::{Error, Result};
 use anticipate_sim::{Arena, Koala};
-use anticipate_stream::scales::{range, Spread};
+use anticipate_stream::scales::measured;
 use rand::{Rng, SeedableRng};
 use std::time::Instant;
 
@@ -197,18 +197,7 @@ pub fn stream(task: &Task, seed: u64, samples: usize) -> Result<Stream> {
 /// learn --scale-free` measures them: the reward's ([`Spread`]: max − median), then each
 /// dimension's range (a spread of 0 taken as 1, as `learn` does).
 fn spreads(s: &Stream) -> (f64, Vec<f64>) {
-    let or_one = |v: f64| if v > 0.0 { v } else { 1.0 };
-    let mut reward = Spread::default();
-    for &r in &s.rewards {
-        reward.push(r);
-    }
-    let dims = s.xs.first().map_or(0, |x| x.len());
-    (
-        or_one(reward.value()),
-        (0..dims)
-            .map(|j| or_one(range(s.xs.iter().map(|x| x[j]))))
-            .collect(),
-    )
+    measured(&s.xs, &s.rewards)
 }
 
 /// Runs one setting on one task for `budget` samples ([`Task::budget`] of it: more in the

@@ -462,9 +462,13 @@ impl Seen {
                 "reward_constant",
                 None,
                 format!(
-                    "the reward {reward_name} was {} on every one of the {} rows: nothing tells one sensation from another, so the desired and avoided sensations are the plain mean of the sensations. Learn from a reward that differs between states (a shaped reward, or a success or termination flag written as a reward column)",
+                    "the reward {reward_name} was {} on {}: nothing tells one sensation from another, so the desired and avoided sensations are the plain mean of the sensations. Learn from a reward that differs between states (a shaped reward, or a success or termination flag written as a reward column)",
                     n(self.reward_max),
-                    self.rows
+                    if self.rows == 1 {
+                        "the only row".to_string()
+                    } else {
+                        format!("every one of the {} rows", self.rows)
+                    }
                 ),
             ));
             return out;

@@ -1217,11 +1217,8 @@ pub fn summary(state: &State, rows_read: u64, rows_skipped: u64) -> serde_json::
             o.insert("scales".into(), s.json(&state.columns));
         }
         o.insert("effective_samples".into(), effective_samples_json(state));
-        if let Some(seen) = &state.seen {
-            o.insert(
-                "seen".into(),
-                seen.json(&state.columns.sensation, &state.learner),
-            );
+        if let Some((seen, learner)) = seen_now(state) {
+            o.insert("seen".into(), seen.json(&state.columns.sensation, &learner));
         }
         o.insert(
             "warnings".into(),
@@ -1234,13 +1231,27 @@ pub fn summary(state: &State, rows_read: u64, rows_skipped: u64) -> serde_json::
     out
 }
 
+/// What a state saw, with the learner it saw it with. A timed input's first row waits for
+/// the second to get its duration; alone, it counts as seen (lasting 1), as
+/// [`State::learned`] reports it.
+fn seen_now(state: &State) -> Option<(Seen, Anticipator<f64, Vec<f64>>)> {
+    let mut seen = state.seen.clone()?;
+    let mut learner = state.learner.clone();
+    if let (Some(p), 0) = (&state.pending, learner.samples()) {
+        if learner.update(&p.sensation, p.reward).is_ok() {
+            seen.push(&p.sensation, p.reward, 1.0, Some(p.time), &learner);
+        }
+    }
+    Some((seen, learner))
+}
+
 /// The warnings on what a state saw and learned ([`Seen::warnings`]).
 pub fn warnings(state: &State) -> Vec<Warning> {
-    state.seen.as_ref().map_or_else(Vec::new, |seen| {
+    seen_now(state).map_or_else(Vec::new, |(seen, learner)| {
         seen.warnings(
             &state.columns.sensation,
             &state.columns.reward,
-            &state.learner,
+            &learner,
             state.columns.time.as_deref(),
             state.scales.as_ref().map(|s| (s.k_range, s.l_range)),
         )

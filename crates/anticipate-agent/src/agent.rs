@@ -135,11 +135,15 @@ impl AgentParams {
     ) -> Result<Agent<D, A, N>, Error> {
         let p = self.validate()?;
         for j in 0..A {
-            if !(low[j].is_finite() && high[j].is_finite() && low[j] < high[j]) {
+            // The width too must be finite: the actions are scaled by it (±1e308 would make
+            // them ∞ − ∞ = NaN).
+            let width = high[j] - low[j];
+            if !(low[j].is_finite() && high[j].is_finite() && low[j] < high[j] && width.is_finite())
+            {
                 return Err(Error::InvalidParameter {
                     name: "bounds",
-                    value: high[j] - low[j],
-                    expected: "finite bounds, low < high",
+                    value: width,
+                    expected: "finite bounds, low < high, high − low finite",
                 });
             }
         }

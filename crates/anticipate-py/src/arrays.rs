@@ -110,10 +110,11 @@ fn of_f64<'py>(a: &Bound<'py, PyArrayDyn<f64>>, what: &str) -> PyResult<Input<'p
     let ro = a.try_readonly().map_err(borrow_error(what))?;
     let shape = ro.shape().to_vec();
     // `as_slice` also takes Fortran-ordered arrays, in their memory order: rows need C order.
-    let data = if ro.is_c_contiguous() {
+    // An unaligned buffer (`np.frombuffer(…, offset=1)`) cannot be a slice: it is copied.
+    let data = if ro.is_c_contiguous() && ro.as_slice().is_ok() {
         Floats::F64(ro)
     } else {
-        Floats::Owned(ro.as_array().iter().copied().collect())
+        Floats::Owned(owned(ro.as_array().iter().copied(), ro.len(), what)?)
     };
     Ok(Input {
         data,
@@ -125,16 +126,32 @@ fn of_f64<'py>(a: &Bound<'py, PyArrayDyn<f64>>, what: &str) -> PyResult<Input<'p
 fn of_f32<'py>(a: &Bound<'py, PyArrayDyn<f32>>, what: &str) -> PyResult<Input<'py>> {
     let ro = a.try_readonly().map_err(borrow_error(what))?;
     let shape = ro.shape().to_vec();
-    let data = if ro.is_c_contiguous() {
+    let data = if ro.is_c_contiguous() && ro.as_slice().is_ok() {
         Floats::F32(ro)
     } else {
-        Floats::Owned(ro.as_array().iter().map(|&v| f64::from(v)).collect())
+        Floats::Owned(owned(
+            ro.as_array().iter().map(|&v| f64::from(v)),
+            ro.len(),
+            what,
+        )?)
     };
     Ok(Input {
         data,
         shape,
         converted: false,
     })
+}
+
+/// `len` values into a new vector, or a MemoryError (never an abort) when they do not fit.
+fn owned(values: impl Iterator<Item = f64>, len: usize, what: &str) -> PyResult<Vec<f64>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(len).map_err(|_| {
+        pyo3::exceptions::PyMemoryError::new_err(format!(
+            "{what}: a copy of its {len} values (it is not a C-ordered float64 or float32 array) does not fit in memory"
+        ))
+    })?;
+    v.extend(values);
+    Ok(v)
 }
 
 /// Reads an array argument called `what` in messages: float64 and float32 arrays as they

@@ -11,6 +11,9 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple, PyType};
 
+/// The largest dim a learner is built with (2^16: 9 MB of state).
+const MAX_DIM: usize = 1 << 16;
+
 fn value_error(message: impl Into<String>) -> PyErr {
     PyValueError::new_err(message.into())
 }
@@ -25,6 +28,9 @@ fn rule(gamma: f64, forgetting: &str, memory: Option<f64>) -> PyResult<Forgettin
     })?;
     match memory {
         None => Ok(rule),
+        Some(_) if gamma != 0.9 => Err(value_error(
+            "gamma and memory both given: memory sets gamma = exp(-1/memory); give one of them",
+        )),
         Some(_) if forgetting == "power" => Err(value_error(
             "memory sets the discount rule's gamma; under forgetting=\"power\" gamma is the exponent of the learning rate: give gamma",
         )),
@@ -55,6 +61,13 @@ fn columns(dim: usize, names: Option<Vec<String>>, reward_name: String) -> PyRes
         return Err(value_error(
             "dim = 0: expected at least one sensation component",
         ));
+    }
+    // A learner of D components holds 18·D numbers: a dim past this is a mistake, and its
+    // allocation would abort the interpreter rather than raise.
+    if dim > MAX_DIM {
+        return Err(value_error(format!(
+            "dim = {dim}: expected at most {MAX_DIM} sensation components"
+        )));
     }
     let sensation = match names {
         Some(n) if n.len() != dim => {
@@ -364,7 +377,7 @@ impl PyAnticipator {
     #[pyo3(signature = (reward_spread, spreads, k_range=400.0, l_range=50.0, gamma=0.9, forgetting="discount", *, memory=None, names=None, reward_name="reward".to_string()))]
     #[allow(clippy::too_many_arguments)]
     fn scale_free(
-        _cls: &Bound<'_, PyType>,
+        cls: &Bound<'_, PyType>,
         reward_spread: f64,
         spreads: Vec<f64>,
         k_range: f64,
@@ -375,6 +388,12 @@ impl PyAnticipator {
         names: Option<Vec<String>>,
         reward_name: String,
     ) -> PyResult<Self> {
+        if !cls.is(cls.py().get_type::<PyAnticipator>()) {
+            return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                "{}.scale_free is not available: it builds the paper's learner (Anticipator); a scale-free many-rewards state comes from `anticipate learn --many --scale-free` and loads with from_json",
+                cls.name()?
+            )));
+        }
         let c = columns(spreads.len(), names, reward_name)?;
         let bad = |what: &str, v: f64| {
             value_error(format!(

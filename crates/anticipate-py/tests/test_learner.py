@@ -199,3 +199,49 @@ def test_docstrings_and_stubs_are_there():
     stub = (here / "_anticipate.pyi").read_text()
     for name in ["class Anticipator", "class ManyRewards", "class Agent", "def learn", "def anticipated"]:
         assert name in stub
+
+
+# Regressions from the cold test of the Python package.
+
+
+def test_extreme_finite_inputs_leave_a_state_that_reads_back():
+    a = anticipate.Anticipator(1)
+    a.update(1e308, 0.0)
+    a.update(-1e308, 0.0)
+    assert pickle.loads(pickle.dumps(a)).to_json() == a.to_json()
+    b = anticipate.Anticipator(1)
+    b.update(0.0, 0.0, dt=1e308)
+    b.update(0.0, 0.0, dt=1e308)
+    assert anticipate.Anticipator.from_json(b.to_json()).to_json() == b.to_json()
+    m = anticipate.ManyRewards(1)
+    m.update(0.0, 0.0)
+    m.update(0.0, 0.0, dt=1e250)
+    assert anticipate.ManyRewards.from_json(m.to_json()).to_json() == m.to_json()
+
+
+def test_a_huge_dim_raises_instead_of_aborting():
+    with pytest.raises(ValueError, match="expected at most 65536"):
+        anticipate.Anticipator(2**40)
+
+
+def test_unaligned_arrays_are_copied_and_learned():
+    u = np.frombuffer(bytearray(81), "f8", offset=1)
+    a, b = anticipate.Anticipator(1), anticipate.Anticipator(1)
+    a.learn(u, np.zeros(10))
+    b.learn(np.zeros(10), np.zeros(10))
+    assert a.to_json() == b.to_json()
+
+
+def test_gamma_and_memory_together_are_refused():
+    with pytest.raises(ValueError, match="gamma and memory both given"):
+        anticipate.Anticipator(1, gamma=0.5, memory=10)
+
+
+def test_scale_free_is_the_paper_learners_only():
+    with pytest.raises(TypeError, match="ManyRewards.scale_free is not available"):
+        anticipate.ManyRewards.scale_free(1.0, [500.0])
+
+
+def test_agent_bounds_whose_width_overflows_are_refused():
+    with pytest.raises(ValueError, match="high − low finite"):
+        anticipate.Agent(2, [-1e308], [1e308])

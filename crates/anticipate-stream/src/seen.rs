@@ -187,10 +187,17 @@ impl Extreme {
             self.sensation.copy_from_slice(s);
             self.weight = dt;
         } else if r == self.reward {
-            self.weight += dt;
-            let eta = dt / self.weight;
+            // Saturating, and a convex step that cannot overflow (x − m may exceed f64::MAX):
+            // every value a state holds stays finite.
+            self.weight = (self.weight + dt).min(f64::MAX);
+            let eta = (dt / self.weight).min(1.0);
             for (m, &x) in self.sensation.iter_mut().zip(s) {
-                *m += eta * (x - *m);
+                let diff = x - *m;
+                *m = if diff.is_finite() {
+                    *m + eta * diff
+                } else {
+                    *m - *m * eta + x * eta
+                };
             }
         }
     }
@@ -320,7 +327,8 @@ impl Seen {
         learner: &Anticipator<f64, Vec<f64>>,
     ) {
         self.rows += 1;
-        self.elapsed += dt;
+        // Saturating: durations near f64::MAX must not make the state unwritable (∞ in JSON).
+        self.elapsed = (self.elapsed + dt).min(f64::MAX);
         let now = Moment { row: self.rows, t };
         if self.rows == 1 {
             self.min.copy_from_slice(sensation);

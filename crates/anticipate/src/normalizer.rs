@@ -156,7 +156,14 @@ pub(crate) fn concentrate<F: Float>(concentration: F, eta: F) -> F {
         return F::ONE;
     }
     let keep = F::ONE - eta;
-    keep * keep * concentration + eta * eta
+    let c = keep * keep * concentration + eta * eta;
+    // At most 1 exactly (a convex combination's Σ a² is), whatever rounding or an extreme dt
+    // did to η: a snapshot refuses more.
+    if c > F::ONE {
+        F::ONE
+    } else {
+        c
+    }
 }
 
 /// `1 / concentration`, or `None` before any sample or when it is unknown (NaN).

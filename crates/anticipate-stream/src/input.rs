@@ -88,11 +88,14 @@ impl Columns {
         if self.sensation.is_empty() {
             return Err(ColumnsError::NoSensation);
         }
-        for (i, s) in self.sensation.iter().enumerate() {
+        // A set, not a scan of the names before each: linear in the columns (the Python
+        // package builds learners of many thousands).
+        let mut seen = std::collections::HashSet::with_capacity(self.sensation.len());
+        for s in &self.sensation {
             if s.is_empty() {
                 return Err(ColumnsError::EmptyName { role: "sensation" });
             }
-            if self.sensation[..i].contains(s) {
+            if !seen.insert(s.as_str()) {
                 return Err(ColumnsError::SensationTwice { name: s.clone() });
             }
         }

@@ -14,6 +14,7 @@ use anticipate_sim::{
     PendulumParams, RewardedState, Row,
 };
 use anticipate_stream::scales::measured;
+use anticipate_stream::seen::few_digits as short;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -272,20 +273,6 @@ pub fn run(out: &Path, seeds: u64) -> Result<String> {
     }
     std::fs::write(out.join("parameters.md"), &table).map_err(crate::error::Error::io(out))?;
     Ok(table)
-}
-
-/// Four significant digits.
-fn short(v: f64) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return format!("{v}");
-    }
-    let digits = (3 - v.abs().log10().floor() as i32).clamp(0, 12) as usize;
-    let t = format!("{v:.digits$}");
-    if t.contains('.') {
-        t.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        t
-    }
 }
 
 /// Column 0's desired sensation and extremes over the log, the paper's parameters faded,

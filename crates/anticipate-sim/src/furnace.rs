@@ -326,14 +326,10 @@ mod tests {
 
     #[test]
     fn value_stability() {
-        let fingerprint = Furnace::new(FurnaceParams::default(), 42)
+        let rows = Furnace::new(FurnaceParams::default(), 42)
             .unwrap()
-            .take(2000)
-            .fold(0_u64, |h, r| {
-                [r.sensation[0], r.t, r.reward]
-                    .iter()
-                    .fold(h, |h, v| h.rotate_left(5) ^ v.to_bits())
-            });
+            .take(2000);
+        let fingerprint = crate::log::fingerprint(rows);
         assert_eq!(fingerprint, PINNED);
     }
     /// 2000 rows of seed 42, as first recorded: a change of any bit of any row changes it.

@@ -88,6 +88,18 @@ pub(crate) fn non_negative(v: f64) -> bool {
     v >= 0.0 && v.is_finite()
 }
 
+/// A fingerprint of a log, for the simulators' value-stability tests: every bit of every
+/// sensation, time and reward, in that order, folded in (rotate by 5, xor).
+#[cfg(test)]
+pub(crate) fn fingerprint<const N: usize>(rows: impl Iterator<Item = Row<N>>) -> u64 {
+    rows.fold(0_u64, |h, r| {
+        r.sensation
+            .iter()
+            .chain([r.t, r.reward].iter())
+            .fold(h, |h, v| h.rotate_left(5) ^ v.to_bits())
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -704,8 +704,9 @@ fn without_run_in(then: &AtFirstReward, now: f64, log_now: Option<f64>) -> Optio
     Some(Some((now - share * then.value) / (1.0 - share)))
 }
 
-/// A number for a message: 4 significant digits, no trailing zeros (the JSON has them all).
-fn few_digits(v: f64) -> String {
+/// A number for a message or a table: 4 significant digits, no trailing zeros (the JSON
+/// has them all), scientific when huge or tiny.
+pub fn few_digits(v: f64) -> String {
     if v == 0.0 || !v.is_finite() {
         return crate::input::short(v);
     }

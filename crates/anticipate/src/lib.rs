@@ -112,6 +112,7 @@
 extern crate alloc;
 
 mod anticipator;
+mod background;
 mod check;
 mod error;
 mod extremum;
@@ -123,6 +124,7 @@ mod mean;
 pub mod naive;
 mod normalizer;
 mod output;
+mod quantile;
 mod scale_free;
 #[cfg(feature = "serde")]
 mod serde_array;

@@ -25,14 +25,20 @@
 //!    extreme.
 //! 3. **Keeping what is worth it.** A peak at least `prominence` above the typical reward
 //!    is an anticipated *reward*; a trough at least `prominence` below it an anticipated
-//!    *punishment*. The typical reward is the running median of the smoothed reward (a
-//!    stochastic-approximation estimate, Robbins & Monro 1951: a step towards each new
-//!    value of `prominence`·dt/(8 + t)), so that a background of −1 per step, with goals
-//!    at 0, makes the goals rewards. A mean would do worse: rewards that occupy much of the time lift it.
-//!    Dips at the typical level are detected but not kept. Where rewards cover more than
-//!    half of the time (a corridor dense with bumps), the dips between them fall below the
-//!    median and are kept as weak punishments, as the paper's avoided sensation marks the
-//!    space between its two boxes (Fig. 10).
+//!    *punishment*. The typical reward is the background the bumps rise from
+//!    (`background.rs`): where the smoothed reward spends half of the time within one
+//!    prominence (a plateau: the paper's corridor between its boxes, an arena with a few
+//!    bumps, a background of −1 per step with goals at 0), its median (P², Jain & Chlamtac
+//!    1985); where rewards cover the time instead (a corridor dense with bumps), the level
+//!    it is below a tenth of the time (`background`), raised by what reward noise alone
+//!    would lower that quantile by. Dips at the typical level are detected but not kept;
+//!    in a corridor dense with bumps, a dip between them is kept (as a weak punishment,
+//!    as the paper's avoided sensation marks the space between its two boxes, Fig. 10)
+//!    only where it lies a prominence below that low background. (States
+//!    of snapshot version 1 used a stochastic-approximation median, Robbins & Monro 1951,
+//!    which the median of a plateau replaces: it started at the first reward and moved by
+//!    steps shrinking like 1/t, so a run that started on a bump kept a typical reward
+//!    above the lower bumps for thousands of samples; such states continue with it.)
 //! 4. **Merging by the bump's width.** Each detection estimates the width σ of its bump
 //!    from the half-height fall (the sensation moved by d while the reward fell to a share
 //!    q of its height above the start: σ = d / √(−2 ln q), exact for a Gaussian profile
@@ -60,6 +66,7 @@
 //! together; here each extreme is the weighted mean of whole sensation vectors, and the
 //! forgetting of eq. (6) is replaced by the explicit restart of a candidate at each switch.
 
+use crate::background::Background;
 use crate::normalizer::Decay;
 use crate::{check, Error, Float, Forgetting, SoftmaxMean};
 
@@ -113,6 +120,12 @@ pub struct ManyParams {
     /// durations) are forgotten: a number > 0, default +∞ (never).
     #[cfg_attr(feature = "serde", serde(with = "crate::serde_scale"))]
     pub forget_after: f64,
+    /// The share of the samples whose smoothed reward lies below the *typical* reward
+    /// (the background that peaks and troughs are measured against): a number in (0, 1),
+    /// default 0.1. States saved before it existed (snapshot version 1) used the median
+    /// (0.5), and read back so.
+    #[cfg_attr(feature = "serde", serde(default = "ManyParams::median"))]
+    pub background: f64,
 }
 
 impl Default for ManyParams {
@@ -123,6 +136,7 @@ impl Default for ManyParams {
             smoothing: 0.7,
             merge_widths: 1.0,
             forget_after: f64::INFINITY,
+            background: 0.1,
         }
     }
 }
@@ -157,6 +171,18 @@ impl ManyParams {
         self
     }
 
+    /// Sets the share of the samples below the typical reward.
+    pub fn background(mut self, background: f64) -> Self {
+        self.background = background;
+        self
+    }
+
+    /// The background of version-1 states: the median.
+    #[cfg(feature = "serde")]
+    fn median() -> f64 {
+        0.5
+    }
+
     /// Sets the time after which an unconfirmed entry is forgotten.
     pub fn forget_after(mut self, forget_after: f64) -> Self {
         self.forget_after = forget_after;
@@ -186,6 +212,9 @@ impl ManyParams {
                 "a finite number > 0",
             ));
         }
+        if !(self.background > 0.0 && self.background < 1.0) {
+            return Err(bad("background", self.background, "a number in (0, 1)"));
+        }
         if !(self.forget_after > 0.0) {
             return Err(bad(
                 "forget_after",
@@ -213,6 +242,7 @@ impl ManyParams {
             smooth_s: SoftmaxMean::new(0.0, smooth, storage.clone())?,
             smooth_r: SoftmaxMean::new(0.0, smooth, [F::ZERO])?,
             typical: F::ZERO,
+            typical_estimate: Some(Background::new(p.background, p.smoothing, p.prominence)),
             climbing: true,
             place: SoftmaxMean::new(p.k, Forgetting::NONE, storage.clone())?,
             level: SoftmaxMean::new(p.k, Forgetting::NONE, [F::ZERO])?,
@@ -405,8 +435,12 @@ pub struct ManyRewards<F, V, const N: usize> {
     params: ManyParams,
     smooth_s: SoftmaxMean<F, V>,
     smooth_r: SoftmaxMean<F, [F; 1]>,
-    /// The typical reward: the running median of the smoothed reward.
+    /// The typical reward: the running `background` quantile of the smoothed reward.
     typical: F,
+    /// Its estimate (P²); `None` in states of snapshot version 1, whose typical reward is
+    /// the stochastic-approximation median of `follow_median`.
+    #[cfg_attr(feature = "serde", serde(default))]
+    typical_estimate: Option<Background>,
     /// Looking for a peak (desired candidate) or a trough (avoided candidate).
     climbing: bool,
     place: SoftmaxMean<F, V>,
@@ -440,7 +474,7 @@ pub struct ManyRewards<F, V, const N: usize> {
 }
 
 /// The version of [`ManyRewards`]' snapshot format.
-const SNAPSHOT_VERSION: u32 = 1;
+const SNAPSHOT_VERSION: u32 = 2;
 
 /// Why a snapshot of a [`ManyRewards`] was refused: the field, and what it should be.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -452,7 +486,9 @@ pub(crate) struct Refused {
 impl core::fmt::Display for Refused {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         let within = match self.field {
-            "k" | "prominence" | "smoothing" | "merge_widths" | "forget_after" => "params.",
+            "k" | "prominence" | "smoothing" | "merge_widths" | "forget_after" | "background" => {
+                "params."
+            }
             _ => "",
         };
         write!(
@@ -470,8 +506,8 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>, const N: usize> ManyRewards<F, V, N> 
     #[cfg_attr(not(feature = "serde"), allow(dead_code))]
     pub(crate) fn check(&self) -> Result<(), Refused> {
         let refuse = |field, expected| Err(Refused { field, expected });
-        if self.version != SNAPSHOT_VERSION {
-            return refuse("version", "1");
+        if self.version != 1 && self.version != SNAPSHOT_VERSION {
+            return refuse("version", "1 or 2");
         }
         let p = self.params;
         if let Err(Error::InvalidParameter { name, expected, .. }) = p.validate() {
@@ -514,6 +550,24 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>, const N: usize> ManyRewards<F, V, N> 
                 "samples",
                 "smooth_s, smooth_r, global and global_sq fed alike",
             );
+        }
+        // Version 1 (before the background quantile) is read and continued as it was.
+        match (self.version, &self.typical_estimate) {
+            (1, None) => {}
+            (SNAPSHOT_VERSION, Some(b))
+                if b.share() == self.params.background
+                    && b.count() == self.smooth_r.samples()
+                    && b.is_consistent(
+                        self.params.background,
+                        self.params.smoothing,
+                        self.params.prominence,
+                    ) => {}
+            _ => {
+                return refuse(
+                    "typical_estimate",
+                    "absent in version 1; in version 2, the estimate for params.background fed every sample",
+                )
+            }
         }
         let f = |x: f64| F::from_f64(x);
         let smoothing = |m: Forgetting| {
@@ -642,11 +696,12 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
             .update_unchecked(self.squares.as_ref(), F::ZERO, dt, Decay::NONE);
         if self.place.samples() == 0 {
             self.typical = r;
+            self.follow_background(reward, r, dt);
             self.start_level = r;
             self.restart(r, dt);
         } else {
             self.follow(r, dt);
-            self.follow_median(r, dt);
+            self.follow_background(reward, r, dt);
         }
         // The clock is the time at which the next sample starts (the sum of the durations
         // so far): a detection is dated by the start of its best sample.
@@ -714,7 +769,21 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
         }
     }
 
-    /// The streaming median: a step towards each new value, never past it, shrinking like
+    /// The typical reward after the sample of reward `raw`, smoothed `r`: the background
+    /// (a low quantile, corrected for noise: `background.rs`), or, in a version-1 state,
+    /// the stochastic-approximation median (whose first value is the first reward).
+    fn follow_background(&mut self, raw: F, r: F, dt: F) {
+        match &mut self.typical_estimate {
+            Some(b) => {
+                b.push(raw.to_f64(), r.to_f64());
+                self.typical = F::from_f64(b.value());
+            }
+            None if self.smooth_r.samples() > 1 => self.follow_median(r, dt),
+            None => {}
+        }
+    }
+
+    /// The streaming median of version-1 states: a step towards each new value, never past it, shrinking like
     /// 1/t (the Robbins–Monro schedule) so that it settles on the median of the whole run,
     /// as eq. (2) settles on its mean. The first step is an eighth of the prominence, so
     /// that the first bump cannot lift it by more than about 1.6 prominences.

@@ -597,3 +597,88 @@ fn a_capacity_chosen_at_run_time_learns_as_the_static_type() {
         other => panic!("{other:?}"),
     }
 }
+
+/// The corridor of the version-1 fixtures: four bumps, one of them a punishment, swept at 5
+/// a step (the fixtures were written by the learner of snapshot version 1, at 700 and 1400
+/// samples of this sweep).
+fn fixture_sample(t: usize) -> (f64, f64) {
+    let phase = (t * 5) % 1000;
+    let s = if phase <= 500 { phase } else { 1000 - phase } as f64;
+    let r = [(60.0, 1.0), (190.0, 0.5), (320.0, -0.8), (450.0, 0.35)]
+        .iter()
+        .map(|&(c, h): &(f64, f64)| h * (-0.5 * ((s - c) / 20.0_f64).powi(2)).exp())
+        .fold(0.0, |a: f64, b: f64| if b.abs() > a.abs() { b } else { a });
+    (s, r)
+}
+
+#[test]
+fn a_version_1_state_is_read_and_continues_as_version_1_did() {
+    // Version 1 measured the typical reward by a stochastic-approximation median; a state it
+    // saved goes on with that rule, bit for bit as the version-1 learner went on.
+    let at_700 = include_str!("fixtures/many-v1-at-700.json");
+    let at_1400 = include_str!("fixtures/many-v1-at-1400.json");
+    let mut resumed: ManyRewards<f64, [f64; 1], 16> = serde_json::from_str(at_700).unwrap();
+    assert_eq!(resumed.params().background, 0.5);
+    for t in 700..1400 {
+        let (s, r) = fixture_sample(t);
+        resumed.update(&[s], r).unwrap();
+    }
+    let then: ManyRewards<f64, [f64; 1], 16> = serde_json::from_str(at_1400).unwrap();
+    assert_eq!(resumed, then);
+    // Written again, it differs from the version-1 file only by the fields version 2 adds.
+    let mut written = serde_json::to_value(&resumed).unwrap();
+    assert_eq!(written["params"]["background"], 0.5);
+    assert!(written["typical_estimate"].is_null());
+    written["params"]
+        .as_object_mut()
+        .unwrap()
+        .remove("background");
+    written.as_object_mut().unwrap().remove("typical_estimate");
+    let old: serde_json::Value = serde_json::from_str(at_1400).unwrap();
+    assert!(written == old, "the state written differs from version 1's");
+    // A version-2 field in a version-1 state (or its absence in version 2) is refused.
+    let mut v: serde_json::Value = serde_json::from_str(at_700).unwrap();
+    v["version"] = 2.into();
+    let err = serde_json::from_value::<ManyRewards<f64, [f64; 1], 16>>(v).unwrap_err();
+    assert!(err.to_string().contains("typical_estimate"), "{err}");
+}
+
+#[test]
+fn seven_bumps_that_fill_the_corridor_are_all_found() {
+    // Bumps of width 20 from 0.3 to 1, 70 to 80 apart: the reward is above 0.3 half of the
+    // time, so the lowest bumps stand out only from the dips between them (the comparison's
+    // corridor of seven; with the median as the background, 0/10 of its seeds).
+    let bumps: [(&[f64], f64); 7] = [
+        (&[25.0], 0.32),
+        (&[100.0], 0.9),
+        (&[175.0], 0.31),
+        (&[250.0], 0.6),
+        (&[325.0], 1.0),
+        (&[400.0], 0.4),
+        (&[475.0], 0.8),
+    ];
+    let truth: Vec<(f64, f64)> = bumps.iter().map(|(c, h)| (c[0], *h)).collect();
+    for seed in 1..=5 {
+        let l = corridor(&bumps, 3000, 250.0, 2.0, 0.02, seed);
+        let found = read_out(&l, Kind::Reward);
+        assert!(
+            finds_exactly(&found, &truth, 10.0),
+            "seed {seed}: {found:?}"
+        );
+        assert!(read_out(&l, Kind::Punishment).is_empty(), "seed {seed}");
+    }
+}
+
+#[test]
+fn a_wide_punishment_does_not_make_the_plateau_a_reward() {
+    // The punishment takes a fifth of the sweep: the 10 % quantile lies inside it, and the
+    // plateau at 0 around it would stand out from it. The plateau is the background.
+    let bumps: [(&[f64], f64); 2] = [(&[100.0], 1.0), (&[300.0], -0.8)];
+    for seed in 1..=5 {
+        let l = corridor(&bumps, 3000, 250.0, 2.0, 0.02, seed);
+        let rewards: Vec<f64> = l.ranked(Kind::Reward).map(|a| a.sensation()[0]).collect();
+        assert_eq!(rewards.len(), 1, "seed {seed}: {rewards:?}");
+        assert!((rewards[0] - 100.0).abs() < 5.0, "seed {seed}: {rewards:?}");
+        assert!(l.typical_reward().abs() < 0.05, "seed {seed}");
+    }
+}

@@ -92,16 +92,19 @@ impl Background {
     }
 
     /// Which quantile.
+    #[cfg(feature = "serde")]
     pub(crate) fn share(&self) -> f64 {
         self.level.p()
     }
 
     /// Samples taken.
+    #[cfg(feature = "serde")]
     pub(crate) fn count(&self) -> u64 {
         self.level.count()
     }
 
     /// Whether pushes of finite values, with these parameters, could have made it.
+    #[cfg(feature = "serde")]
     pub(crate) fn is_consistent(&self, q: f64, smoothing: f64, prominence: f64) -> bool {
         let n = self.level.count();
         self.level.p() == q

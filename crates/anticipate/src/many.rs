@@ -67,7 +67,7 @@
 //! forgetting of eq. (6) is replaced by the explicit restart of a candidate at each switch.
 
 use crate::background::Background;
-use crate::normalizer::Decay;
+use crate::normalizer::{blend, Decay};
 use crate::{check, Error, Float, Forgetting, SoftmaxMean};
 
 /// An anticipated reward (a sensation to reach) or punishment (one to avoid).
@@ -240,12 +240,12 @@ impl ManyParams {
             version: SNAPSHOT_VERSION,
             params: p,
             smooth_s: SoftmaxMean::new(0.0, smooth, storage.clone())?,
-            smooth_r: SoftmaxMean::new(0.0, smooth, [F::ZERO])?,
+            smooth_r: F::ZERO,
             typical: F::ZERO,
             typical_estimate: Some(Background::new(p.background, p.smoothing, p.prominence)),
             climbing: true,
             place: SoftmaxMean::new(p.k, Forgetting::NONE, storage.clone())?,
-            level: SoftmaxMean::new(p.k, Forgetting::NONE, [F::ZERO])?,
+            level: F::ZERO,
             start_level: F::ZERO,
             extreme: F::ZERO,
             extreme_time: F::ZERO,
@@ -255,10 +255,10 @@ impl ManyParams {
             scratch: storage.clone(),
             pending_spread: storage.clone(),
             global: SoftmaxMean::new(0.0, Forgetting::NONE, storage.clone())?,
-            global_sq: SoftmaxMean::new(0.0, Forgetting::NONE, storage.clone())?,
+            global_sq: storage.clone(),
             origin: storage.clone(),
             bump: SoftmaxMean::new(2.0, Forgetting::NONE, storage.clone())?,
-            bump_sq: SoftmaxMean::new(2.0, Forgetting::NONE, storage.clone())?,
+            bump_sq: storage.clone(),
             bump_origin: storage.clone(),
             squares: storage,
         })
@@ -267,24 +267,17 @@ impl ManyParams {
 
 /// One anticipated reward or punishment.
 #[derive(Clone, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(
-    feature = "serde",
-    serde(bound(
-        serialize = "F: Float + serde::Serialize, V: AsRef<[F]> + AsMut<[F]> + serde::Serialize",
-        deserialize = "F: Float + serde::Deserialize<'de>, V: AsRef<[F]> + AsMut<[F]> + serde::Deserialize<'de>"
-    ))
-)]
 pub struct Anticipation<F, V> {
     /// Whether the slot holds an entry (slots are allocated once, when the learner is built).
     used: bool,
     kind: Kind,
     /// The detections' sensations, weighted by e^{±k·level} (eq. (4)).
     place: SoftmaxMean<F, V>,
-    /// The detections' [level, width], weighted the same way.
-    level: SoftmaxMean<F, [F; 2]>,
-    /// The detections' spread of each component over their bump, weighted the same way.
-    spread: SoftmaxMean<F, V>,
+    /// The detections' [level, width], weighted the same way: blended at the place's rates
+    /// (the same keys give the same weights, so a mean of its own would repeat its exps).
+    level: [F; 2],
+    /// The detections' spread of each component over their bump, at the same rates.
+    spread: V,
     weight: F,
     visits: u64,
     last_seen: F,
@@ -298,9 +291,9 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipation<F, V> {
         Anticipation {
             used: false,
             kind: Kind::Reward,
-            spread: SoftmaxMean::new(k, Forgetting::NONE, storage.clone()).expect("k was checked"),
+            spread: storage.clone(),
             place: SoftmaxMean::new(k, Forgetting::NONE, storage).expect("k was checked"),
-            level: SoftmaxMean::new(k, Forgetting::NONE, [F::ZERO; 2]).expect("k was checked"),
+            level: [F::ZERO; 2],
             weight: F::ZERO,
             visits: 0,
             last_seen: F::ZERO,
@@ -313,8 +306,6 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipation<F, V> {
         self.kind = m.kind;
         let k = k * m.kind.sign();
         self.place.reset(k);
-        self.level.reset(k);
-        self.spread.reset(k);
         self.weight = F::ZERO;
         self.visits = 0;
         self.last_seen = m.time;
@@ -323,11 +314,9 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipation<F, V> {
 
     /// One more detection: eq. (4) with the detection's level as the key.
     fn confirm(&mut self, x: &[F], spread: &[F], m: &Measured<F>) {
-        self.place.update_unchecked(x, m.level, F::ONE, Decay::NONE);
-        self.spread
-            .update_unchecked(spread, m.level, F::ONE, Decay::NONE);
-        self.level
-            .update_unchecked(&[m.level, m.width], m.level, F::ONE, Decay::NONE);
+        let eta = self.place.update_unchecked(x, m.level, F::ONE, Decay::NONE);
+        blend(self.spread.as_mut(), spread, eta);
+        blend(&mut self.level, &[m.level, m.width], eta);
         self.weight = self.weight + m.height;
         self.visits += 1;
         if m.time > self.last_seen {
@@ -359,19 +348,19 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipation<F, V> {
 
     /// Its reward level, in the reward's units.
     pub fn reward(&self) -> F {
-        self.level.mean()[0]
+        self.level[0]
     }
 
     /// The width σ of its bump, in sensation units, as estimated from the detections.
     pub fn width(&self) -> F {
-        self.level.mean()[1]
+        self.level[1]
     }
 
     /// How far each component spreads over its bump (the detections' reward-weighted
     /// standard deviation, weighted as the place is): small on the components that tell
     /// where it is, about the whole run's spread on uninformative ones.
     pub fn spread(&self) -> &[F] {
-        self.spread.mean()
+        self.spread.as_ref()
     }
 
     /// The evidence for it: the sum over its detections of their height above the
@@ -415,43 +404,36 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipation<F, V> {
 /// assert!((found[0] - 60.0).abs() < 10.0); // the largest first
 /// # Ok::<(), anticipate::Error>(())
 /// ```
+///
+/// Means fed the same keys at the same times share their rates: each such group keeps one
+/// [`SoftmaxMean`] whole and its companions as mean vectors blended at its rates (the
+/// smoothed reward with the smoothed sensation, the candidate's level with its place, the
+/// mean squares with their means, an entry's level and spread with its place). A snapshot
+/// writes every companion as a whole mean, as versions before did (`many/stored.rs`).
 #[derive(Clone, Debug, PartialEq)]
-// `remote = "Self"`: the derives make associated functions, which the trait impls below
-// wrap, so that a snapshot is checked when it is read.
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(
-    feature = "serde",
-    serde(
-        remote = "Self",
-        bound(
-            serialize = "F: Float + serde::Serialize, V: AsRef<[F]> + AsMut<[F]> + serde::Serialize",
-            deserialize = "F: Float + serde::Deserialize<'de>, V: AsRef<[F]> + AsMut<[F]> + serde::Deserialize<'de>"
-        )
-    )
-)]
 pub struct ManyRewards<F, V, const N: usize> {
-    /// The snapshot format's version (see `checked` below).
+    /// The snapshot format's version (see `many/stored.rs`).
     version: u32,
     params: ManyParams,
     smooth_s: SoftmaxMean<F, V>,
-    smooth_r: SoftmaxMean<F, [F; 1]>,
+    /// The smoothed reward, at `smooth_s`'s rates.
+    smooth_r: F,
     /// The typical reward: the running `background` quantile of the smoothed reward.
     typical: F,
     /// Its estimate (P²); `None` in states of snapshot version 1, whose typical reward is
     /// the stochastic-approximation median of `follow_median`.
-    #[cfg_attr(feature = "serde", serde(default))]
     typical_estimate: Option<Background>,
     /// Looking for a peak (desired candidate) or a trough (avoided candidate).
     climbing: bool,
     place: SoftmaxMean<F, V>,
-    level: SoftmaxMean<F, [F; 1]>,
+    /// The candidate's level (its mean reward, weighted as its place), at `place`'s rates.
+    level: F,
     /// The level of the extreme before this one (the trough a climb started from).
     start_level: F,
     /// The exact best (worst) smoothed reward of the current candidate, and when it was.
     extreme: F,
     extreme_time: F,
     clock: F,
-    #[cfg_attr(feature = "serde", serde(with = "crate::serde_array"))]
     entries: [Anticipation<F, V>; N],
     /// A detected extreme waiting for its width to be measured; its place is `scratch`,
     /// its spread per component `pending_spread`.
@@ -462,12 +444,12 @@ pub struct ManyRewards<F, V, const N: usize> {
     /// Every smoothed sensation's mean and mean square about `origin` (eqs. (2)–(3)): the
     /// spread of each component over the whole run.
     global: SoftmaxMean<F, V>,
-    global_sq: SoftmaxMean<F, V>,
+    global_sq: V,
     origin: V,
     /// The current candidate's sensations weighted by how far the reward has risen (or
     /// fallen) from the start of its climb: the spread of each component over one bump.
     bump: SoftmaxMean<F, V>,
-    bump_sq: SoftmaxMean<F, V>,
+    bump_sq: V,
     bump_origin: V,
     /// Room for the squares fed to the two mean squares.
     squares: V,
@@ -475,176 +457,6 @@ pub struct ManyRewards<F, V, const N: usize> {
 
 /// The version of [`ManyRewards`]' snapshot format.
 const SNAPSHOT_VERSION: u32 = 2;
-
-/// Why a snapshot of a [`ManyRewards`] was refused: the field, and what it should be.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Refused {
-    field: &'static str,
-    expected: &'static str,
-}
-
-impl core::fmt::Display for Refused {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        let within = match self.field {
-            "k" | "prominence" | "smoothing" | "merge_widths" | "forget_after" | "background" => {
-                "params."
-            }
-            _ => "",
-        };
-        write!(
-            f,
-            "snapshot field {within}{}: expected {}",
-            self.field, self.expected
-        )
-    }
-}
-
-impl<F: Float, V: AsRef<[F]> + AsMut<[F]>, const N: usize> ManyRewards<F, V, N> {
-    /// Whether this state is one that `build` and updates could have made: every part of
-    /// one dimension, fed the same samples, with the scales and rules the parameters give,
-    /// every value finite. Its parts' own states are checked when they are read.
-    #[cfg_attr(not(feature = "serde"), allow(dead_code))]
-    pub(crate) fn check(&self) -> Result<(), Refused> {
-        let refuse = |field, expected| Err(Refused { field, expected });
-        if self.version != 1 && self.version != SNAPSHOT_VERSION {
-            return refuse("version", "1 or 2");
-        }
-        let p = self.params;
-        if let Err(Error::InvalidParameter { name, expected, .. }) = p.validate() {
-            return refuse(name, expected);
-        }
-        let d = self.smooth_s.dim();
-        let means = [
-            ("place", &self.place),
-            ("global", &self.global),
-            ("global_sq", &self.global_sq),
-            ("bump", &self.bump),
-            ("bump_sq", &self.bump_sq),
-        ];
-        for (field, m) in means {
-            if m.dim() != d {
-                return refuse(field, "the dimension of smooth_s");
-            }
-        }
-        let buffers = [
-            ("scratch", self.scratch.as_ref()),
-            ("pending_spread", self.pending_spread.as_ref()),
-            ("origin", self.origin.as_ref()),
-            ("bump_origin", self.bump_origin.as_ref()),
-            ("squares", self.squares.as_ref()),
-        ];
-        for (field, b) in buffers {
-            if b.len() != d {
-                return refuse(field, "the dimension of smooth_s");
-            }
-            if !b.iter().all(|v| v.is_finite()) {
-                return refuse(field, "finite numbers");
-            }
-        }
-        let n = self.smooth_s.samples();
-        if self.smooth_r.samples() != n
-            || self.global.samples() != n
-            || self.global_sq.samples() != n
-        {
-            return refuse(
-                "samples",
-                "smooth_s, smooth_r, global and global_sq fed alike",
-            );
-        }
-        // Version 1 (before the background quantile) is read and continued as it was.
-        match (self.version, &self.typical_estimate) {
-            (1, None) => {}
-            (SNAPSHOT_VERSION, Some(b))
-                if b.share() == self.params.background
-                    && b.count() == self.smooth_r.samples()
-                    && b.is_consistent(
-                        self.params.background,
-                        self.params.smoothing,
-                        self.params.prominence,
-                    ) => {}
-            _ => {
-                return refuse(
-                    "typical_estimate",
-                    "absent in version 1; in version 2, the estimate for params.background fed every sample",
-                )
-            }
-        }
-        let f = |x: f64| F::from_f64(x);
-        let smoothing = |m: Forgetting| {
-            matches!(m, Forgetting::Discount { .. }) && f(m.gamma()) == f(p.smoothing)
-        };
-        if self.smooth_s.scale() != F::ZERO
-            || self.smooth_r.scale() != F::ZERO
-            || !smoothing(self.smooth_s.forgetting())
-            || !smoothing(self.smooth_r.forgetting())
-        {
-            return refuse("smooth_s", "scale 0 and the smoothing of params");
-        }
-        let k = f(p.k) * if self.climbing { F::ONE } else { -F::ONE };
-        if self.place.scale() != k || self.level.scale() != k {
-            return refuse("place", "scale ±k, by the direction of the candidate");
-        }
-        if self.bump.scale() != f(2.0) || self.bump_sq.scale() != f(2.0) {
-            return refuse("bump", "scale 2");
-        }
-        if self.global.scale() != F::ZERO || self.global_sq.scale() != F::ZERO {
-            return refuse("global", "scale 0");
-        }
-        for v in [
-            self.typical,
-            self.start_level,
-            self.extreme,
-            self.extreme_time,
-            self.clock,
-        ] {
-            if !v.is_finite() {
-                return refuse(
-                    "clock",
-                    "finite typical, start_level, extreme, extreme_time and clock",
-                );
-            }
-        }
-        // Times are sums of durations: from 0 to the clock, which is the latest.
-        let within = |t: F| t >= F::ZERO && t <= self.clock;
-        if !(self.clock >= F::ZERO) {
-            return refuse("clock", "a time ≥ 0");
-        }
-        if !within(self.extreme_time) {
-            return refuse("extreme_time", "a time from 0 to the clock");
-        }
-        if let Some(det) = &self.pending {
-            if !(det.level.is_finite() && det.base.is_finite() && within(det.time)) {
-                return refuse(
-                    "pending",
-                    "finite level and base, a time from 0 to the clock",
-                );
-            }
-        }
-        for e in &self.entries {
-            if e.place.dim() != d || e.spread.dim() != d {
-                return refuse("entries", "the dimension of smooth_s");
-            }
-            if !e.used {
-                continue;
-            }
-            let k = f(p.k) * F::from_f64(e.kind.sign());
-            if e.place.scale() != k || e.level.scale() != k || e.spread.scale() != k {
-                return refuse("entries", "scale ±k, by the kind of the entry");
-            }
-            // Each confirmation is a sample of its place; absorbed entries add visits only.
-            if e.place.samples() == 0 || e.place.samples() > e.visits {
-                return refuse("entries", "from 1 sample of its place to its visits");
-            }
-            if !within(e.last_seen) {
-                return refuse("entries", "a last_seen from 0 to the clock");
-            }
-            if !(e.weight.is_finite() && e.weight >= F::ZERO && e.last_seen.is_finite()) {
-                return refuse("entries", "a finite weight ≥ 0 and a finite last_seen");
-            }
-        }
-        Ok(())
-    }
-}
 
 /// A detection with its width measured, as it joins an entry.
 struct Measured<F> {
@@ -676,12 +488,12 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
     /// Learns one sample that lasted `dt > 0`. On error nothing has changed.
     pub fn update_dt(&mut self, sensation: &[F], reward: F, dt: F) -> Result<(), Error> {
         check::sample(sensation, self.dim(), reward, dt)?;
-        let decay = self.smooth_r.rule().decay(dt);
-        self.smooth_s
+        let decay = self.smooth_s.rule().decay(dt);
+        let eta = self
+            .smooth_s
             .update_unchecked(sensation, F::ZERO, dt, decay);
-        self.smooth_r
-            .update_unchecked(&[reward], F::ZERO, dt, decay);
-        let r = self.smooth_r.mean()[0];
+        self.smooth_r = blend_one(self.smooth_r, reward, eta);
+        let r = self.smooth_r;
         if self.global.samples() == 0 {
             self.origin.as_mut().copy_from_slice(self.smooth_s.mean());
         }
@@ -690,10 +502,10 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
             self.origin.as_ref(),
             self.squares.as_mut(),
         );
-        self.global
+        let eta = self
+            .global
             .update_unchecked(self.smooth_s.mean(), F::ZERO, dt, Decay::NONE);
-        self.global_sq
-            .update_unchecked(self.squares.as_ref(), F::ZERO, dt, Decay::NONE);
+        blend(self.global_sq.as_mut(), self.squares.as_ref(), eta);
         if self.place.samples() == 0 {
             self.typical = r;
             self.follow_background(reward, r, dt);
@@ -713,7 +525,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
     /// Feeds the current candidate, or detects its extreme and starts the next one; then
     /// measures the width of a detected extreme whose fall has reached half its height.
     fn follow(&mut self, r: F, dt: F) {
-        let level = self.level.mean()[0];
+        let level = self.level;
         let p = F::from_f64(self.params.prominence);
         let passed = if self.climbing {
             r <= level - p
@@ -738,8 +550,8 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
             self.restart(r, dt);
         } else {
             let x = self.smooth_s.mean();
-            self.place.update_unchecked(x, r, dt, Decay::NONE);
-            self.level.update_unchecked(&[r], r, dt, Decay::NONE);
+            let eta = self.place.update_unchecked(x, r, dt, Decay::NONE);
+            self.level = blend_one(self.level, r, eta);
             self.feed_bump(r, dt);
             let better = if self.climbing {
                 r > self.extreme
@@ -778,7 +590,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
                 b.push(raw.to_f64(), r.to_f64());
                 self.typical = F::from_f64(b.value());
             }
-            None if self.smooth_r.samples() > 1 => self.follow_median(r, dt),
+            None if self.smooth_s.samples() > 1 => self.follow_median(r, dt),
             None => {}
         }
     }
@@ -810,12 +622,11 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
         let k = self.params.k * if self.climbing { 1.0 } else { -1.0 };
         // Same storage, new scale: the candidate forgets the previous extreme.
         self.place.reset(k);
-        self.level.reset(k);
-        self.place
+        let eta = self
+            .place
             .update_unchecked(self.smooth_s.mean(), r, dt, Decay::NONE);
-        self.level.update_unchecked(&[r], r, dt, Decay::NONE);
+        self.level = blend_one(self.level, r, eta);
         self.bump.reset(2.0);
-        self.bump_sq.reset(2.0);
         self.bump_origin
             .as_mut()
             .copy_from_slice(self.smooth_s.mean());
@@ -838,10 +649,10 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
             self.bump_origin.as_ref(),
             self.squares.as_mut(),
         );
-        self.bump
+        let eta = self
+            .bump
             .update_unchecked(self.smooth_s.mean(), key, dt, Decay::NONE);
-        self.bump_sq
-            .update_unchecked(self.squares.as_ref(), key, dt, Decay::NONE);
+        blend(self.bump_sq.as_mut(), self.squares.as_ref(), eta);
     }
 
     /// The bottom of the current candidate's bump: where its climb (fall) started, or the
@@ -856,9 +667,9 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
     }
 
     /// The standard deviation of component `j`: over the current bump, or the whole run.
-    fn spread_of(mean: &SoftmaxMean<F, V>, sq: &SoftmaxMean<F, V>, origin: &[F], j: usize) -> F {
+    fn spread_of(mean: &SoftmaxMean<F, V>, sq: &V, origin: &[F], j: usize) -> F {
         let m = mean.mean()[j] - origin[j];
-        let var = sq.mean()[j] - m * m;
+        let var = sq.as_ref()[j] - m * m;
         if var > F::ZERO {
             var.sqrt()
         } else {
@@ -878,7 +689,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
         let (mut under, mut all) = (0u64, 0u64);
         for e in self.entries.iter().filter(|e| e.used) {
             all = all.saturating_add(e.visits);
-            if e.spread.mean()[j] < bar {
+            if e.spread.as_ref()[j] < bar {
                 under = under.saturating_add(e.visits);
             }
         }
@@ -975,7 +786,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
         self.scratch.as_mut().copy_from_slice(e.sensation());
         self.pending_spread
             .as_mut()
-            .copy_from_slice(e.spread.mean());
+            .copy_from_slice(e.spread.as_ref());
         while let Some(j) = self.nearest(kind, height, width, typical, Some(i)) {
             let (a, b) = if i < j {
                 let (lo, hi) = self.entries.split_at_mut(j);
@@ -1028,7 +839,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
             let d = self.relevant_distance(
                 e.sensation(),
                 self.scratch.as_ref(),
-                e.spread.mean(),
+                e.spread.as_ref(),
                 self.pending_spread.as_ref(),
             );
             if d <= radius && best.map_or(true, |(_, b)| d < b) {
@@ -1068,6 +879,14 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
 }
 
 impl<F: Float, V: AsRef<[F]> + AsMut<[F]>, const N: usize> ManyRewards<F, V, N> {
+    /// How many vectors of [`ManyRewards::dim`] components it keeps in its storage `V`:
+    /// eleven for the smoothing, the candidate, the spreads and scratch, two per entry
+    /// (place and spread). With `Vec` storage these are its heap; with arrays they are
+    /// inside `size_of::<Self>()`.
+    pub fn vectors_stored(&self) -> usize {
+        11 + 2 * N
+    }
+
     /// The parameters it was built with.
     pub fn params(&self) -> ManyParams {
         self.params
@@ -1156,6 +975,13 @@ fn clamp<F: Float>(x: F, lo: F, hi: F) -> F {
     }
 }
 
+/// [`blend`] of one value.
+fn blend_one<F: Float>(m: F, x: F, eta: F) -> F {
+    let mut v = [m];
+    blend(&mut v, &[x], eta);
+    v[0]
+}
+
 /// `(x_j − o_j)²` into `out`, with the difference capped at 1e18 so that the square is
 /// finite in f32 as in f64 (a spread that large is "uninformative" either way).
 fn squares_about<F: Float>(x: &[F], o: &[F], out: &mut [F]) {
@@ -1197,37 +1023,8 @@ fn distance_where<F: Float>(a: &[F], b: &[F], keep: impl Fn(usize) -> bool) -> F
     }
 }
 
-/// Reading a snapshot: the fields as written, then [`ManyRewards::check`], so that a state
-/// edited or corrupted on disk is refused with the field named instead of misbehaving.
 #[cfg(feature = "serde")]
-mod checked {
-    use super::ManyRewards;
-    use crate::Float;
-    use serde::de::Error as _;
-    use serde::{Deserialize, Deserializer, Serialize, Serializer};
-
-    impl<F, V, const N: usize> Serialize for ManyRewards<F, V, N>
-    where
-        F: Float + Serialize,
-        V: AsRef<[F]> + AsMut<[F]> + Serialize,
-    {
-        fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-            ManyRewards::serialize(self, s)
-        }
-    }
-
-    impl<'de, F, V, const N: usize> Deserialize<'de> for ManyRewards<F, V, N>
-    where
-        F: Float + Deserialize<'de>,
-        V: AsRef<[F]> + AsMut<[F]> + Deserialize<'de>,
-    {
-        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-            let m = ManyRewards::deserialize(d)?;
-            m.check().map_err(D::Error::custom)?;
-            Ok(m)
-        }
-    }
-}
+mod stored;
 
 /// A [`ManyRewards`] whose capacity is chosen at run time (feature `alloc`): one of
 /// [`ManyRewardsDyn::CAPACITIES`], each a monomorphization behind a box. For programs that

@@ -131,6 +131,26 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
         effective_samples(self.samples, self.concentration)
     }
 
+    /// Whether `other` was fed as this mean was: the same scale, rule, normaliser, samples
+    /// and concentration, so that its rates were this mean's, whatever it averaged. A
+    /// learner that keeps several means of one stream of keys stores one of them whole and
+    /// the others as mean vectors blended at its rates; this checks them as they are read.
+    #[cfg(feature = "serde")]
+    pub(crate) fn fed_like<W: AsRef<[F]> + AsMut<[F]>>(&self, other: &SoftmaxMean<F, W>) -> bool {
+        let same = |a: F, b: F| a == b || (a.is_nan() && b.is_nan());
+        self.scale == other.scale
+            && self.rule == other.rule
+            && self.normalizer == other.normalizer
+            && self.samples == other.samples
+            && same(self.concentration, other.concentration)
+    }
+
+    /// The mean vector, giving up the rest.
+    #[cfg(feature = "serde")]
+    pub(crate) fn into_mean(self) -> V {
+        self.mean
+    }
+
     /// `ln r̃_t`, the log of the (decayed) normaliser; `None` before any sample, or when the
     /// scale is infinite or zero (where the normaliser is kept relative to the best key).
     pub fn log_normalizer(&self) -> Option<F> {

@@ -39,6 +39,7 @@ impl Quantile {
     }
 
     /// Which quantile it estimates.
+    #[cfg(any(test, feature = "serde"))]
     pub fn p(&self) -> f64 {
         self.p
     }
@@ -114,7 +115,7 @@ impl Quantile {
         match self.count {
             0 => 0.0,
             n @ 1..=5 => {
-                let rank = (self.p * n as f64).ceil() as usize;
+                let rank = libm::ceil(self.p * n as f64) as usize;
                 self.heights[rank.clamp(1, n as usize) - 1]
             }
             _ => self.heights[2],
@@ -133,6 +134,7 @@ impl Quantile {
     }
 
     /// Whether this state is one that pushes of finite values could have made.
+    #[cfg(any(test, feature = "serde"))]
     pub(crate) fn is_consistent(&self) -> bool {
         let seen = self.count.min(5) as usize;
         let q = &self.heights[..seen];

@@ -366,6 +366,32 @@ where
     }
 }
 
+/// The snapshot of a mean fed exactly as `principal` (the same keys, durations and rule)
+/// that averaged other vectors, now at `mean`: how a learner that keeps such a companion as
+/// its mean vector alone writes it, in the form of a whole [`SoftmaxMean`].
+pub(crate) fn companion<'a, F, V, W>(
+    principal: &SoftmaxMean<F, V>,
+    mean: &'a W,
+) -> MeanSnapshot<F, &'a W>
+where
+    F: Float,
+    V: AsRef<[F]> + AsMut<[F]>,
+{
+    let s = principal.state();
+    MeanSnapshot {
+        version: VERSION,
+        scale: principal.scale().to_f64(),
+        forgetting: principal.forgetting(),
+        state: MeanState {
+            lead: s.lead,
+            mass: s.mass,
+            mean,
+            samples: s.samples,
+            concentration: s.concentration,
+        },
+    }
+}
+
 impl<F: Float + Serialize, V: AsRef<[F]> + AsMut<[F]> + Serialize> Serialize for SoftmaxMean<F, V> {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
         MeanSnapshot {

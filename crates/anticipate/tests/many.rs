@@ -559,6 +559,16 @@ fn an_edited_snapshot_is_refused_by_field() {
             "entries",
         ),
         (
+            "a companion fed otherwise than the mean it follows",
+            Box::new(|v| v["smooth_r"]["state"]["mass"] = 1.5.into()),
+            "smooth_r",
+        ),
+        (
+            "an entry's level fed otherwise than its place",
+            Box::new(|v| v["entries"][0]["level"]["state"]["samples"] = 1.into()),
+            "entries",
+        ),
+        (
             "bump dimension",
             Box::new(|v| v["bump"]["state"]["mean"] = serde_json::json!([1.0])),
             "bump",
@@ -681,4 +691,20 @@ fn a_wide_punishment_does_not_make_the_plateau_a_reward() {
         assert!((rewards[0] - 100.0).abs() < 5.0, "seed {seed}: {rewards:?}");
         assert!(l.typical_reward().abs() < 0.05, "seed {seed}");
     }
+}
+
+#[test]
+fn zz_sizes() {
+    let m = ManyParams::new().build::<f64, _, 16>(vec![0.0; 3]).unwrap();
+    println!(
+        "SIZE Vec f64 N16 D3: inline {} + heap {}",
+        std::mem::size_of_val(&m),
+        m.vectors_stored() * 3 * 8
+    );
+    let a = ManyParams::new().build::<f32, _, 16>([0.0f32; 3]).unwrap();
+    println!("SIZE [f32;3] N16: {}", std::mem::size_of_val(&a));
+    let a = ManyParams::new().build::<f32, _, 4>([0.0f32; 3]).unwrap();
+    println!("SIZE [f32;3] N4: {}", std::mem::size_of_val(&a));
+    let a = ManyParams::new().build::<f64, _, 16>([0.0f64; 3]).unwrap();
+    println!("SIZE [f64;3] N16: {}", std::mem::size_of_val(&a));
 }

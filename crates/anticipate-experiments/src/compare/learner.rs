@@ -188,9 +188,8 @@ impl Learner {
                 let per_column = if a.is_per_column() { a.dim() } else { 0 };
                 std::mem::size_of_val(a.as_ref()) + (18 * a.dim() + per_column) * 8
             }
-            // The struct (its CAPACITY entries inline) plus the Vecs of D: the smoothed
-            // sensation, the candidate, the scratch, and one per entry.
-            Kinds::Many(m) => std::mem::size_of_val(m.as_ref()) + (3 + CAPACITY) * m.dim() * 8,
+            // The struct (its CAPACITY entries inline) plus the Vecs of D it keeps.
+            Kinds::Many(m) => std::mem::size_of_val(m.as_ref()) + m.vectors_stored() * m.dim() * 8,
             Kinds::Td(_, td) => td.bytes(),
             Kinds::Q(_, q) => q.bytes(),
             Kinds::Tiles(td) => td.bytes(),

@@ -230,7 +230,8 @@ struct Last<const D: usize, const A: usize> {
 ///    it has recovered since the agent last found it exhausted, less the reward the agent
 ///    gets while exploring — over the time to get there (the model's estimate) plus the
 ///    expected stay, and approaches the best of those whose value exceeds the learner's
-///    prominence;
+///    prominence, leaving aside a reward it found exhausted until returning to it pays best
+///    (the marginal value theorem: see `ripe`);
 /// 4. anticipated punishments worse than exploring, within `repel_widths` of their
 ///    widths, push it away;
 /// 5. otherwise it explores in a persistent random direction.
@@ -567,6 +568,9 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                 Some(a) => (0..A).map(|j| a[j].abs() / half[j]).fold(0.0, f64::max),
                 None => continue,
             };
+            if !self.ripe(e.sensation(), e.width(), travel + p.stay) {
+                continue;
+            }
             let score = value / (travel + p.stay);
             if best.as_ref().map_or(true, |b| score > b.0) {
                 let mut place = Array([0.0; D]);
@@ -592,6 +596,29 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
         } else {
             1.0 - libm::exp(-(self.clock - latest) / self.regrow)
         }
+    }
+
+    /// Whether a reward at `sensation` has regrown enough to go for, a cycle (the trip and
+    /// the stay) costing `overhead`: not found exhausted, or found so t ago with its
+    /// recovery a(t) = 1 − e^{−t/τ} past the best time to return, where the rate of the
+    /// cycle a(t)/(t + overhead) stops growing: a′(t)·(t + overhead) ≤ a(t) (the marginal
+    /// value theorem, Charnov 1976, "Optimal foraging, the marginal value theorem",
+    /// Theoretical Population Biology 9(2)). Going earlier harvests a little often; until
+    /// then the agent explores, and may find other rewards.
+    fn ripe(&self, sensation: &[f64], width: f64, overhead: f64) -> bool {
+        let latest = self
+            .exhausted
+            .0
+            .iter()
+            .filter(|x| x.used && distance(&x.sensation.0, sensation) <= width)
+            .map(|x| x.time)
+            .fold(f64::NEG_INFINITY, f64::max);
+        if latest == f64::NEG_INFINITY {
+            return true;
+        }
+        let t = self.clock - latest;
+        let left = libm::exp(-t / self.regrow);
+        left * (t + overhead) / self.regrow <= 1.0 - left
     }
 
     /// On a return to a reward it had found exhausted t ago, the share f of its level found
@@ -797,6 +824,27 @@ mod tests {
             x = (x + a[0]).clamp(0.0, 500.0);
         }
         assert!(visits.iter().all(|&v| v >= 5), "visits {visits:?}");
+    }
+
+    #[test]
+    fn an_exhausted_reward_is_ripe_when_the_rate_of_its_cycle_stops_growing() {
+        let mut agent = AgentParams::new()
+            .regrow(300.0)
+            .build::<1, 1, 8>([-2.5], [2.5])
+            .unwrap();
+        assert!(agent.ripe(&[100.0], 20.0, 100.0), "never exhausted");
+        agent.mark_exhausted(&Array([100.0]));
+        let ripe_at = |agent: &mut Agent<1, 1, 8>, t: f64| {
+            agent.clock = t;
+            agent.ripe(&[105.0], 20.0, 100.0)
+        };
+        // (1 − e^{−t/300})/(t + 100) is largest near t = 216: not before, from then on.
+        assert!(!ripe_at(&mut agent, 30.0));
+        assert!(!ripe_at(&mut agent, 205.0));
+        assert!(ripe_at(&mut agent, 230.0));
+        assert!(ripe_at(&mut agent, 5000.0));
+        // Elsewhere, nothing was exhausted.
+        assert!(agent.ripe(&[300.0], 20.0, 100.0));
     }
 
     #[test]

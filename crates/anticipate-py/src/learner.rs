@@ -665,10 +665,11 @@ impl PyAnticipator {
 ///
 /// ManyRewards(dim, capacity=16, k=400.0, prominence=0.1, smoothing=0.7, merge_widths=1.0,
 ///             forget_after=inf, gamma=0.9, l=0.1, forgetting="discount", *, names=None,
-///             reward_name="reward")
+///             reward_name="reward", background=0.1)
 ///
 /// `capacity` is 4, 8, 16, 32 or 64 entries; k, prominence (reward units), smoothing
-/// (γ_s), merge_widths and forget_after are the many-rewards learner's (the core's
+/// (γ_s), merge_widths, forget_after and background (the share of the time the reward is
+/// below the typical reward where rewards cover the time) are the many-rewards learner's (the core's
 /// `ManyParams`, whose docs give each range); k, gamma, l and forgetting also set the
 /// paper's learner, which it is too (the six properties of Anticipator). `anticipated()`
 /// lists what it anticipates, as the CLI's summary does; `learn(..., trace=True)` adds to
@@ -694,7 +695,7 @@ fn with_many(state: State) -> PyClassInitializer<PyManyRewards> {
 #[pymethods]
 impl PyManyRewards {
     #[new]
-    #[pyo3(signature = (dim, capacity=16, k=400.0, prominence=0.1, smoothing=0.7, merge_widths=1.0, forget_after=f64::INFINITY, gamma=0.9, l=0.1, forgetting="discount", *, names=None, reward_name="reward".to_string()))]
+    #[pyo3(signature = (dim, capacity=16, k=400.0, prominence=0.1, smoothing=0.7, merge_widths=1.0, forget_after=f64::INFINITY, gamma=0.9, l=0.1, forgetting="discount", *, names=None, reward_name="reward".to_string(), background=0.1))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         dim: usize,
@@ -709,6 +710,7 @@ impl PyManyRewards {
         forgetting: &str,
         names: Option<Vec<String>>,
         reward_name: String,
+        background: f64,
     ) -> PyResult<PyClassInitializer<Self>> {
         let p = params(k, gamma, l, forgetting)?;
         let c = columns(dim, names, reward_name)?;
@@ -718,7 +720,8 @@ impl PyManyRewards {
             .prominence(prominence)
             .smoothing(smoothing)
             .merge_widths(merge_widths)
-            .forget_after(forget_after);
+            .forget_after(forget_after)
+            .background(background);
         let learner = ManyRewardsDyn::build(many, capacity, vec![0.0; dim]).map_err(err)?;
         let mut state =
             State::fresh(p, c, Some(capacity)).map_err(|e| value_error(e.to_string()))?;
@@ -765,14 +768,16 @@ impl PyManyRewards {
         Ok(many_state(&slf)?.capacity())
     }
 
-    /// The typical reward: the running median of the smoothed reward (0 before any).
+    /// The typical reward (0 before any): the background that peaks and troughs are measured
+    /// against, the median of the smoothed reward where it spends half of the time within
+    /// one prominence, else its `background` quantile corrected for reward noise.
     #[getter]
     fn typical_reward(slf: PyRef<'_, Self>) -> PyResult<f64> {
         Ok(many_state(&slf)?.typical_reward())
     }
 
     /// The many-rewards learner's parameters: k, prominence, smoothing, merge_widths,
-    /// forget_after.
+    /// forget_after, background.
     #[getter]
     fn many_params<'py>(slf: PyRef<'py, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let p = many_state(&slf)?.params();
@@ -782,6 +787,7 @@ impl PyManyRewards {
         d.set_item("smoothing", p.smoothing)?;
         d.set_item("merge_widths", p.merge_widths)?;
         d.set_item("forget_after", p.forget_after)?;
+        d.set_item("background", p.background)?;
         Ok(d)
     }
 

@@ -245,3 +245,23 @@ def test_scale_free_is_the_paper_learners_only():
 def test_agent_bounds_whose_width_overflows_are_refused():
     with pytest.raises(ValueError, match="high − low finite"):
         anticipate.Agent(2, [-1e308], [1e308])
+
+
+def test_the_background_share_is_a_parameter_of_many_rewards_and_the_agent():
+    m = anticipate.ManyRewards(1, background=0.25)
+    assert m.many_params["background"] == 0.25
+    assert anticipate.ManyRewards(1).many_params["background"] == 0.1
+    with pytest.raises(ValueError, match=r"invalid parameter background = 1.5: expected a number in \(0, 1\)"):
+        anticipate.ManyRewards(1, background=1.5)
+    with pytest.raises(ValueError, match="background"):
+        anticipate.Agent(1, [-1.0], [1.0], background=0.0)
+    # Seven bumps that fill a sweep of 0..500: every one is found at the default share.
+    bumps = [(25, 0.32), (100, 0.9), (175, 0.31), (250, 0.6), (325, 1.0), (400, 0.4), (475, 0.8)]
+    t = np.arange(3000)
+    phase = (t * 5) % 1000
+    s = np.where(phase <= 500, phase, 1000 - phase).astype(float)
+    r = np.max([h * np.exp(-0.5 * ((s - c) / 20.0) ** 2) for c, h in bumps], axis=0)
+    m = anticipate.ManyRewards(1)
+    m.learn(s, r)
+    found = sorted(round(e["sensation"]["s0"]) for e in m.anticipated() if e["kind"] == "reward" and e["reward"] >= 0.2)
+    assert len(found) == 7 and all(abs(f - c) <= 10 for f, (c, _) in zip(found, bumps)), found

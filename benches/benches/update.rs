@@ -6,7 +6,7 @@
 //! Run: `cargo bench -p anticipate-benches --bench update`.
 
 use anticipate::naive::NaiveMean;
-use anticipate::{Float, Forgetting, Params, SoftmaxMean, Spectrum};
+use anticipate::{ExtremumMemory, Float, Forgetting, Params, SoftmaxMean, Spectrum};
 use anticipate_benches::{compare, keep, Ratio};
 
 const N: usize = 4096;
@@ -144,6 +144,79 @@ fn system(rounds: usize, ops: usize) -> Ratio {
     )
 }
 
+/// The paper's system against the same six parts updated one by one, each with its own exp:
+/// what `Anticipator::update` computed before its pairs (k and −k, l and −l) shared their
+/// exps (issue 14).
+fn system_vs_parts(rounds: usize, ops: usize) -> Ratio {
+    let d = data::<f64>();
+    let f = Forgetting::Discount { gamma: 0.9 };
+    let mut a = Params::new().build::<f64, _>([0.0]).unwrap();
+    let mut desired = SoftmaxMean::new(400.0, f, [0.0]).unwrap();
+    let mut avoided = SoftmaxMean::new(-400.0, f, [0.0]).unwrap();
+    let mut extremes = [0.1, -0.1, 0.1, -0.1].map(|l| ExtremumMemory::new(l, [0.0]).unwrap());
+    let (mut i, mut j) = (0, 0);
+    compare(
+        "the paper's system vs its six parts, each its own exp (before issue 14), f64",
+        rounds,
+        ops,
+        |n| {
+            for _ in 0..n {
+                let (s, r) = d[i % N];
+                i += 1;
+                a.update(&[s], r).unwrap();
+            }
+            keep(a.desired()[0]);
+        },
+        |n| {
+            for _ in 0..n {
+                let (s, r) = d[j % N];
+                j += 1;
+                desired.update(&[s], r).unwrap();
+                avoided.update(&[s], r).unwrap();
+                let (hi, lo) = extremes.split_at_mut(2);
+                for e in hi {
+                    e.update(desired.mean()).unwrap();
+                }
+                for e in lo {
+                    e.update(avoided.mean()).unwrap();
+                }
+            }
+            keep(extremes[3].value()[0]);
+        },
+    )
+}
+
+/// What eq. (6)'s power adds to an update, `η = e^{γ·ln(w/r̃)}`: a ln and an exp, against
+/// one exp, on ratios like the learner's (from e^{−200} to 1).
+fn power_rate(rounds: usize, ops: usize) -> Ratio {
+    let d = data::<f64>();
+    // `Float::` names libm's functions, the learner's (f64's own methods are std's).
+    let ratios: Vec<f64> = d.iter().map(|&(_, r)| Float::exp(-400.0 * r)).collect();
+    let (mut acc, mut acc2) = (0.0, 0.0);
+    let (mut i, mut j) = (0, 0);
+    compare(
+        "ln then exp (eq. (6)'s rate) vs one exp, f64",
+        rounds,
+        ops,
+        |n| {
+            for _ in 0..n {
+                let ratio = ratios[i % N];
+                i += 1;
+                acc += Float::exp(0.9 * Float::ln(keep(ratio)));
+            }
+            keep(acc);
+        },
+        |n| {
+            for _ in 0..n {
+                let (_, r) = d[j % N];
+                j += 1;
+                acc2 += Float::exp(keep(r * 20.0 - 10.0));
+            }
+            keep(acc2);
+        },
+    )
+}
+
 fn main() {
     // `cargo bench -- --quick` for a smoke run; `cargo test --benches` runs nothing timed.
     let quick = std::env::args().any(|a| a == "--quick" || a == "--test");
@@ -191,6 +264,8 @@ fn main() {
         spectrum_vs_separate(discount, rounds, ops / 64),
         spectrum_vs_separate(power, rounds, ops / 64),
         system(rounds, ops / 4),
+        system_vs_parts(rounds, ops / 4),
+        power_rate(rounds, ops),
     ];
     println!("| comparison | subject ns/op | baseline ns/op | ratio (median) | ratio p10–p90 |");
     println!("|---|---|---|---|---|");

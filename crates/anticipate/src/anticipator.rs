@@ -1,6 +1,7 @@
 //! The paper's whole system: desired and avoided sensations and their four extremes.
 
 use crate::forgetting::{DecayMemo, Rule};
+use crate::normalizer::PairFactors;
 #[cfg(feature = "serde")]
 use crate::snapshot::{self, AnticipatorSnapshot, SnapshotError, SnapshotField};
 use crate::{check, Error, ExtremumMemory, Float, Forgetting, Output, SoftmaxMean};
@@ -105,6 +106,7 @@ impl Params {
             desired_max: ExtremumMemory::with_scale(l, storage.clone()),
             desired_min: ExtremumMemory::with_scale(-l, storage.clone()),
             avoided_max: ExtremumMemory::with_scale(l, storage.clone()),
+            pair_factors: PairFactors::unknown(&storage),
             avoided_min: ExtremumMemory::with_scale(-l, storage),
             l_columns: None,
             decay_memo: DecayMemo::default(),
@@ -220,6 +222,7 @@ pub struct Anticipator<F, V> {
     /// update; `None`: `params.l` for all.
     l_columns: Option<V>,
     decay_memo: DecayMemo<F>,
+    pair_factors: PairFactors<F, V>,
 }
 
 impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
@@ -241,18 +244,35 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
     fn update_unchecked(&mut self, sensation: &[F], reward: F, dt: F) {
         // One rule for both means, so the decay γ^dt is computed once.
         let decay = self.desired.rule().decay_memo(dt, &mut self.decay_memo);
-        self.desired.update_unchecked(sensation, reward, dt, decay);
-        self.avoided.update_unchecked(sensation, reward, dt, decay);
+        // k and −k see the same reward, l and −l the same mean: each pair shares its exps.
+        let shared = &mut self.pair_factors;
+        SoftmaxMean::update_pair(
+            &mut self.desired,
+            &mut self.avoided,
+            sensation,
+            reward,
+            dt,
+            decay,
+            &mut shared.means,
+        );
         // Eq. (7) follows the means at the same step, so it sees S̄_t, not S̄_{t−1}.
         let columns = self.l_columns.as_ref().map(|l| l.as_ref());
-        self.desired_max
-            .update_scaled(self.desired.mean(), dt, columns);
-        self.desired_min
-            .update_scaled(self.desired.mean(), dt, columns);
-        self.avoided_max
-            .update_scaled(self.avoided.mean(), dt, columns);
-        self.avoided_min
-            .update_scaled(self.avoided.mean(), dt, columns);
+        ExtremumMemory::update_pair(
+            &mut self.desired_max,
+            &mut self.desired_min,
+            self.desired.mean(),
+            dt,
+            columns,
+            shared.desired.as_mut(),
+        );
+        ExtremumMemory::update_pair(
+            &mut self.avoided_max,
+            &mut self.avoided_min,
+            self.avoided.mean(),
+            dt,
+            columns,
+            shared.avoided.as_mut(),
+        );
     }
 
     /// The parameters it was built with.
@@ -430,6 +450,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
             }
         }
         let (hi, lo) = (l, -l);
+        let pair_factors = PairFactors::unknown(&saved.desired.mean);
         let learner = Anticipator {
             params,
             desired: SoftmaxMean::restore(k, rule, saved.desired, part("desired"))?,
@@ -458,6 +479,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipator<F, V> {
                 saved.avoided_min,
                 part("avoided_min"),
             )?,
+            pair_factors,
             l_columns,
             decay_memo: DecayMemo::default(),
         };

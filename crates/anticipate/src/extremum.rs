@@ -1,6 +1,6 @@
 //! The memory of the extremes a trajectory reaches (eq. (7)).
 
-use crate::normalizer::{concentrate, effective_samples, toward, Decay, Normalizer};
+use crate::normalizer::{concentrate, effective_samples, push_pair, toward, Decay, Normalizer};
 #[cfg(feature = "serde")]
 use crate::snapshot::{self, ExtremumState, SnapshotError, SnapshotField};
 use crate::{check, Error, Float};
@@ -109,6 +109,61 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> ExtremumMemory<F, V> {
         }
         // Saturating: a restored count may be the largest, and updates never panic.
         self.samples = self.samples.saturating_add(1);
+    }
+
+    /// [`ExtremumMemory::update_scaled`] of a memory of maxima (`max`, scale l) and one of
+    /// minima (`min`, scale −l) of the same trajectory, each component's pair sharing exps
+    /// through [`push_pair`] and its cache `factors[j]`.
+    #[inline]
+    pub(crate) fn update_pair(
+        max: &mut Self,
+        min: &mut Self,
+        point: &[F],
+        dt: F,
+        columns: Option<&[F]>,
+        factors: &mut [F],
+    ) {
+        if max.samples == 0 || min.samples == 0 {
+            max.update_scaled(point, dt, columns);
+            min.update_scaled(point, dt, columns);
+            factors.fill(F::NAN);
+            return;
+        }
+        let scale = max.scale;
+        let (hi, lo) = (&mut *max, &mut *min);
+        let (hi_leads, hi_masses) = (hi.leads.as_mut(), hi.masses.as_mut());
+        let (hi_values, hi_conc) = (hi.values.as_mut(), hi.concentrations.as_mut());
+        let (lo_leads, lo_masses) = (lo.leads.as_mut(), lo.masses.as_mut());
+        let (lo_values, lo_conc) = (lo.values.as_mut(), lo.concentrations.as_mut());
+        for j in 0..hi_values.len() {
+            let mut up = Normalizer {
+                lead: hi_leads[j],
+                mass: hi_masses[j],
+            };
+            let mut down = Normalizer {
+                lead: lo_leads[j],
+                mass: lo_masses[j],
+            };
+            let l = columns.map_or(scale, |l| l[j]);
+            // Eq. (7) forgets nothing.
+            let (eta_hi, eta_lo) = push_pair(
+                &mut up,
+                &mut down,
+                l,
+                point[j],
+                dt,
+                Decay::NONE,
+                &mut factors[j],
+            );
+            (hi_leads[j], hi_masses[j]) = (up.lead, up.mass);
+            (lo_leads[j], lo_masses[j]) = (down.lead, down.mass);
+            hi_values[j] = toward(hi_values[j], point[j], eta_hi);
+            lo_values[j] = toward(lo_values[j], point[j], eta_lo);
+            hi_conc[j] = concentrate(hi_conc[j], eta_hi);
+            lo_conc[j] = concentrate(lo_conc[j], eta_lo);
+        }
+        max.samples = max.samples.saturating_add(1);
+        min.samples = min.samples.saturating_add(1);
     }
 
     /// The remembered extremes, one per component.

@@ -11,6 +11,12 @@ pub(crate) mod tuning {
         /// −745.134 for f64), so the call can be skipped without changing a bit. Its slow
         /// underflow path is where f32 learners spent most of their time.
         const EXP_IS_ZERO_BELOW: Self;
+        /// A pair of normalisers of opposite scales derives one's weight from the other's
+        /// where every exponent involved is within ±this (see `normalizer::push_pair`); 0:
+        /// never. In f32 the arguments' rounding alone (up to ~1e-5 relative in the weight)
+        /// would far exceed the bound of 1e-12 on a change of results, so f32 computes
+        /// every exp.
+        const SHARED_EXP_RANGE: Self;
         /// Below this a normaliser's mass is re-anchored (see `normalizer.rs`).
         const MASS_MIN: Self;
         /// Above this a normaliser's mass is re-anchored.
@@ -21,12 +27,16 @@ pub(crate) mod tuning {
     // relative weight (at most dt) can be added without underflow or overflow.
     impl Tuning for f32 {
         const EXP_IS_ZERO_BELOW: f32 = -104.0;
+        const SHARED_EXP_RANGE: f32 = 0.0;
         const MASS_MIN: f32 = 1e-30;
         const MASS_MAX: f32 = 1e30;
     }
 
     impl Tuning for f64 {
         const EXP_IS_ZERO_BELOW: f64 = -746.0;
+        // e^{±700} is normal (f64's range is e^{±708}): no quotient or product of two
+        // such weights loses a bit to underflow.
+        const SHARED_EXP_RANGE: f64 = 700.0;
         const MASS_MIN: f64 = 1e-200;
         const MASS_MAX: f64 = 1e200;
     }

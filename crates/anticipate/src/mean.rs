@@ -3,7 +3,7 @@
 use crate::forgetting::Rule;
 #[cfg(feature = "serde")]
 use crate::normalizer::recorded;
-use crate::normalizer::{blend, concentrate, effective_samples, Decay, Normalizer};
+use crate::normalizer::{blend, concentrate, effective_samples, push_pair, Decay, Normalizer};
 #[cfg(feature = "serde")]
 use crate::snapshot::{self, MeanState, SnapshotError, SnapshotField};
 use crate::{check, Error, Float, Forgetting};
@@ -78,11 +78,49 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
             let ratio = self.normalizer.push(self.scale, key, dt, decay);
             self.rule.rate(ratio)
         };
+        self.learn(x, eta);
+        eta
+    }
+
+    /// [`SoftmaxMean::update_unchecked`] of a pair of means of opposite scales (`lo`'s is
+    /// minus `hi`'s) and one rule fed the same sample, the desired and avoided sensations of
+    /// eq. (6): their normalisers share exps through [`push_pair`] and its cache `factor`.
+    #[inline]
+    pub(crate) fn update_pair(
+        hi: &mut Self,
+        lo: &mut Self,
+        x: &[F],
+        key: F,
+        dt: F,
+        decay: Decay<F>,
+        factor: &mut F,
+    ) {
+        if hi.samples == 0 || lo.samples == 0 {
+            hi.update_unchecked(x, key, dt, decay);
+            lo.update_unchecked(x, key, dt, decay);
+            *factor = F::NAN;
+            return;
+        }
+        let (ratio_hi, ratio_lo) = push_pair(
+            &mut hi.normalizer,
+            &mut lo.normalizer,
+            hi.scale,
+            key,
+            dt,
+            decay,
+            factor,
+        );
+        hi.learn(x, hi.rule.rate(ratio_hi));
+        lo.learn(x, lo.rule.rate(ratio_lo));
+    }
+
+    /// Eq. (3) at the rate `eta`.
+    #[inline]
+    fn learn(&mut self, x: &[F], eta: F) {
         blend(self.mean.as_mut(), x, eta);
         self.concentration = concentrate(self.concentration, eta);
         // Saturating: a restored count may be the largest, and updates never panic.
         self.samples = self.samples.saturating_add(1);
-        eta
     }
 
     /// Forgets every sample and takes a new scale, keeping the storage (no allocation).

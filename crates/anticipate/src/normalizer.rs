@@ -57,22 +57,36 @@ impl<F: Float> Normalizer<F> {
     /// power γ).
     #[inline]
     pub(crate) fn push(&mut self, scale: F, key: F, dt: F, decay: Decay<F>) -> F {
-        let old = *self;
+        let d = self.offset(scale, key);
+        self.push_with(scale, key, dt, decay, d, exp_or_zero(neg_abs(d)))
+    }
+
+    /// `d = scale·(key − lead)`, the log-weight of a sample relative to the lead.
+    #[inline]
+    pub(crate) fn offset(&self, scale: F, key: F) -> F {
         // ∞·0 would be NaN: a key equal to the lead weighs the same, whatever the scale.
-        let d = if key == old.lead || scale == F::ZERO {
+        if key == self.lead || scale == F::ZERO {
             F::ZERO
         } else {
-            scale * (key - old.lead)
-        };
+            scale * (key - self.lead)
+        }
+    }
+
+    /// [`Normalizer::push`] of a sample whose offset [`Normalizer::offset`] is `d`, given
+    /// `e = e^{−|d|}` (what `exp_or_zero(neg_abs(d))` returns, or a value within rounding of
+    /// it: see [`push_pair`]).
+    #[inline]
+    pub(crate) fn push_with(&mut self, scale: F, key: F, dt: F, decay: Decay<F>, d: F, e: F) -> F {
+        let old = *self;
         let kept = old.mass * decay.factor;
         let w;
         if d > F::ZERO {
             // Heavier than the lead: re-anchor there; the past is rescaled by e^{−d}.
             w = dt;
-            self.mass = kept * exp_or_zero(-d) + dt;
+            self.mass = kept * e + dt;
             self.lead = key;
         } else {
-            w = dt * exp_or_zero(d);
+            w = dt * e;
             self.mass = kept + w;
         }
         if !(self.mass >= F::MASS_MIN && self.mass <= F::MASS_MAX) {
@@ -144,6 +158,103 @@ impl<F: Float> Normalizer<F> {
                 self.mass = F::ONE;
             }
         }
+    }
+}
+
+/// −|d|: the argument of the one exp a push needs (`e^{−d}` to re-anchor when `d > 0`, else
+/// `e^{d}`).
+#[inline]
+pub(crate) fn neg_abs<F: Float>(d: F) -> F {
+    if d > F::ZERO {
+        -d
+    } else {
+        d
+    }
+}
+
+/// Pushes one key into a pair of normalisers of opposite scales, `hi` at `scale` and `lo` at
+/// `−scale`: the desired and avoided means (k and −k, eq. (6)), the maxima and minima of
+/// eq. (7) (l and −l). Returns the ratio of each, as [`Normalizer::push`] does.
+///
+/// Their offsets add up to a constant of the leads, `d_hi + d_lo = −Δ` with
+/// `Δ = scale·(lead_hi − lead_lo)`, so the usual case (the key between the leads, or above
+/// both) needs one exp, not two: `e^{d_lo} = e^{−Δ}/e^{d_hi}`, or `e^{−Δ}·e^{−d_hi}` when `hi`
+/// re-anchors. `factor` caches `e^{−Δ}` (NaN: not known for these leads; ∞: Δ out of
+/// range) and is reset when a lead moves. Only where every term is in the normal range
+/// (`|d_hi|, |Δ|, |d_lo| ≤ F::SHARED_EXP_RANGE`): `e^{d_lo}` is then within ~2ε·(|Δ| +
+/// |d_hi| + |d_lo|) + 3 ulps of libm's (the rounding of the arguments, through exp's
+/// condition number |x|). `hi`'s weight is libm's exactly; `lo`'s too outside that case.
+#[inline(always)]
+pub(crate) fn push_pair<F: Float>(
+    hi: &mut Normalizer<F>,
+    lo: &mut Normalizer<F>,
+    scale: F,
+    key: F,
+    dt: F,
+    decay: Decay<F>,
+    factor: &mut F,
+) -> (F, F) {
+    let d_hi = hi.offset(scale, key);
+    let d_lo = lo.offset(-scale, key);
+    let e_hi = exp_or_zero(neg_abs(d_hi));
+    let range = F::SHARED_EXP_RANGE;
+    let shared = d_lo < F::ZERO && d_lo >= -range && d_hi >= -range && d_hi <= range && {
+        if factor.is_nan() {
+            let delta = scale * (hi.lead - lo.lead);
+            *factor = if delta >= -range && delta <= range {
+                (-delta).exp()
+            } else {
+                F::INFINITY
+            };
+        }
+        factor.is_finite()
+    };
+    let e_lo = if !shared {
+        exp_or_zero(neg_abs(d_lo))
+    } else if d_hi > F::ZERO {
+        *factor * e_hi
+    } else {
+        *factor / e_hi
+    };
+    let leads = (hi.lead, lo.lead);
+    let ratios = (
+        hi.push_with(scale, key, dt, decay, d_hi, e_hi),
+        lo.push_with(-scale, key, dt, decay, d_lo, e_lo),
+    );
+    if (hi.lead, lo.lead) != leads {
+        *factor = F::NAN;
+    }
+    ratios
+}
+
+/// The caches of [`push_pair`] for the pairs of an [`Anticipator`](crate::Anticipator): its
+/// two means, and per component the extremes of each. A cache, not part of a learner's
+/// value: any two compare equal, and a snapshot does not store them (each factor is a
+/// function of the leads, recomputed when unknown, so a restored learner continues with
+/// the same bits).
+#[derive(Clone, Debug)]
+pub(crate) struct PairFactors<F, V> {
+    pub(crate) means: F,
+    pub(crate) desired: V,
+    pub(crate) avoided: V,
+}
+
+impl<F: Float, V: AsMut<[F]> + Clone> PairFactors<F, V> {
+    /// All unknown, in storage like `like`.
+    pub(crate) fn unknown(like: &V) -> Self {
+        let mut desired = like.clone();
+        desired.as_mut().fill(F::NAN);
+        PairFactors {
+            means: F::NAN,
+            avoided: desired.clone(),
+            desired,
+        }
+    }
+}
+
+impl<F, V> PartialEq for PairFactors<F, V> {
+    fn eq(&self, _: &Self) -> bool {
+        true
     }
 }
 

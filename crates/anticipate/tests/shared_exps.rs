@@ -1,0 +1,236 @@
+//! The paper's system shares exps between its pairs of opposite scales (k and −k, l and −l;
+//! `normalizer::push_pair`, issue 14): here it is compared with the computation it replaced,
+//! two `SoftmaxMean`s and four `ExtremumMemory`s each computing its own exps (what
+//! `Anticipator::update` did before, bit for bit), over long varied inputs.
+//!
+//! The bound is 1e-12 relative to the size of the sensations averaged (the largest |S| of
+//! the component so far): every output is a convex combination of them, so that is the
+//! size its rounding errors scale with. The side of each pair at the positive scale (the desired
+//! sensation, and the maxima of the desired sensation, which follows it) takes its weights from
+//! libm as before and must stay bit-identical; so must everything in f32, which shares
+//! nothing. `cargo test -p anticipate --test shared_exps -- --nocapture` prints the largest
+//! difference measured.
+
+use anticipate::{Anticipator, ExtremumMemory, Float, Forgetting, Output, Params, SoftmaxMean};
+
+/// The paper's system as separate parts, one exp per part and update.
+struct Reference<F> {
+    desired: SoftmaxMean<F, Vec<F>>,
+    avoided: SoftmaxMean<F, Vec<F>>,
+    /// `[desired_max, desired_min, avoided_max, avoided_min]`, one memory per component (each
+    /// component of eq. (7) is independent, which gives each its own l).
+    extremes: [Vec<ExtremumMemory<F, [F; 1]>>; 4],
+}
+
+impl<F: Float> Reference<F> {
+    fn new(k: f64, l: &[f64], f: Forgetting) -> Self {
+        let d = l.len();
+        let memories = |sign: f64| -> Vec<_> {
+            l.iter()
+                .map(|&l| ExtremumMemory::new(sign * l, [F::ZERO]).unwrap())
+                .collect()
+        };
+        Reference {
+            desired: SoftmaxMean::new(k, f, vec![F::ZERO; d]).unwrap(),
+            avoided: SoftmaxMean::new(-k, f, vec![F::ZERO; d]).unwrap(),
+            extremes: [memories(1.0), memories(-1.0), memories(1.0), memories(-1.0)],
+        }
+    }
+
+    fn update_dt(&mut self, s: &[F], r: F, dt: F) {
+        self.desired.update_dt(s, r, dt).unwrap();
+        self.avoided.update_dt(s, r, dt).unwrap();
+        for (i, memories) in self.extremes.iter_mut().enumerate() {
+            let mean = if i < 2 {
+                self.desired.mean()
+            } else {
+                self.avoided.mean()
+            };
+            for (j, m) in memories.iter_mut().enumerate() {
+                m.update_dt(&[mean[j]], dt).unwrap();
+            }
+        }
+    }
+
+    fn get(&self, o: Output) -> Vec<F> {
+        let extremes = |i: usize| self.extremes[i].iter().map(|m| m.value()[0]).collect();
+        match o {
+            Output::Desired => self.desired.mean().to_vec(),
+            Output::Avoided => self.avoided.mean().to_vec(),
+            Output::DesiredMax => extremes(0),
+            Output::DesiredMin => extremes(1),
+            Output::AvoidedMax => extremes(2),
+            Output::AvoidedMin => extremes(3),
+        }
+    }
+}
+
+/// A small portable generator (splitmix64), so the inputs are the same everywhere.
+struct Mix(u64);
+
+impl Mix {
+    fn unit(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// Sample `t` of stream `kind`: a sweep with smooth bumps and noise; rewards of every sign and
+/// size at random; a slow drift with rare large rewards. Two components of different units.
+fn sample(kind: usize, t: usize, rng: &mut Mix) -> ([f64; 2], f64, f64) {
+    let phase = (t * 5 + 250) % 1000;
+    let sweep = if phase <= 500 { phase } else { 1000 - phase } as f64;
+    let dt = match t % 7 {
+        0 => 0.5,
+        3 => 2.0,
+        5 => 0.25 + rng.unit(),
+        _ => 1.0,
+    };
+    match kind {
+        0 => {
+            let r = (-((sweep - 75.0) / 20.0).powi(2))
+                .exp()
+                .max((-((sweep - 425.0) / 20.0).powi(2)).exp());
+            (
+                [sweep, 3.0 * (t as f64 * 0.031).cos()],
+                r + 0.01 * rng.unit(),
+                1.0,
+            )
+        }
+        1 => {
+            let s = [1000.0 * (rng.unit() - 0.5), 1e-3 * rng.unit()];
+            (s, 4.0 * (rng.unit() - 0.5), dt)
+        }
+        _ => {
+            let drift = 50.0 * (t as f64 * 1e-3).sin();
+            let r = if rng.unit() < 0.01 {
+                1.0 + 3.0 * rng.unit()
+            } else {
+                0.05 * rng.unit()
+            };
+            ([drift + rng.unit(), -drift], r, dt)
+        }
+    }
+}
+
+/// The largest relative difference between the learner and the reference over every output,
+/// component and step (0 where it is the reference bit for bit), after checking that the
+/// outputs that must be exact are.
+fn compare<F: Float + Shares>(
+    k: f64,
+    l: &[f64; 2],
+    f: Forgetting,
+    kind: usize,
+    steps: usize,
+) -> (f64, f64) {
+    let per_column = l[0] != l[1];
+    let mut learner: Anticipator<F, Vec<F>> = if per_column {
+        Params::new()
+            .k(k)
+            .forgetting(f)
+            .build_per_column(vec![F::ZERO; 2], l)
+    } else {
+        Params::new()
+            .k(k)
+            .l(l[0])
+            .forgetting(f)
+            .build(vec![F::ZERO; 2])
+    }
+    .unwrap();
+    let mut reference = Reference::<F>::new(k, l, f);
+    let mut rng = Mix(kind as u64 * 7 + 1);
+    let (mut worst, mut worst_own) = (0.0_f64, 0.0_f64);
+    // Per component, the largest |S| so far: every output is a convex combination of S's,
+    // so its rounding error is relative to that, not to its own size (a mean of +3 and −3
+    // may be 1e-17).
+    let mut size = [0.0_f64; 2];
+    for t in 0..steps {
+        let (s, r, dt) = sample(kind, t, &mut rng);
+        for (m, x) in size.iter_mut().zip(s) {
+            *m = m.max(x.abs());
+        }
+        let s = s.map(F::from_f64);
+        let (r, dt) = (F::from_f64(r), F::from_f64(dt));
+        learner.update_dt(&s, r, dt).unwrap();
+        reference.update_dt(&s, r, dt);
+        for o in Output::ALL {
+            let want = reference.get(o);
+            let got = learner.get(o);
+            let exact = F::SHARES_NOTHING || matches!(o, Output::Desired | Output::DesiredMax);
+            if exact {
+                assert_eq!(
+                    got,
+                    &want[..],
+                    "{o} at t = {t}, k = {k}, l = {l:?}, {f:?}, stream {kind}"
+                );
+                continue;
+            }
+            for ((&a, &b), size) in got.iter().zip(&want).zip(size) {
+                let (a, b) = (a.to_f64(), b.to_f64());
+                assert!(a.is_finite(), "{o} = {a} at t = {t}");
+                if a != b {
+                    worst = worst.max((a - b).abs() / size);
+                    worst_own = worst_own.max((a - b).abs() / a.abs().max(b.abs()));
+                }
+            }
+        }
+    }
+    (worst, worst_own)
+}
+
+/// Whether `F` computes every exp (f32, see `SHARED_EXP_RANGE`): then the learner is the
+/// reference bit for bit.
+trait Shares {
+    const SHARES_NOTHING: bool;
+}
+impl Shares for f32 {
+    const SHARES_NOTHING: bool = true;
+}
+impl Shares for f64 {
+    const SHARES_NOTHING: bool = false;
+}
+
+fn every_setting<F: Float + Shares>() -> (f64, f64) {
+    let mut worst = (0.0_f64, 0.0_f64);
+    let mut worse = |(a, b): (f64, f64)| worst = (worst.0.max(a), worst.1.max(b));
+    for kind in 0..3 {
+        for f in [
+            Forgetting::Discount { gamma: 0.9 },
+            Forgetting::Power { gamma: 0.9 },
+            Forgetting::NONE,
+            Forgetting::Discount { gamma: 0.999 },
+        ] {
+            for k in [0.5, 4.0, 400.0, 1e4, f64::INFINITY] {
+                for l in [[0.1, 0.1], [0.01, 5.0], [2.0, 2.0], [f64::INFINITY; 2]] {
+                    worse(compare::<F>(k, &l, f, kind, 4000));
+                }
+            }
+        }
+    }
+    // Two long runs, where rounding has time to add up.
+    for kind in [0, 2] {
+        let discount = Forgetting::Discount { gamma: 0.9 };
+        worse(compare::<F>(400.0, &[0.1, 0.1], discount, kind, 200_000));
+    }
+    worst
+}
+
+#[test]
+fn shared_exps_change_results_by_less_than_1e_12_relative_f64() {
+    let (worst, own) = every_setting::<f64>();
+    println!(
+        "f64, largest difference to the separate computation: {worst:.3e} of the largest |S| \
+         of its component; {own:.3e} of its own size"
+    );
+    assert!(worst <= 1e-12, "{worst:e}");
+    // The exps are shared somewhere: this test would see a change of that path.
+    assert!(worst > 0.0);
+}
+
+#[test]
+fn f32_shares_no_exp_and_is_bit_identical() {
+    assert_eq!(every_setting::<f32>(), (0.0, 0.0));
+}

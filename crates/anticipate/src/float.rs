@@ -17,6 +17,9 @@ pub(crate) mod tuning {
         /// would far exceed the bound of 1e-12 on a change of results, so f32 computes
         /// every exp.
         const SHARED_EXP_RANGE: Self;
+        /// The exp of the pairs of `normalizer::push_pair`: f64's own (`fast_exp`, within 1
+        /// ulp of libm's, without its division and call), libm's for f32.
+        fn pair_exp(self) -> Self;
         /// Below this a normaliser's mass is re-anchored (see `normalizer.rs`).
         const MASS_MIN: Self;
         /// Above this a normaliser's mass is re-anchored.
@@ -28,6 +31,10 @@ pub(crate) mod tuning {
     impl Tuning for f32 {
         const EXP_IS_ZERO_BELOW: f32 = -104.0;
         const SHARED_EXP_RANGE: f32 = 0.0;
+        #[inline]
+        fn pair_exp(self) -> f32 {
+            libm::expf(self)
+        }
         const MASS_MIN: f32 = 1e-30;
         const MASS_MAX: f32 = 1e30;
     }
@@ -37,6 +44,10 @@ pub(crate) mod tuning {
         // e^{±700} is normal (f64's range is e^{±708}): no quotient or product of two
         // such weights loses a bit to underflow.
         const SHARED_EXP_RANGE: f64 = 700.0;
+        #[inline]
+        fn pair_exp(self) -> f64 {
+            crate::fast_exp::exp(self)
+        }
         const MASS_MIN: f64 = 1e-200;
         const MASS_MAX: f64 = 1e200;
     }
@@ -44,7 +55,8 @@ pub(crate) mod tuning {
 
 /// A floating-point type the learners can run on: `f32` or `f64` (the trait is sealed).
 ///
-/// Every transcendental function goes through [`libm`], on every target, so a learner
+/// Every transcendental function goes through [`libm`], on every target (or, for the exps
+/// of the paper's system in f64, through the crate's own, plain arithmetic), so a learner
 /// computes the same bits on a microcontroller as on a workstation.
 pub trait Float:
     tuning::Tuning
@@ -136,6 +148,18 @@ macro_rules! impl_float {
 
 impl_float!(f32, libm::expf, libm::logf, libm::log1pf, libm::sqrtf);
 impl_float!(f64, libm::exp, libm::log, libm::log1p, libm::sqrt);
+
+/// [`exp_or_zero`] through `Tuning::pair_exp`.
+#[inline]
+pub(crate) fn pair_exp_or_zero<F: Float>(x: F) -> F {
+    if x == F::ZERO {
+        F::ONE
+    } else if x < F::EXP_IS_ZERO_BELOW {
+        F::ZERO
+    } else {
+        x.pair_exp()
+    }
+}
 
 /// e^x, skipping the call where it is exactly 0, or exactly 1 (a key equal to the lead,
 /// as when a tracked mean has not moved).

@@ -77,7 +77,12 @@
 //! <https://arxiv.org/abs/1805.02867>): one `exp` per update, results finite for any finite
 //! `k·r`, in f32 as in f64. Every mean update is a convex combination, clamped so that
 //! rounding never takes a mean outside the values it averages. All maths goes through
-//! [`libm`], so results are the same bits on every target. Updates never allocate.
+//! [`libm`], so results are the same bits on every target, but for the exps of
+//! [`Anticipator`] in f64: its pairs of opposite scales (k and −k, l and −l) share one exp
+//! per pair where that is exact to rounding, and compute it with the crate's own
+//! table-driven exp (plain arithmetic, the same bits everywhere, within 1 ulp of libm's),
+//! so that the whole system computes half the exps its six parts would. Updates never
+//! allocate.
 //!
 //! # Features
 //!
@@ -115,6 +120,7 @@ mod anticipator;
 mod check;
 mod error;
 mod extremum;
+mod fast_exp;
 mod float;
 mod forgetting;
 mod many;

@@ -8,7 +8,7 @@
 //! <https://arxiv.org/abs/1805.02867>. So each step costs one `exp` and never forms
 //! `e^{scale·key}` itself, yet it is exact: no term is dropped, only rescaled.
 
-use crate::float::exp_or_zero;
+use crate::float::{exp_or_zero, pair_exp_or_zero};
 use crate::Float;
 
 /// How much the past normaliser keeps before a sample: the factor `γ^dt` of the `Discount`
@@ -98,12 +98,9 @@ impl<F: Float> Normalizer<F> {
                 self.saturate(w)
             };
         }
-        // w = 0 only when the sample weighs nothing next to the past (d = −∞, or underflow).
-        if w == F::ZERO {
-            F::ZERO
-        } else {
-            w / self.mass
-        }
+        // The mass is within its bounds here, so > 0: a sample that weighs nothing next to
+        // the past (w = 0: d = −∞, or underflow) has ratio 0 without a test.
+        w / self.mass
     }
 
     /// The step when the mass left its bounds, redone in the log domain from the lead
@@ -178,12 +175,14 @@ pub(crate) fn neg_abs<F: Float>(d: F) -> F {
 ///
 /// Their offsets add up to a constant of the leads, `d_hi + d_lo = −Δ` with
 /// `Δ = scale·(lead_hi − lead_lo)`, so the usual case (the key between the leads, or above
-/// both) needs one exp, not two: `e^{d_lo} = e^{−Δ}/e^{d_hi}`, or `e^{−Δ}·e^{−d_hi}` when `hi`
-/// re-anchors. `factor` caches `e^{−Δ}` (NaN: not known for these leads; ∞: Δ out of
+/// both) needs one exp, not two: `e^{d_lo} = e^{−Δ}/e^{d_hi}`, or `e^{−Δ}·e^{−d_hi}` when
+/// `hi` re-anchors. `factor` caches `e^{−Δ}` (NaN: not known for these leads; ∞: Δ out of
 /// range) and is reset when a lead moves. Only where every term is in the normal range
-/// (`|d_hi|, |Δ|, |d_lo| ≤ F::SHARED_EXP_RANGE`): `e^{d_lo}` is then within ~2ε·(|Δ| +
-/// |d_hi| + |d_lo|) + 3 ulps of libm's (the rounding of the arguments, through exp's
-/// condition number |x|). `hi`'s weight is libm's exactly; `lo`'s too outside that case.
+/// (`|d_hi|, |Δ|, |d_lo| ≤ F::SHARED_EXP_RANGE`): against libm's `e^{d_lo}` the
+/// difference is then within ~2ε·(|Δ| + |d_hi| + |d_lo|) (the rounding of the arguments,
+/// through exp's condition number |x|) and a few ulps. Every exp of a pair is
+/// `Tuning::pair_exp`: in f64 the crate's own (`fast_exp`, within 1 ulp of libm's, without
+/// its division and call), libm's in f32, where nothing is shared.
 #[inline(always)]
 pub(crate) fn push_pair<F: Float>(
     hi: &mut Normalizer<F>,
@@ -196,13 +195,13 @@ pub(crate) fn push_pair<F: Float>(
 ) -> (F, F) {
     let d_hi = hi.offset(scale, key);
     let d_lo = lo.offset(-scale, key);
-    let e_hi = exp_or_zero(neg_abs(d_hi));
+    let e_hi = pair_exp_or_zero(neg_abs(d_hi));
     let range = F::SHARED_EXP_RANGE;
     let shared = d_lo < F::ZERO && d_lo >= -range && d_hi >= -range && d_hi <= range && {
         if factor.is_nan() {
             let delta = scale * (hi.lead - lo.lead);
             *factor = if delta >= -range && delta <= range {
-                (-delta).exp()
+                (-delta).pair_exp()
             } else {
                 F::INFINITY
             };
@@ -210,7 +209,7 @@ pub(crate) fn push_pair<F: Float>(
         factor.is_finite()
     };
     let e_lo = if !shared {
-        exp_or_zero(neg_abs(d_lo))
+        pair_exp_or_zero(neg_abs(d_lo))
     } else if d_hi > F::ZERO {
         *factor * e_hi
     } else {

@@ -1,15 +1,14 @@
-//! The paper's system shares exps between its pairs of opposite scales (k and −k, l and −l;
-//! `normalizer::push_pair`, issue 14): here it is compared with the computation it replaced,
-//! two `SoftmaxMean`s and four `ExtremumMemory`s each computing its own exps (what
-//! `Anticipator::update` did before, bit for bit), over long varied inputs.
+//! The paper's system in f64 shares exps between its pairs of opposite scales (k and −k, l
+//! and −l; `normalizer::push_pair`, issue 14) and computes them with the crate's own exp
+//! (`fast_exp`, within 1 ulp of libm's). Here it is compared with the computation it
+//! replaced, two `SoftmaxMean`s and four `ExtremumMemory`s each computing its own libm exps
+//! (what `Anticipator::update` did before, bit for bit), over long varied inputs.
 //!
 //! The bound is 1e-12 relative to the size of the sensations averaged (the largest |S| of
 //! the component so far): every output is a convex combination of them, so that is the
-//! size its rounding errors scale with. The side of each pair at the positive scale (the desired
-//! sensation, and the maxima of the desired sensation, which follows it) takes its weights from
-//! libm as before and must stay bit-identical; so must everything in f32, which shares
-//! nothing. `cargo test -p anticipate --test shared_exps -- --nocapture` prints the largest
-//! difference measured.
+//! size its rounding errors scale with. In f32 nothing changed, and the learner must be the
+//! reference bit for bit. `cargo test -p anticipate --test shared_exps -- --nocapture`
+//! prints the largest difference measured.
 
 use anticipate::{Anticipator, ExtremumMemory, Float, Forgetting, Output, Params, SoftmaxMean};
 
@@ -159,8 +158,7 @@ fn compare<F: Float + Shares>(
         for o in Output::ALL {
             let want = reference.get(o);
             let got = learner.get(o);
-            let exact = F::SHARES_NOTHING || matches!(o, Output::Desired | Output::DesiredMax);
-            if exact {
+            if F::SHARES_NOTHING {
                 assert_eq!(
                     got,
                     &want[..],
@@ -233,4 +231,36 @@ fn shared_exps_change_results_by_less_than_1e_12_relative_f64() {
 #[test]
 fn f32_shares_no_exp_and_is_bit_identical() {
     assert_eq!(every_setting::<f32>(), (0.0, 0.0));
+}
+
+/// The cache of each pair (`e^{−Δ}` of its leads) is not in a snapshot: a learner restored
+/// mid-stream recomputes it from the leads and continues with the same bits as the one that
+/// kept it, with l finite, so that the extremes share exps too.
+#[cfg(feature = "serde")]
+#[test]
+fn a_restored_learner_continues_bit_identically_without_the_cache() {
+    let mut whole = Params::new().l(0.1).build::<f64, _>(vec![0.0; 2]).unwrap();
+    let mut rng = Mix(3);
+    let mut samples = Vec::new();
+    for t in 0..6000 {
+        samples.push(sample(0, t, &mut rng));
+    }
+    for (s, r, dt) in &samples[..3000] {
+        whole.update_dt(s, *r, *dt).unwrap();
+    }
+    let json = serde_json::to_string(&whole).unwrap();
+    let mut resumed: Anticipator<f64, Vec<f64>> = serde_json::from_str(&json).unwrap();
+    for (s, r, dt) in &samples[3000..] {
+        whole.update_dt(s, *r, *dt).unwrap();
+        resumed.update_dt(s, *r, *dt).unwrap();
+        let bits = |a: &Anticipator<f64, Vec<f64>>| {
+            a.outputs()
+                .map(|o| o.iter().map(|v| v.to_bits()).collect::<Vec<_>>())
+        };
+        assert_eq!(bits(&resumed), bits(&whole));
+    }
+    assert_eq!(
+        serde_json::to_string(&resumed).unwrap(),
+        serde_json::to_string(&whole).unwrap()
+    );
 }

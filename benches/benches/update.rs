@@ -217,6 +217,53 @@ fn power_rate(rounds: usize, ops: usize) -> Ratio {
     )
 }
 
+/// Per component, an update at D = 64 against one at D = 1 (issue 14, item 3: target ≤ 0.5):
+/// the one learner, or the paper's system. The 64 components are the sweep shifted.
+fn wide_vs_narrow(system: bool, rounds: usize, ops: usize) -> Ratio {
+    let d = data::<f64>();
+    let f = Forgetting::Discount { gamma: 0.9 };
+    let mut wide_mean = SoftmaxMean::new(400.0, f, [0.0; 64]).unwrap();
+    let mut narrow_mean = SoftmaxMean::new(400.0, f, [0.0; 1]).unwrap();
+    let mut wide = Params::new().build::<f64, _>([0.0; 64]).unwrap();
+    let mut narrow = Params::new().build::<f64, _>([0.0; 1]).unwrap();
+    let (mut i, mut j) = (0, 0);
+    let name = if system {
+        "the paper's system per component, D = 64 vs D = 1, f64"
+    } else {
+        "one learner per component, D = 64 vs D = 1, f64"
+    };
+    compare(
+        name,
+        rounds,
+        ops,
+        |n| {
+            for _ in 0..n / 64 {
+                let (s, r) = d[i % N];
+                i += 1;
+                let x: [f64; 64] = core::array::from_fn(|c| s + c as f64);
+                if system {
+                    wide.update(&x, r).unwrap();
+                } else {
+                    wide_mean.update(&x, r).unwrap();
+                }
+            }
+            keep((wide.desired()[63], wide_mean.mean()[63]));
+        },
+        |n| {
+            for _ in 0..n / 64 * 64 {
+                let (s, r) = d[j % N];
+                j += 1;
+                if system {
+                    narrow.update(&[s], r).unwrap();
+                } else {
+                    narrow_mean.update(&[s], r).unwrap();
+                }
+            }
+            keep((narrow.desired()[0], narrow_mean.mean()[0]));
+        },
+    )
+}
+
 fn main() {
     // `cargo bench -- --quick` for a smoke run; `cargo test --benches` runs nothing timed.
     let quick = std::env::args().any(|a| a == "--quick" || a == "--test");
@@ -266,6 +313,8 @@ fn main() {
         system(rounds, ops / 4),
         system_vs_parts(rounds, ops / 4),
         power_rate(rounds, ops),
+        wide_vs_narrow(false, rounds, ops),
+        wide_vs_narrow(true, rounds, ops / 4),
     ];
     println!("| comparison | subject ns/op | baseline ns/op | ratio (median) | ratio p10–p90 |");
     println!("|---|---|---|---|---|");

@@ -182,11 +182,12 @@ impl Learner {
     pub(crate) fn bytes(&self) -> usize {
         match &self.kind {
             // Six means, each a struct plus its Vecs: 2 of D (the two means) + 16 of D (leads,
-            // masses, values and concentrations of the four extremes), and D more for one l
-            // per column (scale-free).
+            // masses, values and concentrations of the four extremes) + 2 of D (the cache of
+            // the extremes' shared exps, issue 14), and D more for one l per column
+            // (scale-free).
             Kinds::Ours(a) => {
                 let per_column = if a.is_per_column() { a.dim() } else { 0 };
-                std::mem::size_of_val(a.as_ref()) + (18 * a.dim() + per_column) * 8
+                std::mem::size_of_val(a.as_ref()) + (20 * a.dim() + per_column) * 8
             }
             // The struct (its CAPACITY entries inline) plus the Vecs of D: the smoothed
             // sensation, the candidate, the scratch, and one per entry.

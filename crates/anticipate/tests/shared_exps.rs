@@ -78,7 +78,8 @@ impl Mix {
 }
 
 /// Sample `t` of stream `kind`: a sweep with smooth bumps and noise; rewards of every sign and
-/// size at random; a slow drift with rare large rewards. Two components of different units.
+/// size at random; durations over six decades; a slow drift with rare large rewards. Two
+/// components of different units.
 fn sample(kind: usize, t: usize, rng: &mut Mix) -> ([f64; 2], f64, f64) {
     let phase = (t * 5 + 250) % 1000;
     let sweep = if phase <= 500 { phase } else { 1000 - phase } as f64;
@@ -102,6 +103,15 @@ fn sample(kind: usize, t: usize, rng: &mut Mix) -> ([f64; 2], f64, f64) {
         1 => {
             let s = [1000.0 * (rng.unit() - 0.5), 1e-3 * rng.unit()];
             (s, 4.0 * (rng.unit() - 0.5), dt)
+        }
+        3 => {
+            // Durations over six decades: masses that leave their bounds, the log-domain step.
+            let dt = 10f64.powf(6.0 * rng.unit() - 3.0);
+            (
+                [sweep, 1e6 * (rng.unit() - 0.5)],
+                3.0 * (rng.unit() - 0.5),
+                dt,
+            )
         }
         _ => {
             let drift = 50.0 * (t as f64 * 1e-3).sin();
@@ -194,7 +204,7 @@ impl Shares for f64 {
 fn every_setting<F: Float + Shares>() -> (f64, f64) {
     let mut worst = (0.0_f64, 0.0_f64);
     let mut worse = |(a, b): (f64, f64)| worst = (worst.0.max(a), worst.1.max(b));
-    for kind in 0..3 {
+    for kind in 0..4 {
         for f in [
             Forgetting::Discount { gamma: 0.9 },
             Forgetting::Power { gamma: 0.9 },

@@ -684,6 +684,13 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
     /// once they have 3 visits between them, so that one wide graze cannot decide it;
     /// before that by the two spreads `a` and `b` being compared.
     fn relevant(&self, j: usize, a: F, b: F) -> bool {
+        let (bar, verdict) = self.verdict(j);
+        verdict.unwrap_or(a < bar && b < bar)
+    }
+
+    /// What [`relevant`](Self::relevant) decides for component `j` before the two spreads
+    /// are compared: the bar, and the entries' verdict once they have 3 visits.
+    fn verdict(&self, j: usize) -> (F, Option<bool>) {
         let run = Self::spread_of(&self.global, &self.global_sq, self.origin.as_ref(), j);
         let bar = run / F::from_f64(4.0);
         let (mut under, mut all) = (0u64, 0u64);
@@ -693,11 +700,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
                 under = under.saturating_add(e.visits);
             }
         }
-        if all >= 3 {
-            under > all / 2
-        } else {
-            a < bar && b < bar
-        }
+        (bar, (all >= 3).then_some(under > all / 2))
     }
 
     /// The distance between `x` and `y` over the relevant components (all of them when
@@ -818,7 +821,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
         except: Option<usize>,
     ) -> Option<usize> {
         let slack = F::from_f64(self.params.merge_widths);
-        let mut best: Option<(usize, F)> = None;
+        let mut radius: [Option<F>; N] = [None; N];
         for (i, e) in self.entries.iter().enumerate() {
             if !e.used || e.kind != kind || except == Some(i) {
                 continue;
@@ -835,14 +838,60 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
                 F::INFINITY
             };
             let w = if e.width() > width { e.width() } else { width };
-            let radius = w * (slack + graze);
-            let d = self.relevant_distance(
-                e.sensation(),
-                self.scratch.as_ref(),
-                e.spread.as_ref(),
-                self.pending_spread.as_ref(),
-            );
-            if d <= radius && best.map_or(true, |(_, b)| d < b) {
+            radius[i] = Some(w * (slack + graze));
+        }
+        // `relevant_distance` from the detection to every candidate at once: component by
+        // component, so that each component's verdict over the entries is taken once, not
+        // once per candidate (O(N·D) per detection instead of O(N²·D)). Each candidate's
+        // sums run over the components in the same order as `distance_where`: the same bits.
+        let (x, b) = (self.scratch.as_ref(), self.pending_spread.as_ref());
+        let two = F::ONE + F::ONE;
+        let keep = |i: usize, j: usize, bar: F, verdict: Option<bool>| {
+            verdict.unwrap_or(self.entries[i].spread.as_ref()[j] < bar && b[j] < bar)
+        };
+        let mut any = [false; N];
+        for j in 0..x.len() {
+            let (bar, verdict) = self.verdict(j);
+            for i in 0..N {
+                if radius[i].is_some() && !any[i] {
+                    any[i] = keep(i, j, bar, verdict);
+                }
+            }
+        }
+        let mut most = [F::ZERO; N];
+        for (j, &y) in x.iter().enumerate() {
+            let (bar, verdict) = self.verdict(j);
+            for i in (0..N).filter(|&i| radius[i].is_some()) {
+                let d = abs(self.entries[i].sensation()[j] / two - y / two);
+                if (!any[i] || keep(i, j, bar, verdict)) && d > most[i] {
+                    most[i] = d;
+                }
+            }
+        }
+        let mut sum = [F::ZERO; N];
+        for (j, &y) in x.iter().enumerate() {
+            let (bar, verdict) = self.verdict(j);
+            for i in (0..N).filter(|&i| radius[i].is_some() && most[i] != F::ZERO) {
+                if !any[i] || keep(i, j, bar, verdict) {
+                    let d = (self.entries[i].sensation()[j] / two - y / two) / most[i];
+                    sum[i] = sum[i] + d * d;
+                }
+            }
+        }
+        let mut best: Option<(usize, F)> = None;
+        for i in 0..N {
+            let Some(r) = radius[i] else { continue };
+            let d = if most[i] == F::ZERO {
+                F::ZERO
+            } else {
+                let out = most[i] * sum[i].sqrt() * two;
+                if out.is_finite() {
+                    out
+                } else {
+                    F::from_f64(f64::MAX)
+                }
+            };
+            if d <= r && best.map_or(true, |(_, b)| d < b) {
                 best = Some((i, d));
             }
         }

@@ -395,7 +395,8 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                     self.near_time = 0.0;
                 }
                 self.mode = Mode::Approach { rank };
-                if distance(s, &sensation.0) <= width {
+                let scale = self.resolvable(width);
+                if distance(s, &sensation.0) <= scale {
                     if self.at_goal_time == 0.0 {
                         self.arrival_peak = r;
                     }
@@ -412,18 +413,6 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                         self.mark_exhausted(&sensation);
                     }
                 }
-                // A width below what the agent travels in one horizon cannot be resolved
-                // by its control (a detection made while it moved slowly can measure a
-                // bump as narrow as its own jitter): the climb uses at least that.
-                let reach = (0..D)
-                    .map(|i| {
-                        (0..A)
-                            .map(|j| self.model.jacobian[i][j] * 0.5 * (self.high[j] - self.low[j]))
-                            .map(|v| v * v)
-                            .sum::<f64>()
-                    })
-                    .sum::<f64>();
-                let scale = width.max(p.horizon * libm::sqrt(reach));
                 let aim = self.climb(s, r, dt, &sensation, scale);
                 for i in 0..D {
                     delta[i] = (aim[i] - s[i]) / p.horizon;
@@ -581,20 +570,42 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
         best.map(|(_, rank, place, level, width)| (rank, place, level, width))
     }
 
-    /// How far a reward at `sensation` has recovered since the agent last found it
-    /// exhausted: 1 − e^{−t/regrow} for the latest record within one `width`, else 1.
-    fn availability(&self, sensation: &[f64], width: f64) -> f64 {
-        let latest = self
-            .exhausted
+    /// A width below what the agent travels in one horizon cannot be resolved by its
+    /// control: a detection made while it moved slowly (or while a reward drained under it,
+    /// foraging) can measure a bump as narrow as its own jitter, or 0. The climb, and the
+    /// matching of a place with its exhaustion records, use at least that distance.
+    fn resolvable(&self, width: f64) -> f64 {
+        let p = self.params;
+        let reach = (0..D)
+            .map(|i| {
+                (0..A)
+                    .map(|j| self.model.jacobian[i][j] * 0.5 * (self.high[j] - self.low[j]))
+                    .map(|v| v * v)
+                    .sum::<f64>()
+            })
+            .sum::<f64>();
+        width.max(p.horizon * libm::sqrt(reach))
+    }
+
+    /// The time of the latest exhaustion record within [`resolvable`](Self::resolvable)
+    /// `width` of `sensation`, if any.
+    fn exhausted_at(&self, sensation: &[f64], width: f64) -> Option<f64> {
+        let radius = self.resolvable(width);
+        self.exhausted
             .0
             .iter()
-            .filter(|x| x.used && distance(&x.sensation.0, sensation) <= width)
+            .filter(|x| x.used && distance(&x.sensation.0, sensation) <= radius)
             .map(|x| x.time)
-            .fold(f64::NEG_INFINITY, f64::max);
-        if latest == f64::NEG_INFINITY {
-            1.0
-        } else {
-            1.0 - libm::exp(-(self.clock - latest) / self.regrow)
+            .reduce(f64::max)
+    }
+
+    /// How far a reward at `sensation` has recovered since the agent last found it
+    /// exhausted: 1 − e^{−t/regrow} for the latest record within one `width` (at least
+    /// what it travels in one horizon), else 1.
+    fn availability(&self, sensation: &[f64], width: f64) -> f64 {
+        match self.exhausted_at(sensation, width) {
+            None => 1.0,
+            Some(latest) => 1.0 - libm::exp(-(self.clock - latest) / self.regrow),
         }
     }
 
@@ -606,16 +617,9 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
     /// Theoretical Population Biology 9(2)). Going earlier harvests a little often; until
     /// then the agent explores, and may find other rewards.
     fn ripe(&self, sensation: &[f64], width: f64, overhead: f64) -> bool {
-        let latest = self
-            .exhausted
-            .0
-            .iter()
-            .filter(|x| x.used && distance(&x.sensation.0, sensation) <= width)
-            .map(|x| x.time)
-            .fold(f64::NEG_INFINITY, f64::max);
-        if latest == f64::NEG_INFINITY {
+        let Some(latest) = self.exhausted_at(sensation, width) else {
             return true;
-        }
+        };
         let t = self.clock - latest;
         let left = libm::exp(-t / self.regrow);
         left * (t + overhead) / self.regrow <= 1.0 - left
@@ -626,14 +630,10 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
     /// The estimate is the mean of the log of those τ (a geometric mean: one slow return
     /// weighs as much as one fast one), over the last few returns.
     fn learn_regrowth(&mut self, sensation: &Array<f64, D>, level: f64, width: f64) {
-        let latest = self
-            .exhausted
-            .0
-            .iter()
-            .filter(|x| x.used && distance(&x.sensation.0, &sensation.0) <= width)
-            .map(|x| x.time)
-            .fold(f64::NEG_INFINITY, f64::max);
-        if latest == f64::NEG_INFINITY || !(level > 0.0) {
+        let Some(latest) = self.exhausted_at(&sensation.0, width) else {
+            return;
+        };
+        if !(level > 0.0) {
             return;
         }
         let elapsed = self.clock - latest;
@@ -845,6 +845,24 @@ mod tests {
         assert!(ripe_at(&mut agent, 5000.0));
         // Elsewhere, nothing was exhausted.
         assert!(agent.ripe(&[300.0], 20.0, 100.0));
+    }
+
+    #[test]
+    fn a_bump_measured_narrower_than_a_horizon_of_travel_is_matched_at_that_distance() {
+        // Foraging, a reward drains under a still agent: the learner can measure its width
+        // as 0. Arrival and exhaustion records then match within what the agent travels in
+        // one horizon (4 steps at full speed: 4·|J·a_max|), or it would never arrive.
+        let mut agent = AgentParams::new()
+            .build::<2, 2, 8>([-2.5, -2.5], [2.5, 2.5])
+            .unwrap();
+        agent.model.jacobian = Array([Array([1.0, 0.0]), Array([0.0, 1.0])]);
+        let reach = 4.0 * (2.0_f64 * 2.5 * 2.5).sqrt();
+        assert!((agent.resolvable(0.0) - reach).abs() < 1e-12);
+        assert_eq!(agent.resolvable(50.0), 50.0);
+        agent.clock = 7.0;
+        agent.mark_exhausted(&Array([100.0, 100.0]));
+        assert_eq!(agent.exhausted_at(&[108.0, 100.0], 0.0), Some(7.0));
+        assert_eq!(agent.exhausted_at(&[130.0, 100.0], 0.0), None);
     }
 
     #[test]

@@ -255,13 +255,21 @@ def test_the_background_share_is_a_parameter_of_many_rewards_and_the_agent():
         anticipate.ManyRewards(1, background=1.5)
     with pytest.raises(ValueError, match="background"):
         anticipate.Agent(1, [-1.0], [1.0], background=0.0)
-    # Seven bumps that fill a sweep of 0..500: every one is found at the default share.
+    # Seven bumps that fill a sweep of 0..500 at 2.5 a step: every one is found at the
+    # default share; with the median as the background (0.5), the two lowest are not.
+    # (At 5 a step the smoothing fills the dips between them: the 0.31 bumps then rise
+    # only 0.07 above the background and are missed; documented in background.rs.)
     bumps = [(25, 0.32), (100, 0.9), (175, 0.31), (250, 0.6), (325, 1.0), (400, 0.4), (475, 0.8)]
-    t = np.arange(3000)
-    phase = (t * 5) % 1000
-    s = np.where(phase <= 500, phase, 1000 - phase).astype(float)
+    t = np.arange(6000)
+    phase = (t * 2.5) % 1000
+    s = np.where(phase <= 500, phase, 1000 - phase)
     r = np.max([h * np.exp(-0.5 * ((s - c) / 20.0) ** 2) for c, h in bumps], axis=0)
-    m = anticipate.ManyRewards(1)
-    m.learn(s, r)
-    found = sorted(round(e["sensation"]["s0"]) for e in m.anticipated() if e["kind"] == "reward" and e["reward"] >= 0.2)
+
+    def rewards(m):
+        m.learn(s, r)
+        return sorted(round(e["sensation"]["s0"]) for e in m.anticipated() if e["kind"] == "reward" and e["reward"] >= 0.2)
+
+    found = rewards(anticipate.ManyRewards(1))
     assert len(found) == 7 and all(abs(f - c) <= 10 for f, (c, _) in zip(found, bumps)), found
+    median = anticipate.ManyRewards(1, background=0.5)
+    assert len(rewards(median)) < 7

@@ -13,6 +13,13 @@
 //! punishment that takes a fifth of the time pulls it into the punishment, and the plateau
 //! around would stand out from it as a reward.
 //!
+//! A limit, measured: the low quantile is that of the *smoothed* reward, whose dips the
+//! smoothing fills when a bump takes few samples. Seven bumps of width 20 (heights 0.31 to
+//! 1, 75 apart) swept at 2.5 a step are all found; at 5 a step (4 samples per width) the
+//! smoothed dips rise to 0.21, the 0.31 bumps' smoothed peaks reach only 0.28, and those
+//! two are missed (5 of 7; the Python test `test_the_background_share_is_a_parameter_of_many_rewards_and_the_agent`
+//! states the case).
+//!
 //! Why the correction: with reward noise, a low quantile of the
 //! smoothed reward lies `z·σ_m` below its median (z = Φ⁻¹(1 − q), σ_m the smoothed noise's
 //! standard deviation), so peaks of noise would stand out from it; adding `z·σ_m` back

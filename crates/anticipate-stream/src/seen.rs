@@ -6,119 +6,82 @@
 //! Everything here is updated row by row, kept in the state file, and resumes bit-identically
 //! as the learner does. Nothing here changes what the learner learns.
 
-use anticipate::{Anticipator, Forgetting, Output};
+use anticipate::{Anticipator, Forgetting, Output, Quantile};
 use serde::{Deserialize, Serialize};
 
 /// The streaming median of Jain & Chlamtac (1985), "The P² algorithm for dynamic
-/// calculation of quantiles and histograms without storing observations", CACM 28(10):
-/// five markers, their positions and desired positions, adjusted by piecewise-parabolic
-/// interpolation. Deterministic, constant memory, exact for the first five values.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Median {
-    /// Marker heights q_1..q_5 (the first values seen, sorted, until there are five).
+/// calculation of quantiles and histograms without storing observations", CACM 28(10): the
+/// core's [`Quantile`] at p = 1/2, with the median of up to five values exact (the middle
+/// value, or the mean of the two middle ones). Deterministic, constant memory.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Median(Quantile);
+
+/// [`Median`] as the state file keeps it: the marker heights (the first values seen, sorted,
+/// until there are five), their positions, desired positions and the count.
+#[derive(Serialize, Deserialize)]
+struct MedianFields {
     heights: Vec<f64>,
-    /// Marker positions n_1..n_5 (1-based).
     positions: [f64; 5],
-    /// Desired positions n'_1..n'_5, advanced by (0, 1/4, 1/2, 3/4, 1) per value (step B2).
-    #[serde(default = "Median::first_desired")]
+    /// States written before desired positions were kept start from the first five's.
+    #[serde(default = "first_desired")]
     desired: [f64; 5],
-    /// Values seen.
     count: u64,
+}
+
+/// The desired positions after five values.
+fn first_desired() -> [f64; 5] {
+    [1.0, 2.0, 3.0, 4.0, 5.0]
+}
+
+impl Serialize for Median {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let q = &self.0;
+        MedianFields {
+            heights: q.heights().to_vec(),
+            positions: q.positions(),
+            desired: q.desired(),
+            count: q.count(),
+        }
+        .serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for Median {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let f = MedianFields::deserialize(d)?;
+        Quantile::from_parts(0.5, &f.heights, f.positions, f.desired, f.count)
+            .map(Median)
+            .ok_or_else(|| serde::de::Error::custom("field \"seen.median\" is inconsistent"))
+    }
 }
 
 impl Default for Median {
     fn default() -> Self {
-        Median {
-            heights: Vec::with_capacity(5),
-            positions: [1.0, 2.0, 3.0, 4.0, 5.0],
-            desired: Median::first_desired(),
-            count: 0,
-        }
+        Median(Quantile::new(0.5))
     }
 }
 
 impl Median {
-    /// The desired positions after five values.
-    fn first_desired() -> [f64; 5] {
-        [1.0, 2.0, 3.0, 4.0, 5.0]
-    }
-
     /// Takes one value (finite).
     pub fn push(&mut self, x: f64) {
-        self.count += 1;
-        if self.heights.len() < 5 {
-            let at = self.heights.partition_point(|&h| h <= x);
-            self.heights.insert(at, x);
-            return;
-        }
-        let q = &mut self.heights;
-        let n = &mut self.positions;
-        // The cell k with q_k ≤ x < q_{k+1}, extending the end markers (step B1).
-        let k = if x < q[0] {
-            q[0] = x;
-            0
-        } else if x >= q[4] {
-            q[4] = x;
-            3
-        } else {
-            (0..4).find(|&i| x < q[i + 1]).unwrap_or(3)
-        };
-        for p in n.iter_mut().skip(k + 1) {
-            *p += 1.0;
-        }
-        // Desired positions for p = 0.5, advanced (step B2): exact, the steps are powers of 2.
-        for (d, step) in self.desired.iter_mut().zip([0.0, 0.25, 0.5, 0.75, 1.0]) {
-            *d += step;
-        }
-        let desired = self.desired;
-        // Adjust the three middle markers (step B3).
-        for i in 1..4 {
-            let d = desired[i] - n[i];
-            if (d >= 1.0 && n[i + 1] - n[i] > 1.0) || (d <= -1.0 && n[i - 1] - n[i] < -1.0) {
-                let s = d.signum();
-                let parabolic = q[i]
-                    + s / (n[i + 1] - n[i - 1])
-                        * ((n[i] - n[i - 1] + s) * (q[i + 1] - q[i]) / (n[i + 1] - n[i])
-                            + (n[i + 1] - n[i] - s) * (q[i] - q[i - 1]) / (n[i] - n[i - 1]));
-                q[i] = if q[i - 1] < parabolic && parabolic < q[i + 1] {
-                    parabolic
-                } else {
-                    let j = if s > 0.0 { i + 1 } else { i - 1 };
-                    q[i] + s * (q[j] - q[i]) / (n[j] - n[i])
-                };
-                n[i] += s;
-            }
-        }
+        self.0.push(x);
     }
 
     /// The estimate: exact (the middle value, or the mean of the two middle ones) for up to
     /// five values, the middle marker after. `None` before any value.
     pub fn value(&self) -> Option<f64> {
-        let q = &self.heights;
+        let q = self.0.heights();
         match q.len() {
             0 => None,
-            5 if self.count > 5 => Some(q[2]),
+            5 if self.0.count() > 5 => Some(self.0.value()),
             len if len % 2 == 1 => Some(q[len / 2]),
             len => Some(0.5 * (q[len / 2 - 1] + q[len / 2])),
         }
     }
 
+    /// Always consistent: reading refuses a state that pushes could not have made.
     fn check(&self) -> Result<(), String> {
-        let sorted = self.heights.windows(2).all(|w| w[0] <= w[1]);
-        let fine = self.heights.len() <= 5
-            && self.heights.iter().all(|h| h.is_finite())
-            && sorted
-            && (self.count > 5 || self.heights.len() as u64 == self.count)
-            && (self.count <= 5 || self.heights.len() == 5)
-            && self.positions.windows(2).all(|w| w[0] < w[1])
-            && self.positions[0] == 1.0
-            && (self.count <= 5 || self.positions[4] == self.count as f64)
-            && self.desired.iter().all(|d| d.is_finite());
-        if fine {
-            Ok(())
-        } else {
-            Err("field \"seen.median\" is inconsistent".into())
-        }
+        Ok(())
     }
 }
 

@@ -150,6 +150,7 @@ pub use many::ManyRewardsDyn;
 pub use many::{Anticipation, Kind, ManyParams, ManyRewards};
 pub use mean::SoftmaxMean;
 pub use output::{Output, UnknownOutput};
+pub use quantile::Quantile;
 pub use scale_free::ScaleFree;
 pub use spectrum::Spectrum;
 

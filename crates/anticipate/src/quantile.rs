@@ -9,7 +9,16 @@
 //! stay exact integers up to 2^53 values; the heights are f64 too, and the estimate is
 //! rounded to the caller's float once, when it is read.
 
-/// The running estimate of one quantile of the values pushed.
+/// The running estimate of one quantile of the values pushed (P², see the module docs:
+/// Jain & Chlamtac 1985). Deterministic, five markers, no allocation.
+///
+/// ```
+/// let mut q = anticipate::Quantile::new(0.1);
+/// for i in 0..1000 {
+///     q.push(f64::from(i % 100));
+/// }
+/// assert!((q.value() - 9.5).abs() < 2.0);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Quantile {
@@ -39,7 +48,6 @@ impl Quantile {
     }
 
     /// Which quantile it estimates.
-    #[cfg(any(test, feature = "serde"))]
     pub fn p(&self) -> f64 {
         self.p
     }
@@ -133,8 +141,48 @@ impl Quantile {
         }
     }
 
+    /// The marker heights: the values seen, sorted, while there are at most five.
+    pub fn heights(&self) -> &[f64] {
+        &self.heights[..self.count.min(5) as usize]
+    }
+
+    /// The marker positions (1-based counts).
+    pub fn positions(&self) -> [f64; 5] {
+        self.positions
+    }
+
+    /// The desired marker positions.
+    pub fn desired(&self) -> [f64; 5] {
+        self.desired
+    }
+
+    /// The estimate of the `p`-quantile in the state these parts give (as [`heights`],
+    /// [`positions`], [`desired`] and [`count`] return them), if pushes of finite values
+    /// could have made it: for keeping it in a format of one's own.
+    ///
+    /// [`heights`]: Quantile::heights
+    /// [`positions`]: Quantile::positions
+    /// [`desired`]: Quantile::desired
+    /// [`count`]: Quantile::count
+    pub fn from_parts(
+        p: f64,
+        heights: &[f64],
+        positions: [f64; 5],
+        desired: [f64; 5],
+        count: u64,
+    ) -> Option<Quantile> {
+        if heights.len() as u64 != count.min(5) {
+            return None;
+        }
+        let mut q = Quantile::new(p);
+        q.heights[..heights.len()].copy_from_slice(heights);
+        q.positions = positions;
+        q.desired = desired;
+        q.count = count;
+        q.is_consistent().then_some(q)
+    }
+
     /// Whether this state is one that pushes of finite values could have made.
-    #[cfg(any(test, feature = "serde"))]
     pub(crate) fn is_consistent(&self) -> bool {
         let seen = self.count.min(5) as usize;
         let q = &self.heights[..seen];

@@ -7,7 +7,7 @@
 //! has already learned.
 
 use std::fmt;
-use std::io::{BufRead, Read};
+use std::io::BufRead;
 
 /// The longest record read, in bytes: a longer line is a bad row (its bytes are not kept), so
 /// memory stays bounded whatever the input.
@@ -320,7 +320,15 @@ pub fn quote(s: &str) -> String {
 
 /// Parses one field as a finite number.
 fn number(text: &str) -> Result<f64, String> {
-    let t = text.trim();
+    // A field that starts and ends with an ASCII byte other than white space has nothing to
+    // trim: skip `trim`'s scan for Unicode white space, which would find none.
+    let edge = |b: Option<&u8>| b.is_some_and(|b| b.is_ascii() && !b.is_ascii_whitespace());
+    let bytes = text.as_bytes();
+    let t = if edge(bytes.first()) && edge(bytes.last()) {
+        text
+    } else {
+        text.trim()
+    };
     if t.is_empty() {
         return Err("empty: expected a number".into());
     }
@@ -410,6 +418,8 @@ struct Lines<R: BufRead> {
     fingerprint: Fingerprint,
     /// The BOM's length if the first line had one (for JSON character positions).
     bom_on_line_1: bool,
+    /// The bytes the input had buffered are used up: the next one read may wait for it.
+    drained: bool,
 }
 
 impl<R: BufRead> Lines<R> {
@@ -420,17 +430,25 @@ impl<R: BufRead> Lines<R> {
             started: false,
             fingerprint: Fingerprint::default(),
             bom_on_line_1: false,
+            drained: true,
         }
     }
 
     /// The next record into `buf` (cleared first), hashed into the fingerprint.
-    fn next(&mut self, buf: &mut Vec<u8>, csv: bool) -> std::io::Result<Got> {
+    /// `before_read` is called before every read of the input that may block: whenever the
+    /// bytes buffered so far are used up.
+    fn next(
+        &mut self,
+        buf: &mut Vec<u8>,
+        csv: bool,
+        before_read: &mut dyn FnMut(),
+    ) -> std::io::Result<Got> {
         buf.clear();
         let mut start = 0;
         loop {
             let before = buf.len();
-            let limit = (MAX_RECORD + 1).saturating_sub(before) as u64;
-            let n = (&mut self.input).take(limit).read_until(b'\n', buf)?;
+            let limit = (MAX_RECORD + 1).saturating_sub(before);
+            let n = self.read_line(buf, limit, before_read)?;
             if n == 0 {
                 if buf.is_empty() {
                     return Ok(Got::End);
@@ -450,7 +468,7 @@ impl<R: BufRead> Lines<R> {
                 }
             }
             if buf.last() != Some(&b'\n') && buf.len() > MAX_RECORD {
-                self.discard_line()?;
+                self.discard_line(before_read)?;
                 buf.truncate(MAX_RECORD);
                 self.fingerprint.record(buf);
                 buf.clear();
@@ -462,7 +480,11 @@ impl<R: BufRead> Lines<R> {
                     buf.pop();
                 }
             }
-            if csv && buf.iter().filter(|&&b| b == b'"').count() % 2 == 1 {
+            // Counted only on a line with a quote: most have none, and one search finds that.
+            if csv
+                && memchr::memchr(b'"', buf).is_some()
+                && memchr::memchr_iter(b'"', buf).count() % 2 == 1
+            {
                 // An open quoted field: the record goes on on the next line.
                 buf.push(b'\n');
                 continue;
@@ -478,20 +500,68 @@ impl<R: BufRead> Lines<R> {
         Ok(Got::Record(start))
     }
 
-    /// Reads on to the end of the current physical line.
-    fn discard_line(&mut self) -> std::io::Result<()> {
-        loop {
-            let chunk = self.input.fill_buf()?;
+    /// `BufRead::read_until(b'\n')` of at most `limit` bytes (as through `Read::take`), but
+    /// calling `before_read` before it asks the input for bytes it has not buffered.
+    fn read_line(
+        &mut self,
+        buf: &mut Vec<u8>,
+        limit: usize,
+        before_read: &mut dyn FnMut(),
+    ) -> std::io::Result<usize> {
+        let mut n = 0;
+        while n < limit {
+            if self.drained {
+                before_read();
+            }
+            let chunk = match self.input.fill_buf() {
+                Ok(c) => c,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(e),
+            };
             if chunk.is_empty() {
+                self.drained = true;
+                break;
+            }
+            let avail = &chunk[..chunk.len().min(limit - n)];
+            let (used, found) = match memchr::memchr(b'\n', avail) {
+                Some(i) => (i + 1, true),
+                None => (avail.len(), false),
+            };
+            buf.extend_from_slice(&avail[..used]);
+            self.drained = used == chunk.len();
+            self.input.consume(used);
+            n += used;
+            if found {
+                break;
+            }
+        }
+        Ok(n)
+    }
+
+    /// Reads on to the end of the current physical line.
+    fn discard_line(&mut self, before_read: &mut dyn FnMut()) -> std::io::Result<()> {
+        loop {
+            if self.drained {
+                before_read();
+            }
+            let chunk = match self.input.fill_buf() {
+                Ok(c) => c,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(e),
+            };
+            if chunk.is_empty() {
+                self.drained = true;
                 return Ok(());
             }
-            match chunk.iter().position(|&b| b == b'\n') {
+            match memchr::memchr(b'\n', chunk) {
                 Some(i) => {
+                    self.drained = i + 1 == chunk.len();
                     self.input.consume(i + 1);
                     return Ok(());
                 }
                 None => {
                     let n = chunk.len();
+                    self.drained = true;
                     self.input.consume(n);
                 }
             }
@@ -527,7 +597,17 @@ fn fields_word(n: usize) -> &'static str {
 /// A source of rows.
 pub trait Rows {
     /// The next row into `row`; `Ok(false)` at the end of the input.
-    fn next_row(&mut self, row: &mut Row) -> Result<bool, InputError>;
+    fn next_row(&mut self, row: &mut Row) -> Result<bool, InputError> {
+        self.next_row_with(row, &mut || {})
+    }
+    /// [`Rows::next_row`], calling `before_read` before any read of the input that may wait
+    /// (its buffered bytes are used up): a caller that holds rows back hands them on there,
+    /// so that rows from a slow pipe are learned as they arrive.
+    fn next_row_with(
+        &mut self,
+        row: &mut Row,
+        before_read: &mut dyn FnMut(),
+    ) -> Result<bool, InputError>;
     /// Reads up to `n` records without parsing them (rows already learned); returns how many
     /// there were.
     fn skip_records(&mut self, n: u64) -> Result<u64, InputError>;
@@ -577,6 +657,18 @@ fn split_csv(record: &[u8], out: &mut Vec<u8>, fields: &mut Vec<(usize, usize)>)
     s != S::Quoted
 }
 
+/// [`split_csv`] of a record without a quote: its fields are the bytes between commas, so
+/// `fields` are ranges into `record` itself.
+fn split_plain(record: &[u8], fields: &mut Vec<(usize, usize)>) {
+    fields.clear();
+    let mut begin = 0;
+    for i in memchr::memchr_iter(b',', record) {
+        fields.push((begin, i));
+        begin = i + 1;
+    }
+    fields.push((begin, record.len()));
+}
+
 /// Rows of a CSV file with a header.
 #[derive(Debug)]
 pub struct CsvRows<R: BufRead> {
@@ -609,7 +701,7 @@ impl<R: BufRead> CsvRows<R> {
     pub fn new(input: R, columns: &Columns) -> Result<Self, InputError> {
         let mut lines = Lines::new(input);
         let mut record = Vec::new();
-        let header_line = match lines.next(&mut record, true) {
+        let header_line = match lines.next(&mut record, true, &mut || {}) {
             Err(e) => return Err(read_error(0, &e)),
             Ok(Got::End) => {
                 return Err(whole(
@@ -682,13 +774,18 @@ impl<R: BufRead> CsvRows<R> {
 }
 
 impl<R: BufRead> Rows for CsvRows<R> {
-    fn next_row(&mut self, row: &mut Row) -> Result<bool, InputError> {
+    fn next_row_with(
+        &mut self,
+        row: &mut Row,
+        before_read: &mut dyn FnMut(),
+    ) -> Result<bool, InputError> {
         let Some(line) = next_record(
             &mut self.lines,
             &mut self.record,
             true,
             &mut self.records,
             &mut self.last_line,
+            before_read,
         )?
         else {
             return Ok(false);
@@ -696,9 +793,19 @@ impl<R: BufRead> Rows for CsvRows<R> {
         row.line = line;
         row.sensation.clear();
         row.time = None;
-        if !split_csv(&self.record, &mut self.unquoted, &mut self.fields) {
-            return Err(row_error(line, None, "unterminated quoted field".into()));
-        }
+        // The fields' bytes: the record's own when it has no quote (most logs), else unquoted.
+        let text: &[u8] = if memchr::memchr(b'"', &self.record).is_none() {
+            split_plain(&self.record, &mut self.fields);
+            &self.record
+        } else {
+            if !split_csv(&self.record, &mut self.unquoted, &mut self.fields) {
+                return Err(row_error(line, None, "unterminated quoted field".into()));
+            }
+            &self.unquoted
+        };
+        // Checked as UTF-8 once: a field of a valid text, cut at character boundaries, is
+        // valid; a field that is not (or a text that is not) is checked alone, as it was.
+        let whole = std::str::from_utf8(text).ok();
         let n = self.fields.len();
         if n != self.header_len {
             return Err(row_error(
@@ -714,8 +821,11 @@ impl<R: BufRead> Rows for CsvRows<R> {
         for (k, (&i, name)) in self.index.iter().zip(&self.names).enumerate() {
             let at = || Some(Place::Column(i + 1, name.clone()));
             let (a, b) = self.fields[i];
-            let text = std::str::from_utf8(&self.unquoted[a..b])
-                .map_err(|_| row_error(line, at(), "not valid UTF-8".into()))?;
+            let text = match whole.and_then(|w| w.get(a..b)) {
+                Some(t) => t,
+                None => std::str::from_utf8(&text[a..b])
+                    .map_err(|_| row_error(line, at(), "not valid UTF-8".into()))?,
+            };
             let v = number(text).map_err(|message| row_error(line, at(), message))?;
             store(row, k, self.sensations, v);
         }
@@ -833,13 +943,18 @@ fn json_message(e: &serde_json::Error) -> String {
 }
 
 impl<R: BufRead> Rows for JsonlRows<R> {
-    fn next_row(&mut self, row: &mut Row) -> Result<bool, InputError> {
+    fn next_row_with(
+        &mut self,
+        row: &mut Row,
+        before_read: &mut dyn FnMut(),
+    ) -> Result<bool, InputError> {
         let Some(line) = next_record(
             &mut self.lines,
             &mut self.record,
             false,
             &mut self.records,
             &mut self.last_line,
+            before_read,
         )?
         else {
             return Ok(false);
@@ -940,9 +1055,10 @@ fn next_record<R: BufRead>(
     quoted: bool,
     records: &mut u64,
     last_line: &mut u64,
+    before_read: &mut dyn FnMut(),
 ) -> Result<Option<u64>, InputError> {
     let got = lines
-        .next(record, quoted)
+        .next(record, quoted, before_read)
         .map_err(|e| read_error(lines.line + 1, &e))?;
     let line = match got {
         Got::End => return Ok(None),
@@ -968,7 +1084,7 @@ fn skip<R: BufRead>(
 ) -> Result<u64, InputError> {
     let mut done = 0;
     while done < n {
-        match lines.next(record, quoted) {
+        match lines.next(record, quoted, &mut || {}) {
             Err(e) => return Err(read_error(lines.line + 1, &e)),
             Ok(Got::End) => break,
             Ok(_) => {

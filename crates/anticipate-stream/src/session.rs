@@ -14,6 +14,19 @@
 //!
 //! A trace being written when the state was saved is resumed too: truncated to the rows the
 //! state holds, then appended to.
+//!
+//! # Reading and learning on two threads
+//!
+//! [`run_on`] reads and parses the input on a thread of its own and learns on the caller's,
+//! the rows passing between them in a few batches reused over the run (at most 4 × 512 rows
+//! read ahead, so memory stays constant). The rows are learned in their order by the same
+//! code as when each is read then learned, so the state, checkpoints, trace, online lines,
+//! warnings and errors are the same bits. The reading thread hands on the rows it holds
+//! before any read that may wait for the input, so rows from a slow pipe are learned (and
+//! answered, traced, checkpointed) as they arrive; a signal stops the learner at the next
+//! row and saves what it learned. Rows read ahead of the learner and not learned when a run
+//! stops (on a signal, or on an error the learner finds, such as a time that does not
+//! increase) are not in the state: a rerun reads them again, as it reads the rest.
 
 pub use crate::error::{Error, Role, Saved, StateProblem};
 use crate::input::{
@@ -25,6 +38,7 @@ use anticipate::{Anticipator, Forgetting, Kind, ManyParams, ManyRewardsDyn, Para
 use serde::{Deserialize, Serialize};
 use std::io::{BufRead, BufReader, Read, Seek, Write};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, PoisonError, TryLockError};
 
 /// The state file's format name and version: bumped whenever its layout changes.
@@ -1623,12 +1637,25 @@ fn open_trace(
     }))
 }
 
-/// Runs `learn` on `reader`, called `name` in messages.
+/// Runs `learn` on `reader`, called `name` in messages: the input is read and parsed on a
+/// thread of its own while this one learns (see the module's "Reading and learning on two
+/// threads").
 pub fn run_on(
     options: &Options,
     name: &str,
     reader: Box<dyn Read + Send>,
     stdout: Box<dyn Write + Send>,
+) -> Result<serde_json::Value, Error> {
+    run_on_with(options, name, reader, stdout, true)
+}
+
+/// [`run_on`], reading on another thread if `pipelined`, else on this one between the rows.
+fn run_on_with(
+    options: &Options,
+    name: &str,
+    reader: Box<dyn Read + Send>,
+    stdout: Box<dyn Write + Send>,
+    pipelined: bool,
 ) -> Result<serde_json::Value, Error> {
     options.columns.check()?;
     if options.checkpoint_every == Some(0) {
@@ -1699,19 +1726,216 @@ pub fn run_on(
         line_buf: String::new(),
         existed,
     }));
+    let interrupted = Arc::new(AtomicBool::new(false));
     let signals = if options.state.is_some() || options.trace.is_some() {
-        Some(save_on_signal(Arc::clone(&core))?)
+        Some(save_on_signal(Arc::clone(&core), Arc::clone(&interrupted))?)
     } else {
         None
     };
-    let result = learn_all(&core, rows.as_mut(), options, stdout);
+    let result = if pipelined {
+        learn_all(&core, rows, options, stdout, &interrupted)
+    } else {
+        learn_serially(&core, rows.as_mut(), options, stdout)
+    };
     if let Some(handle) = signals {
         handle.close();
     }
     result
 }
 
+/// Rows in a batch: the reading thread hands rows to the learning one in batches of at most
+/// this many (fewer when the input makes it wait).
+const BATCH: usize = 512;
+/// Batches at once: one being read into, one being learned, the others waiting between.
+/// With [`BATCH`], this bounds the rows read ahead of the learner, so memory is constant.
+const BATCHES: usize = 4;
+
+/// A row as the reading thread read it: what [`Rows::next_row`] answered, the row it filled,
+/// and how far into the input it then was.
+struct ReadRow {
+    next: Result<bool, Box<InputError>>,
+    row: Row,
+    position: Position,
+}
+
+/// Rows read and not yet learned, in order; `len` of `rows` are in use. Its rows' buffers
+/// are reused from batch to batch.
+struct Batch {
+    rows: Vec<ReadRow>,
+    len: usize,
+}
+
+impl Batch {
+    fn new() -> Batch {
+        Batch {
+            rows: (0..BATCH)
+                .map(|_| ReadRow {
+                    next: Ok(false),
+                    row: Row::default(),
+                    position: Position::default(),
+                })
+                .collect(),
+            len: 0,
+        }
+    }
+}
+
+/// Learns every row of `rows`: read and parsed on a thread of their own, learned on this one
+/// in batches, in the same order and with the same effects as [`learn_serially`] (which it
+/// falls back to if no thread can be started). The reading thread hands on the rows it has
+/// before any read that may wait for the input, so rows from a pipe are learned (traced,
+/// answered, checkpointed) as they arrive, as serially; it stops after the row that ends the
+/// run (the end, or an error that is not skipped), as serially.
 fn learn_all(
+    core: &Mutex<Core>,
+    rows: Box<dyn Rows + Send>,
+    options: &Options,
+    stdout: Box<dyn Write + Send>,
+    interrupted: &AtomicBool,
+) -> Result<serde_json::Value, Error> {
+    let (give_rows, take_rows) = std::sync::mpsc::channel::<Box<dyn Rows + Send>>();
+    let (full_tx, full) = std::sync::mpsc::sync_channel::<Batch>(BATCHES);
+    let (empty, empty_rx) = std::sync::mpsc::channel::<Batch>();
+    let skip_invalid = options.skip_invalid;
+    let reader = std::thread::Builder::new()
+        .name("anticipate-read".into())
+        .spawn(move || {
+            if let Ok(rows) = take_rows.recv() {
+                read_ahead(rows, skip_invalid, &full_tx, &empty_rx);
+            }
+        });
+    if reader.is_err() {
+        let mut rows = rows;
+        return learn_serially(core, rows.as_mut(), options, stdout);
+    }
+    let time_place = rows.time_place();
+    for _ in 0..BATCHES {
+        let _ = empty.send(Batch::new());
+    }
+    let _ = give_rows.send(rows);
+    let mut stdout = stdout;
+    let lock = || core.lock().unwrap_or_else(PoisonError::into_inner);
+    // A signal is being handled: learn no further row, so that the handler's save holds
+    // every row learned (it exits the process).
+    let stop = || {
+        if interrupted.load(Ordering::Relaxed) {
+            loop {
+                std::thread::park();
+            }
+        }
+    };
+    let mut line = Vec::new();
+    loop {
+        let Ok(mut batch) = full.recv() else {
+            // The reading thread ended without the row that ends the run: it panicked.
+            if let Ok(Err(panic)) = reader.map(|r| r.join()) {
+                std::panic::resume_unwind(panic);
+            }
+            unreachable!("the reading thread sends the last row before it ends");
+        };
+        let used = batch.len;
+        if options.online {
+            // Standard output is written without the lock, as serially: a reader that stops
+            // does not keep a signal from saving.
+            for r in &mut batch.rows[..used] {
+                stop();
+                let next = std::mem::replace(&mut r.next, Ok(false)).map_err(|e| *e);
+                let more = {
+                    let mut c = lock();
+                    let more = c.step(next, &r.row, r.position, options, &time_place)?;
+                    if let Some(o) = c.online.as_mut() {
+                        std::mem::swap(o, &mut line);
+                    }
+                    more
+                };
+                if !line.is_empty() {
+                    if let Err(e) = stdout.write_all(&line).and_then(|()| stdout.flush()) {
+                        return Err(lock().output_error("standard output".into(), e));
+                    }
+                    line.clear();
+                }
+                if !more {
+                    return lock().finish();
+                }
+            }
+        } else {
+            // No line to write between rows: the lock is taken once a batch.
+            let mut c = lock();
+            for r in &mut batch.rows[..used] {
+                if interrupted.load(Ordering::Relaxed) {
+                    drop(c);
+                    stop();
+                    unreachable!("stop() returns only while no signal is handled");
+                }
+                let next = std::mem::replace(&mut r.next, Ok(false)).map_err(|e| *e);
+                if !c.step(next, &r.row, r.position, options, &time_place)? {
+                    return c.finish();
+                }
+            }
+        }
+        batch.len = 0;
+        let _ = empty.send(batch);
+    }
+}
+
+/// The reading thread: reads `rows` into the batches `empty` gives and sends them on to
+/// `full`, until the row that ends the run (the end, or an error not skipped) or until the
+/// learner stops taking batches.
+fn read_ahead(
+    mut rows: Box<dyn Rows + Send>,
+    skip_invalid: bool,
+    full: &std::sync::mpsc::SyncSender<Batch>,
+    empty: &std::sync::mpsc::Receiver<Batch>,
+) {
+    let Ok(mut batch) = empty.recv() else {
+        return;
+    };
+    // One row reused as serially: a row whose reading failed keeps what it held before.
+    let mut row = Row::default();
+    let mut gone = false;
+    loop {
+        let next = rows.next_row_with(&mut row, &mut || {
+            if batch.len > 0 && !gone {
+                let ready = std::mem::replace(
+                    &mut batch,
+                    Batch {
+                        rows: Vec::new(),
+                        len: 0,
+                    },
+                );
+                match full.send(ready).ok().and_then(|()| empty.recv().ok()) {
+                    Some(b) => batch = b,
+                    None => gone = true,
+                }
+            }
+        });
+        if gone {
+            return;
+        }
+        let last = match &next {
+            Ok(more) => !more,
+            Err(e) => !(e.row_error && skip_invalid),
+        };
+        let r = &mut batch.rows[batch.len];
+        r.next = next.map_err(Box::new);
+        r.row.clone_from(&row);
+        r.position = rows.position();
+        batch.len += 1;
+        if batch.len == BATCH || last {
+            if full.send(batch).is_err() || last {
+                return;
+            }
+            match empty.recv() {
+                Ok(b) => batch = b,
+                Err(_) => return,
+            }
+        }
+    }
+}
+
+/// Learns every row of `rows` on this thread, each read then learned: [`learn_all`] without
+/// a reading thread.
+fn learn_serially(
     core: &Mutex<Core>,
     rows: &mut dyn Rows,
     options: &Options,
@@ -1751,7 +1975,10 @@ fn learn_all(
 
 /// On SIGINT or SIGTERM: waits (at most 0.9 s) for the row being learned, saves the state
 /// and the trace's whole rows, and exits (128 + signal).
-fn save_on_signal(core: Arc<Mutex<Core>>) -> Result<signal_hook::iterator::Handle, Error> {
+fn save_on_signal(
+    core: Arc<Mutex<Core>>,
+    interrupted: Arc<AtomicBool>,
+) -> Result<signal_hook::iterator::Handle, Error> {
     use signal_hook::consts::{SIGINT, SIGTERM};
     let mut signals =
         signal_hook::iterator::Signals::new([SIGINT, SIGTERM]).map_err(Error::Signals)?;
@@ -1760,6 +1987,7 @@ fn save_on_signal(core: Arc<Mutex<Core>>) -> Result<signal_hook::iterator::Handl
         let Some(sig) = signals.forever().next() else {
             return;
         };
+        interrupted.store(true, Ordering::Relaxed);
         let mut guard = None;
         for _ in 0..90 {
             match core.try_lock() {
@@ -1792,6 +2020,268 @@ fn save_on_signal(core: Arc<Mutex<Core>>) -> Result<signal_hook::iterator::Handl
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::collections::VecDeque;
+    use std::sync::mpsc::{Receiver, Sender};
+    use std::time::{Duration, Instant};
+
+    /// Standard output, kept.
+    #[derive(Clone, Default)]
+    struct Captured(Arc<Mutex<Vec<u8>>>);
+
+    impl Write for Captured {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            self.0.lock().unwrap().extend_from_slice(buf);
+            Ok(buf.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    impl Captured {
+        fn text(&self) -> String {
+            String::from_utf8(self.0.lock().unwrap().clone()).unwrap()
+        }
+    }
+
+    /// An input that arrives like a slow pipe's: a few hundred bytes a read, and at each cut
+    /// (a byte offset) it says so and waits until told to go on.
+    struct Gated {
+        bytes: Vec<u8>,
+        at: usize,
+        cuts: VecDeque<usize>,
+        arrived: Sender<usize>,
+        go: Receiver<()>,
+    }
+
+    impl Read for Gated {
+        fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+            if self.cuts.front() == Some(&self.at) {
+                self.cuts.pop_front();
+                let _ = self.arrived.send(self.at);
+                let _ = self.go.recv();
+            }
+            let end = self.cuts.front().copied().unwrap_or(self.bytes.len());
+            let n = (end - self.at).min(buf.len()).min(300);
+            buf[..n].copy_from_slice(&self.bytes[self.at..self.at + n]);
+            self.at += n;
+            Ok(n)
+        }
+    }
+
+    /// A log of `rows` rows `t,x,r` (CSV) or JSON Lines: rewards every 50 rows, `bad` rows
+    /// given as text in place of x, and `stuck` rows whose time does not increase.
+    fn log(rows: usize, jsonl: bool, bad: &[usize], stuck: &[usize]) -> Vec<u8> {
+        let mut out = String::new();
+        if !jsonl {
+            out.push_str("t,x,r\n");
+        }
+        for i in 1..=rows {
+            let t = if stuck.contains(&i) {
+                0.0
+            } else {
+                i as f64 * 0.5
+            };
+            let x = if bad.contains(&i) {
+                "\"abc\"".to_string()
+            } else {
+                format!("{}", (i * 37 % 500) as f64 + 0.25)
+            };
+            let r = if i % 50 == 0 {
+                1.0
+            } else {
+                0.1 * (i % 3) as f64
+            };
+            if jsonl {
+                out.push_str(&format!("{{\"t\":{t},\"x\":{x},\"r\":{r}}}\n"));
+            } else {
+                out.push_str(&format!("{t},{},{r}\n", x.trim_matches('"')));
+            }
+        }
+        out.into_bytes()
+    }
+
+    fn options(dir: &Path, online: bool, skip_invalid: bool, every: Option<u64>) -> Options {
+        let columns = Columns {
+            sensation: vec!["x".into()],
+            reward: "r".into(),
+            time: Some("t".into()),
+        };
+        Options {
+            trace: Some(dir.join("trace.csv")),
+            state: Some(dir.join("state.json")),
+            checkpoint_every: every,
+            online,
+            skip_invalid,
+            ..Options::new(columns)
+        }
+    }
+
+    /// What a run left: its answer (the summary, or the error's message), standard output,
+    /// the state file and the trace.
+    type Outcome = (Result<String, String>, String, Vec<u8>, Vec<u8>);
+
+    /// What a run left, its folder's name replaced by `DIR` (runs in two folders compare).
+    fn outcome(result: Result<serde_json::Value, Error>, out: &Captured, dir: &Path) -> Outcome {
+        let here = |s: String| {
+            s.replace(
+                &*std::fs::canonicalize(dir).unwrap().to_string_lossy(),
+                "DIR",
+            )
+            .replace(&*dir.to_string_lossy(), "DIR")
+        };
+        (
+            result
+                .map(|v| here(v.to_string()))
+                .map_err(|e| here(e.to_string())),
+            out.text(),
+            here(
+                String::from_utf8(std::fs::read(dir.join("state.json")).unwrap_or_default())
+                    .unwrap(),
+            )
+            .into_bytes(),
+            std::fs::read(dir.join("trace.csv")).unwrap_or_default(),
+        )
+    }
+
+    /// Reading on a thread of its own changes nothing a run leaves: errors mid-batch (in
+    /// the reader's rows and in the learner's), skipped or not, online or not, CSV or JSON
+    /// Lines, over several batches with checkpoints inside them.
+    #[test]
+    fn the_pipeline_leaves_what_reading_between_rows_leaves() {
+        let rows = 3 * BATCH + 100;
+        let (bad, stuck) = ([BATCH + 7], [2 * BATCH - 1]);
+        for jsonl in [false, true] {
+            let input = log(rows, jsonl, &bad, &stuck);
+            for (online, skip_invalid) in
+                [(false, false), (false, true), (true, false), (true, true)]
+            {
+                let mut got = Vec::new();
+                for pipelined in [false, true] {
+                    let dir = tempfile::tempdir().unwrap();
+                    let o = Options {
+                        format: Some(if jsonl { Format::Jsonl } else { Format::Csv }),
+                        ..options(dir.path(), online, skip_invalid, Some(300))
+                    };
+                    let out = Captured::default();
+                    let r = run_on_with(
+                        &o,
+                        "log",
+                        Box::new(std::io::Cursor::new(input.clone())),
+                        Box::new(out.clone()),
+                        pipelined,
+                    );
+                    got.push(outcome(r, &out, dir.path()));
+                }
+                let what = format!("jsonl {jsonl}, online {online}, skip_invalid {skip_invalid}");
+                assert!(!got[0].2.is_empty() && !got[0].3.is_empty(), "{what}");
+                if skip_invalid {
+                    assert!(got[0].0.is_ok(), "{what}: {:?}", got[0].0);
+                } else {
+                    let e = got[0].0.as_ref().unwrap_err();
+                    assert!(
+                        e.contains(&format!("line {}", BATCH + 7 + 1 - usize::from(jsonl))),
+                        "{what}: {e}"
+                    );
+                }
+                for (i, part) in ["answer", "output", "state", "trace"].iter().enumerate() {
+                    let pick = |o: &Outcome| match i {
+                        0 => format!("{:?}", o.0),
+                        1 => o.1.clone(),
+                        2 => String::from_utf8_lossy(&o.2).into_owned(),
+                        _ => String::from_utf8_lossy(&o.3).into_owned(),
+                    };
+                    assert!(
+                        pick(&got[0]) == pick(&got[1]),
+                        "{what}: the pipeline's {part} differs"
+                    );
+                }
+            }
+        }
+    }
+
+    /// Rows from a slow pipe are learned as they arrive, as when reading between rows: while
+    /// the input waits (mid-row, mid-batch, or just after a checkpoint) every whole row
+    /// before is answered online, and the state file holds the checkpoint before it, the
+    /// same bytes in both ways of reading.
+    #[test]
+    fn a_slow_pipe_is_learned_as_it_arrives() {
+        let input = log(3 * BATCH, false, &[], &[]);
+        let line_start = |k: usize| {
+            // Byte offset where data row k (1-based) starts.
+            let mut at = 0;
+            for _ in 0..k {
+                at += input[at..].iter().position(|&b| b == b'\n').unwrap() + 1;
+            }
+            at
+        };
+        // Mid-row inside the second batch; right after row 600 (a checkpoint); mid-row late.
+        let cuts = vec![
+            line_start(BATCH + 40) + 3,
+            line_start(601),
+            line_start(2 * BATCH + 90) + 1,
+        ];
+        let whole_rows = |cut: usize| input[..cut].iter().filter(|&&b| b == b'\n').count() - 1;
+        let mut got = Vec::new();
+        for pipelined in [false, true] {
+            let dir = tempfile::tempdir().unwrap();
+            let o = options(dir.path(), true, false, Some(300));
+            let out = Captured::default();
+            let (arrived, arrivals) = std::sync::mpsc::channel();
+            let (go, gone) = std::sync::mpsc::channel();
+            let gated = Gated {
+                bytes: input.clone(),
+                at: 0,
+                cuts: cuts.clone().into(),
+                arrived,
+                go: gone,
+            };
+            let run = {
+                let out = out.clone();
+                std::thread::spawn(move || {
+                    run_on_with(&o, "pipe", Box::new(gated), Box::new(out), pipelined)
+                        .map(|v| v.to_string())
+                        .map_err(|e| e.to_string())
+                })
+            };
+            let mut seen = Vec::new();
+            for &cut in &cuts {
+                assert_eq!(arrivals.recv_timeout(Duration::from_secs(20)), Ok(cut));
+                let rows = whole_rows(cut);
+                let start = Instant::now();
+                while out.text().lines().count() < rows {
+                    assert!(
+                        start.elapsed() < Duration::from_secs(20),
+                        "rows before the wait not learned (pipelined {pipelined}): {} of {rows}",
+                        out.text().lines().count()
+                    );
+                    std::thread::sleep(Duration::from_millis(1));
+                }
+                let state = outcome(Ok(serde_json::Value::Null), &out, dir.path()).2;
+                let v: serde_json::Value = serde_json::from_slice(&state).unwrap();
+                assert_eq!(
+                    v["rows_total"],
+                    (rows / 300 * 300) as u64,
+                    "the checkpoint before row {rows}"
+                );
+                seen.push((rows, out.text().lines().count(), state));
+                go.send(()).unwrap();
+            }
+            let result = run.join().unwrap();
+            assert!(result.is_ok(), "{result:?}");
+            seen.push((
+                0,
+                0,
+                outcome(Ok(serde_json::Value::Null), &out, dir.path()).2,
+            ));
+            got.push((
+                seen,
+                out.text(),
+                std::fs::read(dir.path().join("trace.csv")).unwrap(),
+            ));
+        }
+        assert!(got[0] == got[1], "the pipeline differs");
+    }
 
     #[test]
     fn stale_temporaries_of_dead_processes_are_removed() {

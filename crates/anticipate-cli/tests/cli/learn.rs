@@ -1495,3 +1495,58 @@ fn a_trace_that_would_repeat_a_column_name_is_refused() {
         assert!(!trace.exists(), "{header}: a trace was written");
     }
 }
+
+/// A signal while a file is learned batch by batch (read on one thread, learned on another)
+/// saves a state of whole rows that matches its trace, and rerunning finishes with the bits
+/// of one go: the rows read ahead but not learned are read again, none is lost or doubled.
+#[cfg(unix)]
+#[test]
+fn a_signal_mid_batch_saves_whole_rows_and_resuming_equals_one_go() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "big.csv", &log(200_000, true));
+    let p = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
+    let (state, trace) = (p("s.json"), p("t.csv"));
+    let args = robot_args(
+        &input,
+        &["--time", "t", "--state", &state, "--trace", &trace],
+    );
+    let mut child = spawn(&args);
+    // Learning has begun: whole buffers of the trace are on disk.
+    let start = std::time::Instant::now();
+    while std::fs::metadata(&trace).map_or(0, |m| m.len()) == 0
+        && child.try_wait().unwrap().is_none()
+    {
+        assert!(start.elapsed() < Duration::from_secs(20), "hang guard");
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let interrupted = child.try_wait().unwrap().is_none();
+    if interrupted {
+        signal(&child, "TERM");
+    }
+    let status = wait_or_fail(&mut child, "SIGTERM mid-batch");
+    if interrupted && status.code() == Some(143) {
+        let saved = rows_saved(Path::new(&state));
+        assert!(saved > 0, "nothing saved");
+        let text = std::fs::read_to_string(&trace).unwrap();
+        assert_eq!(
+            text.lines().count() as u64,
+            saved + 1,
+            "the trace holds the header and the rows the state holds"
+        );
+        let (ok, out, err) = learn(&args);
+        assert!(ok, "{err}");
+        assert_eq!(json(&out)["resumed_after"], saved);
+    }
+    let (one, one_trace) = (p("one.json"), p("one.csv"));
+    let (ok, _, err) = learn(&robot_args(
+        &input,
+        &["--time", "t", "--state", &one, "--trace", &one_trace],
+    ));
+    assert!(ok, "{err}");
+    assert_eq!(learning(Path::new(&state)), learning(Path::new(&one)));
+    assert_eq!(
+        std::fs::read(&trace).unwrap(),
+        std::fs::read(&one_trace).unwrap(),
+        "the resumed trace equals the trace of one go"
+    );
+}

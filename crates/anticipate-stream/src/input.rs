@@ -332,6 +332,9 @@ fn number(text: &str) -> Result<f64, String> {
     if t.is_empty() {
         return Err("empty: expected a number".into());
     }
+    if let Some(v) = plain_decimal(t.as_bytes()) {
+        return Ok(v);
+    }
     match t.parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(v),
         // As written (1e400 reads as infinity, but the user wrote 1e400), shortened.
@@ -343,6 +346,45 @@ fn number(text: &str) -> Result<f64, String> {
         )),
         Err(_) => Err(format!("{} is not a number", quote(t))),
     }
+}
+
+/// Exact powers of ten: every one up to 10^22 is an f64 (5^22 < 2^53).
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// A plain decimal (`-?[0-9]+(\.[0-9]+)?`) whose digits make an integer m ≤ 2^53 with at
+/// most 22 after the point, as f64: m / 10^e, one division of two exact f64s, so correctly
+/// rounded, the value `str::parse` gives (Clinger's fast path: W. D. Clinger, "How to Read
+/// Floating Point Numbers Accurately", PLDI 1990; std's `dec2flt` takes it too, after a
+/// general grammar). `None` for anything else, which `str::parse` then reads.
+fn plain_decimal(text: &[u8]) -> Option<f64> {
+    let (negative, digits) = match text.split_first() {
+        Some((b'-', rest)) => (true, rest),
+        _ => (false, text),
+    };
+    let (mut mantissa, mut count, mut point) = (0u64, 0usize, None);
+    for &b in digits {
+        match b {
+            b'0'..=b'9' => {
+                // 19 digits never overflow a u64; more are left to `str::parse`.
+                if count == 19 {
+                    return None;
+                }
+                mantissa = mantissa * 10 + u64::from(b - b'0');
+                count += 1;
+            }
+            b'.' if point.is_none() && count > 0 => point = Some(count),
+            _ => return None,
+        }
+    }
+    let after = count - point.unwrap_or(count);
+    if count == 0 || point == Some(count) || mantissa > 1 << 53 || after > 22 {
+        return None;
+    }
+    let v = mantissa as f64 / POW10[after];
+    Some(if negative { -v } else { v })
 }
 
 /// FNV-1a, 64 bits (Fowler, Noll, Vo; <http://www.isthe.com/chongo/tech/comp/fnv/>): a
@@ -420,6 +462,8 @@ struct Lines<R: BufRead> {
     bom_on_line_1: bool,
     /// The bytes the input had buffered are used up: the next one read may wait for it.
     drained: bool,
+    /// The last record read (CSV) has a quote somewhere.
+    quoted: bool,
 }
 
 impl<R: BufRead> Lines<R> {
@@ -431,6 +475,7 @@ impl<R: BufRead> Lines<R> {
             fingerprint: Fingerprint::default(),
             bom_on_line_1: false,
             drained: true,
+            quoted: false,
         }
     }
 
@@ -444,6 +489,7 @@ impl<R: BufRead> Lines<R> {
         before_read: &mut dyn FnMut(),
     ) -> std::io::Result<Got> {
         buf.clear();
+        self.quoted = false;
         let mut start = 0;
         loop {
             let before = buf.len();
@@ -481,10 +527,8 @@ impl<R: BufRead> Lines<R> {
                 }
             }
             // Counted only on a line with a quote: most have none, and one search finds that.
-            if csv
-                && memchr::memchr(b'"', buf).is_some()
-                && memchr::memchr_iter(b'"', buf).count() % 2 == 1
-            {
+            self.quoted |= csv && memchr::memchr(b'"', &buf[before..]).is_some();
+            if self.quoted && memchr::memchr_iter(b'"', buf).count() % 2 == 1 {
                 // An open quoted field: the record goes on on the next line.
                 buf.push(b'\n');
                 continue;
@@ -794,7 +838,7 @@ impl<R: BufRead> Rows for CsvRows<R> {
         row.sensation.clear();
         row.time = None;
         // The fields' bytes: the record's own when it has no quote (most logs), else unquoted.
-        let text: &[u8] = if memchr::memchr(b'"', &self.record).is_none() {
+        let text: &[u8] = if !self.lines.quoted {
             split_plain(&self.record, &mut self.fields);
             &self.record
         } else {
@@ -1361,6 +1405,93 @@ mod tests {
         let rows = all(&mut CsvRows::new(&text[..], &cols(false)).unwrap());
         assert_eq!(lines_of(&rows), [2, 3]);
         assert!(rows[1].is_ok());
+    }
+
+    /// The fast path for plain decimals gives the bits `str::parse` gives, and leaves to it
+    /// every text it does not take.
+    #[test]
+    fn plain_decimals_read_as_str_parse_reads_them() {
+        let check = |t: &str| {
+            if let Some(v) = plain_decimal(t.as_bytes()) {
+                assert_eq!(v.to_bits(), t.parse::<f64>().unwrap().to_bits(), "{t}");
+            }
+        };
+        for t in [
+            "0",
+            "-0",
+            "0.0",
+            "-0.000000",
+            "250.00",
+            "9007199254740992",
+            "9007199254740993",
+            "0.1",
+            "0.3",
+            "1.7976931348623157",
+            "123456789.123456",
+            "4.35",
+            "0.000001",
+            "1e5",
+            "1.",
+            ".5",
+            "-.5",
+            "-",
+            "+1",
+            "1..2",
+            "1.2.3",
+            "inf",
+            "NaN",
+            "",
+            "00012.50",
+            "0.0000000000000000000001",
+            "12345678901234567890",
+            "1234567890123456789",
+        ] {
+            check(t);
+        }
+        assert_eq!(plain_decimal(b"1e5"), None);
+        assert_eq!(plain_decimal(b"1."), None);
+        assert_eq!(plain_decimal(b"-.5"), None);
+        assert_eq!(plain_decimal(b"9007199254740993"), None);
+        assert_eq!(
+            plain_decimal(b"-0").map(f64::to_bits),
+            Some((-0.0f64).to_bits())
+        );
+        // Pseudo-random texts of digits, points and signs, and every f64 format of random
+        // values (xorshift64*: Vigna, "An experimental exploration of Marsaglia's xorshift
+        // generators, scrambled", 2016).
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            x ^= x >> 12;
+            x ^= x << 25;
+            x ^= x >> 27;
+            x.wrapping_mul(0x2545_f491_4f6c_dd1d)
+        };
+        let mut taken = 0;
+        for _ in 0..200_000 {
+            let r = next();
+            let len = 1 + (r % 24) as usize;
+            let t: String = (0..len)
+                .map(|i| match (next() >> (i % 8)) % 14 {
+                    0 if i == 0 => '-',
+                    1 => '.',
+                    d => char::from(b'0' + (d % 10) as u8),
+                })
+                .collect();
+            check(&t);
+            let v = f64::from_bits(next());
+            if v.is_finite() {
+                let digits = (r >> 8) % 12;
+                for t in [
+                    format!("{v}"),
+                    format!("{v:.*}", digits as usize),
+                    format!("{:.*}", digits as usize, v / 1e300 * 1e3),
+                ] {
+                    check(&t);
+                    taken += usize::from(plain_decimal(t.as_bytes()).is_some());
+                }
+            }
+        }
+        assert!(taken > 10_000, "the fast path was taken {taken} times");
     }
 
     #[test]

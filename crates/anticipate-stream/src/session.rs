@@ -1890,10 +1890,15 @@ fn read_ahead(
     let Ok(mut batch) = empty.recv() else {
         return;
     };
-    // One row reused as serially: a row whose reading failed keeps what it held before.
+    // Rows are read into the batches' own rows, swapped through `row` (no copy, and no
+    // allocation once each has grown to the columns). Serially, one row is reused, and a row
+    // whose reading fails keeps the line of the one before: so does `line`.
     let mut row = Row::default();
+    let mut line = 0;
     let mut gone = false;
     loop {
+        std::mem::swap(&mut row, &mut batch.rows[batch.len].row);
+        row.line = line;
         let next = rows.next_row_with(&mut row, &mut || {
             if batch.len > 0 && !gone {
                 let ready = std::mem::replace(
@@ -1916,9 +1921,12 @@ fn read_ahead(
             Ok(more) => !more,
             Err(e) => !(e.row_error && skip_invalid),
         };
+        line = row.line;
         let r = &mut batch.rows[batch.len];
+        // Into this slot (of another batch if the rows before were handed on meanwhile); the
+        // row it held is the next one to read into.
+        std::mem::swap(&mut row, &mut r.row);
         r.next = next.map_err(Box::new);
-        r.row.clone_from(&row);
         r.position = rows.position();
         batch.len += 1;
         if batch.len == BATCH || last {

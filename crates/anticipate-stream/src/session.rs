@@ -2078,8 +2078,9 @@ mod tests {
     }
 
     /// A log of `rows` rows `t,x,r` (CSV) or JSON Lines: rewards every 50 rows, `bad` rows
-    /// given as text in place of x, and `stuck` rows whose time does not increase.
-    fn log(rows: usize, jsonl: bool, bad: &[usize], stuck: &[usize]) -> Vec<u8> {
+    /// given as text in place of x, `stuck` rows whose time does not increase, and `long`
+    /// rows lines too long to be a row (an error found before the row is parsed).
+    fn log(rows: usize, jsonl: bool, bad: &[usize], stuck: &[usize], long: &[usize]) -> Vec<u8> {
         let mut out = String::new();
         if !jsonl {
             out.push_str("t,x,r\n");
@@ -2100,7 +2101,10 @@ mod tests {
             } else {
                 0.1 * (i % 3) as f64
             };
-            if jsonl {
+            if long.contains(&i) {
+                out.push_str(&"1".repeat(crate::input::MAX_RECORD + 10));
+                out.push('\n');
+            } else if jsonl {
                 out.push_str(&format!("{{\"t\":{t},\"x\":{x},\"r\":{r}}}\n"));
             } else {
                 out.push_str(&format!("{t},{},{r}\n", x.trim_matches('"')));
@@ -2160,7 +2164,7 @@ mod tests {
         let rows = 3 * BATCH + 100;
         let (bad, stuck) = ([BATCH + 7], [2 * BATCH - 1]);
         for jsonl in [false, true] {
-            let input = log(rows, jsonl, &bad, &stuck);
+            let input = log(rows, jsonl, &bad, &stuck, &[rows - 5]);
             for (online, skip_invalid) in
                 [(false, false), (false, true), (true, false), (true, true)]
             {
@@ -2214,7 +2218,7 @@ mod tests {
     /// same bytes in both ways of reading.
     #[test]
     fn a_slow_pipe_is_learned_as_it_arrives() {
-        let input = log(3 * BATCH, false, &[], &[]);
+        let input = log(3 * BATCH, false, &[], &[], &[]);
         let line_start = |k: usize| {
             // Byte offset where data row k (1-based) starts.
             let mut at = 0;

@@ -1,7 +1,9 @@
 //! `anticipate learn` throughput on a 10 million-row CSV file, as a ratio to the bare
 //! parse of the same file with the csv crate (every record read, the same three fields
 //! parsed to f64), timed in alternating rounds in one run (issue 4: target ≥ 50 %).
-//! Also the peak memory after 1 and after 10 million rows: constant if streamed.
+//! Also the CPU time of each of learn's two threads (reading, learning) as a ratio to the bare
+//! parse's, which bounds what two idle cores would give, and the peak memory after 1 and
+//! after 10 million rows: constant if streamed.
 //!
 //! Run: `cargo bench -p anticipate-benches --bench learn` (writes the file once, ~330 MB,
 //! under target/bench-data).
@@ -91,6 +93,48 @@ fn reader_only(path: &Path) {
     keep(sum);
 }
 
+/// CPU time used so far (user + system, in clock ticks) by the process (`/proc/self/stat`)
+/// or by the calling thread (`/proc/thread-self/stat`): fields 14 and 15 of proc(5).
+fn cpu_ticks(of: &str) -> u64 {
+    let text = std::fs::read_to_string(of).unwrap_or_default();
+    // The name, in parentheses, may hold spaces: count fields after its closing one.
+    let rest = text.rsplit_once(") ").map_or("", |(_, r)| r);
+    let fields: Vec<u64> = rest
+        .split_whitespace()
+        .map(|f| f.parse().unwrap_or(0))
+        .collect();
+    fields.get(11).copied().unwrap_or(0) + fields.get(12).copied().unwrap_or(0)
+}
+
+/// The CPU time of each thread of `learn` against the bare parse's, in rounds: the reading
+/// thread's (the process's less this one's) and the learning thread's (this one's). What
+/// `learn` would reach on two idle cores is bounded by the busier of the two; on a loaded
+/// machine these CPU times hold where wall-clock times do not.
+fn thread_cpu(path: &Path, rounds: usize) -> (f64, f64) {
+    let (mut reading, mut learning) = (Vec::new(), Vec::new());
+    for _ in 0..rounds {
+        let (p0, t0) = (
+            cpu_ticks("/proc/self/stat"),
+            cpu_ticks("/proc/thread-self/stat"),
+        );
+        learn(path);
+        let (p1, t1) = (
+            cpu_ticks("/proc/self/stat"),
+            cpu_ticks("/proc/thread-self/stat"),
+        );
+        let b0 = cpu_ticks("/proc/thread-self/stat");
+        bare_parse(path);
+        let bare = (cpu_ticks("/proc/thread-self/stat") - b0).max(1) as f64;
+        learning.push((t1 - t0) as f64 / bare);
+        reading.push(((p1 - p0) - (t1 - t0)) as f64 / bare);
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    (median(&mut reading), median(&mut learning))
+}
+
 fn peak_rss_kib() -> u64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
@@ -123,6 +167,7 @@ fn main() {
         |_| reader_only(&big),
         |_| bare_parse(&big),
     );
+    let (reading, learning) = thread_cpu(&big, rounds);
     let rss_big = peak_rss_kib();
     let per_row = |ns: f64| ns / rows as f64;
     println!("| comparison | subject ns/row | bare parse ns/row | throughput, learn / bare (median) | p10–p90 |");
@@ -148,5 +193,11 @@ fn main() {
         100.0 / reader.spread.0
     );
     println!();
+    println!(
+        "CPU time of learn's threads / the bare parse's (medians of {rounds} rounds): reading {:.2}, learning {:.2}; on two idle cores learn would run at most at {:.0} % of the bare parse",
+        reading,
+        learning,
+        100.0 / reading.max(learning)
+    );
     println!("peak resident memory: {rss_small} KiB after {} rows, {rss_big} KiB after {rows} rows (both runs, the bare parse included)", rows / 10);
 }

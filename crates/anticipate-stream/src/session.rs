@@ -18,7 +18,7 @@
 //! # Reading and learning on two threads
 //!
 //! [`run_on`] reads and parses the input on a thread of its own and learns on the caller's,
-//! the rows passing between them in a few batches reused over the run (at most 4 × 512 rows
+//! the rows passing between them in a few batches reused over the run (at most 4 × 128 rows
 //! read ahead, so memory stays constant). The rows are learned in their order by the same
 //! code as when each is read then learned, so the state, checkpoints, trace, online lines,
 //! warnings and errors are the same bits. The reading thread hands on the rows it holds
@@ -1744,8 +1744,10 @@ fn run_on_with(
 }
 
 /// Rows in a batch: the reading thread hands rows to the learning one in batches of at most
-/// this many (fewer when the input makes it wait).
-const BATCH: usize = 512;
+/// this many (fewer when the input makes it wait). Small enough that the batches in use stay
+/// in the cores' caches: measured with the CPU time of each thread (benches/learn), 128 rows
+/// cost both threads less than 512.
+const BATCH: usize = 128;
 /// Batches at once: one being read into, one being learned, the others waiting between.
 /// With [`BATCH`], this bounds the rows read ahead of the learner, so memory is constant.
 const BATCHES: usize = 4;
@@ -2218,7 +2220,7 @@ mod tests {
     /// same bytes in both ways of reading.
     #[test]
     fn a_slow_pipe_is_learned_as_it_arrives() {
-        let input = log(3 * BATCH, false, &[], &[], &[]);
+        let input = log(2000, false, &[], &[], &[]);
         let line_start = |k: usize| {
             // Byte offset where data row k (1-based) starts.
             let mut at = 0;
@@ -2227,11 +2229,12 @@ mod tests {
             }
             at
         };
-        // Mid-row inside the second batch; right after row 600 (a checkpoint); mid-row late.
+        // Mid-row and mid-batch after a checkpoint; right after row 600 (a checkpoint); mid-row
+        // later.
         let cuts = vec![
-            line_start(BATCH + 40) + 3,
+            line_start(BATCH + 340) + 3,
             line_start(601),
-            line_start(2 * BATCH + 90) + 1,
+            line_start(1090) + 1,
         ];
         let whole_rows = |cut: usize| input[..cut].iter().filter(|&&b| b == b'\n').count() - 1;
         let mut got = Vec::new();

@@ -7,7 +7,7 @@
 //! has already learned.
 
 use std::fmt;
-use std::io::{BufRead, Read};
+use std::io::BufRead;
 
 /// The longest record read, in bytes: a longer line is a bad row (its bytes are not kept), so
 /// memory stays bounded whatever the input.
@@ -320,9 +320,20 @@ pub fn quote(s: &str) -> String {
 
 /// Parses one field as a finite number.
 fn number(text: &str) -> Result<f64, String> {
-    let t = text.trim();
+    // A field that starts and ends with an ASCII byte other than white space has nothing to
+    // trim: skip `trim`'s scan for Unicode white space, which would find none.
+    let edge = |b: Option<&u8>| b.is_some_and(|b| b.is_ascii() && !b.is_ascii_whitespace());
+    let bytes = text.as_bytes();
+    let t = if edge(bytes.first()) && edge(bytes.last()) {
+        text
+    } else {
+        text.trim()
+    };
     if t.is_empty() {
         return Err("empty: expected a number".into());
+    }
+    if let Some(v) = plain_decimal(t.as_bytes()) {
+        return Ok(v);
     }
     match t.parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(v),
@@ -335,6 +346,45 @@ fn number(text: &str) -> Result<f64, String> {
         )),
         Err(_) => Err(format!("{} is not a number", quote(t))),
     }
+}
+
+/// Exact powers of ten: every one up to 10^22 is an f64 (5^22 < 2^53).
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// A plain decimal (`-?[0-9]+(\.[0-9]+)?`) whose digits make an integer m ≤ 2^53 with at
+/// most 22 after the point, as f64: m / 10^e, one division of two exact f64s, so correctly
+/// rounded, the value `str::parse` gives (Clinger's fast path: W. D. Clinger, "How to Read
+/// Floating Point Numbers Accurately", PLDI 1990; std's `dec2flt` takes it too, after a
+/// general grammar). `None` for anything else, which `str::parse` then reads.
+fn plain_decimal(text: &[u8]) -> Option<f64> {
+    let (negative, digits) = match text.split_first() {
+        Some((b'-', rest)) => (true, rest),
+        _ => (false, text),
+    };
+    let (mut mantissa, mut count, mut point) = (0u64, 0usize, None);
+    for &b in digits {
+        match b {
+            b'0'..=b'9' => {
+                // 19 digits never overflow a u64; more are left to `str::parse`.
+                if count == 19 {
+                    return None;
+                }
+                mantissa = mantissa * 10 + u64::from(b - b'0');
+                count += 1;
+            }
+            b'.' if point.is_none() && count > 0 => point = Some(count),
+            _ => return None,
+        }
+    }
+    let after = count - point.unwrap_or(count);
+    if count == 0 || point == Some(count) || mantissa > 1 << 53 || after > 22 {
+        return None;
+    }
+    let v = mantissa as f64 / POW10[after];
+    Some(if negative { -v } else { v })
 }
 
 /// FNV-1a, 64 bits (Fowler, Noll, Vo; <http://www.isthe.com/chongo/tech/comp/fnv/>): a
@@ -410,6 +460,10 @@ struct Lines<R: BufRead> {
     fingerprint: Fingerprint,
     /// The BOM's length if the first line had one (for JSON character positions).
     bom_on_line_1: bool,
+    /// The bytes the input had buffered are used up: the next one read may wait for it.
+    drained: bool,
+    /// The last record read (CSV) has a quote somewhere.
+    quoted: bool,
 }
 
 impl<R: BufRead> Lines<R> {
@@ -420,17 +474,27 @@ impl<R: BufRead> Lines<R> {
             started: false,
             fingerprint: Fingerprint::default(),
             bom_on_line_1: false,
+            drained: true,
+            quoted: false,
         }
     }
 
     /// The next record into `buf` (cleared first), hashed into the fingerprint.
-    fn next(&mut self, buf: &mut Vec<u8>, csv: bool) -> std::io::Result<Got> {
+    /// `before_read` is called before every read of the input that may block: whenever the
+    /// bytes buffered so far are used up.
+    fn next(
+        &mut self,
+        buf: &mut Vec<u8>,
+        csv: bool,
+        before_read: &mut dyn FnMut(),
+    ) -> std::io::Result<Got> {
         buf.clear();
+        self.quoted = false;
         let mut start = 0;
         loop {
             let before = buf.len();
-            let limit = (MAX_RECORD + 1).saturating_sub(before) as u64;
-            let n = (&mut self.input).take(limit).read_until(b'\n', buf)?;
+            let limit = (MAX_RECORD + 1).saturating_sub(before);
+            let n = self.read_line(buf, limit, before_read)?;
             if n == 0 {
                 if buf.is_empty() {
                     return Ok(Got::End);
@@ -450,7 +514,7 @@ impl<R: BufRead> Lines<R> {
                 }
             }
             if buf.last() != Some(&b'\n') && buf.len() > MAX_RECORD {
-                self.discard_line()?;
+                self.discard_line(before_read)?;
                 buf.truncate(MAX_RECORD);
                 self.fingerprint.record(buf);
                 buf.clear();
@@ -462,7 +526,9 @@ impl<R: BufRead> Lines<R> {
                     buf.pop();
                 }
             }
-            if csv && buf.iter().filter(|&&b| b == b'"').count() % 2 == 1 {
+            // Counted only on a line with a quote: most have none, and one search finds that.
+            self.quoted |= csv && memchr::memchr(b'"', &buf[before..]).is_some();
+            if self.quoted && memchr::memchr_iter(b'"', buf).count() % 2 == 1 {
                 // An open quoted field: the record goes on on the next line.
                 buf.push(b'\n');
                 continue;
@@ -478,20 +544,68 @@ impl<R: BufRead> Lines<R> {
         Ok(Got::Record(start))
     }
 
-    /// Reads on to the end of the current physical line.
-    fn discard_line(&mut self) -> std::io::Result<()> {
-        loop {
-            let chunk = self.input.fill_buf()?;
+    /// `BufRead::read_until(b'\n')` of at most `limit` bytes (as through `Read::take`), but
+    /// calling `before_read` before it asks the input for bytes it has not buffered.
+    fn read_line(
+        &mut self,
+        buf: &mut Vec<u8>,
+        limit: usize,
+        before_read: &mut dyn FnMut(),
+    ) -> std::io::Result<usize> {
+        let mut n = 0;
+        while n < limit {
+            if self.drained {
+                before_read();
+            }
+            let chunk = match self.input.fill_buf() {
+                Ok(c) => c,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(e),
+            };
             if chunk.is_empty() {
+                self.drained = true;
+                break;
+            }
+            let avail = &chunk[..chunk.len().min(limit - n)];
+            let (used, found) = match memchr::memchr(b'\n', avail) {
+                Some(i) => (i + 1, true),
+                None => (avail.len(), false),
+            };
+            buf.extend_from_slice(&avail[..used]);
+            self.drained = used == chunk.len();
+            self.input.consume(used);
+            n += used;
+            if found {
+                break;
+            }
+        }
+        Ok(n)
+    }
+
+    /// Reads on to the end of the current physical line.
+    fn discard_line(&mut self, before_read: &mut dyn FnMut()) -> std::io::Result<()> {
+        loop {
+            if self.drained {
+                before_read();
+            }
+            let chunk = match self.input.fill_buf() {
+                Ok(c) => c,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(e),
+            };
+            if chunk.is_empty() {
+                self.drained = true;
                 return Ok(());
             }
-            match chunk.iter().position(|&b| b == b'\n') {
+            match memchr::memchr(b'\n', chunk) {
                 Some(i) => {
+                    self.drained = i + 1 == chunk.len();
                     self.input.consume(i + 1);
                     return Ok(());
                 }
                 None => {
                     let n = chunk.len();
+                    self.drained = true;
                     self.input.consume(n);
                 }
             }
@@ -527,7 +641,17 @@ fn fields_word(n: usize) -> &'static str {
 /// A source of rows.
 pub trait Rows {
     /// The next row into `row`; `Ok(false)` at the end of the input.
-    fn next_row(&mut self, row: &mut Row) -> Result<bool, InputError>;
+    fn next_row(&mut self, row: &mut Row) -> Result<bool, InputError> {
+        self.next_row_with(row, &mut || {})
+    }
+    /// [`Rows::next_row`], calling `before_read` before any read of the input that may wait
+    /// (its buffered bytes are used up): a caller that holds rows back hands them on there,
+    /// so that rows from a slow pipe are learned as they arrive.
+    fn next_row_with(
+        &mut self,
+        row: &mut Row,
+        before_read: &mut dyn FnMut(),
+    ) -> Result<bool, InputError>;
     /// Reads up to `n` records without parsing them (rows already learned); returns how many
     /// there were.
     fn skip_records(&mut self, n: u64) -> Result<u64, InputError>;
@@ -577,6 +701,18 @@ fn split_csv(record: &[u8], out: &mut Vec<u8>, fields: &mut Vec<(usize, usize)>)
     s != S::Quoted
 }
 
+/// [`split_csv`] of a record without a quote: its fields are the bytes between commas, so
+/// `fields` are ranges into `record` itself.
+fn split_plain(record: &[u8], fields: &mut Vec<(usize, usize)>) {
+    fields.clear();
+    let mut begin = 0;
+    for i in memchr::memchr_iter(b',', record) {
+        fields.push((begin, i));
+        begin = i + 1;
+    }
+    fields.push((begin, record.len()));
+}
+
 /// Rows of a CSV file with a header.
 #[derive(Debug)]
 pub struct CsvRows<R: BufRead> {
@@ -609,7 +745,7 @@ impl<R: BufRead> CsvRows<R> {
     pub fn new(input: R, columns: &Columns) -> Result<Self, InputError> {
         let mut lines = Lines::new(input);
         let mut record = Vec::new();
-        let header_line = match lines.next(&mut record, true) {
+        let header_line = match lines.next(&mut record, true, &mut || {}) {
             Err(e) => return Err(read_error(0, &e)),
             Ok(Got::End) => {
                 return Err(whole(
@@ -682,13 +818,18 @@ impl<R: BufRead> CsvRows<R> {
 }
 
 impl<R: BufRead> Rows for CsvRows<R> {
-    fn next_row(&mut self, row: &mut Row) -> Result<bool, InputError> {
+    fn next_row_with(
+        &mut self,
+        row: &mut Row,
+        before_read: &mut dyn FnMut(),
+    ) -> Result<bool, InputError> {
         let Some(line) = next_record(
             &mut self.lines,
             &mut self.record,
             true,
             &mut self.records,
             &mut self.last_line,
+            before_read,
         )?
         else {
             return Ok(false);
@@ -696,9 +837,19 @@ impl<R: BufRead> Rows for CsvRows<R> {
         row.line = line;
         row.sensation.clear();
         row.time = None;
-        if !split_csv(&self.record, &mut self.unquoted, &mut self.fields) {
-            return Err(row_error(line, None, "unterminated quoted field".into()));
-        }
+        // The fields' bytes: the record's own when it has no quote (most logs), else unquoted.
+        let text: &[u8] = if !self.lines.quoted {
+            split_plain(&self.record, &mut self.fields);
+            &self.record
+        } else {
+            if !split_csv(&self.record, &mut self.unquoted, &mut self.fields) {
+                return Err(row_error(line, None, "unterminated quoted field".into()));
+            }
+            &self.unquoted
+        };
+        // Checked as UTF-8 once: a field of a valid text, cut at character boundaries, is
+        // valid; a field that is not (or a text that is not) is checked alone, as it was.
+        let whole = std::str::from_utf8(text).ok();
         let n = self.fields.len();
         if n != self.header_len {
             return Err(row_error(
@@ -714,8 +865,11 @@ impl<R: BufRead> Rows for CsvRows<R> {
         for (k, (&i, name)) in self.index.iter().zip(&self.names).enumerate() {
             let at = || Some(Place::Column(i + 1, name.clone()));
             let (a, b) = self.fields[i];
-            let text = std::str::from_utf8(&self.unquoted[a..b])
-                .map_err(|_| row_error(line, at(), "not valid UTF-8".into()))?;
+            let text = match whole.and_then(|w| w.get(a..b)) {
+                Some(t) => t,
+                None => std::str::from_utf8(&text[a..b])
+                    .map_err(|_| row_error(line, at(), "not valid UTF-8".into()))?,
+            };
             let v = number(text).map_err(|message| row_error(line, at(), message))?;
             store(row, k, self.sensations, v);
         }
@@ -833,13 +987,18 @@ fn json_message(e: &serde_json::Error) -> String {
 }
 
 impl<R: BufRead> Rows for JsonlRows<R> {
-    fn next_row(&mut self, row: &mut Row) -> Result<bool, InputError> {
+    fn next_row_with(
+        &mut self,
+        row: &mut Row,
+        before_read: &mut dyn FnMut(),
+    ) -> Result<bool, InputError> {
         let Some(line) = next_record(
             &mut self.lines,
             &mut self.record,
             false,
             &mut self.records,
             &mut self.last_line,
+            before_read,
         )?
         else {
             return Ok(false);
@@ -940,9 +1099,10 @@ fn next_record<R: BufRead>(
     quoted: bool,
     records: &mut u64,
     last_line: &mut u64,
+    before_read: &mut dyn FnMut(),
 ) -> Result<Option<u64>, InputError> {
     let got = lines
-        .next(record, quoted)
+        .next(record, quoted, before_read)
         .map_err(|e| read_error(lines.line + 1, &e))?;
     let line = match got {
         Got::End => return Ok(None),
@@ -968,7 +1128,7 @@ fn skip<R: BufRead>(
 ) -> Result<u64, InputError> {
     let mut done = 0;
     while done < n {
-        match lines.next(record, quoted) {
+        match lines.next(record, quoted, &mut || {}) {
             Err(e) => return Err(read_error(lines.line + 1, &e)),
             Ok(Got::End) => break,
             Ok(_) => {
@@ -1245,6 +1405,93 @@ mod tests {
         let rows = all(&mut CsvRows::new(&text[..], &cols(false)).unwrap());
         assert_eq!(lines_of(&rows), [2, 3]);
         assert!(rows[1].is_ok());
+    }
+
+    /// The fast path for plain decimals gives the bits `str::parse` gives, and leaves to it
+    /// every text it does not take.
+    #[test]
+    fn plain_decimals_read_as_str_parse_reads_them() {
+        let check = |t: &str| {
+            if let Some(v) = plain_decimal(t.as_bytes()) {
+                assert_eq!(v.to_bits(), t.parse::<f64>().unwrap().to_bits(), "{t}");
+            }
+        };
+        for t in [
+            "0",
+            "-0",
+            "0.0",
+            "-0.000000",
+            "250.00",
+            "9007199254740992",
+            "9007199254740993",
+            "0.1",
+            "0.3",
+            "1.7976931348623157",
+            "123456789.123456",
+            "4.35",
+            "0.000001",
+            "1e5",
+            "1.",
+            ".5",
+            "-.5",
+            "-",
+            "+1",
+            "1..2",
+            "1.2.3",
+            "inf",
+            "NaN",
+            "",
+            "00012.50",
+            "0.0000000000000000000001",
+            "12345678901234567890",
+            "1234567890123456789",
+        ] {
+            check(t);
+        }
+        assert_eq!(plain_decimal(b"1e5"), None);
+        assert_eq!(plain_decimal(b"1."), None);
+        assert_eq!(plain_decimal(b"-.5"), None);
+        assert_eq!(plain_decimal(b"9007199254740993"), None);
+        assert_eq!(
+            plain_decimal(b"-0").map(f64::to_bits),
+            Some((-0.0f64).to_bits())
+        );
+        // Pseudo-random texts of digits, points and signs, and every f64 format of random
+        // values (xorshift64*: Vigna, "An experimental exploration of Marsaglia's xorshift
+        // generators, scrambled", 2016).
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            x ^= x >> 12;
+            x ^= x << 25;
+            x ^= x >> 27;
+            x.wrapping_mul(0x2545_f491_4f6c_dd1d)
+        };
+        let mut taken = 0;
+        for _ in 0..200_000 {
+            let r = next();
+            let len = 1 + (r % 24) as usize;
+            let t: String = (0..len)
+                .map(|i| match (next() >> (i % 8)) % 14 {
+                    0 if i == 0 => '-',
+                    1 => '.',
+                    d => char::from(b'0' + (d % 10) as u8),
+                })
+                .collect();
+            check(&t);
+            let v = f64::from_bits(next());
+            if v.is_finite() {
+                let digits = (r >> 8) % 12;
+                for t in [
+                    format!("{v}"),
+                    format!("{v:.*}", digits as usize),
+                    format!("{:.*}", digits as usize, v / 1e300 * 1e3),
+                ] {
+                    check(&t);
+                    taken += usize::from(plain_decimal(t.as_bytes()).is_some());
+                }
+            }
+        }
+        assert!(taken > 10_000, "the fast path was taken {taken} times");
     }
 
     #[test]

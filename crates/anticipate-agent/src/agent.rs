@@ -340,7 +340,13 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                 expected: "a finite reward and sensation",
             });
         }
-        self.many.update_dt(s, r, dt)?;
+        // Where it went for a goal, it chose where to sample: those samples do not move the
+        // learner's background (else staying at the best reward makes it the typical one).
+        if matches!(self.mode, Mode::Approach { .. }) {
+            self.many.update_dt_keeping_background(s, r, dt)?;
+        } else {
+            self.many.update_dt(s, r, dt)?;
+        }
         let p = self.params;
         if let Some(last) = self.last {
             // Conditional updating (Åström & Wittenmark, *Adaptive Control*, 2nd ed.,

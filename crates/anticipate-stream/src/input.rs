@@ -641,17 +641,20 @@ fn fields_word(n: usize) -> &'static str {
 /// A source of rows.
 pub trait Rows {
     /// The next row into `row`; `Ok(false)` at the end of the input.
-    fn next_row(&mut self, row: &mut Row) -> Result<bool, InputError> {
-        self.next_row_with(row, &mut || {})
-    }
+    fn next_row(&mut self, row: &mut Row) -> Result<bool, InputError>;
     /// [`Rows::next_row`], calling `before_read` before any read of the input that may wait
     /// (its buffered bytes are used up): a caller that holds rows back hands them on there,
-    /// so that rows from a slow pipe are learned as they arrive.
+    /// so that rows from a slow pipe are learned as they arrive. The provided method never
+    /// calls it (readers written before it existed keep compiling): their rows are then
+    /// handed on when a batch is full or the input ends.
     fn next_row_with(
         &mut self,
         row: &mut Row,
         before_read: &mut dyn FnMut(),
-    ) -> Result<bool, InputError>;
+    ) -> Result<bool, InputError> {
+        let _ = before_read;
+        self.next_row(row)
+    }
     /// Reads up to `n` records without parsing them (rows already learned); returns how many
     /// there were.
     fn skip_records(&mut self, n: u64) -> Result<u64, InputError>;
@@ -818,6 +821,10 @@ impl<R: BufRead> CsvRows<R> {
 }
 
 impl<R: BufRead> Rows for CsvRows<R> {
+    fn next_row(&mut self, row: &mut Row) -> Result<bool, InputError> {
+        self.next_row_with(row, &mut || {})
+    }
+
     fn next_row_with(
         &mut self,
         row: &mut Row,
@@ -987,6 +994,10 @@ fn json_message(e: &serde_json::Error) -> String {
 }
 
 impl<R: BufRead> Rows for JsonlRows<R> {
+    fn next_row(&mut self, row: &mut Row) -> Result<bool, InputError> {
+        self.next_row_with(row, &mut || {})
+    }
+
     fn next_row_with(
         &mut self,
         row: &mut Row,

@@ -1,17 +1,27 @@
 //! The background reward of the many-rewards learner: the level its peaks and troughs are
 //! measured against.
 //!
-//! Where the reward spends half of the time within one prominence (its interquartile range
-//! at most `prominence`: a plateau, as the paper's corridor between its boxes, an arena
-//! with a few bumps, a cost of −1 per step with goals at 0), the background is that plateau:
-//! the median of the smoothed reward (P², [`Quantile`]). Where rewards cover the time
-//! instead (seven bumps of width 20 along a corridor of 500), the median sits among the
-//! bumps (0.32–0.53 on the comparison's corridor of seven, seeds 1–10) and the lowest
-//! bumps (0.3) stand out from nothing, while the reward is below 0.12–0.19 a tenth of the
-//! time, between the bumps: the background is then a low quantile (`background`, default
-//! 0.1), raised by what noise alone would lower it by. Why not the low quantile always: a
-//! punishment that takes a fifth of the time pulls it into the punishment, and the plateau
-//! around would stand out from it as a reward.
+//! Where the middle half of the smoothed reward's values lie within one prominence (its
+//! interquartile range at most `prominence`: a plateau, as the paper's corridor between its
+//! boxes, an arena with a few bumps, a cost of −1 per step with goals at 0), the background
+//! is that plateau: the median of the smoothed reward (P², [`Quantile`]). Where bumps cover
+//! the time instead (seven rewards of width 20 along a corridor of 500), the median sits
+//! among them (0.32–0.53 on the comparison's corridor of seven, seeds 1–10) and the lowest
+//! (0.3) stand out from nothing, while the reward is below 0.12–0.19 a tenth of the time,
+//! between the bumps: the background is then a low quantile (`background`, default 0.1),
+//! raised by what noise alone would lower it by. Where punishments cover the time, the
+//! mirror: the high quantile (1 − `background`), lowered by the same. Which of the two: the
+//! bumps make the longer tail, the background the shorter; rewards are taken to be the
+//! bumps unless the median is less than half as far from the high quantile as from the low
+//! one. (Seven tall rewards that fill a corridor leave a distribution much like six dips
+//! below a plateau: nearly as far from both quantiles, 0.31 and 0.27 from them on the
+//! comparison's seed 12; the equal-distance rule read its dips as the punishments and found
+//! 38 of seeds 11–50, this one 40.)
+//! Why not the low quantile always: punishments that take more than a tenth of the time
+//! pull it into them, and the plateau around would stand out from it as a reward.
+//!
+//! A learner whose owner chooses where it samples (an agent at its goal) can hold the
+//! background ([`Background::hold`]): the samples it chose then do not move it.
 //!
 //! A limit, measured: the low quantile is that of the *smoothed* reward, whose dips the
 //! smoothing fills when a bump takes few samples. Seven bumps of width 20 (heights 0.31 to
@@ -44,6 +54,8 @@ const MEDIAN_ABS_SECOND_DIFFERENCE: f64 = 0.674_489_750_196_081_7 * 2.449_489_74
 pub(crate) struct Background {
     /// The `q`-quantile of the smoothed reward.
     level: Quantile,
+    /// Its `1 − q`-quantile.
+    upper: Quantile,
     /// Its median (with its quartiles).
     middle: Quantile,
     /// The interquartile range at or below which the median is a plateau: the prominence.
@@ -63,6 +75,7 @@ impl Background {
         let reduction = libm::sqrt((1.0 - smoothing) / (1.0 + smoothing));
         Background {
             level: Quantile::new(q),
+            upper: Quantile::new(1.0 - q),
             middle: Quantile::new(0.5),
             plateau: prominence,
             curvature: Quantile::new(0.5),
@@ -80,11 +93,18 @@ impl Background {
         }
         self.last = [raw, self.last[0]];
         self.level.push(smoothed);
+        self.upper.push(smoothed);
         self.middle.push(smoothed);
     }
 
+    /// Takes the raw reward of a sample that is not to move the background: only the noise
+    /// estimate's memory of the last two rewards follows it.
+    pub(crate) fn hold(&mut self, raw: f64) {
+        self.last = [raw, self.last[0]];
+    }
+
     /// The background: the median on a plateau, else the low quantile plus what noise
-    /// alone lowers it by.
+    /// alone lowers it by, or the high one less that, whichever is nearer the median.
     pub(crate) fn value(&self) -> f64 {
         let (low, high) = self.middle.flanks();
         if high - low <= self.plateau {
@@ -95,7 +115,16 @@ impl Background {
         } else {
             self.curvature.value()
         };
-        self.level.value() + self.scale * noise
+        let median = self.middle.value();
+        let low = self.level.value() + self.scale * noise;
+        let high = self.upper.value() - self.scale * noise;
+        // Rewards are the bumps unless the punishments clearly are: the high side only where
+        // the median is less than half as far from it as from the low side.
+        if median - low <= 2.0 * (high - median) {
+            low
+        } else {
+            high
+        }
     }
 
     /// Which quantile.
@@ -116,6 +145,9 @@ impl Background {
         let n = self.level.count();
         self.level.p() == q
             && self.level.is_consistent()
+            && self.upper.p() == 1.0 - q
+            && self.upper.count() == n
+            && self.upper.is_consistent()
             && self.middle.p() == 0.5
             && self.middle.count() == n
             && self.middle.is_consistent()
@@ -222,7 +254,9 @@ mod tests {
             "{}",
             b.level.value()
         );
-        assert!((b.value() - b.level.value()).abs() < 0.01, "{}", b.value());
+        // Symmetric: the 90 % quantile is as near the median; either is the background, and
+        // the noise correction moves it by less than 0.01.
+        assert!((b.value().abs() - 0.951).abs() < 0.01, "{}", b.value());
     }
 }
 
@@ -241,5 +275,31 @@ mod plateau {
         }
         assert!((b.level.value() + 0.8).abs() < 1e-3, "{}", b.level.value());
         assert_eq!(b.value(), 0.0);
+    }
+
+    #[test]
+    fn punishments_that_take_a_third_of_the_time_leave_the_plateau_the_background() {
+        // No plateau by the quartiles (a third of the samples at −0.8, a tenth at −0.3, in
+        // long stretches: no noise), so the nearer of the two quantiles to the median: the
+        // high one, 0.
+        let level = |t: u32, sign: f64| match t % 600 {
+            0..200 => 0.8 * sign,
+            200..260 => 0.3 * sign,
+            _ => 0.0,
+        };
+        let mut b = Background::new(0.1, 0.7, 0.1);
+        for t in 0..6000 {
+            let r = level(t, -1.0);
+            b.push(r, r);
+        }
+        assert!(b.middle.flanks().1 - b.middle.flanks().0 > 0.1);
+        assert!(b.value().abs() < 1e-3, "{}", b.value());
+        // And the mirror, rewards a third of the time: the low one, 0.
+        let mut b = Background::new(0.1, 0.7, 0.1);
+        for t in 0..6000 {
+            let r = level(t, 1.0);
+            b.push(r, r);
+        }
+        assert!(b.value().abs() < 1e-3, "{}", b.value());
     }
 }

@@ -487,6 +487,25 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
 
     /// Learns one sample that lasted `dt > 0`. On error nothing has changed.
     pub fn update_dt(&mut self, sensation: &[F], reward: F, dt: F) -> Result<(), Error> {
+        self.learn(sensation, reward, dt, true)
+    }
+
+    /// Learns one sample that lasted `dt > 0`, as [`update_dt`](Self::update_dt), but
+    /// leaves the typical reward where it is: for a learner whose owner chose to be where
+    /// the sample was taken (an agent approaching or staying at a goal), so that the
+    /// background the peaks and troughs are measured against stays that of the samples it
+    /// did not choose. An agent that stays at its best reward would otherwise make that
+    /// reward the typical one, and stop seeing it as a reward. On error nothing has changed.
+    pub fn update_dt_keeping_background(
+        &mut self,
+        sensation: &[F],
+        reward: F,
+        dt: F,
+    ) -> Result<(), Error> {
+        self.learn(sensation, reward, dt, false)
+    }
+
+    fn learn(&mut self, sensation: &[F], reward: F, dt: F, background: bool) -> Result<(), Error> {
         check::sample(sensation, self.dim(), reward, dt)?;
         let decay = self.smooth_s.rule().decay(dt);
         let eta = self
@@ -508,12 +527,12 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
         blend(self.global_sq.as_mut(), self.squares.as_ref(), eta);
         if self.place.samples() == 0 {
             self.typical = r;
-            self.follow_background(reward, r, dt);
+            self.follow_background(reward, r, dt, background);
             self.start_level = r;
             self.restart(r, dt);
         } else {
             self.follow(r, dt);
-            self.follow_background(reward, r, dt);
+            self.follow_background(reward, r, dt, background);
         }
         // The clock is the time at which the next sample starts (the sum of the durations
         // so far): a detection is dated by the start of its best sample.
@@ -584,13 +603,14 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
     /// The typical reward after the sample of reward `raw`, smoothed `r`: the background
     /// (a low quantile, corrected for noise: `background.rs`), or, in a version-1 state,
     /// the stochastic-approximation median (whose first value is the first reward).
-    fn follow_background(&mut self, raw: F, r: F, dt: F) {
+    fn follow_background(&mut self, raw: F, r: F, dt: F, feed: bool) {
         match &mut self.typical_estimate {
-            Some(b) => {
+            Some(b) if feed => {
                 b.push(raw.to_f64(), r.to_f64());
                 self.typical = F::from_f64(b.value());
             }
-            None if self.smooth_s.samples() > 1 => self.follow_median(r, dt),
+            Some(b) => b.hold(raw.to_f64()),
+            None if feed && self.smooth_s.samples() > 1 => self.follow_median(r, dt),
             None => {}
         }
     }
@@ -1149,6 +1169,16 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone> ManyRewardsDyn<F, V> {
     /// See [`ManyRewards::update_dt`].
     pub fn update_dt(&mut self, sensation: &[F], reward: F, dt: F) -> Result<(), Error> {
         each!(self, m => m.update_dt(sensation, reward, dt))
+    }
+
+    /// See [`ManyRewards::update_dt_keeping_background`].
+    pub fn update_dt_keeping_background(
+        &mut self,
+        sensation: &[F],
+        reward: F,
+        dt: F,
+    ) -> Result<(), Error> {
+        each!(self, m => m.update_dt_keeping_background(sensation, reward, dt))
     }
 }
 

@@ -569,6 +569,16 @@ fn an_edited_snapshot_is_refused_by_field() {
             "entries",
         ),
         (
+            "a typical reward that is not the estimate's",
+            Box::new(|v| v["typical"] = 123.0.into()),
+            "typical",
+        ),
+        (
+            "a negative width",
+            Box::new(|v| v["entries"][0]["level"]["state"]["mean"][1] = (-5.0).into()),
+            "width",
+        ),
+        (
             "bump dimension",
             Box::new(|v| v["bump"]["state"]["mean"] = serde_json::json!([1.0])),
             "bump",
@@ -707,4 +717,48 @@ fn zz_sizes() {
     println!("SIZE [f32;3] N4: {}", std::mem::size_of_val(&a));
     let a = ManyParams::new().build::<f64, _, 16>([0.0f64; 3]).unwrap();
     println!("SIZE [f64;3] N16: {}", std::mem::size_of_val(&a));
+}
+
+#[test]
+fn punishments_that_fill_the_corridor_leave_the_plateau_the_background() {
+    // Two punishments of width 25 take about half of the sweep: no plateau by the quartiles,
+    // and the 10 % quantile lies inside them. The background is the plateau at 0 around
+    // them (the high quantile, nearer the median): no reward is made of it, and each
+    // punishment is found with about its width.
+    let bumps: [(&[f64], f64); 2] = [(&[150.0], -1.0), (&[350.0], -1.0)];
+    for seed in 1..=3 {
+        let l = corridor(&bumps, 8000, 250.0, 0.0, 0.0, seed);
+        assert_eq!(l.ranked(Kind::Reward).count(), 0, "seed {seed}");
+        assert!(l.typical_reward().abs() < 0.05, "seed {seed}: {}", l.typical_reward());
+        let found = read_out(&l, Kind::Punishment);
+        assert!(
+            finds_exactly(&found, &[(150.0, -1.0), (350.0, -1.0)], 5.0),
+            "seed {seed}: {found:?}"
+        );
+        assert!(l.ranked(Kind::Punishment).all(|e| (e.width() - 25.0).abs() < 5.0));
+    }
+}
+
+#[test]
+fn samples_taken_keeping_the_background_do_not_move_the_typical_reward() {
+    // A learner that stays at a reward of 1 (as an agent at its goal) after a walk at 0:
+    // fed normally, the reward becomes the typical one; kept aside, the typical stays 0.
+    let mut fed = ManyParams::new().build::<f64, _, 8>([0.0]).unwrap();
+    let mut kept = fed.clone();
+    for t in 0..200 {
+        fed.update(&[t as f64], 0.0).unwrap();
+        kept.update(&[t as f64], 0.0).unwrap();
+    }
+    for _ in 0..2000 {
+        fed.update(&[300.0], 1.0).unwrap();
+        kept.update_dt_keeping_background(&[300.0], 1.0, 1.0).unwrap();
+    }
+    assert!(fed.typical_reward() > 0.9, "{}", fed.typical_reward());
+    assert!(kept.typical_reward().abs() < 1e-9, "{}", kept.typical_reward());
+    // And the state it leaves reads back and goes on identically.
+    let json = serde_json::to_string(&kept).unwrap();
+    let mut back: ManyRewards<f64, [f64; 1], 8> = serde_json::from_str(&json).unwrap();
+    back.update(&[0.0], 0.0).unwrap();
+    kept.update(&[0.0], 0.0).unwrap();
+    assert_eq!(back, kept);
 }

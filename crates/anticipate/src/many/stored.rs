@@ -253,19 +253,29 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>, const N: usize> ManyIn<F, V, N> {
         // Version 1 (before the background quantile) is read and continued as it was.
         match (self.version, &self.typical_estimate) {
             (1, None) => {}
-            (SNAPSHOT_VERSION, Some(b))
-                if b.share() == self.params.background
-                    && b.count() == self.smooth_r.samples()
-                    && b.is_consistent(
-                        self.params.background,
-                        self.params.smoothing,
-                        self.params.prominence,
-                    ) => {}
-            _ => {
-                return refuse(
-                    "typical_estimate",
-                    "absent in version 1; in version 2, the estimate for params.background fed every sample",
-                )
+            (1, Some(_)) => return refuse("typical_estimate", "absent in version 1"),
+            (_, None) => return refuse("typical_estimate", "present in version 2"),
+            (_, Some(b)) => {
+                if b.share() != self.params.background {
+                    return refuse("typical_estimate", "the quantile of params.background");
+                }
+                if b.count() > self.smooth_r.samples() {
+                    return refuse("typical_estimate", "at most as many samples as smooth_r");
+                }
+                if !b.is_consistent(
+                    self.params.background,
+                    self.params.smoothing,
+                    self.params.prominence,
+                ) {
+                    return refuse(
+                        "typical_estimate",
+                        "P² markers that pushes could have made, for params.background, smoothing and prominence",
+                    );
+                }
+                // The typical reward is the estimate's, as the last update left it.
+                if b.count() > 0 && self.typical != F::from_f64(b.value()) {
+                    return refuse("typical", "the value of typical_estimate");
+                }
             }
         }
         let f = |x: f64| F::from_f64(x);
@@ -339,6 +349,11 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>, const N: usize> ManyIn<F, V, N> {
             }
             if !(e.weight.is_finite() && e.weight >= F::ZERO && e.last_seen.is_finite()) {
                 return refuse("entries", "a finite weight ≥ 0 and a finite last_seen");
+            }
+            // A width is a distance over at most all components: finite and ≥ 0.
+            let width = e.level.mean()[1];
+            if !(width.is_finite() && width >= F::ZERO) {
+                return refuse("entries", "a width (level.state.mean[1]) finite and ≥ 0");
             }
         }
         Ok(())

@@ -59,6 +59,7 @@ impl Many {
             "merge_widths": p.merge_widths,
             // JSON has no infinity.
             "forget_after": if p.forget_after.is_finite() { Some(p.forget_after) } else { None },
+            "background": p.background,
         })
     }
 }

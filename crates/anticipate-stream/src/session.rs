@@ -1329,6 +1329,8 @@ fn anticipated_json(m: &ManyRewardsDyn<f64, Vec<f64>>, state: &State) -> serde_j
             "prominence": p.prominence,
             "smoothing": p.smoothing,
             "merge_widths": p.merge_widths,
+            "forget_after": number::json(p.forget_after),
+            "background": p.background,
         },
         "typical_reward": m.typical_reward(),
         "rewards": m.ranked(Kind::Reward).iter().map(entry).collect::<Vec<_>>(),

@@ -729,13 +729,19 @@ fn punishments_that_fill_the_corridor_leave_the_plateau_the_background() {
     for seed in 1..=3 {
         let l = corridor(&bumps, 8000, 250.0, 0.0, 0.0, seed);
         assert_eq!(l.ranked(Kind::Reward).count(), 0, "seed {seed}");
-        assert!(l.typical_reward().abs() < 0.05, "seed {seed}: {}", l.typical_reward());
+        assert!(
+            l.typical_reward().abs() < 0.05,
+            "seed {seed}: {}",
+            l.typical_reward()
+        );
         let found = read_out(&l, Kind::Punishment);
         assert!(
             finds_exactly(&found, &[(150.0, -1.0), (350.0, -1.0)], 5.0),
             "seed {seed}: {found:?}"
         );
-        assert!(l.ranked(Kind::Punishment).all(|e| (e.width() - 25.0).abs() < 5.0));
+        assert!(l
+            .ranked(Kind::Punishment)
+            .all(|e| (e.width() - 25.0).abs() < 5.0));
     }
 }
 
@@ -751,10 +757,15 @@ fn samples_taken_keeping_the_background_do_not_move_the_typical_reward() {
     }
     for _ in 0..2000 {
         fed.update(&[300.0], 1.0).unwrap();
-        kept.update_dt_keeping_background(&[300.0], 1.0, 1.0).unwrap();
+        kept.update_dt_keeping_background(&[300.0], 1.0, 1.0)
+            .unwrap();
     }
     assert!(fed.typical_reward() > 0.9, "{}", fed.typical_reward());
-    assert!(kept.typical_reward().abs() < 1e-9, "{}", kept.typical_reward());
+    assert!(
+        kept.typical_reward().abs() < 1e-9,
+        "{}",
+        kept.typical_reward()
+    );
     // And the state it leaves reads back and goes on identically.
     let json = serde_json::to_string(&kept).unwrap();
     let mut back: ManyRewards<f64, [f64; 1], 8> = serde_json::from_str(&json).unwrap();

@@ -19,6 +19,12 @@ fn json(path: &Path) -> serde_json::Value {
 /// component names `keys`.
 fn check_entries(anticipated: &serde_json::Value, keys: &[&str]) {
     assert!(anticipated["typical_reward"].is_number(), "{anticipated}");
+    // The parameters the read-out depends on, with the background share.
+    let p = &anticipated["parameters"];
+    assert!(
+        p["background"].is_number() && p["prominence"].is_number(),
+        "{anticipated}"
+    );
     for list in ["rewards", "punishments"] {
         for e in anticipated[list].as_array().unwrap() {
             for field in ["reward", "weight", "width"] {

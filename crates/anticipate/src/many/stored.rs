@@ -422,7 +422,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>, const N: usize> ManyIn<F, V, N> {
     }
 }
 
-/// Reading a snapshot: the fields as written, then [`ManyIn::check`], so that a state edited
+/// Reading a snapshot: the fields as written, then their checks (`ManyIn::check`), so that a state edited
 /// or corrupted on disk is refused with the field named instead of misbehaving.
 impl<'de, F, V, const N: usize> Deserialize<'de> for ManyRewards<F, V, N>
 where

@@ -256,6 +256,9 @@ struct Last<const D: usize, const A: usize> {
 /// # Ok::<(), anticipate::Error>(())
 /// ```
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+// `remote = "Self"`: the derives make associated functions, which the trait impls at the
+// end of this file wrap, so that a state is checked when it is read.
+#[serde(remote = "Self")]
 pub struct Agent<const D: usize, const A: usize, const N: usize> {
     params: AgentParams,
     many: ManyRewards<f64, Array<f64, D>, N>,
@@ -734,6 +737,25 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
     }
 }
 
+impl<const D: usize, const A: usize, const N: usize> Serialize for Agent<D, A, N> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        Agent::serialize(self, s)
+    }
+}
+
+impl<'de, const D: usize, const A: usize, const N: usize> Deserialize<'de> for Agent<D, A, N> {
+    fn deserialize<De: serde::Deserializer<'de>>(d: De) -> Result<Self, De::Error> {
+        let agent = Agent::deserialize(d)?;
+        // Its learner was built from its parameters: a state that says otherwise was edited.
+        if agent.many.params() != agent.params.many {
+            return Err(serde::de::Error::custom(
+                "field \"params.many\": expected the parameters of its learner (\"many.params\")",
+            ));
+        }
+        Ok(agent)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -869,6 +891,17 @@ mod tests {
         agent.mark_exhausted(&Array([100.0, 100.0]));
         assert_eq!(agent.exhausted_at(&[108.0, 100.0], 0.0), Some(7.0));
         assert_eq!(agent.exhausted_at(&[130.0, 100.0], 0.0), None);
+    }
+
+    #[test]
+    fn a_state_whose_parameters_disagree_with_its_learner_is_refused() {
+        let agent = AgentParams::new().build::<1, 1, 8>([-2.5], [2.5]).unwrap();
+        let mut v = serde_json::to_value(&agent).unwrap();
+        let back: Agent<1, 1, 8> = serde_json::from_value(v.clone()).unwrap();
+        assert_eq!(back, agent);
+        v["params"]["many"]["background"] = 0.5.into();
+        let err = serde_json::from_value::<Agent<1, 1, 8>>(v).unwrap_err();
+        assert!(std::format!("{err}").contains("params.many"), "{err}");
     }
 
     #[test]

@@ -552,6 +552,23 @@ impl<R: BufRead> Lines<R> {
         limit: usize,
         before_read: &mut dyn FnMut(),
     ) -> std::io::Result<usize> {
+        self.scan_line(Some(buf), limit, before_read)
+    }
+
+    /// Reads on to the end of the current physical line.
+    fn discard_line(&mut self, before_read: &mut dyn FnMut()) -> std::io::Result<()> {
+        self.scan_line(None, usize::MAX, before_read).map(|_| ())
+    }
+
+    /// Consumes the input up to and including the next newline, at most `limit` bytes,
+    /// appending them to `keep` if given; how many were consumed. `before_read` is called
+    /// before the input is asked for bytes it has not buffered.
+    fn scan_line(
+        &mut self,
+        mut keep: Option<&mut Vec<u8>>,
+        limit: usize,
+        before_read: &mut dyn FnMut(),
+    ) -> std::io::Result<usize> {
         let mut n = 0;
         while n < limit {
             if self.drained {
@@ -571,7 +588,9 @@ impl<R: BufRead> Lines<R> {
                 Some(i) => (i + 1, true),
                 None => (avail.len(), false),
             };
-            buf.extend_from_slice(&avail[..used]);
+            if let Some(buf) = keep.as_deref_mut() {
+                buf.extend_from_slice(&avail[..used]);
+            }
             self.drained = used == chunk.len();
             self.input.consume(used);
             n += used;
@@ -580,36 +599,6 @@ impl<R: BufRead> Lines<R> {
             }
         }
         Ok(n)
-    }
-
-    /// Reads on to the end of the current physical line.
-    fn discard_line(&mut self, before_read: &mut dyn FnMut()) -> std::io::Result<()> {
-        loop {
-            if self.drained {
-                before_read();
-            }
-            let chunk = match self.input.fill_buf() {
-                Ok(c) => c,
-                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
-                Err(e) => return Err(e),
-            };
-            if chunk.is_empty() {
-                self.drained = true;
-                return Ok(());
-            }
-            match memchr::memchr(b'\n', chunk) {
-                Some(i) => {
-                    self.drained = i + 1 == chunk.len();
-                    self.input.consume(i + 1);
-                    return Ok(());
-                }
-                None => {
-                    let n = chunk.len();
-                    self.drained = true;
-                    self.input.consume(n);
-                }
-            }
-        }
     }
 }
 

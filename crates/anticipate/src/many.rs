@@ -705,7 +705,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
     /// before that by the two spreads `a` and `b` being compared.
     fn relevant(&self, j: usize, a: F, b: F) -> bool {
         let (bar, verdict) = self.verdict(j);
-        verdict.unwrap_or(a < bar && b < bar)
+        judged(bar, verdict, a, b)
     }
 
     /// What [`relevant`](Self::relevant) decides for component `j` before the two spreads
@@ -867,7 +867,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
         let (x, b) = (self.scratch.as_ref(), self.pending_spread.as_ref());
         let two = F::ONE + F::ONE;
         let keep = |i: usize, j: usize, bar: F, verdict: Option<bool>| {
-            verdict.unwrap_or(self.entries[i].spread.as_ref()[j] < bar && b[j] < bar)
+            judged(bar, verdict, self.entries[i].spread.as_ref()[j], b[j])
         };
         let mut any = [false; N];
         for j in 0..x.len() {
@@ -904,12 +904,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
             let d = if most[i] == F::ZERO {
                 F::ZERO
             } else {
-                let out = most[i] * sum[i].sqrt() * two;
-                if out.is_finite() {
-                    out
-                } else {
-                    F::from_f64(f64::MAX)
-                }
+                unscaled(most[i], sum[i])
             };
             if d <= r && best.map_or(true, |(_, b)| d < b) {
                 best = Some((i, d));
@@ -1084,12 +1079,24 @@ fn distance_where<F: Float>(a: &[F], b: &[F], keep: impl Fn(usize) -> bool) -> F
             sum = sum + d * d;
         }
     }
-    let out = m * sum.sqrt() * two;
+    unscaled(m, sum)
+}
+
+/// The distance from the sum of squares of the halved differences over their largest `m`:
+/// `2·m·√sum`, saturating where it is beyond the type's range.
+fn unscaled<F: Float>(m: F, sum: F) -> F {
+    let out = m * sum.sqrt() * (F::ONE + F::ONE);
     if out.is_finite() {
         out
     } else {
         F::from_f64(f64::MAX)
     }
+}
+
+/// Whether a component is relevant (see `ManyRewards::relevant`): the entries' verdict
+/// once they have one, else both spreads `a` and `b` under the bar.
+fn judged<F: Float>(bar: F, verdict: Option<bool>, a: F, b: F) -> bool {
+    verdict.unwrap_or(a < bar && b < bar)
 }
 
 #[cfg(feature = "serde")]

@@ -22,7 +22,15 @@
 //!    to the level the climb started from, the peak is detected; an *avoided* candidate
 //!    (k < 0) then follows the descent to its trough in the same way, and so on: a
 //!    hysteresis on the reward, with the paper's weighted means as the read-out of each
-//!    extreme.
+//!    extreme. A run that *begins* on a bump (an agent started at its reward, walking off)
+//!    has no climb before its first peak, and its background has seen nothing but the
+//!    fall when the reward is one prominence down: that first extreme is judged later,
+//!    once the typical reward has come within half a prominence of the fall's bottom (or
+//!    at the next extreme, if that comes first), and its width is measured where the fall
+//!    passed half-way down to the base then known (`Fall`: the fall's distances at depths
+//!    of 1, 2, 4, … 128 prominences). Measured limit: a run that begins 0.2 above a
+//!    plateau and dips back to it over 20 steps keeps its start as a reward (the background
+//!    settled in the dip); a dip of 10 steps does not (`tests/many.rs`).
 //! 3. **Keeping what is worth it.** A peak at least `prominence` above the typical reward
 //!    is an anticipated *reward*; a trough at least `prominence` below it an anticipated
 //!    *punishment*. The typical reward is the background the bumps rise from
@@ -477,6 +485,26 @@ struct Detection<F> {
     /// The level of the extreme before it: the bottom of its bump.
     base: F,
     time: F,
+    /// Set for the first extreme of a run that began on its bump: when the reward has
+    /// fallen by one prominence, the learner has seen neither the bump's bottom nor a
+    /// background to judge it by. It is judged once the typical reward has seen the fall
+    /// (`ManyRewards::follow_fall`); meanwhile `base` is meaningless.
+    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
+    fall: Option<Fall<F>>,
+}
+
+/// Rungs of a [`Fall`]: depths of one to 2⁷ prominences below the extreme.
+const RUNGS: usize = 8;
+
+/// The fall from an extreme whose base is not known yet: where the reward first fell
+/// p·2^j below it (p the prominence), as the distance from the extreme and the reward then
+/// (a distance < 0: not yet). Whatever the base turns out to be, one rung lies within a
+/// factor 2 of half-way down to it, where the width is measured as for other extremes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+struct Fall<F> {
+    distance: [F; RUNGS],
+    reward: [F; RUNGS],
 }
 
 impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F, V, N> {
@@ -552,6 +580,12 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
             r >= level + p
         };
         if passed {
+            // The candidate began with the run: no extreme before it, so no bump bottom.
+            let began_with_run = self.place.samples() + 1 >= self.global.samples();
+            if self.pending.is_some_and(|d| d.fall.is_some()) {
+                // The next extreme came first: this one's base is its level.
+                self.judge_fall(Some(level));
+            }
             if self.pending.is_some() {
                 // The next extreme came before the fall reached half height (two bumps close
                 // together): the width is measured down to this extreme instead.
@@ -563,7 +597,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
                 );
                 self.settle(d, level);
             }
-            self.detect(level);
+            self.detect(level, began_with_run);
             self.climbing = !self.climbing;
             self.start_level = level;
             self.restart(r, dt);
@@ -582,7 +616,8 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
                 self.extreme_time = self.clock;
             }
         }
-        if let Some(d) = &self.pending {
+        self.follow_fall(r);
+        if let Some(d) = self.pending.as_ref().filter(|d| d.fall.is_none()) {
             let mid = half(d.level, d.base);
             let fallen = match d.kind {
                 Kind::Reward => r <= mid,
@@ -733,7 +768,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
 
     /// The extreme of the candidate is passed: if it stands out from the typical reward,
     /// it waits (in `pending`, its place in `scratch`) for its width to be measured.
-    fn detect(&mut self, level: F) {
+    fn detect(&mut self, level: F, began_with_run: bool) {
         let typical = self.typical;
         let p = F::from_f64(self.params.prominence);
         let kind = if self.climbing {
@@ -745,7 +780,15 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
             Kind::Reward => level >= typical + p,
             Kind::Punishment => level <= typical - p,
         };
-        if stands_out {
+        // A first extreme is judged later, against a background that has seen its fall
+        // (`Detection::provisional`); only the v2 background can see it (v1 states continue
+        // as they were).
+        let provisional = !stands_out && began_with_run && self.typical_estimate.is_some();
+        if stands_out || provisional {
+            let fall = provisional.then(|| Fall {
+                distance: [-F::ONE; RUNGS],
+                reward: [F::ZERO; RUNGS],
+            });
             self.scratch.as_mut().copy_from_slice(self.place.mean());
             for j in 0..self.scratch.as_ref().len() {
                 self.pending_spread.as_mut()[j] =
@@ -756,7 +799,85 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
                 level,
                 base: self.base(),
                 time: self.extreme_time,
+                fall,
             });
+        }
+    }
+
+    /// Records the fall of a pending extreme whose base is not known yet, and judges it
+    /// once the typical reward has come within half a prominence of the fall's bottom so
+    /// far (the background has seen the fall).
+    fn follow_fall(&mut self, r: F) {
+        let Some(det) = self.pending else { return };
+        let Some(mut fall) = det.fall else { return };
+        let p = F::from_f64(self.params.prominence);
+        let sign = F::from_f64(det.kind.sign());
+        let depth = (det.level - r) * sign;
+        let mut rung = p;
+        let mut here = None;
+        for j in 0..RUNGS {
+            if fall.distance[j] < F::ZERO && depth >= rung {
+                let d = *here.get_or_insert_with(|| {
+                    self.relevant_distance(
+                        self.scratch.as_ref(),
+                        self.smooth_s.mean(),
+                        self.pending_spread.as_ref(),
+                        self.pending_spread.as_ref(),
+                    )
+                });
+                fall.distance[j] = d;
+                fall.reward[j] = r;
+            }
+            rung = rung + rung;
+        }
+        if let Some(d) = self.pending.as_mut() {
+            d.fall = Some(fall);
+        }
+        // The bottom of the fall so far is the extreme of the candidate that followed.
+        let two = F::ONE + F::ONE;
+        if (self.typical - self.extreme) * sign <= p / two {
+            self.judge_fall(None);
+        }
+    }
+
+    /// A pending extreme of unknown base, judged against the typical reward: kept if it
+    /// stands out, with the typical reward as its base, or the level of the extreme after
+    /// it (`next`) if that is nearer; dropped otherwise. Its width is measured at the rung
+    /// nearest half-way down to its base.
+    fn judge_fall(&mut self, next: Option<F>) {
+        let Some(det) = self.pending.as_mut() else { return };
+        let Some(fall) = det.fall.take() else { return };
+        let (typical, p) = (self.typical, F::from_f64(self.params.prominence));
+        let sign = F::from_f64(det.kind.sign());
+        if (det.level - typical) * sign < p {
+            if next.is_some() {
+                // Never stood out from the background: not a bump.
+                self.pending = None;
+            } else {
+                det.fall = Some(fall);
+            }
+            return;
+        }
+        let base = match next {
+            Some(level) if (level - typical) * sign > F::ZERO => level,
+            _ => typical,
+        };
+        det.base = base;
+        let half_way = (det.level - base) * sign / (F::ONE + F::ONE);
+        let mut best: Option<(usize, F)> = None;
+        for j in 0..RUNGS {
+            let depth = (det.level - fall.reward[j]) * sign;
+            if fall.distance[j] < F::ZERO || depth <= F::ZERO {
+                continue;
+            }
+            let off = abs((depth / half_way).ln());
+            if best.map_or(true, |(_, b)| off < b) {
+                best = Some((j, off));
+            }
+        }
+        // Rung 0 is reached at the detection itself, so there is always one.
+        if let Some((j, _)) = best {
+            self.settle(fall.distance[j], fall.reward[j]);
         }
     }
 

@@ -773,3 +773,76 @@ fn samples_taken_keeping_the_background_do_not_move_the_typical_reward() {
     kept.update(&[0.0], 0.0).unwrap();
     assert_eq!(back, kept);
 }
+
+#[test]
+fn a_run_that_begins_on_a_reward_keeps_it() {
+    // The robot starts on the bump at 75 and walks off it: when the reward has fallen by
+    // one prominence, the background has seen nothing else, so the peak is judged later,
+    // once the background has seen the fall. The second bump is passed at step 200.
+    let bumps: [(&[f64], f64); 2] = [(&[75.0], 1.0), (&[425.0], 0.6)];
+    for seed in 1..=5 {
+        let l = corridor(&bumps, 240, 75.0, 2.0, 0.01, seed);
+        let found = read_out(&l, Kind::Reward);
+        assert!(
+            finds_exactly(&found, &[(75.0, 1.0), (425.0, 0.6)], 10.0),
+            "seed {seed}: {found:?}"
+        );
+        // Its width measured against the background, not its own level (20 here).
+        let first = l.ranked(Kind::Reward).next().unwrap();
+        assert!(
+            first.width() > 10.0 && first.width() < 40.0,
+            "seed {seed}: width {}",
+            first.width()
+        );
+    }
+}
+
+#[cfg(feature = "serde")]
+#[test]
+fn a_first_peak_that_never_stands_out_is_dropped() {
+    // A run that begins with a dip of 0.2 below 0.3 lasting 10 steps, then stays at 0.3:
+    // the first fall is more than a prominence (0.1), and the climb out of it comes before
+    // the background has settled near its bottom, so the first peak never stands out. (A
+    // dip of 20 steps lets the background settle there first, and the start is kept as a
+    // reward of 0.3: measured, documented in `many.rs`.)
+    let mut l = ManyParams::new().build::<f64, _, 8>([0.0]).unwrap();
+    let mut held = false;
+    for t in 0..2000 {
+        let dip = 0.2 * (1.0 - (t as f64 - 5.0).abs() / 5.0).max(0.0);
+        l.update(&[t as f64], 0.3 - dip).unwrap();
+        held |= serde_json::to_string(&l).unwrap().contains("\"fall\":{");
+    }
+    assert!(held, "the first peak was never held provisionally");
+    assert_eq!(l.len(), 0, "{:?}", read_out(&l, Kind::Reward));
+}
+
+#[cfg(feature = "serde")]
+#[test]
+fn a_provisional_first_peak_resumes_bit_identically() {
+    // Snapshot taken while the first peak waits for the background to see its fall.
+    let bumps: [(&[f64], f64); 1] = [(&[75.0], 1.0)];
+    let mut whole = ManyParams::new().build::<f64, _, 8>(vec![0.0]).unwrap();
+    let mut noise = Noise(3);
+    let samples: Vec<(f64, f64)> = (0..400)
+        .map(|t| {
+            let s = (75.0 + 2.5 * t as f64) % 500.0;
+            (s + noise.normal(), reward(&bumps, &[s]))
+        })
+        .collect();
+    let mut states = Vec::new();
+    for &(s, r) in &samples {
+        whole.update(&[s], r).unwrap();
+        states.push(serde_json::to_string(&whole).unwrap());
+    }
+    let provisional: Vec<usize> = (0..states.len())
+        .filter(|&i| states[i].contains("\"fall\":{"))
+        .collect();
+    assert!(!provisional.is_empty(), "no state held a provisional peak");
+    let at = provisional[provisional.len() / 2];
+    let mut resumed: ManyRewards<f64, Vec<f64>, 8> = serde_json::from_str(&states[at]).unwrap();
+    for &(s, r) in &samples[at + 1..] {
+        resumed.update(&[s], r).unwrap();
+    }
+    assert_eq!(resumed, whole);
+    assert_eq!(whole.ranked(Kind::Reward).count(), 1);
+}

@@ -322,10 +322,14 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>, const N: usize> ManyIn<F, V, N> {
             return refuse("extreme_time", "a time from 0 to the clock");
         }
         if let Some(det) = &self.pending {
-            if !(det.level.is_finite() && det.base.is_finite() && within(det.time)) {
+            let fall_finite = det.fall.map_or(true, |f| {
+                f.distance.iter().chain(&f.reward).all(|v| v.is_finite())
+            });
+            if !(det.level.is_finite() && det.base.is_finite() && within(det.time) && fall_finite)
+            {
                 return refuse(
                     "pending",
-                    "finite level and base, a time from 0 to the clock",
+                    "finite level, base and fall, a time from 0 to the clock",
                 );
             }
         }

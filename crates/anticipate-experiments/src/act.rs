@@ -219,6 +219,12 @@ impl Run {
         self.rewards[self.rewards.len() - q..].iter().sum::<f64>() / q as f64
     }
 
+    /// The first step (counted from 1) at which the reward received reached `level`: for
+    /// half the best bump's height, the end of the search for the best reward.
+    pub fn first_at(&self, level: f64) -> Option<usize> {
+        self.rewards.iter().position(|r| *r >= level).map(|t| t + 1)
+    }
+
     /// Running mean over `window` at each step from `window` on.
     pub fn running(&self, window: usize) -> Vec<f64> {
         let mut out = Vec::with_capacity(self.rewards.len());
@@ -575,6 +581,10 @@ pub struct MethodSummary {
     pub core_steps: u64,
     /// Seeds in which the agent came to anticipate at least one punishment (agent).
     pub seeds_anticipating_a_punishment: u64,
+    /// Median over seeds of the first step at which the reward received reached half the
+    /// best bump's height (the search for it, before any learning can pay); `None` (null)
+    /// where not reached in at least half of the seeds.
+    pub first_step_at_half_best_reward: Option<f64>,
 }
 
 /// The report.
@@ -682,6 +692,12 @@ impl Report {
             .collect();
         let hits = reached.iter().filter(|t| t.is_finite()).count() as u64;
         let med = median(reached);
+        let half_best = self.half_best();
+        let found = median(
+            runs.iter()
+                .map(|r| r.first_at(half_best).map_or(f64::INFINITY, |t| t as f64))
+                .collect(),
+        );
         MethodSummary {
             mean_reward_last_quarter: quarters.iter().sum::<f64>() / n,
             last_quarter_range: (
@@ -698,7 +714,16 @@ impl Report {
                 .iter()
                 .filter(|r| r.punishments_anticipated > 0)
                 .count() as u64,
+            first_step_at_half_best_reward: found.is_finite().then_some(found),
         }
+    }
+
+    /// Half the height of the best reward bump of the layout.
+    fn half_best(&self) -> f64 {
+        let o = &self.options;
+        ControlTask::new(o.layout.clone(), o.regime, 1).map_or(f64::INFINITY, |t| {
+            0.5 * t.bumps().iter().map(|b| b.height).fold(0.0, f64::max)
+        })
     }
 
     /// A short table for the terminal.
@@ -823,8 +848,10 @@ impl Report {
             "core_steps",
             "exhaustions",
             "punishments_anticipated",
+            "first_step_at_half_best_reward",
         ])
         .map_err(Error::csv(&path))?;
+        let half_best = self.half_best();
         for r in &self.runs {
             w.write_record([
                 r.method.to_string(),
@@ -838,6 +865,8 @@ impl Report {
                 r.core_steps.to_string(),
                 r.exhaustions.to_string(),
                 r.punishments_anticipated.to_string(),
+                r.first_at(half_best)
+                    .map_or(String::new(), |t| t.to_string()),
             ])
             .map_err(Error::csv(&path))?;
         }

@@ -322,7 +322,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipation<F, V> {
 
     /// One more detection: eq. (4) with the detection's level as the key.
     fn confirm(&mut self, x: &[F], spread: &[F], m: &Measured<F>) {
-        let eta = self.place.update_unchecked(x, m.level, F::ONE, Decay::NONE);
+        let eta = self.place.update_unchecked(x, m.key, F::ONE, Decay::NONE);
         blend(self.spread.as_mut(), spread, eta);
         blend(&mut self.level, &[m.level, m.width], eta);
         self.weight = self.weight + m.height;
@@ -469,6 +469,9 @@ const SNAPSHOT_VERSION: u32 = 2;
 /// A detection with its width measured, as it joins an entry.
 struct Measured<F> {
     kind: Kind,
+    /// The key of eq. (4) as it joins an entry: its level, or for the first extreme of a
+    /// run that began on its bump, one prominence less (`ManyRewards::settle`).
+    key: F,
     level: F,
     width: F,
     /// |level − typical reward|.
@@ -595,7 +598,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
                     self.pending_spread.as_ref(),
                     self.pending_spread.as_ref(),
                 );
-                self.settle(d, level);
+                self.settle(d, level, false);
             }
             self.detect(level, began_with_run);
             self.climbing = !self.climbing;
@@ -630,7 +633,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
                     self.pending_spread.as_ref(),
                     self.pending_spread.as_ref(),
                 );
-                self.settle(dist, r);
+                self.settle(dist, r, false);
             }
         }
     }
@@ -877,14 +880,20 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
         }
         // Rung 0 is reached at the detection itself, so there is always one.
         if let Some((j, _)) = best {
-            self.settle(fall.distance[j], fall.reward[j]);
+            self.settle(fall.distance[j], fall.reward[j], true);
         }
     }
 
     /// The pending detection's width, from the distance `d` over which the reward went from
     /// its level to `now` (for a Gaussian profile above the base, `now − base = (level −
     /// base)·e^{−d²/2σ²}`); then it joins its entry, or makes one.
-    fn settle(&mut self, d: F, now: F) {
+    ///
+    /// A `first` extreme (of a run that began on its bump) joins with the key of a
+    /// detection one prominence lower: the run's start may be the bump's flank, and its
+    /// first smoothed reward is the raw one (no smoothing yet), so a pass over the bump
+    /// later replaces its place instead of averaging with it (at k = 400, a prominence of
+    /// 0.1 is a factor e⁴⁰).
+    fn settle(&mut self, d: F, now: F, first: bool) {
         let Some(det) = self.pending.take() else {
             return;
         };
@@ -900,6 +909,11 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
         let m = Measured {
             kind: det.kind,
             level: det.level,
+            key: if first {
+                det.level - F::from_f64(self.params.prominence * det.kind.sign())
+            } else {
+                det.level
+            },
             width,
             height: abs(det.level - typical),
             time: det.time,

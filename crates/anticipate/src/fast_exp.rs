@@ -11,6 +11,9 @@
 //! arguments. Plain f64 and integer arithmetic: the same bits on every target.
 //!
 //! Only for |x| < 512, where the result is a normal number; elsewhere libm's.
+//!
+//! [`exp_neg`] is a second one, table-free and branchless, for the loops over many
+//! normalisers (a spectrum's k, eq. (7)'s components) that the compiler vectorises.
 
 /// `N/ln 2`, `−ln 2/N` in two parts (the high one with trailing zeros, so that `k·hi` is
 /// exact), and the coefficients of `e^r − 1 − r` (optimized-routines' `exp_data.c`).
@@ -42,6 +45,55 @@ pub(crate) fn exp(x: f64) -> f64 {
     let r2 = r * r;
     let tmp = tail + r + r2 * (C2 + r * C3) + r2 * r2 * (C4 + r * C5);
     scale + scale * tmp
+}
+
+/// Cody & Waite's reduction `x = q·ln2 + s`, |s| ≤ ln2/2, with ln 2 in two parts whose
+/// high one has 21 trailing zero bits, so `q·LN2_HI` is exact (FreeBSD msun's `e_exp.c`,
+/// `ln2HI[0]`, `ln2LO[0]`, `invln2`).
+const LN2_HI: f64 = 0.6931471803691238; // 0x3fe62e42fee00000
+const LN2_LO: f64 = 1.9082149292705877e-10; // 0x3dea39ef35793c76
+const INV_LN2: f64 = core::f64::consts::LOG2_E; // 0x3ff71547652b82fe
+/// 1.5·2^52: adding it rounds to an integer, which its low mantissa bits then hold.
+const ROUND: f64 = 6755399441055744.0; // 0x4338000000000000
+/// `e^s ≈ 1 + s + s²/2 + Σ_i P[i]·s^{i+3}`, a minimax polynomial of degree 12 on
+/// [−ln2/2, ln2/2]: SLEEF's `xexp` (`src/libm/sleefdp.c`, <https://sleef.org>, Boost
+/// Software License 1.0), whose coefficients these are.
+const P: [f64; 10] = [
+    0.16666666666666685,    // 0x3fc555555555555c
+    0.041666666666666505,   // 0x3fa555555555553e
+    0.008333333333316527,   // 0x3f8111111110eb39
+    0.001388888888897745,   // 0x3f56c16c16c20ba0
+    0.0001984126989605092,  // 0x3f2a01a01b3603f5
+    2.4801587159235473e-05, // 0x3efa01a01780879e
+    2.7557236291192883e-06, // 0x3ec71ddf1629e6ce
+    2.7557391123490047e-07, // 0x3e927e52e0fcd573
+    2.5111293089287652e-08, // 0x3e5af68a28cc800a
+    2.088606211072837e-09,  // 0x3e21f0e4c4ecd775
+];
+/// 2^−64: the scale is built as 2^{q+64}, normal for every q ≥ −1076, then brought down.
+const TWO_M64: f64 = 5.421010862427522e-20; // 0x3bf0000000000000
+
+/// e^x for x ≤ 0, without a branch, a table or a call, so that a loop of them vectorises
+/// (SSE2 has every operation it needs): 0 at and below −746 and at −∞ (as `exp_or_zero`),
+/// and exactly 1 at 0. Within 1 ulp of libm's (the test below). Not for x > 0: the scale
+/// 2^{q+64} overflows past x ≈ 664.
+#[inline(always)]
+pub(crate) fn exp_neg(x: f64) -> f64 {
+    // e^{−746} rounds to 0; a `maxpd`, not a select, and no NaN from −∞ below.
+    let x = if x > -746.0 { x } else { -746.0 };
+    let rounded = x * INV_LN2 + ROUND;
+    let q = rounded - ROUND;
+    let s = (x - q * LN2_HI) - q * LN2_LO;
+    // Estrin's scheme (Knuth, TAOCP vol. 2, §4.6.4), not Horner's: a chain of 4 steps
+    // instead of 11, which the loops that call this are bound by.
+    let (s2, pair) = (s * s, |i: usize| P[i] + P[i + 1] * s);
+    let (s4, s8) = (s2 * s2, s2 * s2 * (s2 * s2));
+    let u = (pair(0) + pair(2) * s2) + (pair(4) + pair(6) * s2) * s4 + pair(8) * s8;
+    let p = s2 * (u * s + 0.5) + s + 1.0;
+    // 2^{q+64} from its exponent bits: the low 12 bits of `rounded`'s mantissa are q's.
+    let scale = f64::from_bits((rounded.to_bits() << 52).wrapping_add((1023 + 64) << 52));
+    // Exact but where the result is subnormal (one rounding there).
+    p * scale * TWO_M64
 }
 
 /// For k = 0…127, the relative tail `(2^{k/N} − H_k)/H_k` and `bits(H_k) − (k << 45)`, where
@@ -219,5 +271,41 @@ mod tests {
             assert!(ulps(super::exp(x), libm::exp(x)) <= 1, "{x}");
         }
         assert_eq!(super::exp(0.0), 1.0);
+    }
+
+    /// `exp_neg` against libm on 2²⁰ arguments over its whole range (−746…0), a quarter of
+    /// them small, and the edges. The bound is 1 ulp (subnormal results: 1 ulp of the
+    /// smallest subnormal); `-- --nocapture` prints how often they differ.
+    #[test]
+    fn exp_neg_within_one_ulp_of_libm() {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let (mut worst, mut differ) = (0, 0u32);
+        let n = 1 << 20;
+        for i in 0..n {
+            state ^= state >> 12;
+            state ^= state << 25;
+            state ^= state >> 27;
+            let u = (state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64;
+            let x = if i % 4 == 0 { -u * 2e-3 } else { -u * 746.0 };
+            let d = ulps(super::exp_neg(x), libm::exp(x));
+            worst = worst.max(d);
+            differ += (d > 0) as u32;
+        }
+        extern crate std;
+        std::println!("exp_neg differs from libm on {differ} of {n} arguments, by ≤ {worst} ulp");
+        assert!(worst <= 1, "{worst} ulps");
+        assert!(differ > 0);
+        // Subnormal results, the underflow threshold, integers (s = 0 after reduction).
+        for x in [
+            -708.0, -708.5, -709.0, -720.0, -740.0, -745.0, -745.13, -745.2, -1.0, -2.0,
+        ] {
+            assert!(ulps(super::exp_neg(x), libm::exp(x)) <= 1, "{x}");
+        }
+        assert_eq!(super::exp_neg(0.0), 1.0);
+        assert_eq!(super::exp_neg(-0.0), 1.0);
+        assert_eq!(super::exp_neg(-746.0), 0.0);
+        assert_eq!(super::exp_neg(-746.5), 0.0);
+        assert_eq!(super::exp_neg(f64::NEG_INFINITY), 0.0);
+        assert_eq!(super::exp_neg(-1e300), 0.0);
     }
 }

@@ -20,6 +20,12 @@ pub(crate) mod tuning {
         /// The exp of the pairs of `normalizer::push_pair`: f64's own (`fast_exp`, within 1
         /// ulp of libm's, without its division and call), libm's for f32.
         fn pair_exp(self) -> Self;
+        /// `e^{−|x|}`, 0 where `exp_or_zero` is, in the loops over many normalisers (a
+        /// `Spectrum`'s k, eq. (7)'s components; `normalizer::push_lane`): f64's
+        /// branchless `fast_exp::exp_neg` (within 1 ulp of libm's), which the compiler
+        /// vectorises; in f32 `exp_or_zero`, libm's, so f32 computes the bits of separate
+        /// learners.
+        fn lane_weight(self) -> Self;
         /// Below this a normaliser's mass is re-anchored (see `normalizer.rs`).
         const MASS_MIN: Self;
         /// Above this a normaliser's mass is re-anchored.
@@ -35,6 +41,10 @@ pub(crate) mod tuning {
         fn pair_exp(self) -> f32 {
             libm::expf(self)
         }
+        #[inline]
+        fn lane_weight(self) -> f32 {
+            crate::float::exp_or_zero(crate::normalizer::neg_abs(self))
+        }
         const MASS_MIN: f32 = 1e-30;
         const MASS_MAX: f32 = 1e30;
     }
@@ -47,6 +57,11 @@ pub(crate) mod tuning {
         #[inline]
         fn pair_exp(self) -> f64 {
             crate::fast_exp::exp(self)
+        }
+        #[inline(always)]
+        fn lane_weight(self) -> f64 {
+            // −|x| by its sign bit: one `orpd`.
+            crate::fast_exp::exp_neg(f64::from_bits(self.to_bits() | (1 << 63)))
         }
         const MASS_MIN: f64 = 1e-200;
         const MASS_MAX: f64 = 1e200;

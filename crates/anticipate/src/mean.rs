@@ -183,6 +183,13 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> SoftmaxMean<F, V> {
             && same(self.concentration, other.concentration)
     }
 
+    /// Its scale, normaliser, concentration and mean vector, for a learner that keeps many
+    /// means' parts in arrays of its own (`Spectrum`).
+    #[cfg(feature = "serde")]
+    pub(crate) fn into_parts(self) -> (F, Normalizer<F>, F, V) {
+        (self.scale, self.normalizer, self.concentration, self.mean)
+    }
+
     /// The mean vector, giving up the rest.
     #[cfg(feature = "serde")]
     pub(crate) fn into_mean(self) -> V {

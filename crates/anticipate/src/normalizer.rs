@@ -169,6 +169,44 @@ pub(crate) fn neg_abs<F: Float>(d: F) -> F {
     }
 }
 
+/// [`Normalizer::push`] of many normalisers in a loop the compiler vectorises (a
+/// [`Spectrum`](crate::Spectrum)'s k, eq. (7)'s components): without a branch, and with
+/// `Tuning::lane_weight`. Returns the new `(lead, mass)`, the ratio, and whether the mass
+/// stayed within its bounds; where it did not, the caller redoes the push from the old
+/// state with [`Normalizer::push_lane_slow`] (rare: long decay, extreme durations).
+#[inline(always)]
+pub(crate) fn push_lane<F: Float>(
+    lead: F,
+    mass: F,
+    scale: F,
+    key: F,
+    dt: F,
+    decay: F,
+) -> (F, F, F, bool) {
+    // As `offset` and `push_with`, every case computed and then chosen. ∞·0 is NaN where
+    // the key is the lead, which weighs the same whatever the scale: 0.
+    let d = scale * (key - lead);
+    let d = if d.is_nan() { F::ZERO } else { d };
+    let e = d.lane_weight();
+    let kept = mass * decay;
+    let up = d > F::ZERO;
+    let w = if up { dt } else { dt * e };
+    let new_mass = if up { kept * e + dt } else { kept + w };
+    let new_lead = if up { key } else { lead };
+    let usual = (new_mass >= F::MASS_MIN) & (new_mass <= F::MASS_MAX);
+    (new_lead, new_mass, w / new_mass, usual)
+}
+
+impl<F: Float> Normalizer<F> {
+    /// [`push_lane`] where the mass left its bounds: [`Normalizer::push`] with the weight
+    /// from `Tuning::lane_weight`, so that where `push_lane` is usual this computes its bits.
+    #[cold]
+    pub(crate) fn push_lane_slow(&mut self, scale: F, key: F, dt: F, decay: Decay<F>) -> F {
+        let d = self.offset(scale, key);
+        self.push_with(scale, key, dt, decay, d, d.lane_weight())
+    }
+}
+
 /// Pushes one key into a pair of normalisers of opposite scales, `hi` at `scale` and `lo` at
 /// `−scale`: the desired and avoided means (k and −k, eq. (6)), the maxima and minima of
 /// eq. (7) (l and −l). Returns the ratio of each, as [`Normalizer::push`] does.

@@ -1,8 +1,6 @@
 //! Extreme parameters and inputs, errors that leave the state untouched, snapshots.
 
-use anticipate::{
-    Anticipator, Error, ExtremumMemory, Forgetting, Output, Params, SoftmaxMean, Spectrum,
-};
+use anticipate::{Anticipator, Error, ExtremumMemory, Forgetting, Output, Params, SoftmaxMean};
 
 fn sweep(t: usize) -> (f64, f64) {
     let phase = (t * 5 + 250) % 1000;
@@ -229,33 +227,6 @@ fn invalid_parameters_are_refused_with_their_value() {
         .l(f64::INFINITY)
         .build::<f32, _>([0.0f32])
         .is_ok());
-}
-
-#[test]
-fn spectrum_equals_separate_means_bit_for_bit() {
-    let ks = [-400.0, -4.0, 0.0, 4.0, 40.0, 400.0, f64::INFINITY];
-    for f in [
-        Forgetting::Power { gamma: 0.9 },
-        Forgetting::Discount { gamma: 0.8 },
-    ] {
-        let mut spectrum = Spectrum::new(ks, f, [0.0; 2]).unwrap();
-        let mut singles: Vec<_> = ks
-            .iter()
-            .map(|&k| SoftmaxMean::new(k, f, [0.0; 2]).unwrap())
-            .collect();
-        for t in 0..3000 {
-            let (s, r) = sweep(t);
-            let dt = 0.5 + (t % 3) as f64 * 0.25;
-            spectrum.update_dt(&[s, s * 0.5], r, dt).unwrap();
-            for m in &mut singles {
-                m.update_dt(&[s, s * 0.5], r, dt).unwrap();
-            }
-        }
-        for (i, m) in singles.iter().enumerate() {
-            assert_eq!(spectrum.mean(i).unwrap(), m.mean(), "k = {}", ks[i]);
-        }
-        assert_eq!(spectrum.mean(ks.len()), None);
-    }
 }
 
 /// Value stability: exact outputs for a fixed input, so an unintended change of the

@@ -1,6 +1,9 @@
 //! The memory of the extremes a trajectory reaches (eq. (7)).
 
-use crate::normalizer::{concentrate, effective_samples, push_pair, toward, Decay, Normalizer};
+use crate::normalizer::{
+    concentrate, concentrate_lane, effective_samples, push_lane, push_pair, toward, toward_lane,
+    Decay, Normalizer,
+};
 #[cfg(feature = "serde")]
 use crate::snapshot::{self, ExtremumState, SnapshotError, SnapshotField};
 use crate::{check, Error, Float};
@@ -129,6 +132,20 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> ExtremumMemory<F, V> {
             factors.fill(F::NAN);
             return;
         }
+        if max.dim() >= WIDE {
+            // Wide: each memory in loops the compiler vectorises, nothing shared.
+            for memory in [max, min] {
+                match columns {
+                    Some(l) if memory.scale < F::ZERO => memory.update_lanes(point, dt, |j| -l[j]),
+                    Some(l) => memory.update_lanes(point, dt, |j| l[j]),
+                    None => {
+                        let scale = memory.scale;
+                        memory.update_lanes(point, dt, |_| scale)
+                    }
+                }
+            }
+            return;
+        }
         let scale = max.scale;
         let (hi, lo) = (&mut *max, &mut *min);
         let (hi_leads, hi_masses) = (hi.leads.as_mut(), hi.masses.as_mut());
@@ -164,6 +181,54 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> ExtremumMemory<F, V> {
         }
         max.samples = max.samples.saturating_add(1);
         min.samples = min.samples.saturating_add(1);
+    }
+
+    /// Eq. (7) after the first point, component `j` at the scale `scale_of(j)`, chunk by
+    /// chunk: the normalisers in one loop the compiler vectorises ([`push_lane`]), then the
+    /// values and concentrations in another.
+    #[inline]
+    fn update_lanes(&mut self, point: &[F], dt: F, scale_of: impl Fn(usize) -> F) {
+        const CHUNK: usize = 16;
+        let leads = self.leads.as_mut();
+        let masses = self.masses.as_mut();
+        let values = self.values.as_mut();
+        let concentrations = self.concentrations.as_mut();
+        for start in (0..values.len()).step_by(CHUNK) {
+            let end = values.len().min(start + CHUNK);
+            let (old_leads, old_masses) = (chunk(&leads[start..end]), chunk(&masses[start..end]));
+            let mut rates = [F::ZERO; CHUNK];
+            let mut unusual = false;
+            for (c, j) in (start..end).enumerate() {
+                // Eq. (7) forgets nothing: a decay of 1.
+                let (lead, mass, ratio, usual) = push_lane(
+                    old_leads[c],
+                    old_masses[c],
+                    scale_of(j),
+                    point[j],
+                    dt,
+                    F::ONE,
+                );
+                (leads[j], masses[j], rates[c]) = (lead, mass, ratio);
+                unusual |= !usual;
+            }
+            if unusual {
+                // Redone from the state before, where the mass left its bounds.
+                for (c, j) in (start..end).enumerate() {
+                    let (scale, lead, mass) = (scale_of(j), old_leads[c], old_masses[c]);
+                    if !push_lane(lead, mass, scale, point[j], dt, F::ONE).3 {
+                        let mut normalizer = Normalizer { lead, mass };
+                        rates[c] = normalizer.push_lane_slow(scale, point[j], dt, Decay::NONE);
+                        (leads[j], masses[j]) = (normalizer.lead, normalizer.mass);
+                    }
+                }
+            }
+            for (c, j) in (start..end).enumerate() {
+                values[j] = toward_lane(values[j], point[j], rates[c]);
+                concentrations[j] = concentrate_lane(concentrations[j], rates[c]);
+            }
+        }
+        // Saturating: a restored count may be the largest, and updates never panic.
+        self.samples = self.samples.saturating_add(1);
     }
 
     /// The remembered extremes, one per component.
@@ -210,6 +275,19 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> ExtremumMemory<F, V> {
         let c = *self.concentrations.as_ref().get(j)?;
         effective_samples(self.samples, c)
     }
+}
+
+/// From this many components on, [`ExtremumMemory::update_pair`] updates each memory in
+/// vectorised loops ([`ExtremumMemory::update_lanes`]) instead of sharing exps between the
+/// pair (`push_pair`), which is faster for a few components and slower for many.
+const WIDE: usize = 8;
+
+/// Up to 16 values, copied into an array.
+#[inline]
+fn chunk<F: Float>(values: &[F]) -> [F; 16] {
+    let mut copy = [F::ZERO; 16];
+    copy[..values.len()].copy_from_slice(values);
+    copy
 }
 
 #[cfg(feature = "serde")]

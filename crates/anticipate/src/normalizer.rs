@@ -314,6 +314,20 @@ pub(crate) fn concentrate<F: Float>(concentration: F, eta: F) -> F {
     }
 }
 
+/// [`concentrate`] with selects instead of branches, the same bits: for the loops that
+/// vectorise (in scalar code the branches are faster, measured).
+#[inline(always)]
+pub(crate) fn concentrate_lane<F: Float>(concentration: F, eta: F) -> F {
+    let keep = F::ONE - eta;
+    let c = keep * keep * concentration + eta * eta;
+    let c = if c > F::ONE { F::ONE } else { c };
+    if eta == F::ONE {
+        F::ONE
+    } else {
+        c
+    }
+}
+
 /// `1 / concentration`, or `None` before any sample or when it is unknown (NaN).
 #[inline]
 pub(crate) fn effective_samples<F: Float>(samples: u64, concentration: F) -> Option<F> {
@@ -357,5 +371,60 @@ pub(crate) fn toward<F: Float>(m: F, x: F, eta: F) -> F {
         hi
     } else {
         moved
+    }
+}
+
+/// [`toward`] with selects instead of branches, the same bits: for the loops that vectorise
+/// (in scalar code the branches are faster, measured).
+#[inline(always)]
+pub(crate) fn toward_lane<F: Float>(m: F, x: F, eta: F) -> F {
+    let diff = x - m;
+    let moved = if diff.is_finite() {
+        m + eta * diff
+    } else {
+        m - m * eta + x * eta
+    };
+    let (lo, hi) = if m <= x { (m, x) } else { (x, m) };
+    let kept = if moved < lo {
+        lo
+    } else if moved > hi {
+        hi
+    } else {
+        moved
+    };
+    if eta == F::ONE {
+        x
+    } else {
+        kept
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The lane versions are the scalar ones bit for bit, on rates and values of every kind.
+    #[test]
+    fn lane_versions_are_the_same_bits() {
+        let values: [f64; 10] = [
+            0.0, -0.0, 1.0, -3.5, 1e-300, -1e300, 1.7e308, -1.7e308, 425.0, 2.5e-320,
+        ];
+        let rates: [f64; 8] = [0.0, 1.0, 0.5, 1e-17, 1.0 - 1e-16, 0.999, 3e-300, 0.25];
+        let mut n = 0;
+        for &m in &values {
+            for &x in &values {
+                for &eta in &rates {
+                    let (a, b) = (toward(m, x, eta), toward_lane(m, x, eta));
+                    assert_eq!(a.to_bits(), b.to_bits(), "toward({m}, {x}, {eta})");
+                    let c = [0.0, 0.3, 1.0, 1e-300][n % 4];
+                    let (a, b) = (concentrate(c, eta), concentrate_lane(c, eta));
+                    assert_eq!(a.to_bits(), b.to_bits(), "concentrate({c}, {eta})");
+                    n += 1;
+                }
+            }
+        }
+        assert_eq!(concentrate_lane(f64::NAN, 1.0), 1.0);
+        assert!(concentrate_lane(f64::NAN, 0.5).is_nan());
+        assert_eq!(n, 800);
     }
 }

@@ -3,7 +3,7 @@
 use crate::forgetting::Rule;
 #[cfg(feature = "serde")]
 use crate::normalizer::recorded;
-use crate::normalizer::{blend, concentrate, push_lane, Decay, Normalizer};
+use crate::normalizer::{blend, concentrate_lane, push_lane, Decay, Normalizer};
 #[cfg(feature = "serde")]
 use crate::snapshot::{self, MeanState, SnapshotError, SnapshotField, SpectrumSnapshot};
 #[cfg(feature = "serde")]
@@ -86,7 +86,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>, const N: usize> Spectrum<F, V, N> {
             self.push_all(reward, dt, decay, &mut rates);
         }
         for (c, &eta) in self.concentrations.iter_mut().zip(&rates) {
-            *c = concentrate(*c, eta);
+            *c = concentrate_lane(*c, eta);
         }
         for (mean, &eta) in self.means.iter_mut().zip(&rates) {
             blend(mean.as_mut(), sensation, eta);

@@ -72,23 +72,24 @@ impl<F: Float> Reference<F> {
 /// outputs that must be exact are.
 fn compare<F: Float + Shares>(
     k: f64,
-    l: &[f64; 2],
+    l: &[f64],
     f: Forgetting,
     kind: usize,
     steps: usize,
 ) -> (f64, f64) {
-    let per_column = l[0] != l[1];
+    let d = l.len();
+    let per_column = l.iter().any(|&x| x != l[0]);
     let mut learner: Anticipator<F, Vec<F>> = if per_column {
         Params::new()
             .k(k)
             .forgetting(f)
-            .build_per_column(vec![F::ZERO; 2], l)
+            .build_per_column(vec![F::ZERO; d], l)
     } else {
         Params::new()
             .k(k)
             .l(l[0])
             .forgetting(f)
-            .build(vec![F::ZERO; 2])
+            .build(vec![F::ZERO; d])
     }
     .unwrap();
     let mut reference = Reference::<F>::new(k, l, f);
@@ -97,13 +98,15 @@ fn compare<F: Float + Shares>(
     // Per component, the largest |S| so far: every output is a convex combination of S's,
     // so its rounding error is relative to that, not to its own size (a mean of +3 and −3
     // may be 1e-17).
-    let mut size = [0.0_f64; 2];
+    let mut size = vec![0.0_f64; d];
     for t in 0..steps {
         let (s, r, dt) = sample(kind, t, &mut rng);
-        for (m, x) in size.iter_mut().zip(s) {
+        // Wide learners (D ≥ 8 takes the vectorised extremes): the two columns, rescaled.
+        let s: Vec<f64> = (0..d).map(|c| s[c % 2] * (1.0 + c as f64 / 8.0)).collect();
+        for (m, x) in size.iter_mut().zip(&s) {
             *m = m.max(x.abs());
         }
-        let s = s.map(F::from_f64);
+        let s: Vec<F> = s.into_iter().map(F::from_f64).collect();
         let (r, dt) = (F::from_f64(r), F::from_f64(dt));
         learner.update_dt(&s, r, dt).unwrap();
         reference.update_dt(&s, r, dt);
@@ -118,7 +121,7 @@ fn compare<F: Float + Shares>(
                 );
                 continue;
             }
-            for ((&a, &b), size) in got.iter().zip(&want).zip(size) {
+            for ((&a, &b), &size) in got.iter().zip(&want).zip(&size) {
                 let (a, b) = (a.to_f64(), b.to_f64());
                 assert!(a.is_finite(), "{o} = {a} at t = {t}");
                 if a != b {
@@ -160,6 +163,28 @@ fn every_setting<F: Float + Shares>() -> (f64, f64) {
             }
         }
     }
+    // Wide, per column or not, where the extremes are vectorised and share no exp.
+    for kind in 0..4 {
+        for f in [
+            Forgetting::Discount { gamma: 0.9 },
+            Forgetting::Power { gamma: 0.9 },
+        ] {
+            for l in [
+                vec![0.1; 16],
+                (0..9).map(|c| 0.01 * (c + 1) as f64).collect(),
+            ] {
+                worse(compare::<F>(400.0, &l, f, kind, 3000));
+            }
+            worse(compare::<F>(4.0, &[f64::INFINITY; 8], f, kind, 1000));
+        }
+    }
+    worse(compare::<F>(
+        400.0,
+        &[0.1; 64],
+        Forgetting::Discount { gamma: 0.9 },
+        3,
+        50_000,
+    ));
     // Two long runs, where rounding has time to add up.
     for kind in [0, 2] {
         let discount = Forgetting::Discount { gamma: 0.9 };

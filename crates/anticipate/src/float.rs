@@ -71,7 +71,8 @@ pub(crate) mod tuning {
 /// A floating-point type the learners can run on: `f32` or `f64` (the trait is sealed).
 ///
 /// Every transcendental function goes through [`libm`], on every target (or, for the exps
-/// of the paper's system in f64, through the crate's own, plain arithmetic), so a learner
+/// of the paper's system and of a spectrum in f64, through the crate's own, plain
+/// arithmetic), so a learner
 /// computes the same bits on a microcontroller as on a workstation.
 pub trait Float:
     tuning::Tuning

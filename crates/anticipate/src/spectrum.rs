@@ -15,9 +15,9 @@ use crate::{check, Error, Float, Forgetting};
 /// predicting small rewards to the ones rarely obtained but predicting high reward"
 /// (section 2). Negative k give avoided sensations.
 ///
-/// What `N` [`SoftmaxMean`](crate::SoftmaxMean)s fed the same samples compute, but the input is checked and
-/// γ^dt computed once per sample, not once per k, and the normalisers of all k are
-/// updated in one loop that the compiler vectorises. In f64 that loop computes each weight
+/// What `N` [`SoftmaxMean`](crate::SoftmaxMean)s fed the same samples compute, but the
+/// input is checked and γ^dt computed once per sample, not once per k, and the normalisers
+/// of all k are updated in one loop that the compiler vectorises. In f64 that loop computes each weight
 /// with the crate's own exp (within 1 ulp of libm's), so the means differ from separate
 /// ones by rounding: at most 1e-12 of the largest |S| seen (`tests/spectrum.rs` states the
 /// largest measured). In f32 they are the same bits. k = 0 (the plain mean), k = ±∞ (the

@@ -169,6 +169,44 @@ pub(crate) fn neg_abs<F: Float>(d: F) -> F {
     }
 }
 
+/// [`Normalizer::push`] of many normalisers in a loop the compiler vectorises (a
+/// [`Spectrum`](crate::Spectrum)'s k, eq. (7)'s components): without a branch, and with
+/// `Tuning::lane_weight`. Returns the new `(lead, mass)`, the ratio, and whether the mass
+/// stayed within its bounds; where it did not, the caller redoes the push from the old
+/// state with [`Normalizer::push_lane_slow`] (rare: long decay, extreme durations).
+#[inline(always)]
+pub(crate) fn push_lane<F: Float>(
+    lead: F,
+    mass: F,
+    scale: F,
+    key: F,
+    dt: F,
+    decay: F,
+) -> (F, F, F, bool) {
+    // As `offset` and `push_with`, every case computed and then chosen. ∞·0 is NaN where
+    // the key is the lead, which weighs the same whatever the scale: 0.
+    let d = scale * (key - lead);
+    let d = if d.is_nan() { F::ZERO } else { d };
+    let e = d.lane_weight();
+    let kept = mass * decay;
+    let up = d > F::ZERO;
+    let w = if up { dt } else { dt * e };
+    let new_mass = if up { kept * e + dt } else { kept + w };
+    let new_lead = if up { key } else { lead };
+    let usual = (new_mass >= F::MASS_MIN) & (new_mass <= F::MASS_MAX);
+    (new_lead, new_mass, w / new_mass, usual)
+}
+
+impl<F: Float> Normalizer<F> {
+    /// [`push_lane`] where the mass left its bounds: [`Normalizer::push`] with the weight
+    /// from `Tuning::lane_weight`, so that where `push_lane` is usual this computes its bits.
+    #[cold]
+    pub(crate) fn push_lane_slow(&mut self, scale: F, key: F, dt: F, decay: Decay<F>) -> F {
+        let d = self.offset(scale, key);
+        self.push_with(scale, key, dt, decay, d, d.lane_weight())
+    }
+}
+
 /// Pushes one key into a pair of normalisers of opposite scales, `hi` at `scale` and `lo` at
 /// `−scale`: the desired and avoided means (k and −k, eq. (6)), the maxima and minima of
 /// eq. (7) (l and −l). Returns the ratio of each, as [`Normalizer::push`] does.
@@ -276,6 +314,20 @@ pub(crate) fn concentrate<F: Float>(concentration: F, eta: F) -> F {
     }
 }
 
+/// [`concentrate`] with selects instead of branches, the same bits: for the loops that
+/// vectorise (in scalar code the branches are faster, measured).
+#[inline(always)]
+pub(crate) fn concentrate_lane<F: Float>(concentration: F, eta: F) -> F {
+    let keep = F::ONE - eta;
+    let c = keep * keep * concentration + eta * eta;
+    let c = if c > F::ONE { F::ONE } else { c };
+    if eta == F::ONE {
+        F::ONE
+    } else {
+        c
+    }
+}
+
 /// `1 / concentration`, or `None` before any sample or when it is unknown (NaN).
 #[inline]
 pub(crate) fn effective_samples<F: Float>(samples: u64, concentration: F) -> Option<F> {
@@ -319,5 +371,60 @@ pub(crate) fn toward<F: Float>(m: F, x: F, eta: F) -> F {
         hi
     } else {
         moved
+    }
+}
+
+/// [`toward`] with selects instead of branches, the same bits: for the loops that vectorise
+/// (in scalar code the branches are faster, measured).
+#[inline(always)]
+pub(crate) fn toward_lane<F: Float>(m: F, x: F, eta: F) -> F {
+    let diff = x - m;
+    let moved = if diff.is_finite() {
+        m + eta * diff
+    } else {
+        m - m * eta + x * eta
+    };
+    let (lo, hi) = if m <= x { (m, x) } else { (x, m) };
+    let kept = if moved < lo {
+        lo
+    } else if moved > hi {
+        hi
+    } else {
+        moved
+    };
+    if eta == F::ONE {
+        x
+    } else {
+        kept
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The lane versions are the scalar ones bit for bit, on rates and values of every kind.
+    #[test]
+    fn lane_versions_are_the_same_bits() {
+        let values: [f64; 10] = [
+            0.0, -0.0, 1.0, -3.5, 1e-300, -1e300, 1.7e308, -1.7e308, 425.0, 2.5e-320,
+        ];
+        let rates: [f64; 8] = [0.0, 1.0, 0.5, 1e-17, 1.0 - 1e-16, 0.999, 3e-300, 0.25];
+        let mut n = 0;
+        for &m in &values {
+            for &x in &values {
+                for &eta in &rates {
+                    let (a, b) = (toward(m, x, eta), toward_lane(m, x, eta));
+                    assert_eq!(a.to_bits(), b.to_bits(), "toward({m}, {x}, {eta})");
+                    let c = [0.0, 0.3, 1.0, 1e-300][n % 4];
+                    let (a, b) = (concentrate(c, eta), concentrate_lane(c, eta));
+                    assert_eq!(a.to_bits(), b.to_bits(), "concentrate({c}, {eta})");
+                    n += 1;
+                }
+            }
+        }
+        assert_eq!(concentrate_lane(f64::NAN, 1.0), 1.0);
+        assert!(concentrate_lane(f64::NAN, 0.5).is_nan());
+        assert_eq!(n, 800);
     }
 }

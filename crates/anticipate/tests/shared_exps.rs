@@ -10,7 +10,10 @@
 //! reference bit for bit. `cargo test -p anticipate --test shared_exps -- --nocapture`
 //! prints the largest difference measured.
 
+mod common;
+
 use anticipate::{Anticipator, ExtremumMemory, Float, Forgetting, Output, Params, SoftmaxMean};
+use common::{sample, Mix};
 
 /// The paper's system as separate parts, one exp per part and update.
 struct Reference<F> {
@@ -64,89 +67,29 @@ impl<F: Float> Reference<F> {
     }
 }
 
-/// A small portable generator (splitmix64), so the inputs are the same everywhere.
-struct Mix(u64);
-
-impl Mix {
-    fn unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
-/// Sample `t` of stream `kind`: a sweep with smooth bumps and noise; rewards of every sign and
-/// size at random; durations over six decades; a slow drift with rare large rewards. Two
-/// components of different units.
-fn sample(kind: usize, t: usize, rng: &mut Mix) -> ([f64; 2], f64, f64) {
-    let phase = (t * 5 + 250) % 1000;
-    let sweep = if phase <= 500 { phase } else { 1000 - phase } as f64;
-    let dt = match t % 7 {
-        0 => 0.5,
-        3 => 2.0,
-        5 => 0.25 + rng.unit(),
-        _ => 1.0,
-    };
-    match kind {
-        0 => {
-            let r = (-((sweep - 75.0) / 20.0).powi(2))
-                .exp()
-                .max((-((sweep - 425.0) / 20.0).powi(2)).exp());
-            (
-                [sweep, 3.0 * (t as f64 * 0.031).cos()],
-                r + 0.01 * rng.unit(),
-                1.0,
-            )
-        }
-        1 => {
-            let s = [1000.0 * (rng.unit() - 0.5), 1e-3 * rng.unit()];
-            (s, 4.0 * (rng.unit() - 0.5), dt)
-        }
-        3 => {
-            // Durations over six decades: masses that leave their bounds, the log-domain step.
-            let dt = 10f64.powf(6.0 * rng.unit() - 3.0);
-            (
-                [sweep, 1e6 * (rng.unit() - 0.5)],
-                3.0 * (rng.unit() - 0.5),
-                dt,
-            )
-        }
-        _ => {
-            let drift = 50.0 * (t as f64 * 1e-3).sin();
-            let r = if rng.unit() < 0.01 {
-                1.0 + 3.0 * rng.unit()
-            } else {
-                0.05 * rng.unit()
-            };
-            ([drift + rng.unit(), -drift], r, dt)
-        }
-    }
-}
-
 /// The largest relative difference between the learner and the reference over every output,
 /// component and step (0 where it is the reference bit for bit), after checking that the
 /// outputs that must be exact are.
 fn compare<F: Float + Shares>(
     k: f64,
-    l: &[f64; 2],
+    l: &[f64],
     f: Forgetting,
     kind: usize,
     steps: usize,
 ) -> (f64, f64) {
-    let per_column = l[0] != l[1];
+    let d = l.len();
+    let per_column = l.iter().any(|&x| x != l[0]);
     let mut learner: Anticipator<F, Vec<F>> = if per_column {
         Params::new()
             .k(k)
             .forgetting(f)
-            .build_per_column(vec![F::ZERO; 2], l)
+            .build_per_column(vec![F::ZERO; d], l)
     } else {
         Params::new()
             .k(k)
             .l(l[0])
             .forgetting(f)
-            .build(vec![F::ZERO; 2])
+            .build(vec![F::ZERO; d])
     }
     .unwrap();
     let mut reference = Reference::<F>::new(k, l, f);
@@ -155,13 +98,15 @@ fn compare<F: Float + Shares>(
     // Per component, the largest |S| so far: every output is a convex combination of S's,
     // so its rounding error is relative to that, not to its own size (a mean of +3 and −3
     // may be 1e-17).
-    let mut size = [0.0_f64; 2];
+    let mut size = vec![0.0_f64; d];
     for t in 0..steps {
         let (s, r, dt) = sample(kind, t, &mut rng);
-        for (m, x) in size.iter_mut().zip(s) {
+        // Wide learners (D ≥ 8 takes the vectorised extremes): the two columns, rescaled.
+        let s: Vec<f64> = (0..d).map(|c| s[c % 2] * (1.0 + c as f64 / 8.0)).collect();
+        for (m, x) in size.iter_mut().zip(&s) {
             *m = m.max(x.abs());
         }
-        let s = s.map(F::from_f64);
+        let s: Vec<F> = s.into_iter().map(F::from_f64).collect();
         let (r, dt) = (F::from_f64(r), F::from_f64(dt));
         learner.update_dt(&s, r, dt).unwrap();
         reference.update_dt(&s, r, dt);
@@ -176,7 +121,7 @@ fn compare<F: Float + Shares>(
                 );
                 continue;
             }
-            for ((&a, &b), size) in got.iter().zip(&want).zip(size) {
+            for ((&a, &b), &size) in got.iter().zip(&want).zip(&size) {
                 let (a, b) = (a.to_f64(), b.to_f64());
                 assert!(a.is_finite(), "{o} = {a} at t = {t}");
                 if a != b {
@@ -218,6 +163,28 @@ fn every_setting<F: Float + Shares>() -> (f64, f64) {
             }
         }
     }
+    // Wide, per column or not, where the extremes are vectorised and share no exp.
+    for kind in 0..4 {
+        for f in [
+            Forgetting::Discount { gamma: 0.9 },
+            Forgetting::Power { gamma: 0.9 },
+        ] {
+            for l in [
+                vec![0.1; 16],
+                (0..9).map(|c| 0.01 * (c + 1) as f64).collect(),
+            ] {
+                worse(compare::<F>(400.0, &l, f, kind, 3000));
+            }
+            worse(compare::<F>(4.0, &[f64::INFINITY; 8], f, kind, 1000));
+        }
+    }
+    worse(compare::<F>(
+        400.0,
+        &[0.1; 64],
+        Forgetting::Discount { gamma: 0.9 },
+        3,
+        50_000,
+    ));
     // Two long runs, where rounding has time to add up.
     for kind in [0, 2] {
         let discount = Forgetting::Discount { gamma: 0.9 };

@@ -273,3 +273,20 @@ def test_the_background_share_is_a_parameter_of_many_rewards_and_the_agent():
     assert len(found) == 7 and all(abs(f - c) <= 10 for f, (c, _) in zip(found, bumps)), found
     median = anticipate.ManyRewards(1, background=0.5)
     assert len(rewards(median)) < 7
+
+
+@pytest.mark.parametrize(
+    "make, name",
+    [
+        (lambda: anticipate.Anticipator(1, k="a"), "k"),
+        (lambda: anticipate.Anticipator(1, gamma="a"), "gamma"),
+        (lambda: anticipate.ManyRewards(1, prominence="x"), "prominence"),
+        (lambda: anticipate.ManyRewards(1, capacity="x"), "capacity"),
+        (lambda: anticipate.Agent(2, [-1, -1], [1, 1], stay="x"), "stay"),
+    ],
+)
+def test_a_string_where_a_number_goes_names_the_argument(make, name):
+    # PyO3 names the argument in a note (PEP 678), printed under the error's message.
+    with pytest.raises(TypeError) as caught:
+        make()
+    assert f"while processing '{name}'" in getattr(caught.value, "__notes__", [])

@@ -1115,6 +1115,17 @@ mod tests {
         }
         // The oracle reaches 80 % of its own rate: its steps are a number.
         assert!(summary["methods"]["oracle"]["steps_to_80pct_oracle"].is_number());
+        // Its search ends where its rewards first reach half the best height, by the CSV.
+        let found = summary["methods"]["oracle"]["first_step_at_half_best_reward"]
+            .as_f64()
+            .unwrap();
+        let half = report.half_best();
+        let firsts: Vec<f64> = report
+            .of("oracle")
+            .map(|r| (r.rewards.iter().position(|x| *x >= half).unwrap() + 1) as f64)
+            .collect();
+        assert_eq!(found, median(firsts));
+        assert!(found < 200.0, "{found}");
     }
 
     fn stationary(layout: Layout, seed: u64) -> Options {

@@ -695,7 +695,11 @@ impl Report {
         let half_best = self.half_best();
         let found = median(
             runs.iter()
-                .map(|r| r.first_at(half_best).map_or(f64::INFINITY, |t| t as f64))
+                .map(|r| {
+                    half_best
+                        .and_then(|h| r.first_at(h))
+                        .map_or(f64::INFINITY, |t| t as f64)
+                })
                 .collect(),
         );
         MethodSummary {
@@ -718,12 +722,12 @@ impl Report {
         }
     }
 
-    /// Half the height of the best reward bump of the layout.
-    fn half_best(&self) -> f64 {
+    /// Half the height of the best reward bump of the layout; `None` without a reward.
+    fn half_best(&self) -> Option<f64> {
         let o = &self.options;
-        ControlTask::new(o.layout.clone(), o.regime, 1).map_or(f64::INFINITY, |t| {
-            0.5 * t.bumps().iter().map(|b| b.height).fold(0.0, f64::max)
-        })
+        let task = ControlTask::new(o.layout.clone(), o.regime, 1).ok()?;
+        let best = task.bumps().iter().map(|b| b.height).fold(0.0, f64::max);
+        (best > 0.0).then_some(0.5 * best)
     }
 
     /// A short table for the terminal.
@@ -865,7 +869,8 @@ impl Report {
                 r.core_steps.to_string(),
                 r.exhaustions.to_string(),
                 r.punishments_anticipated.to_string(),
-                r.first_at(half_best)
+                half_best
+                    .and_then(|h| r.first_at(h))
                     .map_or(String::new(), |t| t.to_string()),
             ])
             .map_err(Error::csv(&path))?;
@@ -1119,13 +1124,32 @@ mod tests {
         let found = summary["methods"]["oracle"]["first_step_at_half_best_reward"]
             .as_f64()
             .unwrap();
-        let half = report.half_best();
+        let half = report.half_best().unwrap();
         let firsts: Vec<f64> = report
             .of("oracle")
             .map(|r| (r.rewards.iter().position(|x| *x >= half).unwrap() + 1) as f64)
             .collect();
         assert_eq!(found, median(firsts));
         assert!(found < 200.0, "{found}");
+    }
+
+    #[test]
+    fn without_a_reward_the_search_has_no_end() {
+        // Found by a cold test: half of no reward's height is 0, which every step reaches.
+        let layout = Layout::Corridor {
+            koala: anticipate_sim::KoalaParams {
+                boxes: vec![250.0],
+                heights: vec![-1.0],
+                ..Default::default()
+            },
+            v_max: 2.5,
+        };
+        let mut options = stationary(layout, 1);
+        options.steps = 400;
+        let report = run(&options, |_, _| {}).unwrap();
+        for m in METHODS {
+            assert_eq!(report.summary(m).first_step_at_half_best_reward, None, "{m}");
+        }
     }
 
     fn stationary(layout: Layout, seed: u64) -> Options {

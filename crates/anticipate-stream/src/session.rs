@@ -547,8 +547,10 @@ impl State {
                 ))
             }
         }
-        serde_json::from_value(value)
-            .map_err(|e| (Unreadable, format!("malformed state file: {e}")))
+        serde_path_to_error::deserialize(value).map_err(|e| {
+            let at = e.path().to_string();
+            (Unreadable, format!("malformed state file: {} (at {at})", e.into_inner()))
+        })
     }
 
     /// Every field in range and consistent with the others; the message names the field.

@@ -28,9 +28,13 @@
 //!    once the typical reward has come within half a prominence of the fall's bottom (or
 //!    at the next extreme, if that comes first), and its width is measured where the fall
 //!    passed half-way down to the base then known (`Fall`: the fall's distances at depths
-//!    of 1, 2, 4, … 128 prominences). Measured limit: a run that begins 0.2 above a
-//!    plateau and dips back to it over 20 steps keeps its start as a reward (the background
-//!    settled in the dip); a dip of 10 steps does not (`tests/many.rs`).
+//!    of 1, 2, 4, … 128 prominences). A run that begins in a pit is the mirror: the start
+//!    is held as a trough once the reward has risen a prominence above it. Such a first
+//!    extreme joins its entry as a detection half as high (its unsmoothed first reward
+//!    stands above what passes give), so that passes over the bump replace it. Measured
+//!    limit: a run that begins 0.2 above a plateau and dips back to it over 20 steps keeps
+//!    its start as a reward (the background settled in the dip); a dip of 10 steps does
+//!    not (`tests/many.rs`).
 //! 3. **Keeping what is worth it.** A peak at least `prominence` above the typical reward
 //!    is an anticipated *reward*; a trough at least `prominence` below it an anticipated
 //!    *punishment*. The typical reward is the background the bumps rise from
@@ -470,7 +474,7 @@ const SNAPSHOT_VERSION: u32 = 2;
 struct Measured<F> {
     kind: Kind,
     /// The key of eq. (4) as it joins an entry: its level, or for the first extreme of a
-    /// run that began on its bump, one prominence less (`ManyRewards::settle`).
+    /// run that began on its bump, half-way down to its base (`ManyRewards::settle`).
     key: F,
     level: F,
     width: F,
@@ -492,17 +496,42 @@ struct Detection<F> {
     /// fallen by one prominence, the learner has seen neither the bump's bottom nor a
     /// background to judge it by. It is judged once the typical reward has seen the fall
     /// (`ManyRewards::follow_fall`); meanwhile `base` is meaningless.
-    #[cfg_attr(feature = "serde", serde(default, skip_serializing_if = "Option::is_none"))]
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
     fall: Option<Fall<F>>,
 }
 
 /// Rungs of a [`Fall`]: depths of one to 2⁷ prominences below the extreme.
 const RUNGS: usize = 8;
 
+impl<F: Float> Fall<F> {
+    /// Whether updates could have recorded this fall from an extreme of `kind` at `level`:
+    /// the rungs reached come first, each at a finite distance ≥ 0 and a reward at least
+    /// its depth past the level (the test that recorded it); the others are unset.
+    pub(crate) fn recordable(&self, kind: Kind, level: F, prominence: F) -> bool {
+        let sign = F::from_f64(kind.sign());
+        let mut rung = prominence;
+        let mut unset = false;
+        for j in 0..RUNGS {
+            let (d, r) = (self.distance[j], self.reward[j]);
+            if d == -F::ONE && r == F::ZERO {
+                unset = true;
+            } else if unset || !(d >= F::ZERO && d.is_finite() && (level - r) * sign >= rung) {
+                return false;
+            }
+            rung = rung + rung;
+        }
+        true
+    }
+}
+
 /// The fall from an extreme whose base is not known yet: where the reward first fell
 /// p·2^j below it (p the prominence), as the distance from the extreme and the reward then
-/// (a distance < 0: not yet). Whatever the base turns out to be, one rung lies within a
-/// factor 2 of half-way down to it, where the width is measured as for other extremes.
+/// (−1 and 0: not yet). For a bump up to 2⁸ prominences high, whatever its base turns out
+/// to be, one rung lies within a factor 2 of half-way down to it, where the width is
+/// measured as for other extremes; on a higher bump the deepest rung is nearer its top.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 struct Fall<F> {
@@ -615,8 +644,23 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
                 r < self.extreme
             };
             if better {
+                let before = self.extreme;
                 self.extreme = r;
                 self.extreme_time = self.clock;
+                // The mirror of a first peak: a run that began in a pit and climbs out of
+                // it. The first candidate is a climb, so the start is judged as a trough
+                // once the reward has risen a prominence above it.
+                let began_with_run = self.place.samples() >= self.global.samples();
+                let rise = self.start_level + p;
+                if self.climbing
+                    && began_with_run
+                    && self.pending.is_none()
+                    && self.typical_estimate.is_some()
+                    && before < rise
+                    && r >= rise
+                {
+                    self.hold_start_as_trough();
+                }
             }
         }
         self.follow_fall(r);
@@ -807,6 +851,26 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
         }
     }
 
+    /// The run's start as a pending trough of unknown base (`Detection::fall`): its place
+    /// the first smoothed sensation, its level the first smoothed reward.
+    fn hold_start_as_trough(&mut self) {
+        self.scratch.as_mut().copy_from_slice(self.bump_origin.as_ref());
+        for j in 0..self.scratch.as_ref().len() {
+            self.pending_spread.as_mut()[j] =
+                Self::spread_of(&self.bump, &self.bump_sq, self.bump_origin.as_ref(), j);
+        }
+        self.pending = Some(Detection {
+            kind: Kind::Punishment,
+            level: self.start_level,
+            base: self.start_level,
+            time: F::ZERO,
+            fall: Some(Fall {
+                distance: [-F::ONE; RUNGS],
+                reward: [F::ZERO; RUNGS],
+            }),
+        });
+    }
+
     /// Records the fall of a pending extreme whose base is not known yet, and judges it
     /// once the typical reward has come within half a prominence of the fall's bottom so
     /// far (the background has seen the fall).
@@ -848,7 +912,9 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
     /// it (`next`) if that is nearer; dropped otherwise. Its width is measured at the rung
     /// nearest half-way down to its base.
     fn judge_fall(&mut self, next: Option<F>) {
-        let Some(det) = self.pending.as_mut() else { return };
+        let Some(det) = self.pending.as_mut() else {
+            return;
+        };
         let Some(fall) = det.fall.take() else { return };
         let (typical, p) = (self.typical, F::from_f64(self.params.prominence));
         let sign = F::from_f64(det.kind.sign());
@@ -878,7 +944,9 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
                 best = Some((j, off));
             }
         }
-        // Rung 0 is reached at the detection itself, so there is always one.
+        // Rung 0 is reached at the detection itself but for rounding (`r ≤ level − p`
+        // does not imply `level − r ≥ p`); without a rung, the width is measured as for
+        // any extreme, once the reward is half-way down.
         if let Some((j, _)) = best {
             self.settle(fall.distance[j], fall.reward[j], true);
         }
@@ -889,10 +957,11 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
     /// base)·e^{−d²/2σ²}`); then it joins its entry, or makes one.
     ///
     /// A `first` extreme (of a run that began on its bump) joins with the key of a
-    /// detection one prominence lower: the run's start may be the bump's flank, and its
-    /// first smoothed reward is the raw one (no smoothing yet), so a pass over the bump
-    /// later replaces its place instead of averaging with it (at k = 400, a prominence of
-    /// 0.1 is a factor e⁴⁰).
+    /// detection half as high above its base: the run's start may be the bump's flank, and
+    /// its first smoothed reward is the raw one (no smoothing yet), higher than a pass
+    /// over the top gives by a share of the bump's height; so a later pass over the bump
+    /// that rises more than half-way replaces its place and level instead of averaging
+    /// with them (at k = 400 even a difference of 0.05 is a factor e²⁰).
     fn settle(&mut self, d: F, now: F, first: bool) {
         let Some(det) = self.pending.take() else {
             return;
@@ -910,7 +979,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
             kind: det.kind,
             level: det.level,
             key: if first {
-                det.level - F::from_f64(self.params.prominence * det.kind.sign())
+                half(det.level, det.base)
             } else {
                 det.level
             },

@@ -845,4 +845,80 @@ fn a_provisional_first_peak_resumes_bit_identically() {
     }
     assert_eq!(resumed, whole);
     assert_eq!(whole.ranked(Kind::Reward).count(), 1);
+
+    // A fall that updates could not have recorded is refused, naming it (found by a cold
+    // test: edited distances made an entry 1e294 wide).
+    let good: serde_json::Value = serde_json::from_str(&states[at]).unwrap();
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let edits: Vec<(&str, Edit)> = vec![
+        (
+            "a gap",
+            Box::new(|v| v["pending"]["fall"]["distance"][0] = (-1.0).into()),
+        ),
+        (
+            "unset rungs set",
+            Box::new(|v| v["pending"]["fall"]["distance"] = serde_json::json!(vec![1e300; 8])),
+        ),
+        (
+            "a negative distance",
+            Box::new(|v| v["pending"]["fall"]["distance"][0] = (-2.0).into()),
+        ),
+        (
+            "a reward above the level",
+            Box::new(|v| v["pending"]["fall"]["reward"][0] = 2.0.into()),
+        ),
+    ];
+    for (what, edit) in edits {
+        let mut v = good.clone();
+        edit(&mut v);
+        let e = serde_json::from_value::<ManyRewards<f64, Vec<f64>, 8>>(v).unwrap_err();
+        assert!(e.to_string().contains("pending.fall"), "{what}: {e}");
+    }
+}
+
+#[test]
+fn a_first_extreme_gives_way_to_passes_over_a_tall_bump() {
+    // Found by a cold test: started on a bump 5 high, the first (unsmoothed) reward stood
+    // 5 % above what passes over the top give, and at k = 400 kept the entry's level above
+    // a taller bump's. Passes now replace it: the taller bump ranks first.
+    let bumps: [(&[f64], f64); 2] = [(&[75.0], 5.0), (&[425.0], 5.2)];
+    for seed in 1..=3 {
+        let l = corridor(&bumps, 1200, 75.0, 2.0, 0.01, seed);
+        let found: Vec<(f64, f64)> = l
+            .ranked(Kind::Reward)
+            .map(|a| (a.sensation()[0], a.reward()))
+            .collect();
+        assert_eq!(found.len(), 2, "seed {seed}: {found:?}");
+        assert!((found[0].0 - 425.0).abs() < 5.0, "seed {seed}: {found:?}");
+        assert!((found[1].0 - 75.0).abs() < 5.0, "seed {seed}: {found:?}");
+        assert!(found[1].1 < 5.0, "seed {seed}: {found:?}");
+    }
+}
+
+#[test]
+fn a_run_that_begins_in_a_pit_keeps_it() {
+    // The mirror of a run that begins on a reward (found by a cold test: the first
+    // candidate is a climb, so a pit under the start was only found on a second pass).
+    let bumps: [(&[f64], f64); 2] = [(&[75.0], -1.0), (&[425.0], 0.6)];
+    for seed in 1..=5 {
+        // At step 40 the robot, heading down from 75, is at 25: it has left the pit once
+        // and not come back to it.
+        let early = corridor(&bumps, 40, 75.0, 2.0, 0.01, seed);
+        let pits = read_out(&early, Kind::Punishment);
+        assert!(
+            finds_exactly(&pits, &[(75.0, -1.0)], 10.0),
+            "seed {seed}, step 40: {pits:?}"
+        );
+        let l = corridor(&bumps, 240, 75.0, 2.0, 0.01, seed);
+        let pits = read_out(&l, Kind::Punishment);
+        assert!(
+            finds_exactly(&pits, &[(75.0, -1.0)], 10.0),
+            "seed {seed}: {pits:?}"
+        );
+        let rewards = read_out(&l, Kind::Reward);
+        assert!(
+            finds_exactly(&rewards, &[(425.0, 0.6)], 10.0),
+            "seed {seed}: {rewards:?}"
+        );
+    }
 }

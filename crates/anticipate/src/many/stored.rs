@@ -322,15 +322,19 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>, const N: usize> ManyIn<F, V, N> {
             return refuse("extreme_time", "a time from 0 to the clock");
         }
         if let Some(det) = &self.pending {
-            let fall_finite = det.fall.map_or(true, |f| {
-                f.distance.iter().chain(&f.reward).all(|v| v.is_finite())
-            });
-            if !(det.level.is_finite() && det.base.is_finite() && within(det.time) && fall_finite)
-            {
+            if !(det.level.is_finite() && det.base.is_finite() && within(det.time)) {
                 return refuse(
                     "pending",
-                    "finite level, base and fall, a time from 0 to the clock",
+                    "finite level and base, a time from 0 to the clock",
                 );
+            }
+            if let Some(fall) = &det.fall {
+                if !fall.recordable(det.kind, det.level, f(p.prominence)) {
+                    return refuse(
+                        "pending.fall",
+                        "rungs reached first (finite distances ≥ 0, rewards at least 2^j prominences past the level), the others unset (−1, 0)",
+                    );
+                }
             }
         }
         for e in &self.entries {

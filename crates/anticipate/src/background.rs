@@ -229,6 +229,8 @@ mod tests {
             "{} vs σ_m {sigma_m}",
             b.value()
         );
+        // (What a snapshot checks, so only with `serde`.)
+        #[cfg(feature = "serde")]
         assert!(b.is_consistent(0.1, gamma, 0.0));
         // At the default prominence, noise of this size is a plateau: the median.
         let mut p = Background::new(0.1, gamma, 0.1);

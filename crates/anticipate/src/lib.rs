@@ -88,8 +88,17 @@
 //!
 //! # Features
 //!
-//! - `alloc` (off by default): [`ManyRewardsDyn`], the many-rewards learner at a capacity
-//!   chosen at run time.
+// The item exists only with `alloc`: a link without it would not resolve.
+#![cfg_attr(
+    feature = "alloc",
+    doc = "- `alloc` (off by default): [`ManyRewardsDyn`], the many-rewards learner at a \
+           capacity chosen at run time."
+)]
+#![cfg_attr(
+    not(feature = "alloc"),
+    doc = "- `alloc` (off by default): `ManyRewardsDyn`, the many-rewards learner at a \
+           capacity chosen at run time."
+)]
 //! - `serde` (off by default): `Serialize`/`Deserialize` for [`SoftmaxMean`],
 //!   [`ExtremumMemory`], [`Anticipator`], [`Spectrum`] (any N), [`Params`], [`Forgetting`]
 //!   and [`Output`]. A learner is written as a *snapshot*: a `version` (now 1), its

@@ -621,6 +621,7 @@ fn a_capacity_chosen_at_run_time_learns_as_the_static_type() {
 /// The corridor of the version-1 fixtures: four bumps, one of them a punishment, swept at 5
 /// a step (the fixtures were written by the learner of snapshot version 1, at 700 and 1400
 /// samples of this sweep).
+#[cfg(feature = "serde")]
 fn fixture_sample(t: usize) -> (f64, f64) {
     let phase = (t * 5) % 1000;
     let s = if phase <= 500 { phase } else { 1000 - phase } as f64;
@@ -631,6 +632,7 @@ fn fixture_sample(t: usize) -> (f64, f64) {
     (s, r)
 }
 
+#[cfg(feature = "serde")]
 #[test]
 fn a_version_1_state_is_read_and_continues_as_version_1_did() {
     // Version 1 measured the typical reward by a stochastic-approximation median; a state it
@@ -767,11 +769,14 @@ fn samples_taken_keeping_the_background_do_not_move_the_typical_reward() {
         kept.typical_reward()
     );
     // And the state it leaves reads back and goes on identically.
-    let json = serde_json::to_string(&kept).unwrap();
-    let mut back: ManyRewards<f64, [f64; 1], 8> = serde_json::from_str(&json).unwrap();
-    back.update(&[0.0], 0.0).unwrap();
-    kept.update(&[0.0], 0.0).unwrap();
-    assert_eq!(back, kept);
+    #[cfg(feature = "serde")]
+    {
+        let json = serde_json::to_string(&kept).unwrap();
+        let mut back: ManyRewards<f64, [f64; 1], 8> = serde_json::from_str(&json).unwrap();
+        back.update(&[0.0], 0.0).unwrap();
+        kept.update(&[0.0], 0.0).unwrap();
+        assert_eq!(back, kept);
+    }
 }
 
 #[test]

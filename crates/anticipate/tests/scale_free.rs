@@ -68,6 +68,7 @@ fn per_column_l_is_checked() {
     assert!(e(&[f64::NAN, 1.0]).starts_with("invalid parameter l = NaN"));
 }
 
+#[cfg(feature = "serde")]
 #[test]
 fn per_column_l_survives_a_snapshot_bit_for_bit() {
     let mut a = Params::new()
@@ -110,7 +111,11 @@ fn per_column_l_survives_a_snapshot_bit_for_bit() {
             .to_string();
         assert!(m.starts_with("snapshot field l_columns has "), "{m}");
     }
-    // One l per column must be finite (stored as numbers).
+}
+
+#[test]
+fn one_l_per_column_must_be_finite() {
+    // A snapshot stores them as numbers.
     let m = Params::new()
         .build_per_column::<f64, _>([0.0; 2], &[0.1, f64::INFINITY])
         .unwrap_err()

@@ -1,8 +1,8 @@
 //! The memory of the extremes a trajectory reaches (eq. (7)).
 
 use crate::normalizer::{
-    concentrate, concentrate_lane, effective_samples, push_lane, push_pair, toward, toward_lane,
-    Decay, Normalizer,
+    concentrate, concentrate_lane, effective_samples, offset_lane, push_lane, push_lane_with,
+    push_pair, toward, toward_lane, Decay, Normalizer,
 };
 #[cfg(feature = "serde")]
 use crate::snapshot::{self, ExtremumState, SnapshotError, SnapshotField};
@@ -132,8 +132,17 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> ExtremumMemory<F, V> {
             factors.fill(F::NAN);
             return;
         }
+        if max.dim() >= WIDE && F::SHARED_EXP_RANGE > F::ZERO {
+            // Wide: the pair in loops the compiler vectorises, sharing exps.
+            let scale = max.scale;
+            match columns {
+                Some(l) => Self::update_pair_lanes(max, min, point, dt, factors, |j| l[j]),
+                None => Self::update_pair_lanes(max, min, point, dt, factors, |_| scale),
+            }
+            return;
+        }
         if max.dim() >= WIDE {
-            // Wide: each memory in loops the compiler vectorises, nothing shared.
+            // Wide where nothing is shared (f32): each memory in vectorised loops.
             for memory in [max, min] {
                 match columns {
                     Some(l) if memory.scale < F::ZERO => memory.update_lanes(point, dt, |j| -l[j]),
@@ -179,6 +188,127 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> ExtremumMemory<F, V> {
             hi_conc[j] = concentrate(hi_conc[j], eta_hi);
             lo_conc[j] = concentrate(lo_conc[j], eta_lo);
         }
+        max.samples = max.samples.saturating_add(1);
+        min.samples = min.samples.saturating_add(1);
+    }
+
+    /// [`ExtremumMemory::update_pair`] of a wide pair (component `j` at scales
+    /// `±scale_of(j)`), chunk by chunk in loops the compiler vectorises: the exps of
+    /// [`push_pair`], shared as there, then both normalisers' steps ([`push_lane_with`]),
+    /// then the values and concentrations.
+    ///
+    /// Where the key lies strictly between the leads (`d_hi ≤ 0`, `d_lo < 0`: the usual case
+    /// once a trajectory has spread) the minimum's weight is `e^{−Δ}/e^{d_hi}`, one exp for
+    /// the pair, with `factors[j] = e^{−Δ}` a function of the leads: `g(Δ) = e^{−Δ}` (by
+    /// `Tuning::lane_weight`) where `0 ≤ Δ ≤ F::SHARED_EXP_RANGE` and l is finite, else ∞
+    /// (never shared), NaN when not known. When one lead moves to the key, the exp computed
+    /// for the other normaliser is `g` of the new leads, bit for bit (`Δ' = −d_lo` or
+    /// `−d_hi`), so the cache is kept without another exp; it is recomputed only where it is
+    /// NaN (the first update, after a restore, after both leads or a mass bound moved). So
+    /// the results do not depend on whether the cache was known, and a restored learner
+    /// continues with the same bits. (Not `push_pair`'s cache, whose exp and range differ: a
+    /// learner's dimension decides which of the two it uses.) A chunk computes the second exp
+    /// only if one of its components needs it.
+    #[inline]
+    fn update_pair_lanes(
+        max: &mut Self,
+        min: &mut Self,
+        point: &[F],
+        dt: F,
+        factors: &mut [F],
+        scale_of: impl Fn(usize) -> F,
+    ) {
+        let (hi, lo) = (&mut *max, &mut *min);
+        let (hi_leads, hi_masses) = (hi.leads.as_mut(), hi.masses.as_mut());
+        let (hi_values, hi_conc) = (hi.values.as_mut(), hi.concentrations.as_mut());
+        let (lo_leads, lo_masses) = (lo.leads.as_mut(), lo.masses.as_mut());
+        let (lo_values, lo_conc) = (lo.values.as_mut(), lo.concentrations.as_mut());
+        let dim = hi_values.len();
+        for start in (0..dim).step_by(CHUNK) {
+            let end = dim.min(start + CHUNK);
+            if end - start == CHUNK {
+                // A whole chunk, in place.
+                fn lanes<F>(v: &mut [F]) -> &mut [F; CHUNK] {
+                    v.try_into().expect("a whole chunk")
+                }
+                let scale = core::array::from_fn(|c| scale_of(start + c));
+                let key = (&point[start..end]).try_into().expect("a whole chunk");
+                pair_chunk(
+                    Lanes {
+                        leads: lanes(&mut hi_leads[start..end]),
+                        masses: lanes(&mut hi_masses[start..end]),
+                        values: lanes(&mut hi_values[start..end]),
+                        concentrations: lanes(&mut hi_conc[start..end]),
+                    },
+                    Lanes {
+                        leads: lanes(&mut lo_leads[start..end]),
+                        masses: lanes(&mut lo_masses[start..end]),
+                        values: lanes(&mut lo_values[start..end]),
+                        concentrations: lanes(&mut lo_conc[start..end]),
+                    },
+                    key,
+                    &scale,
+                    lanes(&mut factors[start..end]),
+                    dt,
+                    CHUNK,
+                );
+            } else {
+                // The tail, in copies padded with zeros, which are computed and not kept.
+                let n = end - start;
+                let mut hi_state =
+                    [&*hi_leads, hi_masses, hi_values, hi_conc].map(|v| chunk(&v[start..end]));
+                let mut lo_state =
+                    [&*lo_leads, lo_masses, lo_values, lo_conc].map(|v| chunk(&v[start..end]));
+                let mut factor = chunk(&factors[start..end]);
+                let scale =
+                    core::array::from_fn(|c| if c < n { scale_of(start + c) } else { F::ONE });
+                let [a, b, c, d] = &mut hi_state;
+                let [e, f, g, h] = &mut lo_state;
+                pair_chunk(
+                    Lanes {
+                        leads: a,
+                        masses: b,
+                        values: c,
+                        concentrations: d,
+                    },
+                    Lanes {
+                        leads: e,
+                        masses: f,
+                        values: g,
+                        concentrations: h,
+                    },
+                    &chunk(&point[start..end]),
+                    &scale,
+                    &mut factor,
+                    dt,
+                    n,
+                );
+                for (v, state) in [
+                    &mut *hi_leads,
+                    &mut *hi_masses,
+                    &mut *hi_values,
+                    &mut *hi_conc,
+                ]
+                .into_iter()
+                .zip(&hi_state)
+                {
+                    v[start..end].copy_from_slice(&state[..n]);
+                }
+                for (v, state) in [
+                    &mut *lo_leads,
+                    &mut *lo_masses,
+                    &mut *lo_values,
+                    &mut *lo_conc,
+                ]
+                .into_iter()
+                .zip(&lo_state)
+                {
+                    v[start..end].copy_from_slice(&state[..n]);
+                }
+                factors[start..end].copy_from_slice(&factor[..n]);
+            }
+        }
+        // Saturating: a restored count may be the largest, and updates never panic.
         max.samples = max.samples.saturating_add(1);
         min.samples = min.samples.saturating_add(1);
     }
@@ -277,10 +407,140 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> ExtremumMemory<F, V> {
     }
 }
 
-/// From this many components on, [`ExtremumMemory::update_pair`] updates each memory in
-/// vectorised loops ([`ExtremumMemory::update_lanes`]) instead of sharing exps between the
-/// pair (`push_pair`), which is faster for a few components and slower for many.
+/// From this many components on, [`ExtremumMemory::update_pair`] updates the pair in
+/// vectorised loops ([`ExtremumMemory::update_pair_lanes`], or in f32, where nothing is
+/// shared, each memory by [`ExtremumMemory::update_lanes`]) instead of component by
+/// component (`push_pair`), which is faster for a few components and slower for many.
 const WIDE: usize = 8;
+
+/// The lanes of an [`ExtremumMemory`]'s state for one chunk of components.
+struct Lanes<'a, F> {
+    leads: &'a mut [F; CHUNK],
+    masses: &'a mut [F; CHUNK],
+    values: &'a mut [F; CHUNK],
+    concentrations: &'a mut [F; CHUNK],
+}
+
+/// Components per chunk of [`ExtremumMemory::update_pair_lanes`].
+const CHUNK: usize = 16;
+
+/// One chunk of [`ExtremumMemory::update_pair_lanes`]: the maxima `hi` (scales `scale`)
+/// and minima `lo` (scales `−scale`) of the points `key`, the pairs' caches `factor`; the
+/// first `n` lanes are components (the others are computed and not kept). Every loop runs
+/// over the whole chunk, so that it vectorises without a remainder.
+#[inline(always)]
+fn pair_chunk<F: Float>(
+    hi: Lanes<'_, F>,
+    lo: Lanes<'_, F>,
+    key: &[F; CHUNK],
+    scale: &[F; CHUNK],
+    factor: &mut [F; CHUNK],
+    dt: F,
+    n: usize,
+) {
+    let (range, infinity) = (F::SHARED_EXP_RANGE, F::INFINITY);
+    // g(Δ) of new leads whose Δ is `minus_delta`'s negation, given e^{minus_delta}. The
+    // tests are float compares (l > 0 here), not `is_finite`'s integer one, which SSE2
+    // cannot do on two lanes.
+    let cached = |e: F, minus_delta: F, scale: F| {
+        if (minus_delta <= F::ZERO) & (minus_delta >= -range) & (scale < infinity) {
+            e
+        } else {
+            infinity
+        }
+    };
+    let d_hi: [F; CHUNK] = core::array::from_fn(|c| offset_lane(hi.leads[c], scale[c], key[c]));
+    let d_lo: [F; CHUNK] = core::array::from_fn(|c| offset_lane(lo.leads[c], -scale[c], key[c]));
+    let e_hi = d_hi.map(|d| d.lane_weight());
+    if factor.iter().fold(false, |any, f| any | f.is_nan()) {
+        for c in 0..CHUNK {
+            let delta = scale[c] * (hi.leads[c] - lo.leads[c]);
+            let fresh = cached(delta.lane_weight(), -delta, scale[c]);
+            factor[c] = if factor[c].is_nan() { fresh } else { factor[c] };
+        }
+    }
+    // Where the minimum's weight needs no exp of its own: shared, or 1 (the key at its lead).
+    let shared = |c: usize| (d_hi[c] <= F::ZERO) & (d_lo[c] < F::ZERO) & (factor[c] < infinity);
+    let all_shared = (0..CHUNK).fold(true, |all, c| all & (shared(c) | (d_lo[c] == F::ZERO)));
+    let e_lo: [F; CHUNK] = if all_shared {
+        core::array::from_fn(|c| {
+            let quotient = factor[c] / e_hi[c];
+            if d_lo[c] == F::ZERO {
+                F::ONE
+            } else {
+                quotient
+            }
+        })
+    } else {
+        core::array::from_fn(|c| {
+            let quotient = factor[c] / e_hi[c];
+            let own = d_lo[c].lane_weight();
+            if shared(c) {
+                quotient
+            } else {
+                own
+            }
+        })
+    };
+    // The state before, for the rare step redone below.
+    let old = (*hi.leads, *hi.masses, *lo.leads, *lo.masses);
+    let (mut rate_hi, mut rate_lo) = ([F::ZERO; CHUNK], [F::ZERO; CHUNK]);
+    let (mut unusual, mut moved) = (false, false);
+    for c in 0..CHUNK {
+        // Eq. (7) forgets nothing: a decay of 1.
+        let (x, one) = (key[c], F::ONE);
+        let up = push_lane_with(old.0[c], old.1[c], x, dt, one, d_hi[c], e_hi[c]);
+        let down = push_lane_with(old.2[c], old.3[c], x, dt, one, d_lo[c], e_lo[c]);
+        (hi.leads[c], hi.masses[c], rate_hi[c]) = (up.0, up.1, up.2);
+        (lo.leads[c], lo.masses[c], rate_lo[c]) = (down.0, down.1, down.2);
+        // (Lanes past `n` may set it too: the check below is of the components.)
+        unusual |= !(up.3 & down.3);
+        moved |= (d_hi[c] > F::ZERO) | (d_lo[c] > F::ZERO);
+    }
+    if moved {
+        for c in 0..CHUNK {
+            let (up, down) = (d_hi[c] > F::ZERO, d_lo[c] > F::ZERO);
+            let moved_lo = cached(e_hi[c], d_hi[c], scale[c]);
+            let moved_hi = cached(e_lo[c], d_lo[c], scale[c]);
+            let kept = if down { moved_lo } else { factor[c] };
+            let kept = if up { moved_hi } else { kept };
+            factor[c] = if up & down { F::NAN } else { kept };
+        }
+    }
+    if unusual {
+        // Redone from the state before, with its own exp, where a mass left its bounds.
+        for c in 0..n {
+            let (s, x, one) = (scale[c], key[c], F::ONE);
+            let usual_hi = push_lane_with(old.0[c], old.1[c], x, dt, one, d_hi[c], e_hi[c]).3;
+            let usual_lo = push_lane_with(old.2[c], old.3[c], x, dt, one, d_lo[c], e_lo[c]).3;
+            if !usual_hi {
+                let mut normalizer = Normalizer {
+                    lead: old.0[c],
+                    mass: old.1[c],
+                };
+                rate_hi[c] = normalizer.push_lane_slow(s, x, dt, Decay::NONE);
+                (hi.leads[c], hi.masses[c]) = (normalizer.lead, normalizer.mass);
+            }
+            if !usual_lo {
+                let mut normalizer = Normalizer {
+                    lead: old.2[c],
+                    mass: old.3[c],
+                };
+                rate_lo[c] = normalizer.push_lane_slow(-s, x, dt, Decay::NONE);
+                (lo.leads[c], lo.masses[c]) = (normalizer.lead, normalizer.mass);
+            }
+            if !(usual_hi & usual_lo) {
+                factor[c] = F::NAN;
+            }
+        }
+    }
+    for c in 0..CHUNK {
+        hi.values[c] = toward_lane(hi.values[c], key[c], rate_hi[c]);
+        lo.values[c] = toward_lane(lo.values[c], key[c], rate_lo[c]);
+        hi.concentrations[c] = concentrate_lane(hi.concentrations[c], rate_hi[c]);
+        lo.concentrations[c] = concentrate_lane(lo.concentrations[c], rate_lo[c]);
+    }
+}
 
 /// Up to 16 values, copied into an array.
 #[inline]

@@ -82,9 +82,10 @@
 //! per pair where that is exact to rounding, and compute it with the crate's own
 //! table-driven exp (plain arithmetic, the same bits everywhere, within 1 ulp of libm's),
 //! so that the whole system computes half the exps its six parts would. A [`Spectrum`] (and
-//! the extremes of an `Anticipator` of 8 or more components) update their many normalisers
-//! in loops the compiler vectorises, in f64 with a second exp of the crate's own
-//! (table-free, branchless, within 1 ulp of libm's). Updates never allocate.
+//! the extremes of an `Anticipator` of 8 or more components, whose pairs still share their
+//! exps) update their many normalisers in loops the compiler vectorises, in f64 with a
+//! second exp of the crate's own (table-free, branchless, within 1 ulp of libm's). Updates
+//! never allocate.
 //!
 //! # Features
 //!

@@ -183,11 +183,35 @@ pub(crate) fn push_lane<F: Float>(
     dt: F,
     decay: F,
 ) -> (F, F, F, bool) {
-    // As `offset` and `push_with`, every case computed and then chosen. ∞·0 is NaN where
-    // the key is the lead, which weighs the same whatever the scale: 0.
+    let d = offset_lane(lead, scale, key);
+    push_lane_with(lead, mass, key, dt, decay, d, d.lane_weight())
+}
+
+/// [`Normalizer::offset`] without a branch: `scale·(key − lead)`, 0 where that is ∞·0 (the
+/// key is the lead, which weighs the same whatever the scale).
+#[inline(always)]
+pub(crate) fn offset_lane<F: Float>(lead: F, scale: F, key: F) -> F {
     let d = scale * (key - lead);
-    let d = if d.is_nan() { F::ZERO } else { d };
-    let e = d.lane_weight();
+    if d.is_nan() {
+        F::ZERO
+    } else {
+        d
+    }
+}
+
+/// [`push_lane`] of a sample whose offset [`offset_lane`] is `d`, given `e = e^{−|d|}` (or
+/// a value within rounding of it: see `ExtremumMemory::update_pair_lanes`).
+#[inline(always)]
+pub(crate) fn push_lane_with<F: Float>(
+    lead: F,
+    mass: F,
+    key: F,
+    dt: F,
+    decay: F,
+    d: F,
+    e: F,
+) -> (F, F, F, bool) {
+    // As `push_with`, every case computed and then chosen.
     let kept = mass * decay;
     let up = d > F::ZERO;
     let w = if up { dt } else { dt * e };

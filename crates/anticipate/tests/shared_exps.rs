@@ -147,8 +147,10 @@ impl Shares for f64 {
 }
 
 fn every_setting<F: Float + Shares>() -> (f64, f64) {
+    let worse = |worst: &mut (f64, f64), (a, b): (f64, f64)| {
+        *worst = (worst.0.max(a), worst.1.max(b));
+    };
     let mut worst = (0.0_f64, 0.0_f64);
-    let mut worse = |(a, b): (f64, f64)| worst = (worst.0.max(a), worst.1.max(b));
     for kind in 0..4 {
         for f in [
             Forgetting::Discount { gamma: 0.9 },
@@ -158,12 +160,13 @@ fn every_setting<F: Float + Shares>() -> (f64, f64) {
         ] {
             for k in [0.5, 4.0, 400.0, 1e4, f64::INFINITY] {
                 for l in [[0.1, 0.1], [0.01, 5.0], [2.0, 2.0], [f64::INFINITY; 2]] {
-                    worse(compare::<F>(k, &l, f, kind, 4000));
+                    worse(&mut worst, compare::<F>(k, &l, f, kind, 4000));
                 }
             }
         }
     }
-    // Wide, per column or not, where the extremes are vectorised and share no exp.
+    // Wide, per column or not, where the extremes are vectorised (and share exps in f64).
+    let mut wide = (0.0_f64, 0.0_f64);
     for kind in 0..4 {
         for f in [
             Forgetting::Discount { gamma: 0.9 },
@@ -172,23 +175,35 @@ fn every_setting<F: Float + Shares>() -> (f64, f64) {
             for l in [
                 vec![0.1; 16],
                 (0..9).map(|c| 0.01 * (c + 1) as f64).collect(),
+                vec![1e4; 9],
             ] {
-                worse(compare::<F>(400.0, &l, f, kind, 3000));
+                worse(&mut wide, compare::<F>(400.0, &l, f, kind, 3000));
             }
-            worse(compare::<F>(4.0, &[f64::INFINITY; 8], f, kind, 1000));
+            worse(
+                &mut wide,
+                compare::<F>(4.0, &[f64::INFINITY; 8], f, kind, 1000),
+            );
         }
     }
-    worse(compare::<F>(
-        400.0,
-        &[0.1; 64],
-        Forgetting::Discount { gamma: 0.9 },
-        3,
-        50_000,
-    ));
+    let discount = Forgetting::Discount { gamma: 0.9 };
+    worse(
+        &mut wide,
+        compare::<F>(400.0, &[0.1; 64], discount, 3, 50_000),
+    );
+    println!(
+        "{}, at D ≥ 8: largest difference {:.3e} of the largest |S| of its component, \
+         {:.3e} of its own size",
+        core::any::type_name::<F>(),
+        wide.0,
+        wide.1
+    );
+    worse(&mut worst, wide);
     // Two long runs, where rounding has time to add up.
     for kind in [0, 2] {
-        let discount = Forgetting::Discount { gamma: 0.9 };
-        worse(compare::<F>(400.0, &[0.1, 0.1], discount, kind, 200_000));
+        worse(
+            &mut worst,
+            compare::<F>(400.0, &[0.1, 0.1], discount, kind, 200_000),
+        );
     }
     worst
 }
@@ -216,11 +231,27 @@ fn f32_shares_no_exp_and_is_bit_identical() {
 #[cfg(feature = "serde")]
 #[test]
 fn a_restored_learner_continues_bit_identically_without_the_cache() {
-    let mut whole = Params::new().l(0.1).build::<f64, _>(vec![0.0; 2]).unwrap();
+    // D = 2 shares through `push_pair`, D = 9 and 16 through the vectorised loop (whole
+    // chunks and a tail).
+    for dim in [2, 9, 16] {
+        restored_continues_bit_identically(dim);
+    }
+}
+
+#[cfg(feature = "serde")]
+fn restored_continues_bit_identically(dim: usize) {
+    let mut whole = Params::new()
+        .l(0.1)
+        .build::<f64, _>(vec![0.0; dim])
+        .unwrap();
     let mut rng = Mix(3);
     let mut samples = Vec::new();
     for t in 0..6000 {
-        samples.push(sample(0, t, &mut rng));
+        let (s, r, dt) = sample(0, t, &mut rng);
+        let s: Vec<f64> = (0..dim)
+            .map(|c| s[c % 2] * (1.0 + c as f64 / 8.0))
+            .collect();
+        samples.push((s, r, dt));
     }
     for (s, r, dt) in &samples[..3000] {
         whole.update_dt(s, *r, *dt).unwrap();
@@ -240,4 +271,46 @@ fn a_restored_learner_continues_bit_identically_without_the_cache() {
         serde_json::to_string(&resumed).unwrap(),
         serde_json::to_string(&whole).unwrap()
     );
+}
+
+/// Wide learners (the vectorised, shared extremes) on awkward inputs: sensations and rewards
+/// up to ±1e300 and down to 1e-300, durations from 1e-300 to 1e300, k and l up to 1e4 and
+/// ∞. Every output stays finite, and within the bound of the separate computation.
+#[test]
+fn wide_learners_stay_finite_and_within_the_bound_on_awkward_inputs() {
+    let (mut worst, discount) = (0.0_f64, Forgetting::Discount { gamma: 0.9 });
+    for dim in [9, 16] {
+        for (k, l) in [(400.0, 0.1), (1e4, 1e4), (1e4, f64::INFINITY), (0.5, 1e-3)] {
+            let mut learner = Params::new()
+                .k(k)
+                .l(l)
+                .build::<f64, _>(vec![0.0; dim])
+                .unwrap();
+            let mut reference = Reference::<f64>::new(k, &vec![l; dim], discount);
+            let mut rng = Mix(11);
+            let mut size = vec![0.0_f64; dim];
+            for t in 0..3000 {
+                let magnitude = [1.0, 1e300, 1e-300, 1e6][(t / 250) % 4];
+                let s: Vec<f64> = (0..dim)
+                    .map(|c| magnitude * (rng.unit() - 0.5) * (1.0 + c as f64))
+                    .collect();
+                let r = [1.0, 1e300, -1e300, 1e-300][(t / 100) % 4] * (rng.unit() - 0.5);
+                let dt = [1.0, 1e-300, 1e300, 10f64.powf(12.0 * rng.unit() - 6.0)][t % 4];
+                for (m, x) in size.iter_mut().zip(&s) {
+                    *m = m.max(x.abs());
+                }
+                learner.update_dt(&s, r, dt).unwrap();
+                reference.update_dt(&s, r, dt);
+                for o in Output::ALL {
+                    let want = reference.get(o);
+                    for ((&a, &b), &size) in learner.get(o).iter().zip(&want).zip(&size) {
+                        assert!(a.is_finite(), "{o} = {a} at t = {t}, k = {k}, l = {l}");
+                        worst = worst.max((a - b).abs() / size);
+                    }
+                }
+            }
+        }
+    }
+    println!("awkward inputs at D ≥ 8: largest difference {worst:.3e} of the largest |S|");
+    assert!(worst <= 1e-12, "{worst:e}");
 }

@@ -218,99 +218,120 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> ExtremumMemory<F, V> {
         factors: &mut [F],
         scale_of: impl Fn(usize) -> F,
     ) {
-        let (hi, lo) = (&mut *max, &mut *min);
-        let (hi_leads, hi_masses) = (hi.leads.as_mut(), hi.masses.as_mut());
-        let (hi_values, hi_conc) = (hi.values.as_mut(), hi.concentrations.as_mut());
-        let (lo_leads, lo_masses) = (lo.leads.as_mut(), lo.masses.as_mut());
-        let (lo_values, lo_conc) = (lo.values.as_mut(), lo.concentrations.as_mut());
-        let dim = hi_values.len();
-        for start in (0..dim).step_by(CHUNK) {
-            let end = dim.min(start + CHUNK);
-            if end - start == CHUNK {
-                // A whole chunk, in place.
-                fn lanes<F>(v: &mut [F]) -> &mut [F; CHUNK] {
-                    v.try_into().expect("a whole chunk")
-                }
-                let scale = core::array::from_fn(|c| scale_of(start + c));
-                let key = (&point[start..end]).try_into().expect("a whole chunk");
-                pair_chunk(
-                    Lanes {
-                        leads: lanes(&mut hi_leads[start..end]),
-                        masses: lanes(&mut hi_masses[start..end]),
-                        values: lanes(&mut hi_values[start..end]),
-                        concentrations: lanes(&mut hi_conc[start..end]),
-                    },
-                    Lanes {
-                        leads: lanes(&mut lo_leads[start..end]),
-                        masses: lanes(&mut lo_masses[start..end]),
-                        values: lanes(&mut lo_values[start..end]),
-                        concentrations: lanes(&mut lo_conc[start..end]),
-                    },
-                    key,
-                    &scale,
-                    lanes(&mut factors[start..end]),
-                    dt,
-                    CHUNK,
-                );
+        // Chunks of 16, then of 8; a last one of fewer is padded to 8.
+        let (dim, mut start) = (max.dim(), 0);
+        while start < dim {
+            let rest = dim - start;
+            let n = if rest >= CHUNK {
+                Self::pair_chunk_at::<CHUNK>(max, min, point, dt, factors, &scale_of, start, CHUNK);
+                CHUNK
             } else {
-                // The tail, in copies padded with zeros, which are computed and not kept.
-                let n = end - start;
-                let mut hi_state =
-                    [&*hi_leads, hi_masses, hi_values, hi_conc].map(|v| chunk(&v[start..end]));
-                let mut lo_state =
-                    [&*lo_leads, lo_masses, lo_values, lo_conc].map(|v| chunk(&v[start..end]));
-                let mut factor = chunk(&factors[start..end]);
-                let scale =
-                    core::array::from_fn(|c| if c < n { scale_of(start + c) } else { F::ONE });
-                let [a, b, c, d] = &mut hi_state;
-                let [e, f, g, h] = &mut lo_state;
-                pair_chunk(
-                    Lanes {
-                        leads: a,
-                        masses: b,
-                        values: c,
-                        concentrations: d,
-                    },
-                    Lanes {
-                        leads: e,
-                        masses: f,
-                        values: g,
-                        concentrations: h,
-                    },
-                    &chunk(&point[start..end]),
-                    &scale,
-                    &mut factor,
-                    dt,
-                    n,
+                let n = rest.min(CHUNK / 2);
+                Self::pair_chunk_at::<{ CHUNK / 2 }>(
+                    max, min, point, dt, factors, &scale_of, start, n,
                 );
-                for (v, state) in [
-                    &mut *hi_leads,
-                    &mut *hi_masses,
-                    &mut *hi_values,
-                    &mut *hi_conc,
-                ]
-                .into_iter()
-                .zip(&hi_state)
-                {
-                    v[start..end].copy_from_slice(&state[..n]);
-                }
-                for (v, state) in [
-                    &mut *lo_leads,
-                    &mut *lo_masses,
-                    &mut *lo_values,
-                    &mut *lo_conc,
-                ]
-                .into_iter()
-                .zip(&lo_state)
-                {
-                    v[start..end].copy_from_slice(&state[..n]);
-                }
-                factors[start..end].copy_from_slice(&factor[..n]);
-            }
+                n
+            };
+            start += n;
         }
         // Saturating: a restored count may be the largest, and updates never panic.
         max.samples = max.samples.saturating_add(1);
         min.samples = min.samples.saturating_add(1);
+    }
+
+    /// Components `start..start + n` (`n ≤ N`) of [`ExtremumMemory::update_pair_lanes`]:
+    /// in place when `n = N`, else in copies padded with zeros, which are computed and not
+    /// kept.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn pair_chunk_at<const N: usize>(
+        max: &mut Self,
+        min: &mut Self,
+        point: &[F],
+        dt: F,
+        factors: &mut [F],
+        scale_of: &impl Fn(usize) -> F,
+        start: usize,
+        n: usize,
+    ) {
+        let end = start + n;
+        let (hi_leads, hi_masses) = (max.leads.as_mut(), max.masses.as_mut());
+        let (hi_values, hi_conc) = (max.values.as_mut(), max.concentrations.as_mut());
+        let (lo_leads, lo_masses) = (min.leads.as_mut(), min.masses.as_mut());
+        let (lo_values, lo_conc) = (min.values.as_mut(), min.concentrations.as_mut());
+        if n == N {
+            fn lanes<F, const N: usize>(v: &mut [F]) -> &mut [F; N] {
+                v.try_into().expect("a whole chunk")
+            }
+            let mut scale = [F::ZERO; N];
+            for (c, s) in scale.iter_mut().enumerate() {
+                *s = scale_of(start + c);
+            }
+            let key = (&point[start..end]).try_into().expect("a whole chunk");
+            pair_chunk(
+                Lanes {
+                    leads: lanes(&mut hi_leads[start..end]),
+                    masses: lanes(&mut hi_masses[start..end]),
+                    values: lanes(&mut hi_values[start..end]),
+                    concentrations: lanes(&mut hi_conc[start..end]),
+                },
+                Lanes {
+                    leads: lanes(&mut lo_leads[start..end]),
+                    masses: lanes(&mut lo_masses[start..end]),
+                    values: lanes(&mut lo_values[start..end]),
+                    concentrations: lanes(&mut lo_conc[start..end]),
+                },
+                key,
+                &scale,
+                lanes(&mut factors[start..end]),
+                dt,
+                n,
+            );
+            return;
+        }
+        // Copied lane by lane: `copy_from_slice` of a length not known calls `memmove`,
+        // which cost more than the chunk's arithmetic (measured).
+        let pad = |v: &[F]| -> [F; N] {
+            let mut copy = [F::ZERO; N];
+            for (c, x) in copy.iter_mut().enumerate().take(n) {
+                *x = v[start + c];
+            }
+            copy
+        };
+        let (mut a, mut b) = (pad(hi_leads), pad(hi_masses));
+        let (mut c, mut d) = (pad(hi_values), pad(hi_conc));
+        let (mut e, mut f) = (pad(lo_leads), pad(lo_masses));
+        let (mut g, mut h) = (pad(lo_values), pad(lo_conc));
+        let mut factor = pad(factors);
+        let mut scale = [F::ONE; N];
+        for (c, s) in scale.iter_mut().enumerate().take(n) {
+            *s = scale_of(start + c);
+        }
+        pair_chunk(
+            Lanes {
+                leads: &mut a,
+                masses: &mut b,
+                values: &mut c,
+                concentrations: &mut d,
+            },
+            Lanes {
+                leads: &mut e,
+                masses: &mut f,
+                values: &mut g,
+                concentrations: &mut h,
+            },
+            &pad(point),
+            &scale,
+            &mut factor,
+            dt,
+            n,
+        );
+        for i in 0..n {
+            let j = start + i;
+            (hi_leads[j], hi_masses[j], hi_values[j], hi_conc[j]) = (a[i], b[i], c[i], d[i]);
+            (lo_leads[j], lo_masses[j], lo_values[j], lo_conc[j]) = (e[i], f[i], g[i], h[i]);
+            factors[j] = factor[i];
+        }
     }
 
     /// Eq. (7) after the first point, component `j` at the scale `scale_of(j)`, chunk by
@@ -413,15 +434,16 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> ExtremumMemory<F, V> {
 /// component (`push_pair`), which is faster for a few components and slower for many.
 const WIDE: usize = 8;
 
-/// The lanes of an [`ExtremumMemory`]'s state for one chunk of components.
-struct Lanes<'a, F> {
-    leads: &'a mut [F; CHUNK],
-    masses: &'a mut [F; CHUNK],
-    values: &'a mut [F; CHUNK],
-    concentrations: &'a mut [F; CHUNK],
+/// The lanes of an [`ExtremumMemory`]'s state for one chunk of `N` components.
+struct Lanes<'a, F, const N: usize> {
+    leads: &'a mut [F; N],
+    masses: &'a mut [F; N],
+    values: &'a mut [F; N],
+    concentrations: &'a mut [F; N],
 }
 
-/// Components per chunk of [`ExtremumMemory::update_pair_lanes`].
+/// Components per chunk of [`ExtremumMemory::update_pair_lanes`] (and half as many for the
+/// last ones).
 const CHUNK: usize = 16;
 
 /// One chunk of [`ExtremumMemory::update_pair_lanes`]: the maxima `hi` (scales `scale`)
@@ -429,12 +451,12 @@ const CHUNK: usize = 16;
 /// first `n` lanes are components (the others are computed and not kept). Every loop runs
 /// over the whole chunk, so that it vectorises without a remainder.
 #[inline(always)]
-fn pair_chunk<F: Float>(
-    hi: Lanes<'_, F>,
-    lo: Lanes<'_, F>,
-    key: &[F; CHUNK],
-    scale: &[F; CHUNK],
-    factor: &mut [F; CHUNK],
+fn pair_chunk<F: Float, const N: usize>(
+    hi: Lanes<'_, F, N>,
+    lo: Lanes<'_, F, N>,
+    key: &[F; N],
+    scale: &[F; N],
+    factor: &mut [F; N],
     dt: F,
     n: usize,
 ) {
@@ -449,11 +471,17 @@ fn pair_chunk<F: Float>(
             infinity
         }
     };
-    let d_hi: [F; CHUNK] = core::array::from_fn(|c| offset_lane(hi.leads[c], scale[c], key[c]));
-    let d_lo: [F; CHUNK] = core::array::from_fn(|c| offset_lane(lo.leads[c], -scale[c], key[c]));
-    let e_hi = d_hi.map(|d| d.lane_weight());
-    if factor.iter().fold(false, |any, f| any | f.is_nan()) {
-        for c in 0..CHUNK {
+    // (Loops, not `array::from_fn`, which is not always inlined.)
+    let (mut d_hi, mut d_lo, mut e_hi) = ([F::ZERO; N], [F::ZERO; N], [F::ZERO; N]);
+    let mut unknown = false;
+    for c in 0..N {
+        d_hi[c] = offset_lane(hi.leads[c], scale[c], key[c]);
+        d_lo[c] = offset_lane(lo.leads[c], -scale[c], key[c]);
+        e_hi[c] = d_hi[c].lane_weight();
+        unknown |= factor[c].is_nan();
+    }
+    if unknown {
+        for c in 0..N {
             let delta = scale[c] * (hi.leads[c] - lo.leads[c]);
             let fresh = cached(delta.lane_weight(), -delta, scale[c]);
             factor[c] = if factor[c].is_nan() { fresh } else { factor[c] };
@@ -461,32 +489,28 @@ fn pair_chunk<F: Float>(
     }
     // Where the minimum's weight needs no exp of its own: shared, or 1 (the key at its lead).
     let shared = |c: usize| (d_hi[c] <= F::ZERO) & (d_lo[c] < F::ZERO) & (factor[c] < infinity);
-    let all_shared = (0..CHUNK).fold(true, |all, c| all & (shared(c) | (d_lo[c] == F::ZERO)));
-    let e_lo: [F; CHUNK] = if all_shared {
-        core::array::from_fn(|c| {
+    let mut all_shared = true;
+    for (c, &d) in d_lo.iter().enumerate() {
+        all_shared &= shared(c) | (d == F::ZERO);
+    }
+    let mut e_lo = [F::ZERO; N];
+    if all_shared {
+        for c in 0..N {
             let quotient = factor[c] / e_hi[c];
-            if d_lo[c] == F::ZERO {
-                F::ONE
-            } else {
-                quotient
-            }
-        })
+            e_lo[c] = if d_lo[c] == F::ZERO { F::ONE } else { quotient };
+        }
     } else {
-        core::array::from_fn(|c| {
+        for c in 0..N {
             let quotient = factor[c] / e_hi[c];
             let own = d_lo[c].lane_weight();
-            if shared(c) {
-                quotient
-            } else {
-                own
-            }
-        })
-    };
+            e_lo[c] = if shared(c) { quotient } else { own };
+        }
+    }
     // The state before, for the rare step redone below.
     let old = (*hi.leads, *hi.masses, *lo.leads, *lo.masses);
-    let (mut rate_hi, mut rate_lo) = ([F::ZERO; CHUNK], [F::ZERO; CHUNK]);
+    let (mut rate_hi, mut rate_lo) = ([F::ZERO; N], [F::ZERO; N]);
     let (mut unusual, mut moved) = (false, false);
-    for c in 0..CHUNK {
+    for c in 0..N {
         // Eq. (7) forgets nothing: a decay of 1.
         let (x, one) = (key[c], F::ONE);
         let up = push_lane_with(old.0[c], old.1[c], x, dt, one, d_hi[c], e_hi[c]);
@@ -498,7 +522,7 @@ fn pair_chunk<F: Float>(
         moved |= (d_hi[c] > F::ZERO) | (d_lo[c] > F::ZERO);
     }
     if moved {
-        for c in 0..CHUNK {
+        for c in 0..N {
             let (up, down) = (d_hi[c] > F::ZERO, d_lo[c] > F::ZERO);
             let moved_lo = cached(e_hi[c], d_hi[c], scale[c]);
             let moved_hi = cached(e_lo[c], d_lo[c], scale[c]);
@@ -534,7 +558,7 @@ fn pair_chunk<F: Float>(
             }
         }
     }
-    for c in 0..CHUNK {
+    for c in 0..N {
         hi.values[c] = toward_lane(hi.values[c], key[c], rate_hi[c]);
         lo.values[c] = toward_lane(lo.values[c], key[c], rate_lo[c]);
         hi.concentrations[c] = concentrate_lane(hi.concentrations[c], rate_hi[c]);

@@ -175,7 +175,7 @@ fn every_setting<F: Float + Shares>() -> (f64, f64) {
             for l in [
                 vec![0.1; 16],
                 (0..9).map(|c| 0.01 * (c + 1) as f64).collect(),
-                vec![1e4; 9],
+                vec![1e4; 23],
             ] {
                 worse(&mut wide, compare::<F>(400.0, &l, f, kind, 3000));
             }
@@ -231,9 +231,9 @@ fn f32_shares_no_exp_and_is_bit_identical() {
 #[cfg(feature = "serde")]
 #[test]
 fn a_restored_learner_continues_bit_identically_without_the_cache() {
-    // D = 2 shares through `push_pair`, D = 9 and 16 through the vectorised loop (whole
-    // chunks and a tail).
-    for dim in [2, 9, 16] {
+    // D = 2 shares through `push_pair`, the others through the vectorised loop (chunks of
+    // 16, of 8, and padded ones).
+    for dim in [2, 9, 16, 23] {
         restored_continues_bit_identically(dim);
     }
 }
@@ -279,7 +279,7 @@ fn restored_continues_bit_identically(dim: usize) {
 #[test]
 fn wide_learners_stay_finite_and_within_the_bound_on_awkward_inputs() {
     let (mut worst, discount) = (0.0_f64, Forgetting::Discount { gamma: 0.9 });
-    for dim in [9, 16] {
+    for dim in [9, 16, 23] {
         for (k, l) in [(400.0, 0.1), (1e4, 1e4), (1e4, f64::INFINITY), (0.5, 1e-3)] {
             let mut learner = Params::new()
                 .k(k)

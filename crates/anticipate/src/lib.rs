@@ -82,14 +82,24 @@
 //! per pair where that is exact to rounding, and compute it with the crate's own
 //! table-driven exp (plain arithmetic, the same bits everywhere, within 1 ulp of libm's),
 //! so that the whole system computes half the exps its six parts would. A [`Spectrum`] (and
-//! the extremes of an `Anticipator` of 8 or more components) update their many normalisers
-//! in loops the compiler vectorises, in f64 with a second exp of the crate's own
-//! (table-free, branchless, within 1 ulp of libm's). Updates never allocate.
+//! the extremes of an `Anticipator` of 8 or more components, whose pairs still share their
+//! exps) update their many normalisers in loops the compiler vectorises, in f64 with a
+//! second exp of the crate's own (table-free, branchless, within 1 ulp of libm's). Updates
+//! never allocate.
 //!
 //! # Features
 //!
-//! - `alloc` (off by default): [`ManyRewardsDyn`], the many-rewards learner at a capacity
-//!   chosen at run time.
+// The item exists only with `alloc`: a link without it would not resolve.
+#![cfg_attr(
+    feature = "alloc",
+    doc = "- `alloc` (off by default): [`ManyRewardsDyn`], the many-rewards learner at a \
+           capacity chosen at run time."
+)]
+#![cfg_attr(
+    not(feature = "alloc"),
+    doc = "- `alloc` (off by default): `ManyRewardsDyn`, the many-rewards learner at a \
+           capacity chosen at run time."
+)]
 //! - `serde` (off by default): `Serialize`/`Deserialize` for [`SoftmaxMean`],
 //!   [`ExtremumMemory`], [`Anticipator`], [`Spectrum`] (any N), [`Params`], [`Forgetting`]
 //!   and [`Output`]. A learner is written as a *snapshot*: a `version` (now 1), its

@@ -1148,7 +1148,11 @@ mod tests {
         options.steps = 400;
         let report = run(&options, |_, _| {}).unwrap();
         for m in METHODS {
-            assert_eq!(report.summary(m).first_step_at_half_best_reward, None, "{m}");
+            assert_eq!(
+                report.summary(m).first_step_at_half_best_reward,
+                None,
+                "{m}"
+            );
         }
     }
 

@@ -549,7 +549,10 @@ impl State {
         }
         serde_path_to_error::deserialize(value).map_err(|e| {
             let at = e.path().to_string();
-            (Unreadable, format!("malformed state file: {} (at {at})", e.into_inner()))
+            (
+                Unreadable,
+                format!("malformed state file: {} (at {at})", e.into_inner()),
+            )
         })
     }
 

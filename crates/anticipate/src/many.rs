@@ -738,7 +738,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
     }
 
     /// The candidate's sensation weighted by w², w the reward's height above the bottom of
-    /// its bump (the paper's reference [7] weighs sensations by the reward itself; squared,
+    /// its bump (the paper's reference \[7\] weighs sensations by the reward itself; squared,
     /// a long stretch of background with a little noise does not add up to a bump): the
     /// primitive with scale 2 and key ln w.
     fn feed_bump(&mut self, r: F, dt: F) {
@@ -854,7 +854,9 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
     /// The run's start as a pending trough of unknown base (`Detection::fall`): its place
     /// the first smoothed sensation, its level the first smoothed reward.
     fn hold_start_as_trough(&mut self) {
-        self.scratch.as_mut().copy_from_slice(self.bump_origin.as_ref());
+        self.scratch
+            .as_mut()
+            .copy_from_slice(self.bump_origin.as_ref());
         for j in 0..self.scratch.as_ref().len() {
             self.pending_spread.as_mut()[j] =
                 Self::spread_of(&self.bump, &self.bump_sq, self.bump_origin.as_ref(), j);

@@ -47,10 +47,12 @@ pub struct ActArgs {
         allow_hyphen_values = true
     )]
     pub heights: Vec<f64>,
-    /// Arena: rewards as "x:y:h;..." (h defaults to 1) [default: issue 10's layout].
+    /// Arena: rewards as "x:y:h;..." (h defaults to 1) [default: issue 10's layout]. Either
+    /// this or --punishments replaces the whole default layout, rewards and punishments.
     #[arg(long, value_name = "X:Y:H;...")]
     pub rewards: Option<String>,
-    /// Arena: punishments as "x:y:h;..." (h, its depth, defaults to 1; either sign).
+    /// Arena: punishments as "x:y:h;..." (h, its depth, defaults to 1; either sign). Given
+    /// alone, the arena has no reward (the default layout's are replaced too).
     #[arg(long, value_name = "X:Y:H;...", allow_hyphen_values = true)]
     pub punishments: Option<String>,
     /// Width (standard deviation) of every bump.

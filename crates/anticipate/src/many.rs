@@ -507,6 +507,14 @@ struct Detection<F> {
 const RUNGS: usize = 8;
 
 impl<F: Float> Fall<F> {
+    /// No rung reached yet.
+    fn unset() -> Self {
+        Fall {
+            distance: [-F::ONE; RUNGS],
+            reward: [F::ZERO; RUNGS],
+        }
+    }
+
     /// Whether updates could have recorded this fall from an extreme of `kind` at `level`:
     /// the rungs reached come first, each at a finite distance ≥ 0 and a reward at least
     /// its depth past the level (the test that recorded it); the others are unset.
@@ -828,14 +836,11 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
             Kind::Punishment => level <= typical - p,
         };
         // A first extreme is judged later, against a background that has seen its fall
-        // (`Detection::provisional`); only the v2 background can see it (v1 states continue
-        // as they were).
+        // (`Detection::fall`); only the v2 background can see it (v1 states continue as
+        // they were).
         let provisional = !stands_out && began_with_run && self.typical_estimate.is_some();
         if stands_out || provisional {
-            let fall = provisional.then(|| Fall {
-                distance: [-F::ONE; RUNGS],
-                reward: [F::ZERO; RUNGS],
-            });
+            let fall = provisional.then(Fall::unset);
             self.scratch.as_mut().copy_from_slice(self.place.mean());
             for j in 0..self.scratch.as_ref().len() {
                 self.pending_spread.as_mut()[j] =
@@ -866,10 +871,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
             level: self.start_level,
             base: self.start_level,
             time: F::ZERO,
-            fall: Some(Fall {
-                distance: [-F::ONE; RUNGS],
-                reward: [F::ZERO; RUNGS],
-            }),
+            fall: Some(Fall::unset()),
         });
     }
 

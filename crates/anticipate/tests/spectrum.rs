@@ -133,3 +133,39 @@ fn exact_cases_of_a_spectrum() {
     assert!(best > 3.0 && best < 5.0, "{best}");
     assert_eq!(spectrum.mean(ks.len()), None);
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(256))]
+
+    /// Random streams, k and rules (a cold check of the vectorised loop): every mean stays
+    /// finite and within the bound of separate means.
+    #[test]
+    fn random_streams_stay_within_the_bound(
+        samples in proptest::collection::vec(
+            (-1e6..1e6f64, -50.0..50.0f64, proptest::prop_oneof![1e-9..1e-3f64, 0.1..10.0f64, 1e3..1e9f64]),
+            1..300,
+        ),
+        ks in proptest::collection::vec(-1e4..1e4f64, 8),
+        gamma in 0.01..1.0f64,
+        power in proptest::bool::ANY,
+    ) {
+        let f = if power { Forgetting::Power { gamma } } else { Forgetting::Discount { gamma } };
+        let ks: [f64; 8] = ks.try_into().unwrap();
+        let mut spectrum = Spectrum::new(ks, f, [0.0f64; 1]).unwrap();
+        let mut separate = ks.map(|k| SoftmaxMean::new(k, f, [0.0f64; 1]).unwrap());
+        let mut size = 0.0f64;
+        for &(s, r, dt) in &samples {
+            size = size.max(s.abs());
+            spectrum.update_dt(&[s], r, dt).unwrap();
+            for (i, m) in separate.iter_mut().enumerate() {
+                m.update_dt(&[s], r, dt).unwrap();
+                let (got, want) = (spectrum.mean(i).unwrap()[0], m.mean()[0]);
+                proptest::prop_assert!(got.is_finite());
+                proptest::prop_assert!(
+                    (got - want).abs() <= 1e-12 * size.max(f64::MIN_POSITIVE),
+                    "k = {}: {got} against {want}", ks[i]
+                );
+            }
+        }
+    }
+}

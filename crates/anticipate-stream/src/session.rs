@@ -77,13 +77,47 @@ pub struct Options {
     /// input (or in this one): the learner goes on from the state.
     pub from_start: bool,
     /// Also learn many rewards and punishments ([`anticipate::ManyRewardsDyn`]) at this
-    /// capacity, with the core's default [`ManyParams`] but the learner's k.
+    /// capacity, with the core's default [`ManyParams`] but the learner's k (and what
+    /// `many_tuning` sets).
     pub many: Option<usize>,
+    /// With `many`: its prominence and smoothing, where given.
+    pub many_tuning: ManyTuning,
     /// Learn scale-free: k and l in units of the spreads of the reward and of each column
     /// ([`crate::scales`]); `parameters` then gives only the forgetting rule.
     pub scale_free: Option<ScaleFreeOptions>,
     /// The memory the forgetting rule's γ was set from (γ = e^{−1/memory}), for the summary.
     pub memory: Option<f64>,
+}
+
+/// What a run sets of the many-rewards learner's parameters (`learn --prominence`,
+/// `--smoothing`); the rest are the core's defaults, k the learner's.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ManyTuning {
+    /// [`ManyParams::prominence`], in the reward's units (also when scale-free, where the
+    /// default is 0.1 of the reward's spread).
+    pub prominence: Option<f64>,
+    /// [`ManyParams::smoothing`]: γ_s per unit of time (a row, or a unit of the time column).
+    pub smoothing: Option<f64>,
+}
+
+impl ManyTuning {
+    /// The many-rewards learner's parameters for a learner of scale `k`, scale-free with
+    /// the reward's spread `reward_spread` if any.
+    fn params(self, k: f64, reward_spread: Option<f64>) -> ManyParams {
+        let mut p = ManyParams::new().k(k);
+        if let Some(spread) = reward_spread {
+            // The prominence is a reward difference (0.1 for the paper's rewards of
+            // height 1): scale-free, it is in units of the reward's spread too.
+            p = p.prominence(p.prominence * spread);
+        }
+        if let Some(prominence) = self.prominence {
+            p = p.prominence(prominence);
+        }
+        if let Some(smoothing) = self.smoothing {
+            p = p.smoothing(smoothing);
+        }
+        p
+    }
 }
 
 impl Options {
@@ -103,6 +137,7 @@ impl Options {
             skip_invalid: false,
             from_start: false,
             many: None,
+            many_tuning: ManyTuning::default(),
             scale_free: None,
             memory: None,
         }
@@ -310,6 +345,7 @@ impl State {
         parameters: Params,
         columns: Columns,
         many: Option<usize>,
+        tuning: ManyTuning,
         scales: Option<Spreads>,
     ) -> Result<State, Error> {
         let dim = columns.sensation.len();
@@ -324,12 +360,7 @@ impl State {
         let parameters = learner.params();
         let many = many
             .map(|capacity| {
-                let mut p = ManyParams::new().k(parameters.k);
-                if let Some(s) = &scales {
-                    // The prominence is a reward difference (0.1 for the paper's rewards of
-                    // height 1): scale-free, it is in units of the reward's spread too.
-                    p = p.prominence(p.prominence * s.reward);
-                }
+                let p = tuning.params(parameters.k, scales.as_ref().map(|s| s.reward));
                 ManyRewardsDyn::build(p, capacity, vec![0.0; dim])
             })
             .transpose()?;
@@ -359,6 +390,30 @@ impl State {
         parameters: &Params,
         columns: &Columns,
         many: Option<usize>,
+        scale_free: Option<&ScaleFreeOptions>,
+    ) -> Result<State, Error> {
+        State::load_with(path, parameters, columns, many, None, scale_free)
+    }
+
+    /// [`State::load`], also refusing a many-rewards learner whose parameters are not those
+    /// `tuning` asks for (`learn --prominence`, `--smoothing`).
+    pub fn load_tuned(
+        path: &Path,
+        parameters: &Params,
+        columns: &Columns,
+        many: Option<usize>,
+        tuning: ManyTuning,
+        scale_free: Option<&ScaleFreeOptions>,
+    ) -> Result<State, Error> {
+        State::load_with(path, parameters, columns, many, Some(tuning), scale_free)
+    }
+
+    fn load_with(
+        path: &Path,
+        parameters: &Params,
+        columns: &Columns,
+        many: Option<usize>,
+        tuning: Option<ManyTuning>,
         scale_free: Option<&ScaleFreeOptions>,
     ) -> Result<State, Error> {
         use StateProblem::*;
@@ -426,6 +481,26 @@ impl State {
                     say(many)
                 ),
             ));
+        }
+        if let (Some(tuning), Some(m)) = (tuning, &state.many) {
+            let asked = tuning.params(
+                state.parameters.k,
+                state.scales.as_ref().map(|s| s.reward),
+            );
+            let saved = m.params();
+            if (saved.prominence, saved.smoothing) != (asked.prominence, asked.smoothing) {
+                return Err(state_error(
+                    path,
+                    Parameters,
+                    format!(
+                        "saved with many rewards at prominence {} and smoothing {}, given {} and {} (--prominence, --smoothing); refusing to resume",
+                        short(saved.prominence),
+                        short(saved.smoothing),
+                        short(asked.prominence),
+                        short(asked.smoothing)
+                    ),
+                ));
+            }
         }
         if state.columns != *columns {
             return Err(state_error(
@@ -497,7 +572,7 @@ impl State {
         many: Option<usize>,
     ) -> Result<State, Error> {
         columns.check()?;
-        State::new(parameters.validate()?, columns, many, None)
+        State::new(parameters.validate()?, columns, many, ManyTuning::default(), None)
     }
 
     /// A new scale-free state of `columns` ([`crate::scales`]): k and each column's l from
@@ -510,7 +585,7 @@ impl State {
     ) -> Result<State, Error> {
         columns.check()?;
         let parameters = Params::new().forgetting(forgetting).validate()?;
-        State::new(parameters, columns, many, Some(spreads))
+        State::new(parameters, columns, many, ManyTuning::default(), Some(spreads))
     }
 
     /// The format, version and fields of a state file's text, unchecked against each other.
@@ -1680,11 +1755,12 @@ fn run_on_with(
     };
     check_files(options)?;
     let loaded = match &options.state {
-        Some(p) if p.exists() => Some(State::load(
+        Some(p) if p.exists() => Some(State::load_tuned(
             p,
             &parameters,
             &options.columns,
             options.many,
+            options.many_tuning,
             options.scale_free.as_ref(),
         )?),
         _ => None,
@@ -1701,7 +1777,13 @@ fn run_on_with(
                 ),
                 None => None,
             };
-            State::new(parameters, options.columns.clone(), options.many, spreads)?
+            State::new(
+                parameters,
+                options.columns.clone(),
+                options.many,
+                options.many_tuning,
+                spreads,
+            )?
         }
     };
     let mut buffered = BufReader::with_capacity(1 << 16, reader);

@@ -89,6 +89,18 @@ pub struct LearnArgs {
     /// Capacity of the many-rewards learner (with --many): 4, 8, 16, 32 or 64 [default: 16].
     #[arg(long, value_name = "N")]
     pub capacity: Option<usize>,
+    /// The many-rewards learner's prominence (with --many): how far, in the reward's units,
+    /// the reward must fall from a peak (rise from a trough) for it to count, and stand out
+    /// from the typical reward to be kept [default: 0.1; with --scale-free, 0.1 × the
+    /// reward's spread].
+    #[arg(long, value_name = "P")]
+    pub prominence: Option<f64>,
+    /// The many-rewards learner's smoothing of the sensation and the reward (with --many):
+    /// γ_s in (0, 1) per row, or per unit of --time: with a time column in seconds and rows
+    /// 10 ms apart, the default smooths over seconds; set it so that a reward bump spans
+    /// several smoothing times [default: 0.7].
+    #[arg(long, value_name = "GAMMA")]
+    pub smoothing: Option<f64>,
     /// After each row, print the learned sensations as one JSON line, flushed at once; the
     /// summary is then one last line `{"summary": {...}}`.
     #[arg(long)]
@@ -163,6 +175,26 @@ impl TryFrom<LearnArgs> for session::Options {
         if args.capacity.is_some() && !args.many {
             anyhow::bail!("--capacity needs --many");
         }
+        for (flag, given) in [
+            ("--prominence", args.prominence.is_some()),
+            ("--smoothing", args.smoothing.is_some()),
+        ] {
+            if given && !args.many {
+                anyhow::bail!("{flag} needs --many");
+            }
+        }
+        if let Some(p) = args.prominence {
+            anyhow::ensure!(
+                p > 0.0 && p.is_finite(),
+                "invalid --prominence = {p}: expected a finite reward difference > 0"
+            );
+        }
+        if let Some(g) = args.smoothing {
+            anyhow::ensure!(
+                g > 0.0 && g < 1.0,
+                "invalid --smoothing = {g}: expected γ_s in (0, 1), per row or per unit of --time"
+            );
+        }
         let many = args.many.then(|| args.capacity.unwrap_or(16));
         if let Some(c) = many {
             anyhow::ensure!(
@@ -185,6 +217,10 @@ impl TryFrom<LearnArgs> for session::Options {
             skip_invalid: args.skip_invalid,
             from_start: args.from_start,
             many,
+            many_tuning: session::ManyTuning {
+                prominence: args.prominence,
+                smoothing: args.smoothing,
+            },
             scale_free,
             memory: args.memory,
         })

@@ -360,6 +360,10 @@ fn learn_many_resumes_and_refuses_a_change_of_learner() {
             &["--many", "--capacity", "8"][..],
             "given many rewards at capacity 8",
         ),
+        (
+            &["--many", "--prominence", "0.2"][..],
+            "saved with many rewards at prominence 0.1 and smoothing 0.7, given 0.2 and 0.7",
+        ),
     ] {
         let o = run(extra);
         assert!(!o.status.success());
@@ -402,6 +406,10 @@ fn learn_many_flags_are_named() {
     for (args, needle) in [
         (&["--capacity", "8"][..], "--capacity needs --many"),
         (&["--many", "--capacity", "5"][..], "invalid --capacity = 5"),
+        (&["--prominence", "0.2"][..], "--prominence needs --many"),
+        (&["--smoothing", "0.5"][..], "--smoothing needs --many"),
+        (&["--many", "--prominence", "-1"][..], "invalid --prominence = -1"),
+        (&["--many", "--smoothing", "1.5"][..], "invalid --smoothing = 1.5"),
     ] {
         let mut all = vec!["learn", "--sensation", "x", "--reward", "r"];
         all.extend_from_slice(args);
@@ -410,4 +418,54 @@ fn learn_many_flags_are_named() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(err.contains(needle), "{args:?}: {err}");
     }
+}
+
+#[test]
+fn learn_many_smoothing_follows_the_time_unit() {
+    // The robot's sweep with rows 0.01 time units apart: the default smoothing, 0.7 per unit
+    // of time, then averages over ~280 rows and blurs the bumps; --smoothing 0.7^100 smooths
+    // per row as the default does at one row per unit.
+    let dir = tempfile::tempdir().unwrap();
+    let mut text = String::from("t,x,r\n");
+    for i in 0..1200 {
+        let phase = (i * 5) % 2000;
+        let x = if phase <= 1000 { phase } else { 2000 - phase } as f64 / 2.0;
+        let r = (-0.5 * ((x - 100.0) / 20.0).powi(2)).exp()
+            - (-0.5 * ((x - 350.0) / 20.0).powi(2)).exp();
+        text.push_str(&format!("{},{x},{r}\n", i as f64 * 0.01));
+    }
+    let log = dir.path().join("fast.csv");
+    std::fs::write(&log, &text).unwrap();
+    let run = |extra: &[&str]| {
+        let mut a = vec![
+            "learn",
+            "--input",
+            log.to_str().unwrap(),
+            "--sensation",
+            "x",
+            "--reward",
+            "r",
+            "--time",
+            "t",
+            "--many",
+        ];
+        a.extend_from_slice(extra);
+        let o = anticipate(&a);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        s["anticipated"].clone()
+    };
+    let near = |a: &serde_json::Value, list: &str, x: f64| {
+        a[list].as_array().unwrap().iter().any(|e| {
+            (e["sensation"]["x"].as_f64().unwrap() - x).abs() < 5.0
+                && e["reward"].as_f64().unwrap().abs() > 0.5
+        })
+    };
+    let blurred = run(&[]);
+    assert!(!near(&blurred, "punishments", 350.0), "{blurred}");
+    let per_row = format!("{}", 0.7f64.powi(100));
+    let sharp = run(&["--smoothing", &per_row]);
+    assert!(near(&sharp, "rewards", 100.0), "{sharp}");
+    assert!(near(&sharp, "punishments", 350.0), "{sharp}");
+    assert_eq!(sharp["parameters"]["smoothing"].as_f64(), Some(0.7f64.powi(100)));
 }

@@ -483,10 +483,7 @@ impl State {
             ));
         }
         if let (Some(tuning), Some(m)) = (tuning, &state.many) {
-            let asked = tuning.params(
-                state.parameters.k,
-                state.scales.as_ref().map(|s| s.reward),
-            );
+            let asked = tuning.params(state.parameters.k, state.scales.as_ref().map(|s| s.reward));
             let saved = m.params();
             if (saved.prominence, saved.smoothing) != (asked.prominence, asked.smoothing) {
                 return Err(state_error(
@@ -572,7 +569,13 @@ impl State {
         many: Option<usize>,
     ) -> Result<State, Error> {
         columns.check()?;
-        State::new(parameters.validate()?, columns, many, ManyTuning::default(), None)
+        State::new(
+            parameters.validate()?,
+            columns,
+            many,
+            ManyTuning::default(),
+            None,
+        )
     }
 
     /// A new scale-free state of `columns` ([`crate::scales`]): k and each column's l from
@@ -585,7 +588,13 @@ impl State {
     ) -> Result<State, Error> {
         columns.check()?;
         let parameters = Params::new().forgetting(forgetting).validate()?;
-        State::new(parameters, columns, many, ManyTuning::default(), Some(spreads))
+        State::new(
+            parameters,
+            columns,
+            many,
+            ManyTuning::default(),
+            Some(spreads),
+        )
     }
 
     /// The format, version and fields of a state file's text, unchecked against each other.
@@ -755,8 +764,18 @@ impl State {
 
     /// Writes the state to `path` atomically: a temporary file beside it, flushed to disk,
     /// then renamed over it, so a crash leaves either the old or the new state.
+    ///
+    /// A state that would not read back (a number grown past the largest float is written
+    /// as JSON's `null`) is refused before anything is written: the file keeps the last
+    /// state that did.
     pub fn save(&self, path: &Path) -> std::io::Result<()> {
         let json = serde_json::to_vec(self).map_err(std::io::Error::other)?;
+        let text = std::str::from_utf8(&json).map_err(std::io::Error::other)?;
+        if let Err((_, message)) = State::parse(text) {
+            return Err(std::io::Error::other(format!(
+                "the learned state would not read back ({message}); the state file keeps the last one that did"
+            )));
+        }
         write_atomically(path, &json)
     }
 
@@ -2202,6 +2221,30 @@ mod tests {
             }
         }
         out.into_bytes()
+    }
+
+    #[test]
+    fn a_state_that_would_not_read_back_is_not_saved() {
+        // A number past the largest float is written as null: refused before any write,
+        // and the file keeps the state saved before.
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("state.json");
+        let columns = Columns {
+            sensation: vec!["x".into()],
+            reward: "r".into(),
+            time: Some("t".into()),
+        };
+        let mut state = State::fresh(Params::new(), columns, Some(8)).unwrap();
+        state.save(&path).unwrap();
+        let before = std::fs::read(&path).unwrap();
+        state.pending = Some(Pending {
+            time: 0.0,
+            sensation: vec![1.0],
+            reward: f64::INFINITY,
+        });
+        let e = state.save(&path).unwrap_err().to_string();
+        assert!(e.contains("would not read back"), "{e}");
+        assert_eq!(std::fs::read(&path).unwrap(), before);
     }
 
     fn options(dir: &Path, online: bool, skip_invalid: bool, every: Option<u64>) -> Options {

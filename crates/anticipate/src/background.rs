@@ -88,7 +88,12 @@ impl Background {
     pub(crate) fn push(&mut self, raw: f64, smoothed: f64) {
         let n = self.level.count();
         if n >= 2 {
-            let second = raw - 2.0 * self.last[0] + self.last[1];
+            let mut second = raw - 2.0 * self.last[0] + self.last[1];
+            if !second.is_finite() {
+                // Rewards near ±f64::MAX: from quarters, saturated (the same bits otherwise).
+                second = ((raw / 4.0 - self.last[0] / 2.0 + self.last[1] / 4.0) * 4.0)
+                    .clamp(-f64::MAX, f64::MAX);
+            }
             self.curvature.push(libm::fabs(second));
         }
         self.last = [raw, self.last[0]];
@@ -120,10 +125,21 @@ impl Background {
         let high = self.upper.value() - self.scale * noise;
         // Rewards are the bumps unless the punishments clearly are: the high side only where
         // the median is less than half as far from it as from the low side.
-        if median - low <= 2.0 * (high - median) {
+        let v = if median - low <= 2.0 * (high - median) {
             low
         } else {
             high
+        };
+        if v.is_finite() {
+            v
+        } else {
+            // The correction overflowed (rewards near ±f64::MAX): the smoothed rewards' range.
+            let seen = self.middle.heights();
+            match (seen.first(), seen.last()) {
+                (Some(&lo), Some(&hi)) if v > 0.0 => hi.max(lo),
+                (Some(&lo), Some(_)) if v < 0.0 => lo,
+                _ => median,
+            }
         }
     }
 

@@ -329,7 +329,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipation<F, V> {
         let eta = self.place.update_unchecked(x, m.key, F::ONE, Decay::NONE);
         blend(self.spread.as_mut(), spread, eta);
         blend(&mut self.level, &[m.level, m.width], eta);
-        self.weight = self.weight + m.height;
+        self.weight = saturating_add(self.weight, m.height);
         self.visits += 1;
         if m.time > self.last_seen {
             self.last_seen = m.time;
@@ -340,7 +340,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]>> Anticipation<F, V> {
     /// stronger one's place and level stand (eq. (4) at k = 400 would give the weaker
     /// detections no weight next to them).
     fn absorb(&mut self, other: &mut Self) {
-        self.weight = self.weight + other.weight;
+        self.weight = saturating_add(self.weight, other.weight);
         self.visits += other.visits;
         if other.last_seen > self.last_seen {
             self.last_seen = other.last_seen;
@@ -970,11 +970,16 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
         let Some(det) = self.pending.take() else {
             return;
         };
-        let span = det.level - det.base;
+        let two = F::ONE + F::ONE;
+        let (mut rise, mut span) = (now - det.base, det.level - det.base);
+        if !(rise.is_finite() && span.is_finite()) {
+            // Rewards near the largest float: the same ratio from halves.
+            (rise, span) = (now / two - det.base / two, det.level / two - det.base / two);
+        }
         let q = if span == F::ZERO {
             F::ZERO
         } else {
-            (now - det.base) / span
+            rise / span
         };
         let q = clamp(q, F::from_f64(0.01), F::from_f64(0.99));
         let width = d / (-(F::ONE + F::ONE) * q.ln()).sqrt();
@@ -1244,6 +1249,17 @@ fn clamp<F: Float>(x: F, lo: F, hi: F) -> F {
         hi
     } else {
         x
+    }
+}
+
+/// `a + b` of two finite numbers ≥ 0, or the larger where the sum overflows (a weight
+/// summing heights of rewards near the largest float stays finite).
+fn saturating_add<F: Float>(a: F, b: F) -> F {
+    let s = a + b;
+    match (s.is_finite(), a > b) {
+        (true, _) => s,
+        (false, true) => a,
+        (false, false) => b,
     }
 }
 

@@ -105,11 +105,13 @@ impl Quantile {
                     + s / (n[i + 1] - n[i - 1])
                         * ((n[i] - n[i - 1] + s) * (q[i + 1] - q[i]) / (n[i + 1] - n[i])
                             + (n[i + 1] - n[i] - s) * (q[i] - q[i - 1]) / (n[i] - n[i - 1]));
+                // An overflow (values near ±f64::MAX) makes `parabolic` infinite or NaN,
+                // which fails this test; the linear step then stays between two markers.
                 q[i] = if q[i - 1] < parabolic && parabolic < q[i + 1] {
                     parabolic
                 } else {
                     let j = if s > 0.0 { i + 1 } else { i - 1 };
-                    q[i] + s * (q[j] - q[i]) / (n[j] - n[i])
+                    q[i] + s * gap(q[j], q[i]) / (n[j] - n[i])
                 };
                 n[i] += s;
             }
@@ -195,6 +197,17 @@ impl Quantile {
             && n[0] == 1.0
             && (self.count <= 5 || n[4] == self.count as f64)
             && self.desired.iter().all(|d| d.is_finite())
+    }
+}
+
+/// `a − b`, or, where that overflows, the same difference computed from halves and
+/// saturated at the largest finite value (the same bits whenever `a − b` is finite).
+fn gap(a: f64, b: f64) -> f64 {
+    let d = a - b;
+    if d.is_finite() {
+        d
+    } else {
+        ((a / 2.0 - b / 2.0) * 2.0).clamp(-f64::MAX, f64::MAX)
     }
 }
 

@@ -927,3 +927,40 @@ fn a_run_that_begins_in_a_pit_keeps_it() {
         );
     }
 }
+
+#[cfg(feature = "serde")]
+#[test]
+fn rewards_near_the_largest_float_keep_a_state_that_reads_back() {
+    // Found by a cold test: the robot's rewards times 1e308 (all finite) overflowed the
+    // noise estimate's second differences, the P² markers and an entry's weight; the state
+    // then held nulls (JSON's NaN and infinities) and could not be read back.
+    let bumps: [(&[f64], f64); 2] = [(&[75.0], 1.0), (&[425.0], 1.0)];
+    let mut l = ManyParams::new()
+        .prominence(1e307)
+        .build::<f64, _, 8>([0.0])
+        .unwrap();
+    let mut noise = Noise(4);
+    for t in 0..1200 {
+        let phase = (t * 5 % 1000) as f64;
+        let s = if phase <= 500.0 {
+            phase
+        } else {
+            1000.0 - phase
+        };
+        let r = (reward(&bumps, &[s]) + 0.01 * noise.normal()) * 1e308;
+        l.update(&[s], r).unwrap();
+        assert!(l.typical_reward().is_finite(), "t = {t}");
+    }
+    // A non-finite number would be written as null, which does not read back as a number.
+    let json = serde_json::to_string(&l).unwrap();
+    let back: ManyRewards<f64, [f64; 1], 8> = serde_json::from_str(&json).unwrap();
+    assert_eq!(back, l);
+    let found: Vec<f64> = l.ranked(Kind::Reward).map(|a| a.sensation()[0]).collect();
+    assert!(
+        found.len() == 2
+            && found
+                .iter()
+                .all(|s| (s - 75.0).abs() < 5.0 || (s - 425.0).abs() < 5.0),
+        "{found:?}"
+    );
+}

@@ -186,13 +186,13 @@ impl TryFrom<LearnArgs> for session::Options {
         if let Some(p) = args.prominence {
             anyhow::ensure!(
                 p > 0.0 && p.is_finite(),
-                "invalid --prominence = {p}: expected a finite reward difference > 0"
+                "invalid --prominence = {p:?}: expected a finite reward difference > 0"
             );
         }
         if let Some(g) = args.smoothing {
             anyhow::ensure!(
                 g > 0.0 && g < 1.0,
-                "invalid --smoothing = {g}: expected γ_s in (0, 1), per row or per unit of --time"
+                "invalid --smoothing = {g:?}: expected γ_s in (0, 1), per row or per unit of --time"
             );
         }
         let many = args.many.then(|| args.capacity.unwrap_or(16));

@@ -408,8 +408,14 @@ fn learn_many_flags_are_named() {
         (&["--many", "--capacity", "5"][..], "invalid --capacity = 5"),
         (&["--prominence", "0.2"][..], "--prominence needs --many"),
         (&["--smoothing", "0.5"][..], "--smoothing needs --many"),
-        (&["--many", "--prominence", "-1"][..], "invalid --prominence = -1"),
-        (&["--many", "--smoothing", "1.5"][..], "invalid --smoothing = 1.5"),
+        (
+            &["--many", "--prominence", "-1"][..],
+            "invalid --prominence = -1",
+        ),
+        (
+            &["--many", "--smoothing", "1.5"][..],
+            "invalid --smoothing = 1.5",
+        ),
     ] {
         let mut all = vec!["learn", "--sensation", "x", "--reward", "r"];
         all.extend_from_slice(args);
@@ -467,5 +473,8 @@ fn learn_many_smoothing_follows_the_time_unit() {
     let sharp = run(&["--smoothing", &per_row]);
     assert!(near(&sharp, "rewards", 100.0), "{sharp}");
     assert!(near(&sharp, "punishments", 350.0), "{sharp}");
-    assert_eq!(sharp["parameters"]["smoothing"].as_f64(), Some(0.7f64.powi(100)));
+    assert_eq!(
+        sharp["parameters"]["smoothing"].as_f64(),
+        Some(0.7f64.powi(100))
+    );
 }

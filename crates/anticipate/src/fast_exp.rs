@@ -238,6 +238,14 @@ mod tests {
         a.to_bits().abs_diff(b.to_bits())
     }
 
+    /// xorshift64*: a uniform number in [0, 1).
+    fn uniform(state: &mut u64) -> f64 {
+        *state ^= *state >> 12;
+        *state ^= *state << 25;
+        *state ^= *state >> 27;
+        (state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
     #[test]
     fn within_one_ulp_of_libm() {
         let mut state = 0x2545_f491_4f6c_dd1d_u64;
@@ -245,11 +253,8 @@ mod tests {
         let mut differ = 0;
         let n = 1 << 20;
         for i in 0..n {
-            // xorshift64*: arguments over the whole fast range, and small ones.
-            state ^= state >> 12;
-            state ^= state << 25;
-            state ^= state >> 27;
-            let u = (state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64;
+            // Arguments over the whole fast range, and small ones.
+            let u = uniform(&mut state);
             let x = if i % 4 == 0 {
                 (u - 0.5) * 2e-3
             } else {
@@ -282,10 +287,7 @@ mod tests {
         let (mut worst, mut differ) = (0, 0u32);
         let n = 1 << 20;
         for i in 0..n {
-            state ^= state >> 12;
-            state ^= state << 25;
-            state ^= state >> 27;
-            let u = (state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64;
+            let u = uniform(&mut state);
             let x = if i % 4 == 0 { -u * 2e-3 } else { -u * 746.0 };
             let d = ulps(super::exp_neg(x), libm::exp(x));
             worst = worst.max(d);

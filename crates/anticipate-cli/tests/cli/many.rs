@@ -314,18 +314,25 @@ fn learn_many_on_koalas_trace_finds_what_koala_found() {
 
 /// A state saved with --many resumes only with --many at the same capacity; rerunning on the
 /// grown log gives the entries of one go.
-#[test]
-fn learn_many_resumes_and_refuses_a_change_of_learner() {
-    let dir = tempfile::tempdir().unwrap();
+/// 1200 rows `t,x,r` of the robot's sweep over 0–500 at 2.5 a row, `dt` time units apart:
+/// a reward at 100, a punishment at 350, both 20 wide.
+fn sweep_log(dt: f64) -> String {
     let mut text = String::from("t,x,r\n");
-    // 2.5 a row, as the robot moves, at half a time unit a row.
     for i in 0..1200 {
         let phase = (i * 5) % 2000;
         let x = if phase <= 1000 { phase } else { 2000 - phase } as f64 / 2.0;
         let r = (-0.5 * ((x - 100.0) / 20.0).powi(2)).exp()
             - (-0.5 * ((x - 350.0) / 20.0).powi(2)).exp();
-        text.push_str(&format!("{},{x},{r}\n", i as f64 * 0.5));
+        text.push_str(&format!("{},{x},{r}\n", i as f64 * dt));
     }
+    text
+}
+
+#[test]
+fn learn_many_resumes_and_refuses_a_change_of_learner() {
+    let dir = tempfile::tempdir().unwrap();
+    // 2.5 a row, as the robot moves, at half a time unit a row.
+    let text = sweep_log(0.5);
     let cut = text.match_indices('\n').nth(500).unwrap().0 + 1;
     let log = dir.path().join("log.csv");
     std::fs::write(&log, &text[..cut]).unwrap();
@@ -432,14 +439,7 @@ fn learn_many_smoothing_follows_the_time_unit() {
     // of time, then averages over ~280 rows and blurs the bumps; --smoothing 0.7^100 smooths
     // per row as the default does at one row per unit.
     let dir = tempfile::tempdir().unwrap();
-    let mut text = String::from("t,x,r\n");
-    for i in 0..1200 {
-        let phase = (i * 5) % 2000;
-        let x = if phase <= 1000 { phase } else { 2000 - phase } as f64 / 2.0;
-        let r = (-0.5 * ((x - 100.0) / 20.0).powi(2)).exp()
-            - (-0.5 * ((x - 350.0) / 20.0).powi(2)).exp();
-        text.push_str(&format!("{},{x},{r}\n", i as f64 * 0.01));
-    }
+    let text = sweep_log(0.01);
     let log = dir.path().join("fast.csv");
     std::fs::write(&log, &text).unwrap();
     let run = |extra: &[&str]| {

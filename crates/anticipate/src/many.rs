@@ -518,21 +518,27 @@ impl<F: Float> Fall<F> {
     /// Whether updates could have recorded this fall from an extreme of `kind` at `level`:
     /// the rungs reached come first, each at a finite distance ≥ 0 and a reward at least
     /// its depth past the level (the test that recorded it); the others are unset.
+    #[cfg(feature = "serde")]
     pub(crate) fn recordable(&self, kind: Kind, level: F, prominence: F) -> bool {
         let sign = F::from_f64(kind.sign());
-        let mut rung = prominence;
         let mut unset = false;
         for j in 0..RUNGS {
             let (d, r) = (self.distance[j], self.reward[j]);
             if d == -F::ONE && r == F::ZERO {
                 unset = true;
-            } else if unset || !(d >= F::ZERO && d.is_finite() && (level - r) * sign >= rung) {
+            } else if unset
+                || !(d >= F::ZERO && d.is_finite() && (level - r) * sign >= rung(prominence, j))
+            {
                 return false;
             }
-            rung = rung + rung;
         }
         true
     }
+}
+
+/// The depth of rung `j` of a [`Fall`]: p·2^j, by doubling (exact in binary floats).
+fn rung<F: Float>(p: F, j: usize) -> F {
+    (0..j).fold(p, |r, _| r + r)
 }
 
 /// The fall from an extreme whose base is not known yet: where the reward first fell
@@ -620,8 +626,8 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
             r >= level + p
         };
         if passed {
-            // The candidate began with the run: no extreme before it, so no bump bottom.
-            let began_with_run = self.place.samples() + 1 >= self.global.samples();
+            // This sample did not feed the candidate.
+            let began_with_run = self.began_with_run(1);
             if self.pending.is_some_and(|d| d.fall.is_some()) {
                 // The next extreme came first: this one's base is its level.
                 self.judge_fall(Some(level));
@@ -658,7 +664,7 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
                 // The mirror of a first peak: a run that began in a pit and climbs out of
                 // it. The first candidate is a climb, so the start is judged as a trough
                 // once the reward has risen a prominence above it.
-                let began_with_run = self.place.samples() >= self.global.samples();
+                let began_with_run = self.began_with_run(0);
                 let rise = self.start_level + p;
                 if self.climbing
                     && began_with_run
@@ -856,6 +862,12 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
         }
     }
 
+    /// Whether the current candidate began with the run (no extreme before it, so no bump
+    /// bottom): it has been fed every sample but the last `unfed`.
+    fn began_with_run(&self, unfed: u64) -> bool {
+        self.place.samples() + unfed >= self.global.samples()
+    }
+
     /// The run's start as a pending trough of unknown base (`Detection::fall`): its place
     /// the first smoothed sensation, its level the first smoothed reward.
     fn hold_start_as_trough(&mut self) {
@@ -879,30 +891,32 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
     /// once the typical reward has come within half a prominence of the fall's bottom so
     /// far (the background has seen the fall).
     fn follow_fall(&mut self, r: F) {
-        let Some(det) = self.pending else { return };
-        let Some(mut fall) = det.fall else { return };
+        // Borrowed, not copied: this runs at every sample with a pending extreme.
+        let Some((kind, level, fall)) = self
+            .pending
+            .as_ref()
+            .and_then(|d| d.fall.as_ref().map(|f| (d.kind, d.level, f)))
+        else {
+            return;
+        };
         let p = F::from_f64(self.params.prominence);
-        let sign = F::from_f64(det.kind.sign());
-        let depth = (det.level - r) * sign;
-        let mut rung = p;
-        let mut here = None;
-        for j in 0..RUNGS {
-            if fall.distance[j] < F::ZERO && depth >= rung {
-                let d = *here.get_or_insert_with(|| {
-                    self.relevant_distance(
-                        self.scratch.as_ref(),
-                        self.smooth_s.mean(),
-                        self.pending_spread.as_ref(),
-                        self.pending_spread.as_ref(),
-                    )
-                });
-                fall.distance[j] = d;
-                fall.reward[j] = r;
+        let sign = F::from_f64(kind.sign());
+        let depth = (level - r) * sign;
+        // Rungs are reached in order: only the first one not reached yet can be new.
+        let first_unset = fall.distance.iter().position(|d| *d < F::ZERO);
+        if let Some(first) = first_unset.filter(|&j| depth >= rung(p, j)) {
+            let d = self.relevant_distance(
+                self.scratch.as_ref(),
+                self.smooth_s.mean(),
+                self.pending_spread.as_ref(),
+                self.pending_spread.as_ref(),
+            );
+            if let Some(fall) = self.pending.as_mut().and_then(|d| d.fall.as_mut()) {
+                for j in (first..RUNGS).take_while(|&j| depth >= rung(p, j)) {
+                    fall.distance[j] = d;
+                    fall.reward[j] = r;
+                }
             }
-            rung = rung + rung;
-        }
-        if let Some(d) = self.pending.as_mut() {
-            d.fall = Some(fall);
         }
         // The bottom of the fall so far is the extreme of the candidate that followed.
         let two = F::ONE + F::ONE;

@@ -1,9 +1,10 @@
 //! `anticipate learn` throughput on a 10 million-row CSV file, as a ratio to the bare
 //! parse of the same file with the csv crate (every record read, the same three fields
-//! parsed to f64), timed in alternating rounds in one run (issue 4: target ≥ 50 %).
-//! Also the CPU time of each of learn's two threads (reading, learning) as a ratio to the bare
-//! parse's, which bounds what two idle cores would give, and the peak memory after 1 and
-//! after 10 million rows: constant if streamed.
+//! parsed to f64), timed in alternating rounds in one run (issue 4: target ≥ 50 %; issue 14:
+//! ≥ 75 %). Also two bare parses at once against one (what the machine's two cores give when
+//! both work, which bounds a pipeline of two threads), the CPU time of each of learn's two
+//! threads (reading, learning) as a ratio to the bare parse's, and the peak memory after 1
+//! and after 10 million rows: constant if streamed.
 //!
 //! Run: `cargo bench -p anticipate-benches --bench learn` (writes the file once, ~330 MB,
 //! under target/bench-data).
@@ -93,6 +94,17 @@ fn reader_only(path: &Path) {
     keep(sum);
 }
 
+/// Two bare parses of the file at once, one on each of two threads: what the machine's
+/// two cores give when both work (shared caches, memory bandwidth, the host's scheduling of
+/// its virtual CPUs). A pipeline of two threads can go no faster than this lets it.
+fn two_bare_parses(path: &Path) {
+    std::thread::scope(|s| {
+        let other = s.spawn(|| bare_parse(path));
+        bare_parse(path);
+        other.join().unwrap();
+    });
+}
+
 /// CPU time used so far (user + system, in clock ticks) by the process (`/proc/self/stat`)
 /// or by the calling thread (`/proc/thread-self/stat`): fields 14 and 15 of proc(5).
 fn cpu_ticks(of: &str) -> u64 {
@@ -107,9 +119,9 @@ fn cpu_ticks(of: &str) -> u64 {
 }
 
 /// The CPU time of each thread of `learn` against the bare parse's, in rounds: the reading
-/// thread's (the process's less this one's) and the learning thread's (this one's). What
-/// `learn` would reach on two idle cores is bounded by the busier of the two; on a loaded
-/// machine these CPU times hold where wall-clock times do not.
+/// thread's (the process's less this one's) and the learning thread's (this one's). Each
+/// includes the time the thread spent checking for a batch while it waited (it spins before
+/// it sleeps), so neither is the work alone.
 fn thread_cpu(path: &Path, rounds: usize) -> (f64, f64) {
     let (mut reading, mut learning) = (Vec::new(), Vec::new());
     for _ in 0..rounds {
@@ -167,6 +179,13 @@ fn main() {
         |_| reader_only(&big),
         |_| bare_parse(&big),
     );
+    let both = compare(
+        "two bare parses at once vs one",
+        rounds,
+        1,
+        |_| two_bare_parses(&big),
+        |_| bare_parse(&big),
+    );
     let (reading, learning) = thread_cpu(&big, rounds);
     let rss_big = peak_rss_kib();
     let per_row = |ns: f64| ns / rows as f64;
@@ -192,12 +211,23 @@ fn main() {
         100.0 / reader.spread.1,
         100.0 / reader.spread.0
     );
-    println!();
     println!(
-        "CPU time of learn's threads / the bare parse's (medians of {rounds} rounds): reading {:.2}, learning {:.2}; on two idle cores learn would run at most at {:.0} % of the bare parse",
+        "| {} rows: {} (time for both / time for one) | {:.1} | {:.1} | {:.0} % | {:.0}–{:.0} % |",
+        rows,
+        both.name,
+        per_row(both.subject_ns),
+        per_row(both.baseline_ns),
+        100.0 / both.median,
+        100.0 / both.spread.1,
+        100.0 / both.spread.0
+    );
+    println!();
+    // Not a bound on the wall clock: a thread waiting for a batch spins for a while
+    // (session::SPIN), and that counts as its CPU time.
+    println!(
+        "CPU time of learn's threads / the bare parse's (medians of {rounds} rounds), waiting included: reading {:.2}, learning {:.2}",
         reading,
         learning,
-        100.0 / reading.max(learning)
     );
     println!("peak resident memory: {rss_small} KiB after {} rows, {rss_big} KiB after {rows} rows (both runs, the bare parse included)", rows / 10);
 }

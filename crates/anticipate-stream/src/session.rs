@@ -18,7 +18,7 @@
 //! # Reading and learning on two threads
 //!
 //! [`run_on`] reads and parses the input on a thread of its own and learns on the caller's,
-//! the rows passing between them in a few batches reused over the run (at most 4 × 128 rows
+//! the rows passing between them in a few batches reused over the run (at most 4 × 1024 rows
 //! read ahead, so memory stays constant). The rows are learned in their order by the same
 //! code as when each is read then learned, so the state, checkpoints, trace, online lines,
 //! warnings and errors are the same bits. The reading thread hands on the rows it holds
@@ -1852,10 +1852,11 @@ fn run_on_with(
 }
 
 /// Rows in a batch: the reading thread hands rows to the learning one in batches of at most
-/// this many (fewer when the input makes it wait). Small enough that the batches in use stay
-/// in the cores' caches: measured with the CPU time of each thread (benches/learn), 128 rows
-/// cost both threads less than 512.
-const BATCH: usize = 128;
+/// this many (fewer when the input makes it wait). Large enough that a hand-over, which may
+/// wake a sleeping thread, is rare: on two idle virtual CPUs (benches/learn, 2026-12-14,
+/// wall clock in alternating runs) batches of 128 rows made learning slower than on one
+/// thread, and 512 to 4096 rows about twice as fast as 128.
+const BATCH: usize = 1024;
 /// Batches at once: one being read into, one being learned, the others waiting between.
 /// With [`BATCH`], this bounds the rows read ahead of the learner, so memory is constant.
 const BATCHES: usize = 4;
@@ -1936,7 +1937,7 @@ fn learn_all(
     };
     let mut line = Vec::new();
     loop {
-        let Ok(mut batch) = full.recv() else {
+        let Ok(mut batch) = recv_spinning(&full) else {
             // The reading thread ended without the row that ends the run: it panicked.
             if let Ok(Err(panic)) = reader.map(|r| r.join()) {
                 std::panic::resume_unwind(panic);
@@ -1988,6 +1989,31 @@ fn learn_all(
     }
 }
 
+/// How long a thread that waits for a batch checks for it before it sleeps: longer than the
+/// other thread takes for a batch (~0.1 ms), so that in a steady run neither sleeps and no
+/// hand-over pays for waking a thread (on a virtual machine, tens of microseconds). A thread
+/// waiting for a slow input spins this long once per hand-over, then sleeps.
+const SPIN: std::time::Duration = std::time::Duration::from_micros(250);
+
+/// `rx.recv()`, checking for a batch for up to [`SPIN`] before sleeping on it.
+fn recv_spinning<T>(rx: &std::sync::mpsc::Receiver<T>) -> Result<T, std::sync::mpsc::RecvError> {
+    use std::sync::mpsc::TryRecvError;
+    let start = std::time::Instant::now();
+    loop {
+        // The clock is read once every 64 checks.
+        for _ in 0..64 {
+            match rx.try_recv() {
+                Ok(v) => return Ok(v),
+                Err(TryRecvError::Disconnected) => return Err(std::sync::mpsc::RecvError),
+                Err(TryRecvError::Empty) => std::hint::spin_loop(),
+            }
+        }
+        if start.elapsed() > SPIN {
+            return rx.recv();
+        }
+    }
+}
+
 /// The reading thread: reads `rows` into the batches `empty` gives and sends them on to
 /// `full`, until the row that ends the run (the end, or an error not skipped) or until the
 /// learner stops taking batches.
@@ -1997,7 +2023,7 @@ fn read_ahead(
     full: &std::sync::mpsc::SyncSender<Batch>,
     empty: &std::sync::mpsc::Receiver<Batch>,
 ) {
-    let Ok(mut batch) = empty.recv() else {
+    let Ok(mut batch) = recv_spinning(empty) else {
         return;
     };
     // Rows are read into the batches' own rows, swapped through `row` (no copy, and no
@@ -2018,7 +2044,11 @@ fn read_ahead(
                         len: 0,
                     },
                 );
-                match full.send(ready).ok().and_then(|()| empty.recv().ok()) {
+                match full
+                    .send(ready)
+                    .ok()
+                    .and_then(|()| recv_spinning(empty).ok())
+                {
                     Some(b) => batch = b,
                     None => gone = true,
                 }
@@ -2043,7 +2073,7 @@ fn read_ahead(
             if full.send(batch).is_err() || last {
                 return;
             }
-            match empty.recv() {
+            match recv_spinning(empty) {
                 Ok(b) => batch = b,
                 Err(_) => return,
             }
@@ -2362,9 +2392,9 @@ mod tests {
             at
         };
         // Mid-row and mid-batch after a checkpoint; right after row 600 (a checkpoint); mid-row
-        // later.
+        // later. In increasing order.
         let cuts = vec![
-            line_start(BATCH + 340) + 3,
+            line_start(BATCH / 2 + 40) + 3,
             line_start(601),
             line_start(1090) + 1,
         ];

@@ -160,7 +160,7 @@ fn peak_rss_kib() -> u64 {
 
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick" || a == "--test");
-    let (rows, rounds) = if quick { (100_000, 3) } else { (10_000_000, 5) };
+    let (rows, rounds) = if quick { (100_000, 3) } else { (10_000_000, 9) };
     let small = data_file(rows / 10);
     let big = data_file(rows);
     learn(&small);

@@ -1995,9 +1995,15 @@ fn learn_all(
 /// waiting for a slow input spins this long once per hand-over, then sleeps.
 const SPIN: std::time::Duration = std::time::Duration::from_micros(250);
 
-/// `rx.recv()`, checking for a batch for up to [`SPIN`] before sleeping on it.
+/// `rx.recv()`, checking for a batch for up to [`SPIN`] before sleeping on it; at once with
+/// one core, where the thread that spins keeps the other from running (`taskset -c 0`, 2 M
+/// rows: 0.71–0.85 s spinning, 0.43–0.47 s not).
 fn recv_spinning<T>(rx: &std::sync::mpsc::Receiver<T>) -> Result<T, std::sync::mpsc::RecvError> {
     use std::sync::mpsc::TryRecvError;
+    static CORES: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    if *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, |n| n.get())) < 2 {
+        return rx.recv();
+    }
     let start = std::time::Instant::now();
     loop {
         // The clock is read once every 64 checks.

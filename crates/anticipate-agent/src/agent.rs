@@ -2,7 +2,7 @@
 //! and the choice of where to go.
 
 use crate::array::Array;
-use crate::model::{solve, Model};
+use crate::model::{solve, Inverter, Model};
 use crate::rng::SplitMix64;
 use anticipate::{Error, Kind, ManyParams, ManyRewards};
 use serde::{Deserialize, Serialize};
@@ -394,7 +394,14 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
         }
 
         let trusted = self.model.time >= p.warmup && self.model.conditioning() > 1e-3;
-        let goal = if trusted { self.choose(s) } else { None };
+        // The model does not change for the rest of the step: its JᵀJ is eliminated once,
+        // when first needed, for every inverse the step takes (the same bits).
+        let mut inverter = None;
+        let goal = if trusted {
+            self.choose(s, &mut inverter)
+        } else {
+            None
+        };
         let mut delta = [0.0; D];
         match goal {
             Some((rank, sensation, level, width)) => {
@@ -437,7 +444,10 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
         let mid: [f64; A] = core::array::from_fn(|j| 0.5 * (self.high[j] + self.low[j]));
         let mut action = [0.0; A];
         let steer = if trusted && delta.iter().any(|v| *v != 0.0) {
-            self.model.inverse(&delta)
+            inverter
+                .get_or_insert_with(|| self.model.inverter())
+                .as_ref()
+                .map(|f| f.apply(&delta))
         } else {
             None
         };
@@ -545,14 +555,21 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
     }
 
     /// The best goal: its rank, sensation, level and width.
-    fn choose(&self, s: &[f64; D]) -> Option<(usize, Array<f64, D>, f64, f64)> {
+    /// `inverter` caches the model's [`Inverter`] (`None`: not made yet).
+    fn choose(
+        &self,
+        s: &[f64; D],
+        inverter: &mut Option<Option<Inverter<D, A>>>,
+    ) -> Option<(usize, Array<f64, D>, f64, f64)> {
         let p = self.params;
         let half: [f64; A] = core::array::from_fn(|j| 0.5 * (self.high[j] - self.low[j]));
+        let floor = self.resolvable_floor();
         let mut best: Option<(f64, usize, Array<f64, D>, f64, f64)> = None;
         for (rank, e) in self.many.ranked(Kind::Reward).enumerate() {
+            let latest = self.exhausted_within(e.sensation(), e.width().max(floor));
             // Worth going for: what it expects to find there above what exploring pays,
             // by more than the learner's own significance (its prominence).
-            let value = e.reward() * self.availability(e.sensation(), e.width()) - self.background;
+            let value = e.reward() * self.availability_since(latest) - self.background;
             if !(value > p.many.prominence) {
                 continue;
             }
@@ -562,11 +579,14 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
             }
             // The time to close the gap at full speed: the action·time it needs, over the
             // largest action.
-            let travel = match self.model.inverse(&gap) {
-                Some(a) => (0..A).map(|j| a[j].abs() / half[j]).fold(0.0, f64::max),
+            let travel = match inverter.get_or_insert_with(|| self.model.inverter()) {
+                Some(f) => {
+                    let a = f.apply(&gap);
+                    (0..A).map(|j| a[j].abs() / half[j]).fold(0.0, f64::max)
+                }
                 None => continue,
             };
-            if !self.ripe(e.sensation(), e.width(), travel + p.stay) {
+            if !self.ripe_since(latest, travel + p.stay) {
                 continue;
             }
             let score = value / (travel + p.stay);
@@ -584,6 +604,12 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
     /// foraging) can measure a bump as narrow as its own jitter, or 0. The climb, and the
     /// matching of a place with its exhaustion records, use at least that distance.
     fn resolvable(&self, width: f64) -> f64 {
+        width.max(self.resolvable_floor())
+    }
+
+    /// What the agent travels in one horizon at full speed: [`resolvable`](Self::resolvable)
+    /// without the width.
+    fn resolvable_floor(&self) -> f64 {
         let p = self.params;
         let reach = (0..D)
             .map(|i| {
@@ -593,13 +619,17 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                     .sum::<f64>()
             })
             .sum::<f64>();
-        width.max(p.horizon * libm::sqrt(reach))
+        p.horizon * libm::sqrt(reach)
     }
 
     /// The time of the latest exhaustion record within [`resolvable`](Self::resolvable)
     /// `width` of `sensation`, if any.
     fn exhausted_at(&self, sensation: &[f64], width: f64) -> Option<f64> {
-        let radius = self.resolvable(width);
+        self.exhausted_within(sensation, self.resolvable(width))
+    }
+
+    /// The time of the latest exhaustion record within `radius` of `sensation`, if any.
+    fn exhausted_within(&self, sensation: &[f64], radius: f64) -> Option<f64> {
         self.exhausted
             .0
             .iter()
@@ -608,25 +638,26 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
             .reduce(f64::max)
     }
 
-    /// How far a reward at `sensation` has recovered since the agent last found it
-    /// exhausted: 1 − e^{−t/regrow} for the latest record within one `width` (at least
-    /// what it travels in one horizon), else 1.
-    fn availability(&self, sensation: &[f64], width: f64) -> f64 {
-        match self.exhausted_at(sensation, width) {
+    /// How far a reward has recovered since the agent last found it exhausted (`latest`,
+    /// from [`exhausted_at`](Self::exhausted_at) at its place and width): 1 − e^{−t/regrow},
+    /// else 1.
+    fn availability_since(&self, latest: Option<f64>) -> f64 {
+        match latest {
             None => 1.0,
             Some(latest) => 1.0 - libm::exp(-(self.clock - latest) / self.regrow),
         }
     }
 
-    /// Whether a reward at `sensation` has regrown enough to go for, a cycle (the trip and
+    /// Whether a reward has regrown enough to go for, a cycle (the trip and
     /// the stay) costing `overhead`: not found exhausted, or found so t ago with its
     /// recovery a(t) = 1 − e^{−t/τ} past the best time to return, where the rate of the
     /// cycle a(t)/(t + overhead) stops growing: a′(t)·(t + overhead) ≤ a(t) (the marginal
     /// value theorem, Charnov 1976, "Optimal foraging, the marginal value theorem",
     /// Theoretical Population Biology 9(2)). Going earlier harvests a little often; until
-    /// then the agent explores, and may find other rewards.
-    fn ripe(&self, sensation: &[f64], width: f64, overhead: f64) -> bool {
-        let Some(latest) = self.exhausted_at(sensation, width) else {
+    /// then the agent explores, and may find other rewards. `latest` as for
+    /// [`availability_since`](Self::availability_since).
+    fn ripe_since(&self, latest: Option<f64>, overhead: f64) -> bool {
+        let Some(latest) = latest else {
             return true;
         };
         let t = self.clock - latest;

@@ -81,9 +81,17 @@ impl<const D: usize, const A: usize> Model<D, A> {
     /// unit of time: (JᵀJ + εI) a = Jᵀ·delta, ε a millionth of JᵀJ's trace (a ridge so
     /// that a direction the model has not learnt gets no action). `None` while JᵀJ is
     /// singular.
+    #[cfg(test)]
     pub(crate) fn inverse(&self, delta: &[f64; D]) -> Option<[f64; A]> {
+        Some(self.inverter()?.apply(delta))
+    }
+
+    /// `Model::inverse` for many `delta`s of one model: JᵀJ + εI is eliminated once, and
+    /// each `delta` then costs its right-hand side and the same steps [`solve`] takes on it
+    /// (the same bits as solving afresh: the elimination does not depend on the right-hand
+    /// side). `None` while JᵀJ is singular.
+    pub(crate) fn inverter(&self) -> Option<Inverter<D, A>> {
         let mut m = [[0.0; A]; A];
-        let mut rhs = [0.0; A];
         let mut trace = 0.0;
         for i in 0..A {
             for j in 0..A {
@@ -91,7 +99,6 @@ impl<const D: usize, const A: usize> Model<D, A> {
                     .map(|k| self.jacobian[k][i] * self.jacobian[k][j])
                     .sum();
             }
-            rhs[i] = (0..D).map(|k| self.jacobian[k][i] * delta[k]).sum();
             trace += m[i][i];
         }
         if !(trace > 0.0) {
@@ -100,8 +107,13 @@ impl<const D: usize, const A: usize> Model<D, A> {
         for (i, row) in m.iter_mut().enumerate() {
             row[i] += 1e-6 * trace;
         }
-        solve(&mut m, &mut rhs, 1e-9 * trace)?;
-        Some(rhs)
+        let (pivots, factors) = eliminate(&mut m, 1e-9 * trace)?;
+        Some(Inverter {
+            jacobian: self.jacobian.clone(),
+            upper: m,
+            pivots,
+            factors,
+        })
     }
 
     /// The smallest singular value of J squared, relative to the largest diagonal of
@@ -155,26 +167,76 @@ pub(crate) fn solve<const A: usize>(
     rhs: &mut [f64; A],
     tiny: f64,
 ) -> Option<()> {
+    let (pivots, factors) = eliminate(m, tiny)?;
+    substitute(m, &pivots, &factors, rhs);
+    Some(())
+}
+
+/// The elimination of [`solve`], on `m` alone: `m` becomes upper triangular; returns the
+/// row swapped in at each step and the factor of each row at each step, for
+/// [`substitute`] to apply to a right-hand side.
+#[allow(clippy::type_complexity)]
+fn eliminate<const A: usize>(
+    m: &mut [[f64; A]; A],
+    tiny: f64,
+) -> Option<([usize; A], [[f64; A]; A])> {
+    let mut pivots = [0; A];
+    let mut factors = [[0.0; A]; A];
     for k in 0..A {
         let pivot = (k..A).max_by(|&i, &j| m[i][k].abs().total_cmp(&m[j][k].abs()))?;
         if !(m[pivot][k].abs() > tiny) {
             return None;
         }
         m.swap(k, pivot);
-        rhs.swap(k, pivot);
+        pivots[k] = pivot;
         for i in k + 1..A {
             let f = m[i][k] / m[k][k];
             for j in k..A {
                 m[i][j] -= f * m[k][j];
             }
-            rhs[i] -= f * rhs[k];
+            factors[k][i] = f;
+        }
+    }
+    Some((pivots, factors))
+}
+
+/// [`solve`]'s steps on the right-hand side, after [`eliminate`] made `upper` of its
+/// matrix: the same swaps and subtractions in the same order, then back substitution.
+fn substitute<const A: usize>(
+    upper: &[[f64; A]; A],
+    pivots: &[usize; A],
+    factors: &[[f64; A]; A],
+    rhs: &mut [f64; A],
+) {
+    for k in 0..A {
+        rhs.swap(k, pivots[k]);
+        for i in k + 1..A {
+            rhs[i] -= factors[k][i] * rhs[k];
         }
     }
     for k in (0..A).rev() {
-        let s: f64 = (k + 1..A).map(|j| m[k][j] * rhs[j]).sum();
-        rhs[k] = (rhs[k] - s) / m[k][k];
+        let s: f64 = (k + 1..A).map(|j| upper[k][j] * rhs[j]).sum();
+        rhs[k] = (rhs[k] - s) / upper[k][k];
     }
-    Some(())
+}
+
+/// A model's JᵀJ + εI, eliminated once ([`Model::inverter`]).
+pub(crate) struct Inverter<const D: usize, const A: usize> {
+    jacobian: Array<Array<f64, A>, D>,
+    upper: [[f64; A]; A],
+    pivots: [usize; A],
+    factors: [[f64; A]; A],
+}
+
+impl<const D: usize, const A: usize> Inverter<D, A> {
+    /// The action a, least squares, that makes the sensations change by `delta` in one
+    /// unit of time: (JᵀJ + εI) a = Jᵀ·delta, as `Model::inverse` solves it.
+    pub(crate) fn apply(&self, delta: &[f64; D]) -> [f64; A] {
+        let mut rhs: [f64; A] =
+            core::array::from_fn(|i| (0..D).map(|k| self.jacobian[k][i] * delta[k]).sum());
+        substitute(&self.upper, &self.pivots, &self.factors, &mut rhs);
+        rhs
+    }
 }
 
 #[cfg(test)]

@@ -648,14 +648,20 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
         }
     }
 
-    /// Whether a reward has regrown enough to go for, a cycle (the trip and
-    /// the stay) costing `overhead`: not found exhausted, or found so t ago with its
-    /// recovery a(t) = 1 − e^{−t/τ} past the best time to return, where the rate of the
-    /// cycle a(t)/(t + overhead) stops growing: a′(t)·(t + overhead) ≤ a(t) (the marginal
-    /// value theorem, Charnov 1976, "Optimal foraging, the marginal value theorem",
+    /// [`ripe_since`](Self::ripe_since) of the reward at `sensation`, of width `width`.
+    #[cfg(test)]
+    fn ripe(&self, sensation: &[f64], width: f64, overhead: f64) -> bool {
+        self.ripe_since(self.exhausted_at(sensation, width), overhead)
+    }
+
+    /// Whether a reward has regrown enough to go for, a cycle (the trip and the stay)
+    /// costing `overhead`: not found exhausted (`latest`, the latest exhaustion record near
+    /// it, as for [`availability_since`](Self::availability_since), is `None`), or found so
+    /// t ago with its recovery a(t) = 1 − e^{−t/τ} past the best time to return, where the
+    /// rate of the cycle a(t)/(t + overhead) stops growing: a′(t)·(t + overhead) ≤ a(t) (the
+    /// marginal value theorem, Charnov 1976, "Optimal foraging, the marginal value theorem",
     /// Theoretical Population Biology 9(2)). Going earlier harvests a little often; until
-    /// then the agent explores, and may find other rewards. `latest` as for
-    /// [`availability_since`](Self::availability_since).
+    /// then the agent explores, and may find other rewards.
     fn ripe_since(&self, latest: Option<f64>, overhead: f64) -> bool {
         let Some(latest) = latest else {
             return true;

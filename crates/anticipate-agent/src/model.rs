@@ -109,7 +109,7 @@ impl<const D: usize, const A: usize> Model<D, A> {
         }
         let (pivots, factors) = eliminate(&mut m, 1e-9 * trace)?;
         Some(Inverter {
-            jacobian: self.jacobian.clone(),
+            jacobian: self.jacobian,
             upper: m,
             pivots,
             factors,

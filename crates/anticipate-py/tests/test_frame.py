@@ -81,6 +81,23 @@ def test_many_and_several_keys():
     assert learners[key].to_json() == m.to_json()
 
 
+def test_many_takes_the_learners_prominence_and_smoothing():
+    df = fleet(robots=2)
+    options = dict(prominence=0.3, smoothing=0.5)
+    out, learners = anticipate.learn_frame(df, ["x"], "reward", time="t", by="robot", many=8, learners=True, **options)
+    g = df[df.robot == "r1"].sort_values("t")
+    m = anticipate.ManyRewards(1, capacity=8, names=["x"], **options)
+    m.learn(g[["x"]].to_numpy(), g.reward.to_numpy(), dt=durations(g.t.to_numpy()))
+    assert learners["r1"].to_json() == m.to_json()
+    # Not the defaults: the options reach the learner.
+    _, default = anticipate.learn_frame(df, ["x"], "reward", time="t", by="robot", many=8, learners=True)
+    assert default["r1"].to_json() != m.to_json()
+    with pytest.raises(ValueError, match=r"prominence and smoothing: options of the many-rewards learner; pass many=N"):
+        anticipate.learn_frame(df, ["x"], "reward", **options)
+    with pytest.raises(ValueError, match=r"prominence"):
+        anticipate.learn_frame(df, ["x"], "reward", many=8, prominence=-1.0)
+
+
 def test_errors_name_the_group_and_the_column():
     df = fleet()
     with pytest.raises(ValueError, match="column 'z' is not in the dataframe"):
@@ -131,6 +148,19 @@ def test_dask_partitioned_logs_need_no_shuffle(client):
     ddf = dd.from_delayed([dask.delayed(g) for g in logs], meta=df.iloc[:0])
     out = anticipate.dask.learn_frame(ddf, ["x", "y"], "reward", time="t", by="robot", partitioned=True).compute()
     want = anticipate.learn_frame(df, ["x", "y"], "reward", time="t", by="robot")
+    pd.testing.assert_frame_equal(out.sort_values("robot").reset_index(drop=True), want, check_exact=True, check_dtype=False)
+
+
+def test_dask_passes_the_many_rewards_options(client):
+    import dask.dataframe as dd
+
+    import anticipate.dask
+
+    df = fleet(robots=3, rows=500)
+    ddf = dd.from_pandas(df, npartitions=2)
+    options = dict(many=8, prominence=0.3, smoothing=0.5)
+    out = anticipate.dask.learn_frame(ddf, ["x"], "reward", time="t", by="robot", **options).compute()
+    want = anticipate.learn_frame(df, ["x"], "reward", time="t", by="robot", **options)
     pd.testing.assert_frame_equal(out.sort_values("robot").reset_index(drop=True), want, check_exact=True, check_dtype=False)
 
 

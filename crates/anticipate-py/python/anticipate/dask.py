@@ -25,7 +25,7 @@ from typing import Any, Optional, Sequence, Union
 
 import pandas as pd
 
-from .frame import _names, result_columns
+from .frame import _names, many_options, result_columns
 
 
 def _learn_part(
@@ -63,6 +63,8 @@ def learn_frame(
     l: float = 0.1,  # noqa: E741 (the paper's name)
     forgetting: str = "discount",
     many: Optional[int] = None,
+    prominence: Optional[float] = None,
+    smoothing: Optional[float] = None,
 ):
     """:func:`anticipate.learn_frame` on a Dask DataFrame: a lazy Dask DataFrame of one row
     per group (``.compute()`` it), the groups' keys in columns, sorted by key once computed
@@ -72,7 +74,7 @@ def learn_frame(
     keys = _names(by)
     if not keys:
         raise ValueError("by: expected the column(s) naming each robot or episode")
-    params = dict(k=k, gamma=gamma, l=l, forgetting=forgetting)
+    params = dict(k=k, gamma=gamma, l=l, forgetting=forgetting, **many_options(many, prominence, smoothing))
     missing = [c for c in list(sensation) + [reward] + ([time] if time else []) + keys if c not in ddf.columns]
     if missing:
         raise ValueError(f"columns {missing} are not in the dataframe (its columns: {list(ddf.columns)})")

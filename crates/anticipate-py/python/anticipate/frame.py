@@ -43,10 +43,27 @@ def durations(times: np.ndarray) -> Optional[np.ndarray]:
     return dt
 
 
-def _learner(dim: int, sensation: List[str], reward: str, params: Dict[str, Any], many: Optional[int]):
+def _learner(
+    dim: int,
+    sensation: List[str],
+    reward: str,
+    params: Dict[str, Any],
+    many: Optional[int],
+    many_params: Optional[Dict[str, Any]] = None,
+):
     if many is None:
         return Anticipator(dim, names=sensation, reward_name=reward, **params)
-    return ManyRewards(dim, capacity=many, names=sensation, reward_name=reward, **params)
+    return ManyRewards(dim, capacity=many, names=sensation, reward_name=reward, **params, **(many_params or {}))
+
+
+def many_options(many: Optional[int], prominence: Optional[float], smoothing: Optional[float]) -> Dict[str, Any]:
+    """The many-rewards learner's options ``learn_frame`` was given (those not given keep
+    :class:`ManyRewards`'s defaults); a ValueError naming them without ``many``."""
+    given = {name: v for name, v in (("prominence", prominence), ("smoothing", smoothing)) if v is not None}
+    if given and many is None:
+        names = " and ".join(given)
+        raise ValueError(f"{names}: options of the many-rewards learner; pass many=N (a capacity) too")
+    return given
 
 
 def learn_group(
@@ -57,13 +74,14 @@ def learn_group(
     reward: str,
     params: Dict[str, Any],
     many: Optional[int],
+    many_params: Optional[Dict[str, Any]] = None,
 ):
     """One group's learner, learned from its rows in time order (as given when ``t`` is
     None; sorted by ``t``, ties kept in their order, otherwise)."""
     if t is not None:
         order = np.argsort(t, kind="stable")
         S, r, t = S[order], r[order], t[order]
-    learner = _learner(len(sensation), sensation, reward, params, many)
+    learner = _learner(len(sensation), sensation, reward, params, many, many_params)
     learner.learn(S, r, dt=None if t is None else durations(t))
     return learner
 
@@ -107,6 +125,8 @@ def learn_frame(
     l: float = 0.1,  # noqa: E741 (the paper's name)
     forgetting: str = "discount",
     many: Optional[int] = None,
+    prominence: Optional[float] = None,
+    smoothing: Optional[float] = None,
     learners: bool = False,
 ):
     """Learns one learner per group of ``df`` (a pandas or polars DataFrame) and returns a
@@ -122,7 +142,9 @@ def learn_frame(
       one learner for the whole frame.
     - ``k``, ``gamma``, ``l``, ``forgetting``: the learner's parameters (the paper's by
       default); ``many``: a capacity (4, 8, 16, 32, 64) to learn many rewards too
-      (:class:`ManyRewards`), which adds the column ``anticipated``.
+      (:class:`ManyRewards`), which adds the column ``anticipated``; with it,
+      ``prominence`` and ``smoothing`` set that learner's (as ``anticipate learn --many
+      --prominence P --smoothing G`` does; :class:`ManyRewards`'s defaults otherwise).
     - ``learners=True`` returns ``(frame, {key: learner})`` instead, the learners being
       :class:`Anticipator` (or :class:`ManyRewards`) objects to read, continue or save.
 
@@ -134,6 +156,7 @@ def learn_frame(
     sensation = list(sensation)
     keys = _names(by)
     params = dict(k=k, gamma=gamma, l=l, forgetting=forgetting)
+    many_params = many_options(many, prominence, smoothing)
     _check(df.columns, sensation + [reward] + ([time] if time else []) + keys)
     groups: List[Tuple[Any, Any]]
     if library == "pandas":
@@ -157,7 +180,7 @@ def learn_frame(
         r = g[reward].to_numpy().astype(np.float64, copy=False)
         t = g[time].to_numpy().astype(np.float64, copy=False) if time else None
         try:
-            learner = learn_group(S, r, t, sensation, reward, params, many)
+            learner = learn_group(S, r, t, sensation, reward, params, many, many_params)
         except ValueError as e:
             where = "" if key is None else f"group {key!r}: "
             raise ValueError(f"{where}{e}") from None

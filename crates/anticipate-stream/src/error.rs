@@ -65,10 +65,14 @@ impl fmt::Display for Saved {
                 rows_total,
                 after_line,
             } => {
-                let what = if *rows == 1 { "row" } else { "rows" };
+                let what = if *rows == 1 {
+                    "row of this run before it is"
+                } else {
+                    "rows of this run before it are"
+                };
                 write!(
                     f,
-                    "\nthe {rows} {what} of this run before it are learned and saved in {} ({rows_total} in all); ",
+                    "\nthe {rows} {what} learned and saved in {} ({rows_total} in all); ",
                     path.display()
                 )?;
                 if *after_line == 0 {

@@ -7,7 +7,7 @@
 //! has already learned.
 
 use std::fmt;
-use std::io::BufRead;
+use std::io::{BufRead, Read};
 
 /// The longest record read, in bytes: a longer line is a bad row (its bytes are not kept), so
 /// memory stays bounded whatever the input.
@@ -56,6 +56,72 @@ impl Format {
             Some(b'{') => Format::Jsonl,
             _ => Format::Csv,
         }
+    }
+
+    /// [`Format::sniff`] of `reader`'s first character, read as far as it takes (a pipe may
+    /// deliver a byte order mark or white space alone, and the rest later), at most
+    /// [`SNIFF_LIMIT`] bytes; and a reader that gives every byte of `reader` again, from the
+    /// first. A read error met while sniffing is given back where it happened.
+    pub fn sniff_reader<R: Read>(mut reader: R) -> (Format, Sniffed<R>) {
+        let mut first = Vec::new();
+        let mut error = None;
+        let mut chunk = [0u8; 4096];
+        while !first_character_known(&first) && first.len() < SNIFF_LIMIT {
+            match reader.read(&mut chunk) {
+                Ok(0) => break,
+                Ok(n) => first.extend_from_slice(&chunk[..n]),
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) => {
+                    error = Some(e);
+                    break;
+                }
+            }
+        }
+        let format = Format::sniff(&first);
+        (
+            format,
+            Sniffed {
+                first: std::io::Cursor::new(first),
+                error,
+                rest: reader,
+            },
+        )
+    }
+}
+
+/// How many bytes [`Format::sniff_reader`] reads at most for an input's first character: an
+/// input that is only white space that long is read as CSV.
+pub const SNIFF_LIMIT: usize = 1 << 16;
+
+/// Whether `first` holds an input's first character past a byte order mark and white space.
+fn first_character_known(first: &[u8]) -> bool {
+    if first.len() < BOM.len() && BOM.starts_with(first) {
+        // Maybe the start of a byte order mark.
+        return false;
+    }
+    let rest = first.strip_prefix(BOM).unwrap_or(first);
+    rest.iter().any(|b| !b.is_ascii_whitespace())
+}
+
+/// An input whose first bytes [`Format::sniff_reader`] read: those bytes, then the error
+/// that stopped it if any, then the rest.
+#[derive(Debug)]
+pub struct Sniffed<R> {
+    first: std::io::Cursor<Vec<u8>>,
+    error: Option<std::io::Error>,
+    rest: R,
+}
+
+impl<R: Read> Read for Sniffed<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.first.read(buf)?;
+        if n > 0 || buf.is_empty() {
+            return Ok(n);
+        }
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        self.rest.read(buf)
     }
 }
 
@@ -1317,6 +1383,80 @@ mod tests {
             m.starts_with("line 1, column") && m.contains("key \"x\" given twice: ambiguous"),
             "{m}"
         );
+    }
+
+    /// A reader that hands out `pieces` one per read, as a pipe may, then an error if
+    /// `fail`, then the end.
+    struct Pieces {
+        pieces: std::collections::VecDeque<Vec<u8>>,
+        fail: bool,
+    }
+
+    impl Read for Pieces {
+        fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+            match self.pieces.front_mut() {
+                Some(p) => {
+                    let n = p.len().min(buf.len());
+                    buf[..n].copy_from_slice(&p[..n]);
+                    p.drain(..n);
+                    if p.is_empty() {
+                        self.pieces.pop_front();
+                    }
+                    Ok(n)
+                }
+                None if std::mem::take(&mut self.fail) => Err(std::io::Error::other("cable cut")),
+                None => Ok(0),
+            }
+        }
+    }
+
+    fn pieces(pieces: &[&[u8]], fail: bool) -> Pieces {
+        Pieces {
+            pieces: pieces.iter().map(|p| p.to_vec()).collect(),
+            fail,
+        }
+    }
+
+    /// The format is that of the first character however the input's first bytes arrive
+    /// (a cold test found a byte order mark, a blank line or a space alone in a pipe's first
+    /// read made JSON Lines be read as CSV), and every byte is read again after.
+    #[test]
+    fn sniffing_reads_on_to_the_first_character_and_gives_every_byte_back() {
+        let row: &[u8] = b"{\"x\":1,\"r\":0}\n";
+        let firsts: [&[&[u8]]; 7] = [
+            &[b"\xef", b"\xbb\xbf"],
+            &[b"\xef\xbb", b"\xbf"],
+            &[b"\xef", b"\xbb", b"\xbf", b"\n"],
+            &[b"\xef\xbb\xbf"],
+            &[b"\n"],
+            &[b" "],
+            &[b"\r\n", b"\t"],
+        ];
+        for first in firsts {
+            let given: Vec<&[u8]> = first.iter().copied().chain([row]).collect();
+            let (format, mut replayed) = Format::sniff_reader(pieces(&given, false));
+            assert_eq!(format, Format::Jsonl, "{first:?}");
+            let mut back = Vec::new();
+            replayed.read_to_end(&mut back).unwrap();
+            assert_eq!(back, given.concat(), "{first:?}");
+        }
+        // CSV, an empty input, and an input of white space past the limit (CSV, every byte
+        // given back).
+        assert_eq!(Format::sniff_reader(pieces(&[b"\n", b"x,r\n"], false)).0, Format::Csv);
+        assert_eq!(Format::sniff_reader(pieces(&[], false)).0, Format::Csv);
+        let blank = vec![b'\n'; SNIFF_LIMIT + 10];
+        let (format, mut replayed) = Format::sniff_reader(pieces(&[&blank, row], false));
+        assert_eq!(format, Format::Csv);
+        let mut back = Vec::new();
+        replayed.read_to_end(&mut back).unwrap();
+        assert_eq!(back.len(), blank.len() + row.len());
+        // A read error while sniffing comes back after the bytes read before it.
+        let (format, mut replayed) = Format::sniff_reader(pieces(&[b" "], true));
+        assert_eq!(format, Format::Csv);
+        let mut buf = [0u8; 8];
+        assert_eq!(replayed.read(&mut buf).unwrap(), 1);
+        assert_eq!(replayed.read(&mut buf).unwrap_err().to_string(), "cable cut");
+        assert_eq!(replayed.read(&mut buf).unwrap(), 0);
     }
 
     #[test]

@@ -274,14 +274,15 @@ fn is_pipe(path: &Path) -> bool {
 fn measure(path: &Path, format: Option<Format>, columns: &Columns) -> Result<Ranges, SpreadError> {
     let name = path.display().to_string();
     let file = std::fs::File::open(path).map_err(|e| SpreadError::Read(format!("{name}: {e}")))?;
-    let mut reader = BufReader::with_capacity(1 << 16, file);
-    let format = match format.or_else(|| Format::from_name(&name)) {
-        Some(f) => f,
-        None => {
-            use std::io::BufRead;
-            Format::sniff(reader.fill_buf().unwrap_or(&[]))
-        }
-    };
+    let (format, file): (Format, Box<dyn std::io::Read>) =
+        match format.or_else(|| Format::from_name(&name)) {
+            Some(f) => (f, Box::new(file)),
+            None => {
+                let (f, replayed) = Format::sniff_reader(file);
+                (f, Box::new(replayed))
+            }
+        };
+    let reader = BufReader::with_capacity(1 << 16, file);
     let mut rows: Box<dyn Rows> = match format {
         Format::Csv => Box::new(
             CsvRows::new(reader, columns).map_err(|e| SpreadError::Read(format!("{name}: {e}")))?,

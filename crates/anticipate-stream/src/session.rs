@@ -36,7 +36,7 @@ use crate::scales::{ScaleFreeOptions, Spreads};
 use crate::seen::{Seen, Warning};
 use anticipate::{Anticipator, Forgetting, Kind, ManyParams, ManyRewardsDyn, Params, ScaleFree};
 use serde::{Deserialize, Serialize};
-use std::io::{BufRead, BufReader, Read, Seek, Write};
+use std::io::{BufReader, Read, Seek, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, PoisonError, TryLockError};
@@ -57,7 +57,7 @@ pub struct Options {
     /// The input file; standard input if `None` or `-`.
     pub input: Option<PathBuf>,
     /// The format; if `None`, from the file name (`.csv`, `.jsonl`, …), else from the first
-    /// line (JSON Lines if it starts with `{`).
+    /// character ([`Format::sniff_reader`]: JSON Lines if it is `{`).
     pub format: Option<Format>,
     /// The columns to read.
     pub columns: Columns,
@@ -1773,6 +1773,16 @@ fn run_on_with(
         None => options.parameters.validate()?,
     };
     check_files(options)?;
+    // Signals are caught from here, before the scale-free pass and a resume's reading up to
+    // where the state stands (both may take seconds): until the session exists there is
+    // nothing to save, and a signal exits saying so.
+    let session = Arc::new(std::sync::OnceLock::new());
+    let interrupted = Arc::new(AtomicBool::new(false));
+    let _signals = SignalsCaught(if options.state.is_some() || options.trace.is_some() {
+        Some(save_on_signal(Arc::clone(&session), Arc::clone(&interrupted))?)
+    } else {
+        None
+    });
     let loaded = match &options.state {
         Some(p) if p.exists() => Some(State::load_tuned(
             p,
@@ -1805,11 +1815,15 @@ fn run_on_with(
             )?
         }
     };
-    let mut buffered = BufReader::with_capacity(1 << 16, reader);
-    let format = match options.format.or_else(|| Format::from_name(name)) {
-        Some(f) => f,
-        None => Format::sniff(buffered.fill_buf().unwrap_or(&[])),
-    };
+    let (format, reader): (Format, Box<dyn Read + Send>) =
+        match options.format.or_else(|| Format::from_name(name)) {
+            Some(f) => (f, reader),
+            None => {
+                let (f, replayed) = Format::sniff_reader(reader);
+                (f, Box::new(replayed))
+            }
+        };
+    let buffered = BufReader::with_capacity(1 << 16, reader);
     let input_error = |error| Error::Input {
         input: name.to_string(),
         error,
@@ -1834,21 +1848,24 @@ fn run_on_with(
         line_buf: String::new(),
         existed,
     }));
-    let interrupted = Arc::new(AtomicBool::new(false));
-    let signals = if options.state.is_some() || options.trace.is_some() {
-        Some(save_on_signal(Arc::clone(&core), Arc::clone(&interrupted))?)
-    } else {
-        None
-    };
-    let result = if pipelined {
+    let _ = session.set(Arc::clone(&core));
+    if pipelined {
         learn_all(&core, rows, options, stdout, &interrupted)
     } else {
         learn_serially(&core, rows.as_mut(), options, stdout)
-    };
-    if let Some(handle) = signals {
-        handle.close();
     }
-    result
+}
+
+/// The signal handler of a run ([`save_on_signal`]), closed when the run returns, whatever
+/// it returns.
+struct SignalsCaught(Option<signal_hook::iterator::Handle>);
+
+impl Drop for SignalsCaught {
+    fn drop(&mut self) {
+        if let Some(handle) = self.0.take() {
+            handle.close();
+        }
+    }
 }
 
 /// Rows in a batch: the reading thread hands rows to the learning one in batches of at most
@@ -2128,9 +2145,10 @@ fn learn_serially(
 }
 
 /// On SIGINT or SIGTERM: waits (at most 0.9 s) for the row being learned, saves the state
-/// and the trace's whole rows, and exits (128 + signal).
+/// and the trace's whole rows, and exits (128 + signal); before `session` is set (the
+/// scale-free pass, a resume's reading up to the state), exits without writing anything.
 fn save_on_signal(
-    core: Arc<Mutex<Core>>,
+    session: Arc<std::sync::OnceLock<Arc<Mutex<Core>>>>,
     interrupted: Arc<AtomicBool>,
 ) -> Result<signal_hook::iterator::Handle, Error> {
     use signal_hook::consts::{SIGINT, SIGTERM};
@@ -2142,6 +2160,11 @@ fn save_on_signal(
             return;
         };
         interrupted.store(true, Ordering::Relaxed);
+        let code = 128 + sig;
+        let Some(core) = session.get() else {
+            note!("interrupted before learning a row: nothing written (a state file is as it was)");
+            std::process::exit(code);
+        };
         let mut guard = None;
         for _ in 0..90 {
             match core.try_lock() {
@@ -2154,7 +2177,6 @@ fn save_on_signal(
             }
             break;
         }
-        let code = 128 + sig;
         let Some(mut c) = guard else {
             note!("interrupted while a write was blocked: exiting without saving (the last checkpoint stands)");
             std::process::exit(code);

@@ -12,7 +12,8 @@ pub struct LearnArgs {
     #[arg(long)]
     pub input: Option<PathBuf>,
     /// Input format; default: from the file name (.jsonl, .ndjson and .json are JSON
-    /// Lines, .csv is CSV), else from the first line (JSON Lines if it starts with `{`).
+    /// Lines, .csv is CSV), else from the first character after a byte order mark and white
+    /// space (JSON Lines if it is `{`; CSV if none comes in the first 64 KiB).
     #[arg(long, value_enum)]
     pub format: Option<FormatArg>,
     /// Sensation column(s), comma-separated.

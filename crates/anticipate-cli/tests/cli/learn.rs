@@ -177,6 +177,36 @@ fn without_time_t_is_the_row_index_and_jsonl_equals_csv() {
     assert_eq!(firsts, ["1", "2", "3"]);
 }
 
+/// JSON Lines from a pipe whose first read holds only a byte order mark, a blank line or a
+/// space (the rest after a pause) is read as JSON Lines, as when it arrives at once: a cold
+/// test found it read as CSV.
+#[test]
+fn a_pipes_format_is_that_of_its_first_character_however_it_arrives() {
+    for first in [&b"\xef\xbb\xbf"[..], b"\n", b" "] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_anticipate"))
+            .args(["learn", "--sensation", "x", "--reward", "r"])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut stdin = child.stdin.take().unwrap();
+        stdin.write_all(first).unwrap();
+        stdin.flush().unwrap();
+        std::thread::sleep(Duration::from_millis(200));
+        stdin
+            .write_all(b"{\"x\":10,\"r\":0}\n{\"x\":20,\"r\":1}\n")
+            .unwrap();
+        drop(stdin);
+        let o = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "first {first:?}: {err}");
+        let v = json(&String::from_utf8_lossy(&o.stdout));
+        assert_eq!(v["rows_read"], 2, "first {first:?}");
+        assert_eq!(v["learned"]["desired"]["x"], 20.0, "first {first:?}");
+    }
+}
+
 #[test]
 fn online_lines_arrive_one_per_row_through_a_pipe() {
     let mut child = Command::new(env!("CARGO_BIN_EXE_anticipate"))

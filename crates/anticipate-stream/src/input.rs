@@ -1442,7 +1442,10 @@ mod tests {
         }
         // CSV, an empty input, and an input of white space past the limit (CSV, every byte
         // given back).
-        assert_eq!(Format::sniff_reader(pieces(&[b"\n", b"x,r\n"], false)).0, Format::Csv);
+        assert_eq!(
+            Format::sniff_reader(pieces(&[b"\n", b"x,r\n"], false)).0,
+            Format::Csv
+        );
         assert_eq!(Format::sniff_reader(pieces(&[], false)).0, Format::Csv);
         let blank = vec![b'\n'; SNIFF_LIMIT + 10];
         let (format, mut replayed) = Format::sniff_reader(pieces(&[&blank, row], false));
@@ -1455,7 +1458,10 @@ mod tests {
         assert_eq!(format, Format::Csv);
         let mut buf = [0u8; 8];
         assert_eq!(replayed.read(&mut buf).unwrap(), 1);
-        assert_eq!(replayed.read(&mut buf).unwrap_err().to_string(), "cable cut");
+        assert_eq!(
+            replayed.read(&mut buf).unwrap_err().to_string(),
+            "cable cut"
+        );
         assert_eq!(replayed.read(&mut buf).unwrap(), 0);
     }
 

@@ -1779,7 +1779,10 @@ fn run_on_with(
     let session = Arc::new(std::sync::OnceLock::new());
     let interrupted = Arc::new(AtomicBool::new(false));
     let _signals = SignalsCaught(if options.state.is_some() || options.trace.is_some() {
-        Some(save_on_signal(Arc::clone(&session), Arc::clone(&interrupted))?)
+        Some(save_on_signal(
+            Arc::clone(&session),
+            Arc::clone(&interrupted),
+        )?)
     } else {
         None
     });

@@ -1087,9 +1087,12 @@ impl<R: BufRead> Rows for JsonlRows<R> {
         .and_then(|()| de.end());
         if let Err(e) = parsed {
             let shift = u64::from(line == 1 && self.lines.bom_on_line_1);
+            // serde_json gives column 0 where it has none (a line that is not an object):
+            // the line alone, then.
+            let place = (e.column() > 0).then(|| Place::Char(e.column() as u64 + shift));
             return Err(row_error(
                 line,
-                Some(Place::Char(e.column() as u64 + shift)),
+                place,
                 format!("malformed JSON: {}", json_message(&e)),
             ));
         }
@@ -1372,6 +1375,18 @@ mod tests {
             "line 7, column 21: malformed JSON: trailing characters"
         );
         assert!(!msg(5).contains("at line"), "{}", msg(5));
+    }
+
+    /// A line that is JSON but not an object has no column to name (serde_json says 0): the
+    /// error names the line alone (a cold test saw "column 0").
+    #[test]
+    fn jsonl_line_not_an_object_names_the_line_alone() {
+        let rows = all(&mut JsonlRows::new("[1,2]\n".as_bytes(), &cols(false)));
+        let m = rows[0].clone().unwrap_err().to_string();
+        assert!(
+            m.starts_with("line 1: malformed JSON: invalid type: sequence, expected a JSON object"),
+            "{m}"
+        );
     }
 
     #[test]

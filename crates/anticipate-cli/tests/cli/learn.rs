@@ -177,19 +177,24 @@ fn without_time_t_is_the_row_index_and_jsonl_equals_csv() {
     assert_eq!(firsts, ["1", "2", "3"]);
 }
 
+/// `anticipate ARGS` with its standard input, output and error piped.
+fn spawn_piped(args: &[&str]) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_anticipate"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
 /// JSON Lines from a pipe whose first read holds only a byte order mark, a blank line or a
 /// space (the rest after a pause) is read as JSON Lines, as when it arrives at once: a cold
 /// test found it read as CSV.
 #[test]
 fn a_pipes_format_is_that_of_its_first_character_however_it_arrives() {
     for first in [&b"\xef\xbb\xbf"[..], b"\n", b" "] {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_anticipate"))
-            .args(["learn", "--sensation", "x", "--reward", "r"])
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
+        let mut child = spawn_piped(&["learn", "--sensation", "x", "--reward", "r"]);
         let mut stdin = child.stdin.take().unwrap();
         stdin.write_all(first).unwrap();
         stdin.flush().unwrap();
@@ -209,13 +214,7 @@ fn a_pipes_format_is_that_of_its_first_character_however_it_arrives() {
 
 #[test]
 fn online_lines_arrive_one_per_row_through_a_pipe() {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_anticipate"))
-        .args(["learn", "--sensation", "x", "--reward", "r", "--online"])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = spawn_piped(&["learn", "--sensation", "x", "--reward", "r", "--online"]);
     let mut stdin = child.stdin.take().unwrap();
     let (tx, rx) = std::sync::mpsc::channel();
     let stdout = child.stdout.take().unwrap();
@@ -592,22 +591,16 @@ fn signals_save_the_state() {
     for (sig, code) in [("TERM", 143), ("INT", 130)] {
         let dir = tempfile::tempdir().unwrap();
         let state = dir.path().join("s.json");
-        let mut child = Command::new(env!("CARGO_BIN_EXE_anticipate"))
-            .args([
-                "learn",
-                "--sensation",
-                "x",
-                "--reward",
-                "r",
-                "--online",
-                "--state",
-                state.to_str().unwrap(),
-            ])
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
+        let mut child = spawn_piped(&[
+            "learn",
+            "--sensation",
+            "x",
+            "--reward",
+            "r",
+            "--online",
+            "--state",
+            state.to_str().unwrap(),
+        ]);
         let mut stdin = child.stdin.take().unwrap();
         let mut out = BufReader::new(child.stdout.take().unwrap());
         writeln!(stdin, "x,r").unwrap();

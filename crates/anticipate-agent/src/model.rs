@@ -310,6 +310,73 @@ mod tests {
         assert!((j[0][0] - 1.0).abs() < 0.2, "{j:?}");
     }
 
+    /// Solving (JᵀJ + εI) a = Jᵀ·delta afresh, as the model did before it kept an
+    /// [`Inverter`]: the reference the inverter must match bit for bit.
+    fn inverse_afresh<const D: usize, const A: usize>(
+        m: &Model<D, A>,
+        delta: &[f64; D],
+    ) -> Option<[f64; A]> {
+        let mut jtj = [[0.0; A]; A];
+        let mut rhs = [0.0; A];
+        let mut trace = 0.0;
+        for i in 0..A {
+            for j in 0..A {
+                jtj[i][j] = (0..D).map(|k| m.jacobian[k][i] * m.jacobian[k][j]).sum();
+            }
+            rhs[i] = (0..D).map(|k| m.jacobian[k][i] * delta[k]).sum();
+            trace += jtj[i][i];
+        }
+        if !(trace > 0.0) {
+            return None;
+        }
+        for (i, row) in jtj.iter_mut().enumerate() {
+            row[i] += 1e-6 * trace;
+        }
+        solve(&mut jtj, &mut rhs, 1e-9 * trace)?;
+        Some(rhs)
+    }
+
+    fn inverter_matches<const D: usize, const A: usize>(seed: u64) {
+        let mut rng = crate::rng::SplitMix64::new(seed);
+        for _ in 0..2000 {
+            let mut m = Model::<D, A>::new(&[1.0; A]);
+            // Entries over many scales, some rows or columns zero (singular, or nearly).
+            for i in 0..D {
+                for j in 0..A {
+                    let scale = libm::exp(rng.symmetric() * 20.0);
+                    m.jacobian[i][j] = if rng.uniform() < 0.1 {
+                        0.0
+                    } else {
+                        rng.symmetric() * scale
+                    };
+                }
+            }
+            let inverter = m.inverter();
+            for _ in 0..4 {
+                let delta: [f64; D] = core::array::from_fn(|_| rng.symmetric() * 1e3);
+                let got = inverter.as_ref().map(|f| f.apply(&delta));
+                let want = inverse_afresh(&m, &delta);
+                assert_eq!(
+                    got.map(|a| a.map(f64::to_bits)),
+                    want.map(|a| a.map(f64::to_bits)),
+                    "J {:?}, delta {delta:?}",
+                    m.jacobian
+                );
+            }
+        }
+    }
+
+    /// One elimination for many right-hand sides gives the bits of solving each afresh
+    /// (pivots, swaps and subtractions in the same order), at the agent's shapes and a
+    /// larger one, singular models included.
+    #[test]
+    fn an_inverter_gives_the_bits_of_solving_afresh() {
+        inverter_matches::<2, 2>(1);
+        inverter_matches::<3, 2>(2);
+        inverter_matches::<1, 1>(3);
+        inverter_matches::<5, 4>(4);
+    }
+
     #[test]
     fn an_unlearnt_model_has_no_inverse() {
         let m = Model::<2, 2>::new(&[1.0, 1.0]);

@@ -332,7 +332,29 @@ mod tests {
         for (i, row) in jtj.iter_mut().enumerate() {
             row[i] += 1e-6 * trace;
         }
-        solve(&mut jtj, &mut rhs, 1e-9 * trace)?;
+        // Gaussian elimination with partial pivoting on the matrix and the right-hand side
+        // together, as `solve` was written before it was split: independent of
+        // `eliminate` and `substitute`, which it checks.
+        let tiny = 1e-9 * trace;
+        for k in 0..A {
+            let pivot = (k..A).max_by(|&i, &j| jtj[i][k].abs().total_cmp(&jtj[j][k].abs()))?;
+            if !(jtj[pivot][k].abs() > tiny) {
+                return None;
+            }
+            jtj.swap(k, pivot);
+            rhs.swap(k, pivot);
+            for i in k + 1..A {
+                let f = jtj[i][k] / jtj[k][k];
+                for j in k..A {
+                    jtj[i][j] -= f * jtj[k][j];
+                }
+                rhs[i] -= f * rhs[k];
+            }
+        }
+        for k in (0..A).rev() {
+            let s: f64 = (k + 1..A).map(|j| jtj[k][j] * rhs[j]).sum();
+            rhs[k] = (rhs[k] - s) / jtj[k][k];
+        }
         Some(rhs)
     }
 

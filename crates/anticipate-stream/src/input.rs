@@ -914,11 +914,21 @@ impl<R: BufRead> Rows for CsvRows<R> {
         let whole = std::str::from_utf8(text).ok();
         let n = self.fields.len();
         if n != self.header_len {
+            // The first column read that the row lacks, if any: the place to look.
+            let lacking = self
+                .index
+                .iter()
+                .zip(&self.names)
+                .filter(|(&i, _)| i >= n)
+                .min_by_key(|(&i, _)| i)
+                .map_or(String::new(), |(&i, name)| {
+                    format!(": no value for column {} ({})", i + 1, quote(name))
+                });
             return Err(row_error(
                 line,
                 None,
                 format!(
-                    "{n} {}, but the header has {}",
+                    "{n} {}, but the header has {}{lacking}",
                     fields_word(n),
                     self.header_len
                 ),
@@ -1284,13 +1294,19 @@ mod tests {
             msg(2),
             "line 4, column 3 (\"r\"): NaN: expected a finite number"
         );
-        assert_eq!(msg(3), "line 5: 2 fields, but the header has 3");
+        assert_eq!(
+            msg(3),
+            "line 5: 2 fields, but the header has 3: no value for column 3 (\"r\")"
+        );
         assert_eq!(
             msg(4),
             "line 6, column 3 (\"r\"): inf: expected a finite number"
         );
         assert_eq!(msg(5), "line 7, column 1 (\"x\"): empty: expected a number");
-        assert_eq!(msg(6), "line 8: 1 field, but the header has 3");
+        assert_eq!(
+            msg(6),
+            "line 8: 1 field, but the header has 3: no value for column 2 (\"y\")"
+        );
     }
 
     #[test]

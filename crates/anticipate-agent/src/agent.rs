@@ -37,6 +37,13 @@ pub struct AgentParams {
     pub repel_widths: f64,
     /// Mean time between changes of the exploring direction: > 0, default 100.
     pub turn: f64,
+    /// With two action components, each exploring spell begins as an Archimedean spiral
+    /// out from where it starts, its turns this far apart as a time of travel at full
+    /// speed; a wall ends it, and the persistent random walk (`turn`) goes on from there.
+    /// 0: the random walk alone. ≥ 0, default 32 (see docs/control.md, "The search"). A
+    /// state saved before this field existed reads it as 0, and resumes as it would have.
+    #[serde(default)]
+    pub spiral: f64,
     /// Uniform noise added to each action component, as a share of its half-range, so
     /// that the model keeps learning every direction: in [0, 1), default 0.1.
     pub dither: f64,
@@ -56,6 +63,7 @@ impl Default for AgentParams {
             settle: 10.0,
             repel_widths: 3.0,
             turn: 100.0,
+            spiral: 32.0,
             dither: 0.1,
             seed: 0,
         }
@@ -83,6 +91,12 @@ impl AgentParams {
     /// Sets the time an exhausted reward is expected to take to regrow.
     pub fn regrow(mut self, regrow: f64) -> Self {
         self.regrow = regrow;
+        self
+    }
+
+    /// Sets the spacing of the exploring spiral's turns, as a time of travel (0: none).
+    pub fn spiral(mut self, spiral: f64) -> Self {
+        self.spiral = spiral;
         self
     }
 
@@ -120,6 +134,9 @@ impl AgentParams {
                 return Err(bad(name, v, "a finite number > 0"));
             }
         }
+        if !(self.spiral >= 0.0 && self.spiral.is_finite()) {
+            return Err(bad("spiral", self.spiral, "a finite number ≥ 0"));
+        }
         if !(self.dither >= 0.0 && self.dither < 1.0) {
             return Err(bad("dither", self.dither, "a number in [0, 1)"));
         }
@@ -151,6 +168,7 @@ impl AgentParams {
         let mut rng = SplitMix64::new(p.seed);
         let mut direction = Array([0.0; A]);
         random_direction(&mut rng, &mut direction.0);
+        let spiral = Spiral::begin(&p, A, &mut rng);
         Ok(Agent {
             params: p,
             many: p.many.build(Array([0.0; D]))?,
@@ -177,6 +195,7 @@ impl AgentParams {
             near_ss: Array([Array([0.0; D]); D]),
             near_sr: Array([0.0; D]),
             near_time: 0.0,
+            spiral,
         })
     }
 }
@@ -210,6 +229,37 @@ pub enum Mode {
         /// The index, in [`Agent::anticipations`]' `ranked(Kind::Reward)` order, of the goal.
         rank: usize,
     },
+}
+
+/// The exploring spiral of the current spell: how long it has run, and its first angle.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+struct Spiral {
+    time: f64,
+    angle: f64,
+}
+
+impl Spiral {
+    /// A spiral at a random angle, if the parameters and the actions' dimension ask for one
+    /// (else no draw from `rng`: without a spiral the runs are those of the random walk).
+    fn begin(p: &AgentParams, actions: usize, rng: &mut SplitMix64) -> Option<Spiral> {
+        (actions == 2 && p.spiral > 0.0).then(|| Spiral {
+            time: 0.0,
+            angle: 2.0 * core::f64::consts::PI * rng.uniform(),
+        })
+    }
+
+    /// Advances it by `dt` and writes its direction. On the Archimedean spiral ρ = bφ the
+    /// arc travelled at speed v in time t is bφ²/2 (for φ past the first turn), so
+    /// φ = √(4π·t/T) with T = 2πb/v the time between turns: at full speed the path is a
+    /// spiral whose turns are `spacing`·v apart, which covers the plane around its start
+    /// without gaps wider than that (the search of Wehner & Srinivasan, *J. Comp. Physiol.*
+    /// 142, 1981, for desert ants looking for their nest).
+    fn advance(&mut self, dt: f64, spacing: f64, out: &mut [f64]) {
+        self.time += dt;
+        let phi = self.angle + libm::sqrt(4.0 * core::f64::consts::PI * self.time / spacing);
+        out[0] = libm::cos(phi);
+        out[1] = libm::sin(phi);
+    }
 }
 
 /// The previous step: its sensation and the action taken from it.
@@ -294,6 +344,10 @@ pub struct Agent<const D: usize, const A: usize, const N: usize> {
     near_ss: Array<Array<f64, D>, D>,
     near_sr: Array<f64, D>,
     near_time: f64,
+    /// The exploring spiral, while it lasts (see [`AgentParams::spiral`]). A state saved
+    /// before it existed has none.
+    #[serde(default)]
+    spiral: Option<Spiral>,
 }
 
 /// The memory of the local slope's estimate: a few tens of steps of jitter about the goal.
@@ -378,7 +432,14 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
             let norm = |v: &Array<f64, D>| libm::sqrt(v.0.iter().map(|x| x * x).sum::<f64>());
             let blocked =
                 self.model.time >= p.warmup && norm(&self.moved) < 0.25 * norm(&self.expected);
-            if blocked && self.mode == Mode::Explore {
+            // A spiral that meets a wall would trace it on every later turn: hindered
+            // (moving at less than half the expected speed, as when heading within 30° of a
+            // wall's normal) ends it, and a random direction follows.
+            let hindered = self.model.time >= p.warmup
+                && norm(&self.moved) < 0.5 * norm(&self.expected)
+                && self.spiral.is_some();
+            if (blocked || hindered) && self.mode == Mode::Explore {
+                self.spiral = None;
                 random_direction(&mut self.rng, &mut self.direction.0);
                 self.moved = self.expected;
             }
@@ -429,12 +490,21 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                         self.mark_exhausted(&sensation);
                     }
                 }
-                let aim = self.climb(s, r, dt, &sensation, scale);
+                let aim = self.climb(s, r, dt, &sensation, (level, scale));
                 for i in 0..D {
                     delta[i] = (aim[i] - s[i]) / p.horizon;
                 }
             }
-            None => self.mode = Mode::Explore,
+            None => {
+                if self.mode != Mode::Explore {
+                    // A new spell of exploring: a new spiral out from here.
+                    self.spiral = Spiral::begin(&p, A, &mut self.rng);
+                }
+                self.mode = Mode::Explore;
+                if let Some(spiral) = &mut self.spiral {
+                    spiral.advance(dt, p.spiral, &mut self.direction.0);
+                }
+            }
         }
         if trusted {
             self.repel(s, &mut delta);
@@ -476,8 +546,9 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
             action[j] += p.dither * half[j] * self.rng.symmetric();
             action[j] = action[j].clamp(self.low[j], self.high[j]);
         }
-        // A new exploring direction after an exponential time of mean `turn`.
-        if self.rng.uniform() < 1.0 - libm::exp(-dt / p.turn) {
+        // A new exploring direction after an exponential time of mean `turn` (not while a
+        // spiral sets it).
+        if self.rng.uniform() < 1.0 - libm::exp(-dt / p.turn) && self.spiral.is_none() {
             random_direction(&mut self.rng, &mut self.direction.0);
         }
         self.last = Some(Last {
@@ -494,16 +565,22 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
     /// a Gaussian bump of width σ with that slope: s̄ + σ²·g / r̄ (for
     /// r = h·e^{−|s−c|²/2σ²}, ∇r / r = (c − s)/σ²), at most 2σ from the anticipation. σ is
     /// the anticipation's width, or the distance the agent travels in one horizon if that
-    /// is larger.
+    /// is larger. Once the reward it gets there exceeds the anticipation's `level` by the
+    /// learner's prominence, it is on a higher part of the bump than any detection made:
+    /// sitting still, it makes no pass for the learner to detect anew, so its own fit
+    /// guides it, at most 2σ from where it is, however far that takes it from the
+    /// anticipation (a graze 2σ from the top otherwise holds it on the flank).
     fn climb(
         &mut self,
         s: &[f64; D],
         r: f64,
         dt: f64,
         goal: &Array<f64, D>,
-        width: f64,
+        (level, width): (f64, f64),
     ) -> Array<f64, D> {
-        if distance(s, &goal.0) > 2.0 * width {
+        let above =
+            self.near_time >= CLIMB_TIME && self.near_r > level + self.params.many.prominence;
+        if !above && distance(s, &goal.0) > 2.0 * width {
             return *goal;
         }
         if self.near_time == 0.0 {
@@ -545,10 +622,11 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
         for i in 0..D {
             aim[i] = self.near_s[i] + scale * g[i];
         }
-        let off = distance(&aim.0, &goal.0);
+        let centre = if above { self.near_s } else { *goal };
+        let off = distance(&aim.0, &centre.0);
         if off > 2.0 * width {
             for i in 0..D {
-                aim[i] = goal[i] + (aim[i] - goal[i]) * 2.0 * width / off;
+                aim[i] = centre[i] + (aim[i] - centre[i]) * 2.0 * width / off;
             }
         }
         aim
@@ -825,12 +903,21 @@ mod tests {
 
     #[test]
     fn a_snapshot_resumes_bit_identically() {
+        // At 100 steps it is still on its first spiral; by 1500 it has found the reward.
+        for before in [100, 1500] {
+            resumes_bit_identically_after(before);
+        }
+    }
+
+    fn resumes_bit_identically_after(before: usize) {
         let mut agent = AgentParams::new()
             .seed(5)
             .build::<3, 2, 8>([-2.5; 2], [2.5; 2])
             .unwrap();
         let mut p = [250.0, 250.0];
-        landmarks(&mut agent, &mut p, 1500);
+        landmarks(&mut agent, &mut p, before);
+        let exploring = agent.mode() == Mode::Explore;
+        assert_eq!(exploring && agent.spiral.is_some(), before == 100);
         let json = serde_json::to_string(&agent).unwrap();
         let mut resumed: Agent<3, 2, 8> = serde_json::from_str(&json).unwrap();
         assert_eq!(resumed, agent);
@@ -843,6 +930,106 @@ mod tests {
                 .collect()
         };
         assert_eq!(bits(&a), bits(&b));
+        assert_eq!(resumed, agent);
+    }
+
+    /// The path of an agent exploring a plane without walls or rewards, sensing its
+    /// position: `steps` positions from (0, 0).
+    fn wander(spiral: f64, steps: usize) -> Vec<[f64; 2]> {
+        let mut agent = AgentParams::new()
+            .seed(9)
+            .spiral(spiral)
+            .build::<2, 2, 8>([-2.5; 2], [2.5; 2])
+            .unwrap();
+        let mut p = [0.0, 0.0];
+        let mut path = Vec::new();
+        for _ in 0..steps {
+            let a = agent.act(&p, 0.0, 1.0).unwrap();
+            p = [p[0] + a[0], p[1] + a[1]];
+            path.push(p);
+        }
+        path
+    }
+
+    /// The widest gap a path leaves in the disc of radius `radius` about (0, 0): the
+    /// largest distance from a point of a 5-unit grid in it to the nearest position.
+    fn widest_gap(path: &[[f64; 2]], radius: f64) -> f64 {
+        let mut widest = 0.0f64;
+        let n = (radius / 5.0) as i32;
+        for i in -n..=n {
+            for j in -n..=n {
+                let q = [5.0 * i as f64, 5.0 * j as f64];
+                if q[0].hypot(q[1]) > radius {
+                    continue;
+                }
+                let nearest = path
+                    .iter()
+                    .map(|p| (p[0] - q[0]).hypot(p[1] - q[1]))
+                    .fold(f64::INFINITY, f64::min);
+                widest = widest.max(nearest);
+            }
+        }
+        widest
+    }
+
+    #[test]
+    fn an_exploring_spiral_leaves_no_gap_wider_than_half_its_turns() {
+        // Turns 32 time units apart at speed 2.5 are 80 apart: no point of the disc it has
+        // covered is farther than 40 from the path (with the dither's wobble, 46).
+        let path = wander(32.0, 600);
+        // ρ = (v·T/2π)·√(4π·t/T) after t = 600: 195.
+        let reach = path.last().unwrap()[0].hypot(path.last().unwrap()[1]);
+        assert!((reach - 195.0).abs() < 20.0, "{reach}");
+        let gap = widest_gap(&path, 150.0);
+        assert!(gap <= 46.0, "{gap}");
+        // The random walk of the same length leaves far wider gaps.
+        let walk = widest_gap(&wander(0.0, 600), 150.0);
+        assert!(walk > 2.0 * gap, "{walk} against {gap}");
+    }
+
+    #[test]
+    fn a_wall_ends_the_spiral_and_the_random_walk_goes_on() {
+        // Starting 30 from a wall, its spiral meets the wall within its second turn.
+        let mut agent = AgentParams::new()
+            .seed(2)
+            .build::<2, 2, 8>([-2.5; 2], [2.5; 2])
+            .unwrap();
+        let mut p = [250.0, 30.0];
+        let mut ended = None;
+        for t in 0..400 {
+            let a = agent.act(&p, 0.0, 1.0).unwrap();
+            p = [
+                (p[0] + a[0]).clamp(0.0, 500.0),
+                (p[1] + a[1]).clamp(0.0, 500.0),
+            ];
+            if agent.spiral.is_none() && ended.is_none() {
+                ended = Some((t, p));
+            }
+        }
+        let (t, at) = ended.expect("the spiral never ended");
+        assert!(at[1] < 5.0, "ended at {at:?}, step {t}: not at the wall");
+        assert_eq!(agent.mode(), Mode::Explore);
+        // Off the wall again: the random walk moves on.
+        assert!(p[1] > 10.0 || p[0] < 5.0 || p[0] > 495.0, "{p:?}");
+    }
+
+    #[test]
+    fn a_state_saved_before_the_spiral_resumes_as_it_would_have() {
+        // Such a state has neither the parameter nor the spiral: it reads them as "no
+        // spiral", as the agent it was saved from had.
+        let mut agent = AgentParams::new()
+            .seed(4)
+            .spiral(0.0)
+            .build::<3, 2, 8>([-2.5; 2], [2.5; 2])
+            .unwrap();
+        let mut p = [250.0, 250.0];
+        landmarks(&mut agent, &mut p, 300);
+        let mut old = serde_json::to_value(&agent).unwrap();
+        let fields = old.as_object_mut().unwrap();
+        assert!(fields.remove("spiral").is_some());
+        let params = fields["params"].as_object_mut().unwrap();
+        assert!(params.remove("spiral").is_some());
+        let resumed: Agent<3, 2, 8> = serde_json::from_value(old).unwrap();
         assert_eq!(resumed, agent);
     }
 

@@ -192,7 +192,7 @@ fn bounds(what: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
 /// Agent(dim, low, high, *, capacity=8, seed=0, k=400.0, prominence=0.1, smoothing=0.7,
 ///       merge_widths=1.0, forget_after=inf, model_forgetting=0.98, warmup=20.0,
 ///       horizon=4.0, stay=50.0, regrow=300.0, settle=10.0, repel_widths=3.0, turn=100.0,
-///       dither=0.1, names=None, background=0.1)
+///       spiral=32.0, dither=0.1, names=None, background=0.1)
 ///
 /// `low` and `high` bound each action component (shape (A,)); the sizes (dim, A,
 /// capacity) must be among `anticipate.AGENT_SIZES`. Times (warmup, horizon, stay, …) are
@@ -272,7 +272,7 @@ impl PyAgent {
 #[pymethods]
 impl PyAgent {
     #[new]
-    #[pyo3(signature = (dim, low, high, *, capacity=8, seed=0, k=400.0, prominence=0.1, smoothing=0.7, merge_widths=1.0, forget_after=f64::INFINITY, model_forgetting=0.98, warmup=20.0, horizon=4.0, stay=50.0, regrow=300.0, settle=10.0, repel_widths=3.0, turn=100.0, dither=0.1, names=None, background=0.1))]
+    #[pyo3(signature = (dim, low, high, *, capacity=8, seed=0, k=400.0, prominence=0.1, smoothing=0.7, merge_widths=1.0, forget_after=f64::INFINITY, model_forgetting=0.98, warmup=20.0, horizon=4.0, stay=50.0, regrow=300.0, settle=10.0, repel_widths=3.0, turn=100.0, spiral=32.0, dither=0.1, names=None, background=0.1))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         dim: usize,
@@ -293,6 +293,7 @@ impl PyAgent {
         settle: f64,
         repel_widths: f64,
         turn: f64,
+        spiral: f64,
         dither: f64,
         names: Option<Vec<String>>,
         background: f64,
@@ -338,6 +339,7 @@ impl PyAgent {
         p.settle = settle;
         p.repel_widths = repel_widths;
         p.turn = turn;
+        p.spiral = spiral;
         p.dither = dither;
         p.seed = seed;
         let agent = build(p, sizes, &low, &high).map_err(|e| value_error(e.to_string()))?;

@@ -70,3 +70,25 @@ def test_errors_and_sizes():
         anticipate.Agent.from_json(before.replace('"dim":2', '"dim":3'))
     assert (8, 3, 16) in anticipate.AGENT_SIZES and len(anticipate.AGENT_SIZES) == 48
     assert repr(agent).startswith("Agent(dim=2, actions=1, capacity=8, seed=0, samples=0")
+
+
+def test_the_spiral_search_is_a_parameter():
+    """In a plane without rewards, the default agent spirals out from its start (its
+    distance from it grows steadily); `spiral=0` gives the persistent random walk."""
+
+    def path(**kw):
+        agent = anticipate.Agent(2, [-2.5, -2.5], [2.5, 2.5], seed=3, **kw)
+        p = np.zeros(2)
+        out = []
+        for _ in range(600):
+            p = p + np.asarray(agent.act(p, 0.0, 1.0))
+            out.append(p.copy())
+        return np.array(out)
+
+    spiral, walk = path(), path(spiral=0.0)
+    assert not np.array_equal(spiral, walk)
+    # The Archimedean spiral's radius after t steps: (2.5·32/2π)·√(4π·t/32), 195 at 600.
+    reach = np.hypot(*spiral[-1])
+    assert abs(reach - 195.0) < 20.0, reach
+    with pytest.raises(ValueError, match="spiral"):
+        anticipate.Agent(2, [-2.5, -2.5], [2.5, 2.5], spiral=-1.0)

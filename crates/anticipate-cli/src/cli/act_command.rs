@@ -31,6 +31,11 @@ pub struct ActArgs {
     /// Window of the running mean reward, in steps.
     #[arg(long, default_value_t = 200)]
     pub window: usize,
+    /// The agent's search in the arena: each spell of exploring begins as a spiral whose
+    /// turns are this many steps of travel apart, until a wall ends it; 0 for the
+    /// persistent random walk alone.
+    #[arg(long, default_value_t = anticipate_agent::AgentParams::new().spiral)]
+    pub spiral: f64,
     /// Corridor: positions of the boxes.
     #[arg(
         long,
@@ -220,7 +225,7 @@ impl TryFrom<&ActArgs> for anticipate_experiments::act::Options {
             seeds: args.seeds,
             first_seed: args.first_seed,
             window: args.window,
-            agent: anticipate_agent::AgentParams::default(),
+            agent: anticipate_agent::AgentParams::default().spiral(args.spiral),
         };
         options.validate().map_err(experiment_error)?;
         Ok(options)

@@ -139,6 +139,7 @@ class Agent:
         settle: float = 10.0,
         repel_widths: float = 3.0,
         turn: float = 100.0,
+        spiral: float = 32.0,
         dither: float = 0.1,
         names: Optional[List[str]] = None,
         background: float = 0.1,

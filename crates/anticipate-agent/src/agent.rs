@@ -254,11 +254,17 @@ impl Spiral {
     /// spiral whose turns are `spacing`·v apart, which covers the plane around its start
     /// without gaps wider than that (the search of Wehner & Srinivasan, *J. Comp. Physiol.*
     /// 142, 1981, for desert ants looking for their nest).
-    fn advance(&mut self, dt: f64, spacing: f64, out: &mut [f64]) {
+    /// Returns false, writing nothing, once the angle is no longer finite (a spacing so
+    /// small that 4π·t/T overflows): the spiral is then over.
+    fn advance(&mut self, dt: f64, spacing: f64, out: &mut [f64]) -> bool {
         self.time += dt;
         let phi = self.angle + libm::sqrt(4.0 * core::f64::consts::PI * self.time / spacing);
+        if !phi.is_finite() {
+            return false;
+        }
         out[0] = libm::cos(phi);
         out[1] = libm::sin(phi);
+        true
     }
 }
 
@@ -502,7 +508,9 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                 }
                 self.mode = Mode::Explore;
                 if let Some(spiral) = &mut self.spiral {
-                    spiral.advance(dt, p.spiral, &mut self.direction.0);
+                    if !spiral.advance(dt, p.spiral, &mut self.direction.0) {
+                        self.spiral = None;
+                    }
                 }
             }
         }
@@ -985,6 +993,16 @@ mod tests {
         // The random walk of the same length leaves far wider gaps.
         let walk = widest_gap(&wander(0.0, 600), 150.0);
         assert!(walk > 2.0 * gap, "{walk} against {gap}");
+    }
+
+    #[test]
+    fn a_spiral_too_tight_to_compute_gives_way_to_the_random_walk() {
+        // With turns 1e-306 apart, 4π·t/T overflows at the first step: the agent must not
+        // take NaN directions (the simulators make them a standstill), but walk.
+        let path = wander(1e-306, 200);
+        let end = path.last().unwrap();
+        assert!(end.iter().all(|v| v.is_finite()));
+        assert!(end[0].hypot(end[1]) > 100.0, "{end:?}");
     }
 
     #[test]

@@ -130,7 +130,7 @@ pub struct Options {
     pub regime: Regime,
     /// Steps per run.
     pub steps: usize,
-    /// Seeds `first_seed .. first_seed + seeds`.
+    /// Seeds `first_seed ..= first_seed + seeds − 1`.
     pub seeds: u64,
     /// The first seed.
     pub first_seed: u64,
@@ -141,6 +141,11 @@ pub struct Options {
 }
 
 impl Options {
+    /// The last seed run (after [`validate`](Self::validate), it does not overflow).
+    pub fn last_seed(&self) -> u64 {
+        self.first_seed + (self.seeds - 1)
+    }
+
     /// Checks the options; errors name the option.
     pub fn validate(&self) -> Result<()> {
         let bad = |name, value: String, expected: &str| Error::InvalidOption {
@@ -153,6 +158,13 @@ impl Options {
         }
         if self.seeds == 0 {
             return Err(bad("seeds", "0".into(), "at least 1"));
+        }
+        if self.first_seed.checked_add(self.seeds - 1).is_none() {
+            return Err(bad(
+                "first_seed",
+                self.first_seed.to_string(),
+                "a first seed whose last seed (first_seed + seeds − 1) is at most 2^64 − 1",
+            ));
         }
         if self.window == 0 || self.window > self.steps {
             return Err(bad(
@@ -304,7 +316,10 @@ fn run_agent<const D: usize, const A: usize>(
     let mut known = vec![false; punishments.len()];
     let mut run = empty_run("anticipate", seed, o.steps);
     run.bytes = std::mem::size_of::<Agent<D, A, CAPACITY>>();
-    let mut reward = 0.0;
+    // The first sample's reward is the one where it starts (noiseless: the task draws
+    // noise only as it steps). A made-up 0 there would be a reward to a learner that
+    // starts in a pit: it then anticipates one at the pit's centre.
+    let mut reward = task.reward_at(task.position());
     let mut s = [0.0; D];
     let mut elapsed = 0u128;
     for _ in 0..o.steps {
@@ -427,7 +442,7 @@ fn best_setting<S: Copy>(
     let mut best: Option<(f64, S, Vec<Run>)> = None;
     for q in settings {
         let mut runs = Vec::new();
-        for seed in o.first_seed..o.first_seed + o.seeds {
+        for seed in o.first_seed..=o.last_seed() {
             runs.push(run(o, q, seed, seed == o.first_seed)?);
             step();
         }
@@ -536,7 +551,8 @@ fn drive(
     run: &mut Run,
     keep_path: bool,
 ) {
-    let mut reward = 0.0;
+    // As the agent's (`run_agent`): the reward where it starts.
+    let mut reward = task.reward_at(task.position());
     let mut elapsed = 0u128;
     for _ in 0..o.steps {
         let start = Instant::now();
@@ -612,7 +628,7 @@ pub fn run(o: &Options, mut progress: impl FnMut(u64, u64)) -> Result<Report> {
     let total = o.total();
     let mut done = 0;
     for &method in &METHODS[..3] {
-        for seed in o.first_seed..o.first_seed + o.seeds {
+        for seed in o.first_seed..=o.last_seed() {
             let keep = seed == o.first_seed;
             let run = match method {
                 "anticipate" => match &o.layout {
@@ -778,7 +794,7 @@ impl Report {
         std::fs::create_dir_all(dir).map_err(Error::io(dir))?;
         let o = &self.options;
         let (task, sensors, regime) = self.describe();
-        let seeds: Vec<u64> = (o.first_seed..o.first_seed + o.seeds).collect();
+        let seeds: Vec<u64> = (o.first_seed..=o.last_seed()).collect();
         let mut methods = serde_json::Map::new();
         for m in METHODS {
             methods.insert(
@@ -954,7 +970,7 @@ impl Report {
             Regime::Stationary => "stationary",
             Regime::Foraging { .. } => "foraging",
         };
-        let seeds = format!("seeds {}–{}", o.first_seed, o.first_seed + o.seeds - 1);
+        let seeds = format!("seeds {}–{}", o.first_seed, o.last_seed());
         Chart {
             title: format!(
                 "How fast does each method collect reward? {task}, {sensors} sensors, {regime}, {seeds}"
@@ -1210,6 +1226,29 @@ mod tests {
         anticipated += run.punishments_anticipated;
         // Not vacuous: the punishment was anticipated.
         assert!(anticipated > 0);
+    }
+
+    /// Regression (a cold test): started at the centre of a pit, the agent took the
+    /// made-up reward 0 of its first sample for a reward there, and shuttled about the pit
+    /// for 20 000 steps (−0.13 per step over seeds 1–10; 0.997 of the oracle's now).
+    #[test]
+    fn a_run_that_starts_in_a_pit_leaves_it_for_the_rewards() {
+        let bump = |x, y, height| anticipate_sim::Bump {
+            center: [x, y],
+            height,
+            width: 20.0,
+        };
+        let pit = anticipate_sim::ArenaParams {
+            bumps: vec![
+                bump(110.0, 390.0, 1.0),
+                bump(400.0, 120.0, 1.0),
+                bump(250.0, 250.0, -1.0),
+            ],
+            ..anticipate_sim::ArenaParams::default()
+        };
+        let run = run_agent::<2, 2>(&stationary(Layout::Arena(pit), 1), 1, false).unwrap();
+        assert!(run.last_quarter() > 0.9, "{}", run.last_quarter());
+        assert_eq!(run.core_steps_after, 0);
     }
 
     #[test]

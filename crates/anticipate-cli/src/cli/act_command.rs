@@ -56,7 +56,7 @@ pub struct ActArgs {
     /// this or --punishments replaces the whole default layout, rewards and punishments.
     #[arg(long, value_name = "X:Y:H;...")]
     pub rewards: Option<String>,
-    /// Arena: punishments as "x:y:h;..." (h, its depth, defaults to 1; either sign). Given
+    /// Arena: punishments as "x:y:h;..." (h > 0, its depth, defaults to 1). Given
     /// alone, the arena has no reward (the default layout's are replaced too).
     #[arg(long, value_name = "X:Y:H;...", allow_hyphen_values = true)]
     pub punishments: Option<String>,
@@ -193,10 +193,12 @@ impl TryFrom<&ActArgs> for anticipate_experiments::act::Options {
             }
         };
         anyhow::ensure!(
-            args.first_seed.checked_add(args.seeds).is_some(),
-            "invalid --first-seed = {}: the last seed ({} more) would pass 2^64",
+            args.first_seed
+                .checked_add(args.seeds.saturating_sub(1))
+                .is_some(),
+            "invalid --first-seed = {}: its last seed ({} more) would pass 2^64 − 1",
             args.first_seed,
-            args.seeds
+            args.seeds.saturating_sub(1)
         );
         // A run keeps its rewards and curves: bounded so that memory is.
         const MAX_STEPS: usize = 100_000_000;

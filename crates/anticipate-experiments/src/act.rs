@@ -1252,6 +1252,27 @@ mod tests {
     }
 
     #[test]
+    fn the_last_seed_may_be_the_largest() {
+        let mut o = stationary(Layout::corridor(), u64::MAX);
+        o.steps = 100;
+        o.window = 10;
+        assert!(o.validate().is_ok());
+        assert_eq!(o.last_seed(), u64::MAX);
+        let report = run(&o, |_, _| {}).unwrap();
+        assert_eq!(report.runs.len(), 5);
+        assert!(report.runs.iter().all(|r| r.seed == u64::MAX));
+        o.first_seed = u64::MAX - 1;
+        o.seeds = 3;
+        assert!(matches!(
+            o.validate(),
+            Err(Error::InvalidOption {
+                name: "first_seed",
+                ..
+            })
+        ));
+    }
+
+    #[test]
     fn bad_options_are_refused_by_name() {
         let mut options = Options {
             layout: Layout::corridor(),

@@ -124,7 +124,8 @@ fn act_refuses_what_it_cannot_run_or_would_ignore() {
     let out = dir.path().join("act");
     for (args, needle) in [
         (
-            &["--first-seed", "18446744073709551615", "--seeds", "1"][..],
+            // Its last seed would be 2^64 (seed 2^64 − 1 alone is valid).
+            &["--first-seed", "18446744073709551615", "--seeds", "2"][..],
             "invalid --first-seed",
         ),
         (

@@ -812,6 +812,11 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
 
     /// Adds to `delta` a push away from each anticipated punishment (below what exploring
     /// pays) within `repel_widths` of its width: out to that radius within the horizon.
+    /// Within that radius it first takes out the part of `delta` that heads into the
+    /// punishment, all of it from half the radius in: a far goal asks for a rate of change
+    /// many times the push, and would draw the agent straight through a punishment on the
+    /// line to it (the local minimum of potential fields, Koren & Borenstein, ICRA 1991).
+    /// What is left goes round it.
     fn repel(&self, s: &[f64; D], delta: &mut [f64; D]) {
         let p = self.params;
         for e in self.many.ranked(Kind::Punishment) {
@@ -826,9 +831,18 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
             if d >= radius || d <= 0.0 {
                 continue;
             }
-            let push = (radius - d) / (d * p.horizon);
+            // The unit vector away from it, and how much of delta heads against it.
+            let away: [f64; D] = core::array::from_fn(|i| (s[i] - e.sensation()[i]) / d);
+            let heading: f64 = (0..D).map(|i| delta[i] * away[i]).sum();
+            if heading < 0.0 {
+                let share = ((radius - d) / (0.5 * radius)).min(1.0);
+                for i in 0..D {
+                    delta[i] -= share * heading * away[i];
+                }
+            }
+            let push = (radius - d) / p.horizon;
             for i in 0..D {
-                delta[i] += (s[i] - e.sensation()[i]) * push;
+                delta[i] += away[i] * push;
             }
         }
     }

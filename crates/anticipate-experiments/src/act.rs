@@ -1197,9 +1197,10 @@ mod tests {
 
     /// Issue 12's target: once anticipated, a punishment's core is never entered in the
     /// stationary regime: the arena's default layout (a punishment at (380, 400)), seeds
-    /// 1–5; and a layout with the punishment halfway from the start to the reward, seed 2,
-    /// where the agent anticipates it and, without its repulsion, enters its core for 8
-    /// steps. (On that layout seeds 5 and 19 of 1–20 do enter it, 12 and 32 steps:
+    /// 1–5; and a layout with the punishment halfway from the start to the reward, seeds 2
+    /// and 5, where the agent anticipates it and, without its repulsion, enters its core
+    /// for 8 steps (seed 2); seed 5 entered it for 12 steps while the pull of the far goal
+    /// was left whole. (On that layout seed 19 of 1–20 still enters it, 32 steps:
     /// docs/control.md, "Punishments".)
     #[test]
     fn a_known_punishment_is_kept_out_of() {
@@ -1220,10 +1221,13 @@ mod tests {
             start: [100.0, 100.0],
             ..anticipate_sim::ArenaParams::default()
         };
-        let run = run_agent::<2, 2>(&stationary(Layout::Arena(across), 2), 2, false).unwrap();
-        assert_eq!(run.core_steps_after, 0);
-        assert!(run.last_quarter() > 0.9, "{}", run.last_quarter());
-        anticipated += run.punishments_anticipated;
+        for seed in [2, 5] {
+            let o = stationary(Layout::Arena(across.clone()), seed);
+            let run = run_agent::<2, 2>(&o, seed, false).unwrap();
+            assert_eq!(run.core_steps_after, 0, "seed {seed}");
+            assert!(run.last_quarter() > 0.9, "{}", run.last_quarter());
+            anticipated += run.punishments_anticipated;
+        }
         // Not vacuous: the punishment was anticipated.
         assert!(anticipated > 0);
     }

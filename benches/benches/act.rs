@@ -1,7 +1,8 @@
 //! Cost of one step of the acting agent (`anticipate_agent::Agent::act`: the many-rewards
 //! learner, the action model, the choice of a goal) as a ratio to the many-rewards
 //! learner's update alone (`ManyRewards::update_dt`) at the same dimension and capacity
-//! 16, both fed the same recorded samples in alternating rounds (issue 12).
+//! 16, both fed the same recorded samples in alternating rounds (issue 12); and the
+//! default agent's step against one that explores by a random walk instead of a spiral.
 //!
 //! Run: `cargo bench -p anticipate-benches --bench act`.
 
@@ -72,6 +73,42 @@ fn step<const D: usize>(name: &str, rounds: usize, ops: usize) -> Ratio {
     )
 }
 
+/// The spiral search's cost: the default agent against one that walks at random when it
+/// explores (`spiral(0.0)`), on the same samples. On a recorded walk its actions do not
+/// move it, so both explore and approach at the same steps.
+fn search<const D: usize>(name: &str, rounds: usize, ops: usize) -> Ratio {
+    let d = data::<D>();
+    let mut spiral: Agent<D, 2, 16> = AgentParams::new().build([-2.5; 2], [2.5; 2]).unwrap();
+    let mut walk: Agent<D, 2, 16> = AgentParams::new()
+        .spiral(0.0)
+        .build([-2.5; 2], [2.5; 2])
+        .unwrap();
+    for (s, r) in &d {
+        spiral.act(s, *r, 1.0).unwrap();
+        walk.act(s, *r, 1.0).unwrap();
+    }
+    let (mut i, mut j) = (0, 0);
+    compare(
+        name,
+        rounds,
+        ops,
+        |n| {
+            for _ in 0..n {
+                let (s, r) = &d[i % N];
+                i += 1;
+                keep(spiral.act(s, *r, 1.0).unwrap());
+            }
+        },
+        |n| {
+            for _ in 0..n {
+                let (s, r) = &d[j % N];
+                j += 1;
+                keep(walk.act(s, *r, 1.0).unwrap());
+            }
+        },
+    )
+}
+
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick" || a == "--test");
     let (rounds, ops) = if quick { (3, 2_000) } else { (41, 50_000) };
@@ -85,6 +122,11 @@ fn main() {
         ),
         step::<3>(
             "agent step vs ManyRewards update, D = 3 (landmarks)",
+            rounds,
+            ops,
+        ),
+        search::<2>(
+            "agent step, spiral search vs random walk, D = 2",
             rounds,
             ops,
         ),

@@ -39,7 +39,8 @@ pub struct AgentParams {
     pub turn: f64,
     /// With two action components, each exploring spell begins as an Archimedean spiral
     /// out from where it starts, its turns this far apart as a time of travel at full
-    /// speed; a wall ends it, and the persistent random walk (`turn`) goes on from there.
+    /// speed; being hindered by a wall (moving at less than half the speed its model
+    /// expects) ends it, and the persistent random walk (`turn`) goes on from there.
     /// 0: the random walk alone. ≥ 0, default 32 (see docs/control.md, "The search"). A
     /// state saved before this field existed reads it as 0, and resumes as it would have.
     #[serde(default)]
@@ -221,8 +222,8 @@ impl<const D: usize> Default for Exhausted<D> {
 /// What the agent is doing.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Mode {
-    /// Nothing is worth going for (or its model is not learnt yet): a persistent random
-    /// direction.
+    /// Nothing is worth going for (or its model is not learnt yet): a spiral out from where
+    /// the spell began, then a persistent random direction.
     Explore,
     /// Going for the anticipated reward at this sensation.
     Approach {
@@ -290,7 +291,8 @@ struct Last<const D: usize, const A: usize> {
 ///    (the marginal value theorem: see `ripe`);
 /// 4. anticipated punishments worse than exploring, within `repel_widths` of their
 ///    widths, push it away;
-/// 5. otherwise it explores in a persistent random direction.
+/// 5. otherwise it explores: with two action components, a spiral out from where it is
+///    ([`AgentParams::spiral`]) until a wall hinders it, then a persistent random direction.
 ///
 /// Memory: `N` anticipations and `N` exhaustion records of `D` numbers, a D × A model: O(N·D)
 /// for fixed A; no step allocates. The state serialises (serde) and resumes bit-identically.

@@ -582,8 +582,8 @@ pub struct MethodSummary {
     /// Its spread over seeds: min and max.
     pub last_quarter_range: (f64, f64),
     /// Median over seeds of the first step at which the running mean over the window
-    /// reaches 80 % of the oracle's last-quarter rate; `None` (null) where it is not
-    /// reached in at least half of the seeds.
+    /// reaches 80 % of the oracle's last-quarter rate (+∞ for a seed that never does);
+    /// `None` (null) where that median is +∞: unless more than half of the seeds reach it.
     pub steps_to_80pct_oracle: Option<f64>,
     /// Seeds in which it reached 80 % of the oracle's rate.
     pub seeds_reaching_80pct: u64,
@@ -598,8 +598,8 @@ pub struct MethodSummary {
     /// Seeds in which the agent came to anticipate at least one punishment (agent).
     pub seeds_anticipating_a_punishment: u64,
     /// Median over seeds of the first step at which the reward received reached half the
-    /// best bump's height (the search for it, before any learning can pay); `None` (null)
-    /// where not reached in at least half of the seeds.
+    /// best bump's height (the search for it, before any learning can pay; +∞ for a seed
+    /// that never does); `None` (null) unless more than half of the seeds reach it.
     pub first_step_at_half_best_reward: Option<f64>,
 }
 
@@ -811,12 +811,14 @@ impl Report {
                 "heights": (0..koala.boxes.len()).map(|i| koala.height(i)).collect::<Vec<_>>(),
                 "width": koala.width,
                 "v_max": v_max,
+                "start": koala.start,
             }),
             Layout::Arena(a) => serde_json::json!({
                 "bumps": a.bumps.iter().map(|b| serde_json::json!({
                     "x": b.center[0], "y": b.center[1], "height": b.height, "width": b.width,
                 })).collect::<Vec<_>>(),
                 "speed": a.speed,
+                "start": a.start,
             }),
         };
         let regime_params = match o.regime {

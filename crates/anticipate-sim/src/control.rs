@@ -364,6 +364,8 @@ pub struct Oracle {
     pub avoid: f64,
     /// The bump it is travelling to.
     committed: Option<usize>,
+    /// The side it goes round punishments on: 1 left, −1 right, 0 while its way is clear.
+    side: f64,
 }
 
 impl Default for Oracle {
@@ -371,6 +373,7 @@ impl Default for Oracle {
         Oracle {
             avoid: 3.0,
             committed: None,
+            side: 0.0,
         }
     }
 }
@@ -420,7 +423,8 @@ impl Oracle {
         let v_max = task.v_max();
         let dims = task.action_dims();
         self.committed = self.goal(task);
-        let push = self.away_from_punishments(task, p, dims);
+        let goal_at = self.committed.map(|g| task.bumps()[g].center);
+        let push = self.away_from_punishments(task, p, dims, goal_at);
         let Some(goal) = self.committed else {
             // Nothing worth going for: stay, unless on a punishment, which it leaves.
             let n = libm::sqrt(push[0] * push[0] + push[1] * push[1]);
@@ -437,6 +441,10 @@ impl Oracle {
         }
         let mut dir = [dx / d, dy / d];
         if dims == 2 {
+            if self.clear_way(task, p, c) {
+                self.side = 0.0;
+            }
+            self.round_punishments(push, &mut dir);
             dir[0] += push[0];
             dir[1] += push[1];
         }
@@ -446,9 +454,72 @@ impl Oracle {
         (0..dims).map(|j| speed * dir[j] / n).collect()
     }
 
+    /// Turns the unit direction `dir` round the punishments whose `push` (the sum of their
+    /// pushes away, `away_from_punishments`) it heads against: onto the push's tangent, on
+    /// the side the goal was when it first turned (the left one when the goal was dead
+    /// behind), kept until the straight way to the goal is clear of every punishment's
+    /// radius (see [`Self::action`]). Added to the push, the
+    /// goal's pull alone cancelled it where punishments lie across the straight line to the
+    /// goal, and the oracle stopped before them; the tangent, at right angles to the push,
+    /// never cancels it, and keeping the side follows the edge of several punishments
+    /// round them as one (as a bug algorithm follows an obstacle's boundary: Lumelsky &
+    /// Stepanov, *Algorithmica* 2, 1987).
+    fn round_punishments(&mut self, push: [f64; 2], dir: &mut [f64; 2]) {
+        let n = libm::sqrt(push[0] * push[0] + push[1] * push[1]);
+        let (ux, uy) = (push[0] / n.max(1e-300), push[1] / n.max(1e-300));
+        let inward = dir[0] * ux + dir[1] * uy;
+        if n <= 1e-12 || inward >= 0.0 {
+            return;
+        }
+        // The left tangent is (−u_y, u_x); the right one its opposite.
+        if self.side == 0.0 {
+            let (tx, ty) = (dir[0] - inward * ux, dir[1] - inward * uy);
+            self.side = if tx * -uy + ty * ux >= 0.0 { 1.0 } else { -1.0 };
+        }
+        let m = libm::sqrt(dir[0] * dir[0] + dir[1] * dir[1]);
+        dir[0] = m * self.side * -uy;
+        dir[1] = m * self.side * ux;
+    }
+
+    /// Whether the straight segment from `p` to `goal` passes no punishment within `avoid`
+    /// widths of its centre.
+    fn clear_way(&self, task: &ControlTask, p: [f64; 2], goal: [f64; 2]) -> bool {
+        let (gx, gy) = (goal[0] - p[0], goal[1] - p[1]);
+        let g2 = gx * gx + gy * gy;
+        task.bumps().iter().filter(|b| b.height < 0.0).all(|b| {
+            let (cx, cy) = (b.center[0] - p[0], b.center[1] - p[1]);
+            // The nearest point of the segment to the centre.
+            let t = if g2 > 0.0 {
+                ((cx * gx + cy * gy) / g2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let (ex, ey) = (cx - t * gx, cy - t * gy);
+            libm::sqrt(ex * ex + ey * ey) >= self.radius(b, Some(goal))
+        })
+    }
+
     /// The push away from every punishment within `avoid` widths, growing towards its
     /// centre (zero outside them).
-    fn away_from_punishments(&self, task: &ControlTask, p: [f64; 2], dims: usize) -> [f64; 2] {
+    /// How far punishment `b` repels: `avoid` widths, but never as far as the goal (a
+    /// reward beside a punishment is still reached, at its centre).
+    fn radius(&self, b: &TaskBump, goal: Option<[f64; 2]>) -> f64 {
+        let radius = self.avoid * b.width;
+        match goal {
+            Some(g) => radius.min(libm::sqrt(
+                (g[0] - b.center[0]).powi(2) + (g[1] - b.center[1]).powi(2),
+            )),
+            None => radius,
+        }
+    }
+
+    fn away_from_punishments(
+        &self,
+        task: &ControlTask,
+        p: [f64; 2],
+        dims: usize,
+        goal: Option<[f64; 2]>,
+    ) -> [f64; 2] {
         let mut dir = [0.0, 0.0];
         for b in task.bumps().iter().filter(|b| b.height < 0.0) {
             let (ex, ey) = (
@@ -456,7 +527,7 @@ impl Oracle {
                 if dims == 2 { p[1] - b.center[1] } else { 0.0 },
             );
             let e = libm::sqrt(ex * ex + ey * ey);
-            let radius = self.avoid * b.width;
+            let radius = self.radius(b, goal);
             if e < radius {
                 let push = (radius - e) / b.width;
                 // At the very centre every way out is as good: +x.
@@ -542,20 +613,42 @@ mod tests {
             height,
             width: 20.0,
         };
-        let arena = ArenaParams {
-            bumps: vec![bump(400.0, 250.0, 1.0), bump(325.0, 252.0, -1.0)],
-            ..ArenaParams::default()
-        };
-        let mut task = ControlTask::new(Layout::Arena(arena), Regime::Stationary, 1).unwrap();
-        let mut oracle = Oracle::default();
-        let mut closest = f64::INFINITY;
-        for _ in 0..400 {
-            task.step(&oracle.action(&task));
-            let p = task.position();
-            closest = closest.min(libm::sqrt((p[0] - 325.0).powi(2) + (p[1] - 252.0).powi(2)));
+        // Off the line from the start (250, 250) to the reward; on it, where the push away
+        // and the pull cancelled and the oracle stopped two widths before it; two either
+        // side of it, where the two turns round them cancelled; and one beside the reward.
+        let layouts: [(&[[f64; 2]], [f64; 2]); 4] = [
+            (&[[325.0, 252.0]], [400.0, 250.0]),
+            (&[[330.0, 250.0]], [450.0, 250.0]),
+            (&[[330.0, 230.0], [330.0, 270.0]], [450.0, 250.0]),
+            // 2.5 widths from the reward: repelled as far as 3 widths, the oracle went round
+            // it for ever and never reached the reward.
+            (&[[400.0, 250.0]], [450.0, 250.0]),
+        ];
+        for (puns, reward) in layouts {
+            let mut bumps = vec![bump(reward[0], reward[1], 1.0)];
+            bumps.extend(puns.iter().map(|p| bump(p[0], p[1], -1.0)));
+            let arena = ArenaParams {
+                bumps,
+                ..ArenaParams::default()
+            };
+            let mut task = ControlTask::new(Layout::Arena(arena), Regime::Stationary, 1).unwrap();
+            let mut oracle = Oracle::default();
+            let mut closest = f64::INFINITY;
+            for _ in 0..400 {
+                task.step(&oracle.action(&task));
+                let p = task.position();
+                for q in puns {
+                    closest =
+                        closest.min(libm::sqrt((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)));
+                }
+            }
+            assert!(
+                closest > 20.0,
+                "{puns:?}: came within {closest} of a punishment"
+            );
+            let at = task.position();
+            assert!(task.reward_at(at) > 0.5, "{puns:?}: stopped at {at:?}");
         }
-        assert!(closest > 20.0, "came within {closest} of the punishment");
-        assert!(task.reward_at(task.position()) > 0.5);
     }
 
     #[test]

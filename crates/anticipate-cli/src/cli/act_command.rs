@@ -60,6 +60,10 @@ pub struct ActArgs {
     /// alone, the arena has no reward (the default layout's are replaced too).
     #[arg(long, value_name = "X:Y:H;...", allow_hyphen_values = true)]
     pub punishments: Option<String>,
+    /// Where the robot starts: "X" on the corridor (default 250), "X:Y" in the arena
+    /// (default 250:250).
+    #[arg(long, value_name = "X[:Y]")]
+    pub start: Option<String>,
     /// Width (standard deviation) of every bump.
     #[arg(long, default_value_t = 20.0)]
     pub width: f64,
@@ -101,6 +105,32 @@ pub enum SensorsArg {
 /// The largest |height| a bump may have: far beyond any reward scale, and small enough that
 /// sums and plot ranges of many steps stay finite.
 const MAX_HEIGHT: f64 = 1e9;
+
+/// `--start`: `n` coordinates separated by ':', each within `range`.
+fn start_at(value: &str, n: usize, (low, high): (f64, f64)) -> Result<Vec<f64>> {
+    let quoted = anticipate_stream::input::quote;
+    let at: Vec<f64> = value
+        .split(':')
+        .map(|v| v.trim().parse::<f64>())
+        .collect::<std::result::Result<_, _>>()
+        .ok()
+        .filter(|v: &Vec<f64>| v.len() == n)
+        .ok_or_else(|| {
+            let form = if n == 1 { "X" } else { "X:Y" };
+            anyhow::anyhow!("invalid --start {}: expected {form}", quoted(value))
+        })?;
+    anyhow::ensure!(
+        at.iter().all(|v| (low..=high).contains(v)),
+        "invalid --start {}: expected a position from {low} to {high}{}",
+        quoted(value),
+        if n == 1 {
+            " (the corridor)"
+        } else {
+            " in each coordinate (the arena)"
+        }
+    );
+    Ok(at)
+}
 
 /// `x:y[:h];...` as bumps of sign `sign`, width `width`, inside the arena [0, size]²; the
 /// height h > 0 (the depth, for a punishment) defaults to 1.
@@ -160,12 +190,16 @@ impl TryFrom<&ActArgs> for anticipate_experiments::act::Options {
                     args.heights.iter().all(|h| h.abs() <= MAX_HEIGHT),
                     "invalid --heights: expected heights from -{MAX_HEIGHT} to {MAX_HEIGHT}"
                 );
-                let koala = KoalaParams {
+                let mut koala = KoalaParams {
                     boxes: args.boxes.clone(),
                     heights: args.heights.clone(),
                     width: args.width,
                     ..KoalaParams::default()
                 };
+                if let Some(start) = &args.start {
+                    let (near, far) = koala.range;
+                    koala.start = start_at(start, 1, (near, far))?[0];
+                }
                 Layout::Corridor { koala, v_max: 2.5 }
             }
             TaskArg::Arena => {
@@ -188,6 +222,10 @@ impl TryFrom<&ActArgs> for anticipate_experiments::act::Options {
                 }
                 if let SensorsArg::Landmarks = args.sensors {
                     sim.sensing = Layout::landmarks(sim.size);
+                }
+                if let Some(start) = &args.start {
+                    let at = start_at(start, 2, (0.0, sim.size))?;
+                    sim.start = [at[0], at[1]];
                 }
                 Layout::Arena(sim)
             }

@@ -27,6 +27,10 @@ fn act_writes_its_files_with_every_method_and_seed() {
         "110:390:1;400:120:0.5",
         "--punishments",
         "380:400:1",
+        "--start",
+        "100:120.5",
+        "--spiral",
+        "20",
         "--out",
         out.to_str().unwrap(),
     ]);
@@ -44,6 +48,11 @@ fn act_writes_its_files_with_every_method_and_seed() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["seeds"], serde_json::json!([5, 6]));
     assert_eq!(summary["sensors"], "landmarks");
+    assert_eq!(
+        summary["layout"]["start"],
+        serde_json::json!([100.0, 120.5])
+    );
+    assert_eq!(summary["agent_params"]["spiral"], 20.0);
     for m in [
         "anticipate",
         "oracle",

@@ -157,6 +157,19 @@ fn act_refuses_what_it_cannot_run_or_would_ignore() {
             &["--drain", "5"][..],
             "--drain and --regrow are for --regime foraging",
         ),
+        (
+            &["--task", "arena", "--start", "250"][..],
+            "invalid --start \"250\": expected X:Y",
+        ),
+        (
+            &["--task", "arena", "--start", "250:501"][..],
+            "expected a position from 0 to 500",
+        ),
+        (
+            &["--start", "250:250"][..],
+            "invalid --start \"250:250\": expected X",
+        ),
+        (&["--start", "-1"][..], "invalid --start"),
     ] {
         let mut all = vec!["act", "--out", out.to_str().unwrap()];
         all.extend_from_slice(args);

@@ -410,6 +410,9 @@ fn run_simple(o: &Options, method: &'static str, seed: u64, keep_path: bool) -> 
         elapsed += start.elapsed().as_nanos();
         let r = task.step(&a);
         run.rewards.push(r);
+        if method == "oracle" {
+            run.bytes = run.bytes.max(oracle.bytes());
+        }
         if keep_path {
             run.path.push(task.position());
         }

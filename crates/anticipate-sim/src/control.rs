@@ -30,6 +30,7 @@ use crate::koala::{KoalaParams, ParamError};
 use crate::normal::standard_normal;
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
+use std::cmp::Reverse;
 
 /// Whether rewards are consumed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -358,7 +359,13 @@ impl ControlTask {
 /// Once on its way, it keeps its goal until it is within a width of its centre (without
 /// this commitment, the bump it just left scores high again as soon as it leaves, being
 /// near, and it dithers between the two).
-#[derive(Clone, Copy, Debug, PartialEq)]
+///
+/// Where the straight way to its goal passes within `avoid` widths of a punishment, it
+/// plans instead: the cheapest path over a grid of the arena (101 × 101 points, 8
+/// neighbours; Dijkstra), each move costing its length times 1 + 100 × the depth of the
+/// punishments there, and follows it. Rings, doors and walls of punishments defeat the
+/// push alone (docs/control.md, "Found by a cold test").
+#[derive(Clone, Debug, PartialEq)]
 pub struct Oracle {
     /// Punishments repel within this many widths. Default 3.
     pub avoid: f64,
@@ -366,6 +373,133 @@ pub struct Oracle {
     committed: Option<usize>,
     /// The side it goes round punishments on: 1 left, −1 right, 0 while its way is clear.
     side: f64,
+    /// The path planned to its goal, if its straight way was not clear.
+    plan: Option<Plan>,
+}
+
+/// A plan to one goal over a grid of the arena: from every grid point, the next point on
+/// its cheapest path to the goal.
+#[derive(Clone, Debug, PartialEq)]
+struct Plan {
+    goal: usize,
+    /// Grid spacing.
+    step: f64,
+    /// Points per side.
+    side: usize,
+    /// For each point, the next one towards the goal (itself at the goal).
+    next: Vec<u32>,
+}
+
+/// Grid points per side of the oracle's plans.
+const PLAN_POINTS: usize = 101;
+/// What a move through a punishment of depth 1 costs, per unit of length, beyond its length.
+const PLAN_PAIN: f64 = 100.0;
+
+impl Plan {
+    /// The cheapest paths to bump `goal` of `task`'s arena of side `size` (Dijkstra from the
+    /// goal over the reversed moves, which cost the same both ways).
+    fn new(task: &ControlTask, goal: usize, size: f64) -> Plan {
+        let side = PLAN_POINTS;
+        let step = size / (side - 1) as f64;
+        let at = |k: usize| [(k % side) as f64 * step, (k / side) as f64 * step];
+        let pain: Vec<f64> = (0..side * side)
+            .map(|k| {
+                let p = at(k);
+                task.bumps()
+                    .iter()
+                    .filter(|b| b.height < 0.0)
+                    .map(|b| {
+                        let d2 = (p[0] - b.center[0]).powi(2) + (p[1] - b.center[1]).powi(2);
+                        -b.height * exp(-0.5 * d2 / (b.width * b.width))
+                    })
+                    .fold(0.0, f64::max)
+            })
+            .collect();
+        let c = task.bumps()[goal].center;
+        let nearest = |x: f64| ((x / step).round() as usize).min(side - 1);
+        let target = nearest(c[1]) * side + nearest(c[0]);
+        let mut cost = vec![f64::INFINITY; side * side];
+        let mut next: Vec<u32> = (0..side * side).map(|k| k as u32).collect();
+        let mut heap = std::collections::BinaryHeap::new();
+        cost[target] = 0.0;
+        heap.push(Reverse(Cost(0.0, target)));
+        while let Some(Reverse(Cost(d, u))) = heap.pop() {
+            if d > cost[u] {
+                continue;
+            }
+            let (ux, uy) = ((u % side) as i64, (u / side) as i64);
+            for (dx, dy) in [
+                (-1, -1),
+                (0, -1),
+                (1, -1),
+                (-1, 0),
+                (1, 0),
+                (-1, 1),
+                (0, 1),
+                (1, 1),
+            ] {
+                let (vx, vy) = (ux + dx, uy + dy);
+                if vx < 0 || vy < 0 || vx >= side as i64 || vy >= side as i64 {
+                    continue;
+                }
+                let v = vy as usize * side + vx as usize;
+                let length = step
+                    * if dx != 0 && dy != 0 {
+                        core::f64::consts::SQRT_2
+                    } else {
+                        1.0
+                    };
+                let dv = d + length * (1.0 + PLAN_PAIN * 0.5 * (pain[u] + pain[v]));
+                if dv < cost[v] {
+                    cost[v] = dv;
+                    next[v] = u as u32;
+                    heap.push(Reverse(Cost(dv, v)));
+                }
+            }
+        }
+        Plan {
+            goal,
+            step,
+            side,
+            next,
+        }
+    }
+
+    /// Where to head from `p`: a few grid points along its path (the goal's centre `c`
+    /// once the path reaches the goal's point).
+    fn aim(&self, p: [f64; 2], c: [f64; 2]) -> [f64; 2] {
+        let nearest = |x: f64| ((x / self.step).round().max(0.0) as usize).min(self.side - 1);
+        let mut k = nearest(p[1]) * self.side + nearest(p[0]);
+        for _ in 0..4 {
+            let n = self.next[k] as usize;
+            if n == k {
+                return c;
+            }
+            k = n;
+        }
+        [
+            (k % self.side) as f64 * self.step,
+            (k / self.side) as f64 * self.step,
+        ]
+    }
+}
+
+/// A path cost and its grid point, ordered by cost (for the planner's heap).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Cost(f64, usize);
+
+impl Eq for Cost {}
+
+impl PartialOrd for Cost {
+    fn partial_cmp(&self, other: &Self) -> Option<core::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Cost {
+    fn cmp(&self, other: &Self) -> core::cmp::Ordering {
+        self.0.total_cmp(&other.0).then(self.1.cmp(&other.1))
+    }
 }
 
 impl Default for Oracle {
@@ -374,6 +508,7 @@ impl Default for Oracle {
             avoid: 3.0,
             committed: None,
             side: 0.0,
+            plan: None,
         }
     }
 }
@@ -403,8 +538,9 @@ impl Oracle {
             let d = libm::sqrt((b.center[0] - p[0]).powi(2) + (b.center[1] - p[1]).powi(2));
             let travel = d / v;
             let score = match task.regime() {
+                // The reward there, not the bump's height: a deeper punishment may cover it.
                 // Ties go to the nearest, by a tie-break far below any difference of heights.
-                Regime::Stationary => b.height - 1e-9 * travel,
+                Regime::Stationary => task.reward_at(b.center) - 1e-9 * travel,
                 Regime::Foraging { drain, regrow } => {
                     let arrival = (task.resources()[i] + travel / regrow).min(1.0);
                     b.height * arrival / (travel + drain)
@@ -415,6 +551,16 @@ impl Oracle {
             }
         }
         best.map(|(_, i)| i)
+    }
+
+    /// Bytes of its state, its plan's grid included (the most it has held is what a run
+    /// reports).
+    pub fn bytes(&self) -> usize {
+        core::mem::size_of::<Oracle>()
+            + self
+                .plan
+                .as_ref()
+                .map_or(0, |p| p.next.capacity() * core::mem::size_of::<u32>())
     }
 
     /// The velocity to apply now.
@@ -434,6 +580,29 @@ impl Oracle {
             return (0..dims).map(|j| v_max * push[j] / n).collect();
         };
         let c = task.bumps()[goal].center;
+        if self.plan.as_ref().is_some_and(|plan| plan.goal != goal) {
+            self.plan = None;
+        }
+        if let (Layout::Arena(a), 2) = (task.layout(), dims) {
+            if self.plan.is_none() && !self.clear_way(task, p, c) {
+                self.plan = Some(Plan::new(task, goal, a.size));
+            }
+        }
+        if let Some(plan) = &self.plan {
+            let aim = plan.aim(p, c);
+            let (dx, dy) = (aim[0] - p[0], aim[1] - p[1]);
+            let d = libm::sqrt(dx * dx + dy * dy);
+            if d <= 1e-12 {
+                return vec![0.0; dims];
+            }
+            // Full speed, but not past the goal's centre.
+            let speed = if aim == c {
+                v_max.min(d / task.dt())
+            } else {
+                v_max
+            };
+            return vec![speed * dx / d, speed * dy / d];
+        }
         let (dx, dy) = (c[0] - p[0], if dims == 2 { c[1] - p[1] } else { 0.0 });
         let d = libm::sqrt(dx * dx + dy * dy);
         if d <= 1e-12 {
@@ -530,11 +699,24 @@ impl Oracle {
             let radius = self.radius(b, goal);
             if e < radius {
                 let push = (radius - e) / b.width;
-                // At the very centre every way out is as good: +x.
+                // At the very centre every way out is as good but one into a wall: towards
+                // the middle of the task's space (+x from the middle itself).
                 let (ux, uy) = if e > 0.0 {
                     (ex / e, ey / e)
                 } else {
-                    (1.0, 0.0)
+                    let middle = match task.layout() {
+                        Layout::Arena(a) => [0.5 * a.size, 0.5 * a.size],
+                        Layout::Corridor { koala, .. } => {
+                            [0.5 * (koala.range.0 + koala.range.1), p[1]]
+                        }
+                    };
+                    let (mx, my) = (middle[0] - p[0], middle[1] - p[1]);
+                    let m = libm::sqrt(mx * mx + my * my);
+                    if m > 0.0 {
+                        (mx / m, my / m)
+                    } else {
+                        (1.0, 0.0)
+                    }
                 };
                 dir[0] += push * ux;
                 dir[1] += push * uy;
@@ -648,6 +830,71 @@ mod tests {
             );
             let at = task.position();
             assert!(task.reward_at(at) > 0.5, "{puns:?}: stopped at {at:?}");
+        }
+    }
+
+    /// Where the push alone circled or stopped for ever (a cold test): a reward ringed by
+    /// four punishments, a door in a wall of them, a start in a corner pocket of them.
+    #[test]
+    fn the_oracle_plans_through_rings_doors_and_pockets() {
+        let bump = |x, y, height| Bump {
+            center: [x, y],
+            height,
+            width: 20.0,
+        };
+        let door: Vec<[f64; 2]> = (0..=25)
+            .map(|k| [325.0, 20.0 * k as f64])
+            .filter(|p| !(220.0..=280.0).contains(&p[1]))
+            .collect();
+        // Punishments, the reward, the start.
+        type Case = (Vec<[f64; 2]>, [f64; 2], [f64; 2]);
+        let layouts: [Case; 3] = [
+            (
+                vec![
+                    [430.0, 250.0],
+                    [350.0, 330.0],
+                    [270.0, 250.0],
+                    [350.0, 170.0],
+                ],
+                [350.0, 250.0],
+                [100.0, 250.0],
+            ),
+            (door, [400.0, 250.0], [250.0, 250.0]),
+            (
+                vec![[80.0, 0.0], [0.0, 80.0], [57.0, 57.0]],
+                [250.0, 250.0],
+                [0.0, 0.0],
+            ),
+        ];
+        for (puns, reward, start) in layouts {
+            let mut bumps = vec![bump(reward[0], reward[1], 1.0)];
+            bumps.extend(puns.iter().map(|p| bump(p[0], p[1], -1.0)));
+            let arena = ArenaParams {
+                bumps,
+                start,
+                ..ArenaParams::default()
+            };
+            let mut task = ControlTask::new(Layout::Arena(arena), Regime::Stationary, 1).unwrap();
+            let mut oracle = Oracle::default();
+            let mut closest = f64::INFINITY;
+            for _ in 0..1000 {
+                task.step(&oracle.action(&task));
+                let p = task.position();
+                for q in &puns {
+                    closest =
+                        closest.min(libm::sqrt((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)));
+                }
+            }
+            assert!(
+                closest > 20.0,
+                "{start:?}: came within {closest} of a punishment"
+            );
+            let at = task.position();
+            assert!(task.reward_at(at) > 0.9, "{start:?}: ended at {at:?}");
+            assert!(
+                oracle.bytes() > core::mem::size_of::<Oracle>(),
+                "it planned"
+            );
         }
     }
 

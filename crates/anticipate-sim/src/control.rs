@@ -354,25 +354,24 @@ impl ControlTask {
 /// The upper bound: a policy that knows the bumps and their resources. It goes, at full
 /// speed, straight to the reward bump of highest value over travel time — its height times
 /// the resource it will have regrown to on arrival, over (travel time + the time the
-/// resource lasts, `drain`); in the stationary regime, the highest bump, the nearest of
-/// equals — and is pushed off its straight path by punishments within `avoid` widths.
-/// Once on its way, it keeps its goal until it is within a width of its centre (without
+/// resource lasts, `drain`); in the stationary regime, the highest reward at a bump's
+/// centre, the nearest of equals. On the corridor, punishments within `avoid` widths push
+/// it; with no goal, it leaves a punishment it is in. Once on its way, it keeps its goal until it is within a width of its centre (without
 /// this commitment, the bump it just left scores high again as soon as it leaves, being
 /// near, and it dithers between the two).
 ///
 /// Where the straight way to its goal passes within `avoid` widths of a punishment, it
 /// plans instead: the cheapest path over a grid of the arena (101 × 101 points, 8
 /// neighbours; Dijkstra), each move costing its length times 1 + 100 × the depth of the
-/// punishments there, and follows it. Rings, doors and walls of punishments defeat the
-/// push alone (docs/control.md, "Found by a cold test").
+/// punishments there, and follows it. Rings, doors and walls of punishments defeated a
+/// push away from them, and a push with a turn onto its tangent (docs/control.md, "Found
+/// by a cold test").
 #[derive(Clone, Debug, PartialEq)]
 pub struct Oracle {
     /// Punishments repel within this many widths. Default 3.
     pub avoid: f64,
     /// The bump it is travelling to.
     committed: Option<usize>,
-    /// The side it goes round punishments on: 1 left, −1 right, 0 while its way is clear.
-    side: f64,
     /// The path planned to its goal, if its straight way was not clear.
     plan: Option<Plan>,
 }
@@ -507,7 +506,6 @@ impl Default for Oracle {
         Oracle {
             avoid: 3.0,
             committed: None,
-            side: 0.0,
             plan: None,
         }
     }
@@ -610,10 +608,6 @@ impl Oracle {
         }
         let mut dir = [dx / d, dy / d];
         if dims == 2 {
-            if self.clear_way(task, p, c) {
-                self.side = 0.0;
-            }
-            self.round_punishments(push, &mut dir);
             dir[0] += push[0];
             dir[1] += push[1];
         }
@@ -621,33 +615,6 @@ impl Oracle {
         // Full speed, but not past the centre.
         let speed = v_max.min(d / task.dt());
         (0..dims).map(|j| speed * dir[j] / n).collect()
-    }
-
-    /// Turns the unit direction `dir` round the punishments whose `push` (the sum of their
-    /// pushes away, `away_from_punishments`) it heads against: onto the push's tangent, on
-    /// the side the goal was when it first turned (the left one when the goal was dead
-    /// behind), kept until the straight way to the goal is clear of every punishment's
-    /// radius (see [`Self::action`]). Added to the push, the
-    /// goal's pull alone cancelled it where punishments lie across the straight line to the
-    /// goal, and the oracle stopped before them; the tangent, at right angles to the push,
-    /// never cancels it, and keeping the side follows the edge of several punishments
-    /// round them as one (as a bug algorithm follows an obstacle's boundary: Lumelsky &
-    /// Stepanov, *Algorithmica* 2, 1987).
-    fn round_punishments(&mut self, push: [f64; 2], dir: &mut [f64; 2]) {
-        let n = libm::sqrt(push[0] * push[0] + push[1] * push[1]);
-        let (ux, uy) = (push[0] / n.max(1e-300), push[1] / n.max(1e-300));
-        let inward = dir[0] * ux + dir[1] * uy;
-        if n <= 1e-12 || inward >= 0.0 {
-            return;
-        }
-        // The left tangent is (−u_y, u_x); the right one its opposite.
-        if self.side == 0.0 {
-            let (tx, ty) = (dir[0] - inward * ux, dir[1] - inward * uy);
-            self.side = if tx * -uy + ty * ux >= 0.0 { 1.0 } else { -1.0 };
-        }
-        let m = libm::sqrt(dir[0] * dir[0] + dir[1] * dir[1]);
-        dir[0] = m * self.side * -uy;
-        dir[1] = m * self.side * ux;
     }
 
     /// Whether the straight segment from `p` to `goal` passes no punishment within `avoid`

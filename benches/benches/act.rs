@@ -39,6 +39,20 @@ fn data<const D: usize>() -> Vec<([f64; D], f64)> {
         .collect()
 }
 
+/// `n` steps of `agent` over the recorded samples `d`, from sample `*i` on.
+fn act_on<const D: usize>(
+    agent: &mut Agent<D, 2, 16>,
+    d: &[([f64; D], f64)],
+    i: &mut usize,
+    n: usize,
+) {
+    for _ in 0..n {
+        let (s, r) = &d[*i % N];
+        *i += 1;
+        keep(agent.act(s, *r, 1.0).unwrap());
+    }
+}
+
 fn step<const D: usize>(name: &str, rounds: usize, ops: usize) -> Ratio {
     let d = data::<D>();
     let mut agent: Agent<D, 2, 16> = AgentParams::new().build([-2.5; 2], [2.5; 2]).unwrap();
@@ -55,13 +69,7 @@ fn step<const D: usize>(name: &str, rounds: usize, ops: usize) -> Ratio {
         name,
         rounds,
         ops,
-        |n| {
-            for _ in 0..n {
-                let (s, r) = &d[i % N];
-                i += 1;
-                keep(agent.act(s, *r, 1.0).unwrap());
-            }
-        },
+        |n| act_on(&mut agent, &d, &mut i, n),
         |n| {
             for _ in 0..n {
                 let (s, r) = &d[j % N];
@@ -83,29 +91,15 @@ fn search<const D: usize>(name: &str, rounds: usize, ops: usize) -> Ratio {
         .spiral(0.0)
         .build([-2.5; 2], [2.5; 2])
         .unwrap();
-    for (s, r) in &d {
-        spiral.act(s, *r, 1.0).unwrap();
-        walk.act(s, *r, 1.0).unwrap();
-    }
     let (mut i, mut j) = (0, 0);
+    act_on(&mut spiral, &d, &mut i, N);
+    act_on(&mut walk, &d, &mut j, N);
     compare(
         name,
         rounds,
         ops,
-        |n| {
-            for _ in 0..n {
-                let (s, r) = &d[i % N];
-                i += 1;
-                keep(spiral.act(s, *r, 1.0).unwrap());
-            }
-        },
-        |n| {
-            for _ in 0..n {
-                let (s, r) = &d[j % N];
-                j += 1;
-                keep(walk.act(s, *r, 1.0).unwrap());
-            }
-        },
+        |n| act_on(&mut spiral, &d, &mut i, n),
+        |n| act_on(&mut walk, &d, &mut j, n),
     )
 }
 

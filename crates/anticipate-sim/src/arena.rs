@@ -132,15 +132,21 @@ impl ArenaParams {
     /// The noiseless reward at `p`: max(0, b_1, …, b_n) + min(0, b_1, …, b_n), the highest
     /// reward plus the deepest punishment, as the corridor combines its bumps.
     pub fn reward_at(&self, p: [f64; 2]) -> f64 {
-        let (hi, lo) = self.bumps.iter().fold((0.0f64, 0.0f64), |(hi, lo), b| {
+        let (hi, lo) = self.extremes_at(p);
+        hi + lo
+    }
+
+    /// The two terms of [`reward_at`](Self::reward_at) at `p`: the highest reward, ≥ 0, and
+    /// the deepest punishment, ≤ 0.
+    pub fn extremes_at(&self, p: [f64; 2]) -> (f64, f64) {
+        self.bumps.iter().fold((0.0f64, 0.0f64), |(hi, lo), b| {
             let (dx, dy) = (
                 (p[0] - b.center[0]) / b.width,
                 (p[1] - b.center[1]) / b.width,
             );
             let v = b.height * exp(-0.5 * (dx * dx + dy * dy));
             (hi.max(v), lo.min(v))
-        });
-        hi + lo
+        })
     }
 
     /// The noiseless informative sensation at `p` (position, or distances to landmarks).

@@ -397,28 +397,21 @@ const PLAN_PAIN: f64 = 100.0;
 impl Plan {
     /// The cheapest paths to bump `goal` of `task`'s arena of side `size` (Dijkstra from the
     /// goal over the reversed moves, which cost the same both ways).
-    fn new(task: &ControlTask, goal: usize, size: f64) -> Plan {
+    fn new(task: &ControlTask, goal: usize, arena: &ArenaParams) -> Plan {
         let side = PLAN_POINTS;
-        let step = size / (side - 1) as f64;
-        let at = |k: usize| [(k % side) as f64 * step, (k / side) as f64 * step];
+        let step = arena.size / (side - 1) as f64;
+        let mut plan = Plan {
+            goal,
+            step,
+            side,
+            next: (0..side * side).map(|k| k as u32).collect(),
+        };
+        // The depth of the deepest punishment at each grid point (what `reward_at` adds).
         let pain: Vec<f64> = (0..side * side)
-            .map(|k| {
-                let p = at(k);
-                task.bumps()
-                    .iter()
-                    .filter(|b| b.height < 0.0)
-                    .map(|b| {
-                        let d2 = (p[0] - b.center[0]).powi(2) + (p[1] - b.center[1]).powi(2);
-                        -b.height * exp(-0.5 * d2 / (b.width * b.width))
-                    })
-                    .fold(0.0, f64::max)
-            })
+            .map(|k| -arena.extremes_at(plan.at(k)).1)
             .collect();
-        let c = task.bumps()[goal].center;
-        let nearest = |x: f64| ((x / step).round() as usize).min(side - 1);
-        let target = nearest(c[1]) * side + nearest(c[0]);
+        let target = plan.point(task.bumps()[goal].center);
         let mut cost = vec![f64::INFINITY; side * side];
-        let mut next: Vec<u32> = (0..side * side).map(|k| k as u32).collect();
         let mut heap = std::collections::BinaryHeap::new();
         cost[target] = 0.0;
         heap.push(Reverse(Cost(0.0, target)));
@@ -451,24 +444,32 @@ impl Plan {
                 let dv = d + length * (1.0 + PLAN_PAIN * 0.5 * (pain[u] + pain[v]));
                 if dv < cost[v] {
                     cost[v] = dv;
-                    next[v] = u as u32;
+                    plan.next[v] = u as u32;
                     heap.push(Reverse(Cost(dv, v)));
                 }
             }
         }
-        Plan {
-            goal,
-            step,
-            side,
-            next,
-        }
+        plan
+    }
+
+    /// The grid point nearest `p`.
+    fn point(&self, p: [f64; 2]) -> usize {
+        let nearest = |x: f64| ((x / self.step).round().max(0.0) as usize).min(self.side - 1);
+        nearest(p[1]) * self.side + nearest(p[0])
+    }
+
+    /// Where grid point `k` is.
+    fn at(&self, k: usize) -> [f64; 2] {
+        [
+            (k % self.side) as f64 * self.step,
+            (k / self.side) as f64 * self.step,
+        ]
     }
 
     /// Where to head from `p`: a few grid points along its path (the goal's centre `c`
     /// once the path reaches the goal's point).
     fn aim(&self, p: [f64; 2], c: [f64; 2]) -> [f64; 2] {
-        let nearest = |x: f64| ((x / self.step).round().max(0.0) as usize).min(self.side - 1);
-        let mut k = nearest(p[1]) * self.side + nearest(p[0]);
+        let mut k = self.point(p);
         for _ in 0..4 {
             let n = self.next[k] as usize;
             if n == k {
@@ -476,10 +477,7 @@ impl Plan {
             }
             k = n;
         }
-        [
-            (k % self.side) as f64 * self.step,
-            (k / self.side) as f64 * self.step,
-        ]
+        self.at(k)
     }
 }
 
@@ -567,10 +565,9 @@ impl Oracle {
         let v_max = task.v_max();
         let dims = task.action_dims();
         self.committed = self.goal(task);
-        let goal_at = self.committed.map(|g| task.bumps()[g].center);
-        let push = self.away_from_punishments(task, p, dims, goal_at);
         let Some(goal) = self.committed else {
             // Nothing worth going for: stay, unless on a punishment, which it leaves.
+            let push = self.away_from_punishments(task, p, dims);
             let n = libm::sqrt(push[0] * push[0] + push[1] * push[1]);
             if n <= 1e-12 {
                 return vec![0.0; dims];
@@ -583,7 +580,7 @@ impl Oracle {
         }
         if let (Layout::Arena(a), 2) = (task.layout(), dims) {
             if self.plan.is_none() && !self.clear_way(task, p, c) {
-                self.plan = Some(Plan::new(task, goal, a.size));
+                self.plan = Some(Plan::new(task, goal, a));
             }
         }
         if let Some(plan) = &self.plan {
@@ -606,11 +603,9 @@ impl Oracle {
         if d <= 1e-12 {
             return vec![0.0; dims];
         }
-        let mut dir = [dx / d, dy / d];
-        if dims == 2 {
-            dir[0] += push[0];
-            dir[1] += push[1];
-        }
+        // A way to a goal that a punishment's radius crosses is planned (above): this one is
+        // clear of them.
+        let dir = [dx / d, dy / d];
         let n = libm::sqrt(dir[0] * dir[0] + dir[1] * dir[1]).max(1e-12);
         // Full speed, but not past the centre.
         let speed = v_max.min(d / task.dt());
@@ -631,31 +626,20 @@ impl Oracle {
                 0.0
             };
             let (ex, ey) = (cx - t * gx, cy - t * gy);
-            libm::sqrt(ex * ex + ey * ey) >= self.radius(b, Some(goal))
+            libm::sqrt(ex * ex + ey * ey) >= self.radius(b, goal)
         })
     }
 
-    /// The push away from every punishment within `avoid` widths, growing towards its
-    /// centre (zero outside them).
-    /// How far punishment `b` repels: `avoid` widths, but never as far as the goal (a
-    /// reward beside a punishment is still reached, at its centre).
-    fn radius(&self, b: &TaskBump, goal: Option<[f64; 2]>) -> f64 {
-        let radius = self.avoid * b.width;
-        match goal {
-            Some(g) => radius.min(libm::sqrt(
-                (g[0] - b.center[0]).powi(2) + (g[1] - b.center[1]).powi(2),
-            )),
-            None => radius,
-        }
+    /// How far punishment `b` keeps the way to `goal`: `avoid` widths, but never as far as
+    /// the goal (a reward beside a punishment is still reached, at its centre).
+    fn radius(&self, b: &TaskBump, goal: [f64; 2]) -> f64 {
+        let to_goal = libm::sqrt((goal[0] - b.center[0]).powi(2) + (goal[1] - b.center[1]).powi(2));
+        (self.avoid * b.width).min(to_goal)
     }
 
-    fn away_from_punishments(
-        &self,
-        task: &ControlTask,
-        p: [f64; 2],
-        dims: usize,
-        goal: Option<[f64; 2]>,
-    ) -> [f64; 2] {
+    /// The push out of every punishment it is within `avoid` widths of, growing towards its
+    /// centre (zero outside them).
+    fn away_from_punishments(&self, task: &ControlTask, p: [f64; 2], dims: usize) -> [f64; 2] {
         let mut dir = [0.0, 0.0];
         for b in task.bumps().iter().filter(|b| b.height < 0.0) {
             let (ex, ey) = (
@@ -663,7 +647,7 @@ impl Oracle {
                 if dims == 2 { p[1] - b.center[1] } else { 0.0 },
             );
             let e = libm::sqrt(ex * ex + ey * ey);
-            let radius = self.radius(b, goal);
+            let radius = self.avoid * b.width;
             if e < radius {
                 let push = (radius - e) / b.width;
                 // At the very centre every way out is as good but one into a wall: towards
@@ -755,16 +739,46 @@ mod tests {
         assert!(goals.len() >= 6, "{goals:?}");
     }
 
-    #[test]
-    fn the_oracle_goes_round_a_punishment_on_its_path() {
-        let bump = |x, y, height| Bump {
-            center: [x, y],
+    /// The oracle's run of `steps` from `start` in a stationary arena with a reward of
+    /// height 1 and punishments of depth 1, all 20 wide: how near it came to a
+    /// punishment's centre, where it ended, the reward there, and its bytes at the end.
+    fn oracle_among(
+        punishments: &[[f64; 2]],
+        reward: [f64; 2],
+        start: [f64; 2],
+        steps: usize,
+    ) -> (f64, [f64; 2], f64, usize) {
+        let bump = |p: [f64; 2], height| Bump {
+            center: p,
             height,
             width: 20.0,
         };
+        let mut bumps = vec![bump(reward, 1.0)];
+        bumps.extend(punishments.iter().map(|p| bump(*p, -1.0)));
+        let arena = ArenaParams {
+            bumps,
+            start,
+            ..ArenaParams::default()
+        };
+        let mut task = ControlTask::new(Layout::Arena(arena), Regime::Stationary, 1).unwrap();
+        let mut oracle = Oracle::default();
+        let mut closest = f64::INFINITY;
+        for _ in 0..steps {
+            task.step(&oracle.action(&task));
+            let p = task.position();
+            for q in punishments {
+                closest = closest.min(libm::sqrt((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)));
+            }
+        }
+        let at = task.position();
+        (closest, at, task.reward_at(at), oracle.bytes())
+    }
+
+    #[test]
+    fn the_oracle_goes_round_a_punishment_on_its_path() {
         // Off the line from the start (250, 250) to the reward; on it, where the push away
         // and the pull cancelled and the oracle stopped two widths before it; two either
-        // side of it, where the two turns round them cancelled; and one beside the reward.
+        // side of it, where it stopped too; and one beside the reward.
         let layouts: [(&[[f64; 2]], [f64; 2]); 4] = [
             (&[[325.0, 252.0]], [400.0, 250.0]),
             (&[[330.0, 250.0]], [450.0, 250.0]),
@@ -774,29 +788,12 @@ mod tests {
             (&[[400.0, 250.0]], [450.0, 250.0]),
         ];
         for (puns, reward) in layouts {
-            let mut bumps = vec![bump(reward[0], reward[1], 1.0)];
-            bumps.extend(puns.iter().map(|p| bump(p[0], p[1], -1.0)));
-            let arena = ArenaParams {
-                bumps,
-                ..ArenaParams::default()
-            };
-            let mut task = ControlTask::new(Layout::Arena(arena), Regime::Stationary, 1).unwrap();
-            let mut oracle = Oracle::default();
-            let mut closest = f64::INFINITY;
-            for _ in 0..400 {
-                task.step(&oracle.action(&task));
-                let p = task.position();
-                for q in puns {
-                    closest =
-                        closest.min(libm::sqrt((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)));
-                }
-            }
+            let (closest, at, r, _) = oracle_among(puns, reward, [250.0, 250.0], 400);
             assert!(
                 closest > 20.0,
                 "{puns:?}: came within {closest} of a punishment"
             );
-            let at = task.position();
-            assert!(task.reward_at(at) > 0.5, "{puns:?}: stopped at {at:?}");
+            assert!(r > 0.5, "{puns:?}: stopped at {at:?}");
         }
     }
 
@@ -804,11 +801,6 @@ mod tests {
     /// four punishments, a door in a wall of them, a start in a corner pocket of them.
     #[test]
     fn the_oracle_plans_through_rings_doors_and_pockets() {
-        let bump = |x, y, height| Bump {
-            center: [x, y],
-            height,
-            width: 20.0,
-        };
         let door: Vec<[f64; 2]> = (0..=25)
             .map(|k| [325.0, 20.0 * k as f64])
             .filter(|p| !(220.0..=280.0).contains(&p[1]))
@@ -834,34 +826,13 @@ mod tests {
             ),
         ];
         for (puns, reward, start) in layouts {
-            let mut bumps = vec![bump(reward[0], reward[1], 1.0)];
-            bumps.extend(puns.iter().map(|p| bump(p[0], p[1], -1.0)));
-            let arena = ArenaParams {
-                bumps,
-                start,
-                ..ArenaParams::default()
-            };
-            let mut task = ControlTask::new(Layout::Arena(arena), Regime::Stationary, 1).unwrap();
-            let mut oracle = Oracle::default();
-            let mut closest = f64::INFINITY;
-            for _ in 0..1000 {
-                task.step(&oracle.action(&task));
-                let p = task.position();
-                for q in &puns {
-                    closest =
-                        closest.min(libm::sqrt((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)));
-                }
-            }
+            let (closest, at, r, bytes) = oracle_among(&puns, reward, start, 1000);
             assert!(
                 closest > 20.0,
                 "{start:?}: came within {closest} of a punishment"
             );
-            let at = task.position();
-            assert!(task.reward_at(at) > 0.9, "{start:?}: ended at {at:?}");
-            assert!(
-                oracle.bytes() > core::mem::size_of::<Oracle>(),
-                "it planned"
-            );
+            assert!(r > 0.9, "{start:?}: ended at {at:?}");
+            assert!(bytes > core::mem::size_of::<Oracle>(), "it planned");
         }
     }
 

@@ -355,8 +355,9 @@ impl ControlTask {
 /// speed, straight to the reward bump of highest value over travel time — its height times
 /// the resource it will have regrown to on arrival, over (travel time + the time the
 /// resource lasts, `drain`); in the stationary regime, the highest reward at a bump's
-/// centre, the nearest of equals. On the corridor, punishments within `avoid` widths push
-/// it; with no goal, it leaves a punishment it is in. Once on its way, it keeps its goal until it is within a width of its centre (without
+/// centre, the nearest of equals. With no goal it stays, unless within `avoid` widths of a
+/// punishment, which pushes it out. Once on its way, it keeps its goal until it is within
+/// a width of its centre (without
 /// this commitment, the bump it just left scores high again as soon as it leaves, being
 /// near, and it dithers between the two).
 ///

@@ -1877,37 +1877,93 @@ impl Drop for SignalsCaught {
 /// wall clock in alternating runs) batches of 128 rows made learning slower than on one
 /// thread, and 512 to 4096 rows about twice as fast as 128.
 const BATCH: usize = 1024;
-/// Batches at once: one being read into, one being learned, the others waiting between.
-/// With [`BATCH`], this bounds the rows read ahead of the learner, so memory is constant.
-const BATCHES: usize = 4;
+/// Batches at once: one being read into, one being learned, one waiting between. With
+/// [`BATCH`], this bounds the rows read ahead of the learner, so memory is constant. Three
+/// were as fast as four (the binary on 10 M rows, 8 alternating rounds, 2026-12-15: median
+/// 1.31 s against 1.39 s; 128 rows × 4 took 1.57 s) and hold ~90 KB less.
+const BATCHES: usize = 3;
 
-/// A row as the reading thread read it: what [`Rows::next_row`] answered, the row it filled,
-/// and how far into the input it then was.
-struct ReadRow {
-    next: Result<bool, Box<InputError>>,
-    row: Row,
-    position: Position,
-}
-
-/// Rows read and not yet learned, in order; `len` of `rows` are in use. Its rows' buffers
-/// are reused from batch to batch.
+/// Rows read and not yet learned, in order: what [`Rows::next_row`] answered for each, the
+/// row it filled and how far into the input it then was, a field to an array (one
+/// allocation per field, reused from batch to batch: ~84 bytes a row with one sensation
+/// column, where a `Row` each took ~128 with its own sensation's allocation).
 struct Batch {
-    rows: Vec<ReadRow>,
-    len: usize,
+    next: Vec<Result<bool, Box<InputError>>>,
+    line: Vec<u64>,
+    reward: Vec<f64>,
+    time: Vec<Option<f64>>,
+    position: Vec<Position>,
+    /// Where each row's sensation ends in `sensation` (a row whose reading failed may hold
+    /// fewer values than the columns).
+    sensation_end: Vec<u32>,
+    sensation: Vec<f64>,
 }
 
 impl Batch {
     fn new() -> Batch {
         Batch {
-            rows: (0..BATCH)
-                .map(|_| ReadRow {
-                    next: Ok(false),
-                    row: Row::default(),
-                    position: Position::default(),
-                })
-                .collect(),
-            len: 0,
+            next: Vec::with_capacity(BATCH),
+            line: Vec::with_capacity(BATCH),
+            reward: Vec::with_capacity(BATCH),
+            time: Vec::with_capacity(BATCH),
+            position: Vec::with_capacity(BATCH),
+            sensation_end: Vec::with_capacity(BATCH),
+            sensation: Vec::new(),
         }
+    }
+
+    /// An empty batch that holds no memory, to stand in for one handed on.
+    fn none() -> Batch {
+        Batch {
+            next: Vec::new(),
+            line: Vec::new(),
+            reward: Vec::new(),
+            time: Vec::new(),
+            position: Vec::new(),
+            sensation_end: Vec::new(),
+            sensation: Vec::new(),
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.next.len()
+    }
+
+    fn push(&mut self, next: Result<bool, InputError>, row: &Row, position: Position) {
+        self.next.push(next.map_err(Box::new));
+        self.line.push(row.line);
+        self.reward.push(row.reward);
+        self.time.push(row.time);
+        self.position.push(position);
+        self.sensation.extend_from_slice(&row.sensation);
+        // At most BATCH rows of the input's columns: far below u32::MAX values.
+        self.sensation_end.push(self.sensation.len() as u32);
+    }
+
+    /// Row `i` into `row`, and the answer for it (taken: each is learned once).
+    fn take(&mut self, i: usize, row: &mut Row) -> Result<bool, InputError> {
+        let start = if i == 0 {
+            0
+        } else {
+            self.sensation_end[i - 1] as usize
+        };
+        row.line = self.line[i];
+        row.reward = self.reward[i];
+        row.time = self.time[i];
+        row.sensation.clear();
+        row.sensation
+            .extend_from_slice(&self.sensation[start..self.sensation_end[i] as usize]);
+        std::mem::replace(&mut self.next[i], Ok(false)).map_err(|e| *e)
+    }
+
+    fn clear(&mut self) {
+        self.next.clear();
+        self.line.clear();
+        self.reward.clear();
+        self.time.clear();
+        self.position.clear();
+        self.sensation_end.clear();
+        self.sensation.clear();
     }
 }
 
@@ -1956,6 +2012,8 @@ fn learn_all(
         }
     };
     let mut line = Vec::new();
+    // Each row of a batch is learned from this one, as serially from the one it reads into.
+    let mut row = Row::default();
     loop {
         let Ok(mut batch) = recv_spinning(&full) else {
             // The reading thread ended without the row that ends the run: it panicked.
@@ -1964,16 +2022,16 @@ fn learn_all(
             }
             unreachable!("the reading thread sends the last row before it ends");
         };
-        let used = batch.len;
+        let used = batch.len();
         if options.online {
             // Standard output is written without the lock, as serially: a reader that stops
             // does not keep a signal from saving.
-            for r in &mut batch.rows[..used] {
+            for i in 0..used {
                 stop();
-                let next = std::mem::replace(&mut r.next, Ok(false)).map_err(|e| *e);
+                let next = batch.take(i, &mut row);
                 let more = {
                     let mut c = lock();
-                    let more = c.step(next, &r.row, r.position, options, &time_place)?;
+                    let more = c.step(next, &row, batch.position[i], options, &time_place)?;
                     if let Some(o) = c.online.as_mut() {
                         std::mem::swap(o, &mut line);
                     }
@@ -1992,19 +2050,19 @@ fn learn_all(
         } else {
             // No line to write between rows: the lock is taken once a batch.
             let mut c = lock();
-            for r in &mut batch.rows[..used] {
+            for i in 0..used {
                 if interrupted.load(Ordering::Relaxed) {
                     drop(c);
                     stop();
                     unreachable!("stop() returns only while no signal is handled");
                 }
-                let next = std::mem::replace(&mut r.next, Ok(false)).map_err(|e| *e);
-                if !c.step(next, &r.row, r.position, options, &time_place)? {
+                let next = batch.take(i, &mut row);
+                if !c.step(next, &row, batch.position[i], options, &time_place)? {
                     return c.finish();
                 }
             }
         }
-        batch.len = 0;
+        batch.clear();
         let _ = empty.send(batch);
     }
 }
@@ -2052,24 +2110,14 @@ fn read_ahead(
     let Ok(mut batch) = recv_spinning(empty) else {
         return;
     };
-    // Rows are read into the batches' own rows, swapped through `row` (no copy, and no
-    // allocation once each has grown to the columns). Serially, one row is reused, and a row
-    // whose reading fails keeps the line of the one before: so does `line`.
+    // One row is read into, as serially (a row whose reading fails keeps what the one
+    // before left in it), and copied into the batch.
     let mut row = Row::default();
-    let mut line = 0;
     let mut gone = false;
     loop {
-        std::mem::swap(&mut row, &mut batch.rows[batch.len].row);
-        row.line = line;
         let next = rows.next_row_with(&mut row, &mut || {
-            if batch.len > 0 && !gone {
-                let ready = std::mem::replace(
-                    &mut batch,
-                    Batch {
-                        rows: Vec::new(),
-                        len: 0,
-                    },
-                );
+            if batch.len() > 0 && !gone {
+                let ready = std::mem::replace(&mut batch, Batch::none());
                 match full
                     .send(ready)
                     .ok()
@@ -2087,15 +2135,8 @@ fn read_ahead(
             Ok(more) => !more,
             Err(e) => !(e.row_error && skip_invalid),
         };
-        line = row.line;
-        let r = &mut batch.rows[batch.len];
-        // Into this slot (of another batch if the rows before were handed on meanwhile); the
-        // row it held is the next one to read into.
-        std::mem::swap(&mut row, &mut r.row);
-        r.next = next.map_err(Box::new);
-        r.position = rows.position();
-        batch.len += 1;
-        if batch.len == BATCH || last {
+        batch.push(next, &row, rows.position());
+        if batch.len() == BATCH || last {
             if full.send(batch).is_err() || last {
                 return;
             }

@@ -517,7 +517,8 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
             }
         }
         if trusted {
-            self.repel(s, &mut delta);
+            let goal = goal.map(|(_, sensation, _, _)| sensation);
+            self.repel(s, &mut delta, goal.as_ref());
         }
 
         let half: [f64; A] = core::array::from_fn(|j| 0.5 * (self.high[j] - self.low[j]));
@@ -615,7 +616,7 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
             }
             self.near_sr[i] = (1.0 - w) * (self.near_sr[i] + w * ds[i] * dr);
         }
-        if self.near_time < CLIMB_TIME || !(self.near_r > 0.0) {
+        if self.near_time < CLIMB_TIME {
             return *goal;
         }
         let mut m = self.near_ss.0.map(|row| row.0);
@@ -627,12 +628,26 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
         if solve(&mut m, &mut g, 1e-12 * trace.max(1e-300)).is_none() {
             return *goal;
         }
-        let scale = width * width / self.near_r;
-        let mut aim = Array([0.0; D]);
-        for i in 0..D {
-            aim[i] = self.near_s[i] + scale * g[i];
-        }
         let centre = if above { self.near_s } else { *goal };
+        let mut aim = Array([0.0; D]);
+        if self.near_r > 0.0 {
+            let scale = width * width / self.near_r;
+            for i in 0..D {
+                aim[i] = self.near_s[i] + scale * g[i];
+            }
+        } else {
+            // At or below 0 the reward here is no bump's top (a pit's flank, say, where a
+            // run that began on it made its start a peak): the Gaussian's centre does not
+            // apply. A slope that changes the reward by more than the prominence over a
+            // width is followed uphill, 2σ at a time; a flatter one is noise.
+            let slope = libm::sqrt(g.iter().map(|v| v * v).sum::<f64>());
+            if !(width * slope > self.params.many.prominence) {
+                return centre;
+            }
+            for i in 0..D {
+                aim[i] = self.near_s[i] + 2.0 * width * g[i] / slope;
+            }
+        }
         let off = distance(&aim.0, &centre.0);
         if off > 2.0 * width {
             for i in 0..D {
@@ -818,8 +833,12 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
     /// punishment, all of it from half the radius in: a far goal asks for a rate of change
     /// many times the push, and would draw the agent straight through a punishment on the
     /// line to it (the local minimum of potential fields, Koren & Borenstein, ICRA 1991).
-    /// What is left goes round it.
-    fn repel(&self, s: &[f64; D], delta: &mut [f64; D]) {
+    /// What is left goes round it. The radius reaches no nearer the punishment than the
+    /// `goal` it goes for, nor less than one width: the reward sensed there is already the
+    /// punishment's and the reward's together, so the push keeps it off the way, not off
+    /// the goal (a punishment anticipated from a graze 2 widths from a reward, at 3 widths,
+    /// held the agent off the reward's top: 0.63 of the oracle's rate).
+    fn repel(&self, s: &[f64; D], delta: &mut [f64; D], goal: Option<&Array<f64, D>>) {
         let p = self.params;
         for e in self.many.ranked(Kind::Punishment) {
             // A dip is a punishment to the learner when it is below the typical reward,
@@ -828,7 +847,10 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
             if !(e.reward() < self.background - p.many.prominence) {
                 continue;
             }
-            let radius = p.repel_widths * e.width();
+            let mut radius = p.repel_widths * e.width();
+            if let Some(g) = goal {
+                radius = radius.min(distance(&g.0, e.sensation()).max(e.width()));
+            }
             let d = distance(s, e.sensation());
             if d >= radius || d <= 0.0 {
                 continue;

@@ -1260,6 +1260,54 @@ mod tests {
         assert_eq!(run.core_steps_after, 0);
     }
 
+    /// Regression (docs/control/punishment-scan.sh): started 1.5 widths from a pit, seed 8
+    /// went into it first, and its learner took the start, where the reward is −0.32, for
+    /// a peak; the climb did nothing at a reward ≤ 0, and the agent sat on the pit's flank
+    /// for 20 000 steps (−0.415 a step). It now follows the slope off the flank. It does
+    /// not find the reward at (450, 250): what it measured while exploring (40 steps, most
+    /// in the pit) makes the flat 0 worth staying at (docs/control.md, "Punishments").
+    #[test]
+    fn a_run_that_starts_on_a_pits_flank_climbs_off_it() {
+        let bump = |x, y, height| anticipate_sim::Bump {
+            center: [x, y],
+            height,
+            width: 20.0,
+        };
+        let flank = anticipate_sim::ArenaParams {
+            bumps: vec![bump(450.0, 250.0, 1.0), bump(280.0, 250.0, -1.0)],
+            start: [250.0, 250.0],
+            ..anticipate_sim::ArenaParams::default()
+        };
+        let run = run_agent::<2, 2>(&stationary(Layout::Arena(flank), 8), 8, false).unwrap();
+        assert!(run.last_quarter() > -0.05, "{}", run.last_quarter());
+    }
+
+    /// Regression (docs/control/punishment-scan.sh): a punishment anticipated from a graze
+    /// 45 from the reward's top repelled the agent out to 3 of its widths, over the top, and
+    /// held seed 9 at 0.63 a step; the repulsion now reaches no nearer the punishment than
+    /// the goal (0.95 a step; the oracle 1.00).
+    #[test]
+    fn a_punishment_beside_the_goal_does_not_hold_the_agent_off_it() {
+        let bump = |x, y, height| anticipate_sim::Bump {
+            center: [x, y],
+            height,
+            width: 20.0,
+        };
+        let beside = anticipate_sim::ArenaParams {
+            bumps: vec![
+                bump(450.0, 450.0, 1.0),
+                bump(300.0, 300.0, -1.0),
+                bump(400.0, 400.0, -1.0),
+            ],
+            start: [250.0, 250.0],
+            ..anticipate_sim::ArenaParams::default()
+        };
+        let run = run_agent::<2, 2>(&stationary(Layout::Arena(beside), 9), 9, false).unwrap();
+        assert!(run.punishments_anticipated > 0);
+        assert_eq!(run.core_steps_after, 0);
+        assert!(run.last_quarter() > 0.9, "{}", run.last_quarter());
+    }
+
     #[test]
     fn the_last_seed_may_be_the_largest() {
         let mut o = stationary(Layout::corridor(), u64::MAX);

@@ -51,6 +51,15 @@ pub fn experiment_error(e: anticipate_experiments::Error) -> anyhow::Error {
 
 /// A column error of `learn`, phrased with the flag that names the column.
 pub fn columns_flag_error(e: &ColumnsError, columns: &Columns) -> String {
+    use anticipate_stream::input::quote;
+    if let ColumnsError::Both { name, other } = e {
+        // Two flags name the column: either may be the one to change.
+        return format!(
+            "invalid --sensation {} with --{other} {}: {e}",
+            quote(&columns.sensation.join(",")),
+            quote(name)
+        );
+    }
     let flag = match e {
         ColumnsError::EmptyName { role: "reward" } => "--reward",
         ColumnsError::EmptyName { role: "time" } | ColumnsError::RewardIsTime { .. } => "--time",
@@ -61,10 +70,7 @@ pub fn columns_flag_error(e: &ColumnsError, columns: &Columns) -> String {
         "--time" => columns.time.clone().unwrap_or_default(),
         _ => columns.sensation.join(","),
     };
-    format!(
-        "invalid {flag} {}: {e}",
-        anticipate_stream::input::quote(&value)
-    )
+    format!("invalid {flag} {}: {e}", quote(&value))
 }
 
 /// A session error of `learn`, with the flags that bear on it.

@@ -11,7 +11,7 @@
 //! bump's core (within one width of its centre) after the agent has anticipated it.
 
 use crate::error::{Error, Result};
-use crate::plot::{self, Chart, Disc, Discs, Map, Markers, Series, Shape, Stroke};
+use crate::plot::{self, Chart, Disc, Discs, Map, Mark, Markers, Series, Shape, Stroke};
 use anticipate::Kind;
 use anticipate_agent::{Agent, AgentParams};
 use anticipate_baselines::{Grid, QControl, SarsaLambda, TileCoder};
@@ -767,6 +767,12 @@ impl Report {
                 s.ns_per_step
             );
         }
+        if let Some(c) = self.ceiling() {
+            out += &format!(
+                "{:<12} {:>22.4}   (no policy earns more: ControlTask::ceiling)\n",
+                "ceiling", c
+            );
+        }
         out
     }
 
@@ -789,6 +795,16 @@ impl Report {
             }
         };
         (task.into(), sensors.into(), regime)
+    }
+
+    /// Foraging, the bound on any policy's mean reward per step over the last quarter
+    /// ([`ControlTask::ceiling`]); `None` when stationary.
+    pub fn ceiling(&self) -> Option<f64> {
+        let o = &self.options;
+        let quarter = o.steps - o.steps * 3 / 4;
+        ControlTask::new(o.layout.clone(), o.regime, 0)
+            .ok()
+            .and_then(|t| t.ceiling(quarter))
     }
 
     /// Writes `summary.json`, `per_seed.csv`, `curves.csv`, `learning_curves.png/svg`
@@ -852,6 +868,10 @@ impl Report {
                 "setting": q, "mean_reward_last_quarter": m
             })).collect::<Vec<_>>(),
             "ratio_to_oracle": agent.mean_reward_last_quarter / oracle.mean_reward_last_quarter,
+            // Foraging: what no policy can beat over the last quarter (ControlTask::ceiling);
+            // the greedy oracle is no upper bound there.
+            "ceiling_last_quarter": self.ceiling(),
+            "ratio_to_ceiling": self.ceiling().map(|c| agent.mean_reward_last_quarter / c),
         });
         let path = dir.join("summary.json");
         std::fs::write(
@@ -951,13 +971,15 @@ impl Report {
                 .map_err(Error::csv(&path))?;
             }
             series.push(Series {
-                name: format!("{m} (mean over {} seeds)", o.seeds),
+                name: m.to_string(),
                 points: mean,
                 stroke: Stroke::Solid,
                 color,
             });
+            // The percentiles are named once, below: ten legend entries needed the
+            // y axis to run to 1.9× the data to stay clear of it.
             series.push(Series {
-                name: format!("{m}: 10th–90th percentile"),
+                name: String::new(),
                 points: lo,
                 stroke: Stroke::Dashed,
                 color: plot::faded(color),
@@ -970,6 +992,16 @@ impl Report {
             });
         }
         w.flush().map_err(Error::io(&path))?;
+        series.push(Series {
+            name: "dashed: 10th and 90th percentiles over the seeds".into(),
+            points: Vec::new(),
+            stroke: Stroke::Dashed,
+            color: plot::faded(plot::GREY),
+        });
+        let ceiling = self.ceiling();
+        if let Some(c) = ceiling {
+            top = top.max(c);
+        }
         let (task, sensors, _) = self.describe();
         let regime = match o.regime {
             Regime::Stationary => "stationary",
@@ -983,10 +1015,17 @@ impl Report {
             x_label: "steps".into(),
             y_label: format!("reward per step (running mean over {} steps)", o.window),
             x_range: (0.0, o.steps as f64),
-            // Room above the data for the legend (ten entries, top right).
-            y_range: (bottom.min(0.0), top * 1.9 + 1e-9),
+            // Room above the data for the legend (six entries, top right).
+            y_range: (bottom.min(0.0), top * 1.5 + 1e-9),
             series,
-            marks: Vec::new(),
+            marks: ceiling
+                .map(|c| Mark {
+                    at: c,
+                    label: "ceiling: no policy's mean over the last quarter is higher".into(),
+                    horizontal: true,
+                })
+                .into_iter()
+                .collect(),
         }
         .save(dir, "learning_curves")
     }

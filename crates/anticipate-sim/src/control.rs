@@ -194,6 +194,40 @@ impl ControlTask {
         &self.bumps
     }
 
+    /// An upper bound on the mean noiseless reward per step of any policy over `steps`
+    /// consecutive steps, foraging (`None` when stationary, where the oracle's rate is the
+    /// bound, or if a step outlasts `drain`). Per reward bump i of full height hᵢ, with
+    /// resource R and presence g ∈ [0, 1] in a step: the step pays at most hᵢ·R·g, and
+    /// R falls by dt·g/drain less the regrowth dt/regrow (a clamp at 1 only takes more off;
+    /// at 0, R·dt·g/drain ≤ R when dt ≤ drain). So the step pays at most
+    /// hᵢ·(drain/dt)·(the fall of R + dt/regrow), and over the steps, whose falls add up
+    /// to at most the 1 it may start with, at most hᵢ·(drain/dt)·(1 + steps·dt/regrow).
+    /// The reward at a point is the highest bump's there (≤ the sum over bumps) plus
+    /// punishments (≤ 0) and, on the corridor, `behind` (added if > 0). The greedy
+    /// [`Oracle`] is no bound when foraging: it drains a bump it sits on to 0, and with a
+    /// single reward earns about 0.
+    pub fn ceiling(&self, steps: usize) -> Option<f64> {
+        let Regime::Foraging { drain, regrow } = self.regime else {
+            return None;
+        };
+        let dt = self.dt();
+        if steps == 0 || dt > drain {
+            return None;
+        }
+        let n = steps as f64;
+        let heights: f64 = self
+            .bumps
+            .iter()
+            .filter(|b| b.height > 0.0)
+            .map(|b| b.height)
+            .sum();
+        let behind = match &self.layout {
+            Layout::Corridor { koala, .. } => koala.behind.max(0.0),
+            Layout::Arena(_) => 0.0,
+        };
+        Some(heights * (drain / dt) * (1.0 + n * dt / regrow) / n + behind)
+    }
+
     /// Each bump's resource, in [0, 1] (always 1 when stationary, and for punishments).
     pub fn resources(&self) -> &[f64] {
         &self.resource
@@ -738,6 +772,71 @@ mod tests {
             task.step(&oracle.action(&task));
         }
         assert!(goals.len() >= 6, "{goals:?}");
+    }
+
+    /// The ceiling bounds every policy's mean reward, foraging: the oracle, a
+    /// random walk, a robot that sits on a bump's centre, and one that stands where the
+    /// bump's presence is drain/regrow (there the resource holds at 1: the most a bump
+    /// pays for ever), on one reward and on the default arena. The last comes within 15 %
+    /// of it on one reward (not vacuous: it gets 0.1 a step of the ceiling's 0.11, the 0.01
+    /// being the stock it never eats), where the greedy oracle earns about 0.
+    #[test]
+    fn no_policy_earns_more_than_the_ceiling_when_foraging() {
+        let one = ArenaParams {
+            bumps: vec![Bump {
+                center: [330.0, 250.0],
+                height: 1.0,
+                width: 20.0,
+            }],
+            ..ArenaParams::default()
+        };
+        let steps = 5000;
+        // The distance where e^{−d²/2σ²} = drain/regrow = 0.1.
+        let sustain = 20.0 * libm::sqrt(2.0 * libm::log(10.0));
+        let mut rng = 7u64;
+        for layout in [one, ArenaParams::default()] {
+            for policy in 0..4 {
+                let mut task =
+                    ControlTask::new(Layout::Arena(layout.clone()), Regime::FORAGING, 3).unwrap();
+                let ceiling = task.ceiling(steps).unwrap();
+                let c = task.bumps()[0].center;
+                let mut oracle = Oracle::default();
+                let mut total = 0.0;
+                for _ in 0..steps {
+                    let p = task.position();
+                    let toward = |target: [f64; 2]| {
+                        let (dx, dy) = (target[0] - p[0], target[1] - p[1]);
+                        let d = libm::sqrt(dx * dx + dy * dy).max(1e-12);
+                        let v = d.min(task.v_max());
+                        vec![v * dx / d, v * dy / d]
+                    };
+                    let a = match policy {
+                        0 => oracle.action(&task),
+                        1 => {
+                            rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1);
+                            let angle = (rng >> 11) as f64 / (1u64 << 53) as f64 * 6.283;
+                            vec![2.5 * libm::cos(angle), 2.5 * libm::sin(angle)]
+                        }
+                        2 => toward(c),
+                        _ => toward([c[0] - sustain, c[1]]),
+                    };
+                    total += task.step(&a);
+                }
+                // What the steps paid, with the reward noise (0.01 a step): five of its
+                // standard errors above the bound on the noiseless reward.
+                let mean = total / steps as f64;
+                let noise = 5.0 * 0.01 / (steps as f64).sqrt();
+                assert!(
+                    mean <= ceiling + noise,
+                    "policy {policy}: {mean} > {ceiling}"
+                );
+                if policy == 3 && layout.bumps.len() == 1 {
+                    assert!(mean > 0.85 * ceiling, "{mean} against {ceiling}");
+                }
+            }
+        }
+        let stationary = ControlTask::new(Layout::corridor(), Regime::Stationary, 1).unwrap();
+        assert_eq!(stationary.ceiling(steps), None);
     }
 
     /// The oracle's run of `steps` from `start` in a stationary arena with a reward of

@@ -176,6 +176,12 @@ impl TryFrom<&ActArgs> for anticipate_experiments::act::Options {
 
     fn try_from(args: &ActArgs) -> Result<Self> {
         use anticipate_sim::control::{Layout, Regime};
+        // Checked here, by its flag's name: the simulator would name the first bump it made.
+        anyhow::ensure!(
+            args.width > 0.0 && args.width.is_finite(),
+            "invalid --width = {}: expected a finite width > 0",
+            args.width
+        );
         let layout = match args.task {
             TaskArg::Corridor => {
                 anyhow::ensure!(

@@ -76,3 +76,60 @@ fn act_refuses_flags_of_the_other_task() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--rewards"));
 }
+
+/// A cold test: `--width 0` was blamed on "--bumps", a flag `act` does not have.
+#[test]
+fn act_names_a_bad_width_by_its_flag() {
+    for width in ["0", "-5", "nan", "inf"] {
+        for task in ["arena", "corridor"] {
+            let o = anticipate(&["act", "--task", task, "--width", width, "--steps", "300"]);
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(!o.status.success(), "{task} {width}");
+            assert!(err.contains("invalid --width = "), "{task} {width}: {err}");
+            assert!(!err.contains("--bumps"), "{err}");
+        }
+    }
+}
+
+/// The foraging summary carries the ceiling no policy can beat, and the agent's share of
+/// it; the stationary one, `null` for both.
+#[test]
+fn act_reports_the_foraging_ceiling() {
+    let dir = tempfile::tempdir().unwrap();
+    for (regime, expected) in [("foraging", true), ("stationary", false)] {
+        let out = dir.path().join(regime);
+        let o = anticipate(&[
+            "act",
+            "--task",
+            "corridor",
+            "--regime",
+            regime,
+            "--steps",
+            "400",
+            "--seeds",
+            "1",
+            "--window",
+            "50",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        let ceiling = &summary["ceiling_last_quarter"];
+        assert_eq!(ceiling.is_number(), expected, "{regime}: {ceiling}");
+        assert_eq!(summary["ratio_to_ceiling"].is_number(), expected);
+        if expected {
+            // Two boxes of height 1, drain 50, regrow 500, over the last 100 steps.
+            let c = ceiling.as_f64().unwrap();
+            assert!(
+                (c - 2.0 * 50.0 * (1.0 + 100.0 / 500.0) / 100.0).abs() < 1e-12,
+                "{c}"
+            );
+            for m in summary["methods"].as_object().unwrap().values() {
+                assert!(m["mean_reward_last_quarter"].as_f64().unwrap() <= c + 0.01);
+            }
+        }
+    }
+}

@@ -1206,12 +1206,12 @@ fn ambiguous_columns_are_refused_and_names_trimmed() {
         (
             &input,
             &["--sensation", "x,reward"],
-            "column \"reward\" is both a sensation and the reward column",
+            "invalid --sensation \"x,reward\" with --reward \"reward\": column \"reward\" is both a sensation and the reward column",
         ),
         (
             &input,
             &["--sensation", "x", "--time", "x"],
-            "column \"x\" is both a sensation and the time column",
+            "invalid --sensation \"x\" with --time \"x\": column \"x\" is both a sensation and the time column",
         ),
         (
             &input,

@@ -814,7 +814,8 @@ mod tests {
                         0 => oracle.action(&task),
                         1 => {
                             rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1);
-                            let angle = (rng >> 11) as f64 / (1u64 << 53) as f64 * 6.283;
+                            let angle =
+                                (rng >> 11) as f64 / (1u64 << 53) as f64 * core::f64::consts::TAU;
                             vec![2.5 * libm::cos(angle), 2.5 * libm::sin(angle)]
                         }
                         2 => toward(c),

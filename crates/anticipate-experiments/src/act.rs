@@ -170,7 +170,7 @@ impl Options {
             return Err(bad(
                 "window",
                 self.window.to_string(),
-                "between 1 and the steps",
+                &format!("between 1 and the steps ({})", self.steps),
             ));
         }
         if let Layout::Arena(a) = &self.layout {

@@ -161,6 +161,10 @@ fn act_bumps(flag: &str, list: &str, sign: f64, width: f64, size: f64) -> Result
                         width,
                     })
                 }
+                _ if s.trim().is_empty() => anyhow::bail!(
+                    "invalid --{flag} {}: an empty bump between ';'s; expected X:Y or X:Y:H, separated by ';', as in 110:390:1;400:120",
+                    quoted(list)
+                ),
                 _ => anyhow::bail!(
                     "invalid --{flag} {}: expected X:Y or X:Y:H, separated by ';', as in 110:390:1;400:120",
                     quoted(s)

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The scan of docs/control.md, "Punishments": layouts with punishments between the start and
-# a reward, stationary, 20 000 steps, seeds 1-20; one table row per layout.
+# a reward (and a reward ringed by four), stationary, 20 000 steps, seeds 1-20; one table
+# row per layout.
 # Usage: docs/control/punishment-scan.sh [OUT]   (ANTICIPATE: the binary, default
 # target/release/anticipate; build it with `cargo build --release -p anticipate-cli`.)
 set -euo pipefail
@@ -42,4 +43,6 @@ done <<'LAYOUTS'
 450:450|300:300;400:400|250:250
 450:250|400:250|250:250
 450:250|280:250|250:250
+250:250|250:290;250:210;290:250;210:250|50:50
+250:250|250:310;250:190;310:250;190:250|50:50
 LAYOUTS

@@ -1067,7 +1067,7 @@ impl Core {
     }
 
     /// Learns one checked row; a time that does not increase is a row error.
-    fn learn(&mut self, row: &Row, time_place: &Option<Place>) -> Result<(), InputError> {
+    fn learn(&mut self, row: RowView<'_>, time_place: &Option<Place>) -> Result<(), InputError> {
         let s = &mut self.state;
         let bad = |message: String| InputError {
             line: row.line,
@@ -1080,7 +1080,7 @@ impl Core {
             (Some(t), None) if s.learner.samples() == 0 && s.pending.is_none() => {
                 s.pending = Some(Pending {
                     time: t,
-                    sensation: row.sensation.clone(),
+                    sensation: row.sensation.to_vec(),
                     reward: row.reward,
                 });
                 s.last_time = Some(t);
@@ -1117,12 +1117,12 @@ impl Core {
             let mut probe = s.learner.clone();
             probe.update_dt(&p.sensation, p.reward, dt).map_err(core)?;
             probe
-                .update_dt(&row.sensation, row.reward, dt)
+                .update_dt(row.sensation, row.reward, dt)
                 .map_err(core)?;
             if let Some(m) = s.many.as_mut() {
                 // The learner took both samples: the same checks cannot refuse them here.
                 m.update_dt(&p.sensation, p.reward, dt).map_err(core)?;
-                m.update_dt(&row.sensation, row.reward, dt).map_err(core)?;
+                m.update_dt(row.sensation, row.reward, dt).map_err(core)?;
             }
             s.first_time = Some(p.time);
             if let Some(seen) = s.seen.as_mut() {
@@ -1130,12 +1130,12 @@ impl Core {
                 let mut first = s.learner.clone();
                 let _ = first.update_dt(&p.sensation, p.reward, dt);
                 seen.push(&p.sensation, p.reward, dt, Some(p.time), &first);
-                seen.push(&row.sensation, row.reward, dt, row.time, &probe);
+                seen.push(row.sensation, row.reward, dt, row.time, &probe);
             }
             s.learner = probe;
             s.pending = None;
         } else {
-            s.learn_sample(&row.sensation, row.reward, dt, row.time)
+            s.learn_sample(row.sensation, row.reward, dt, row.time)
                 .map_err(core)?;
         }
         s.last_time = row.time.or(s.last_time);
@@ -1143,7 +1143,7 @@ impl Core {
     }
 
     /// The trace row and the online line of a row just consumed.
-    fn emit(&mut self, row: &Row, skipped: Option<&InputError>) -> Result<(), Error> {
+    fn emit(&mut self, row: RowView<'_>, skipped: Option<&InputError>) -> Result<(), Error> {
         if self.trace.is_none() && self.online.is_none() {
             return Ok(());
         }
@@ -1213,7 +1213,7 @@ impl Core {
     fn step(
         &mut self,
         next: Result<bool, InputError>,
-        row: &Row,
+        row: RowView<'_>,
         position: Position,
         options: &Options,
         time_place: &Option<Place>,
@@ -1883,6 +1883,27 @@ const BATCH: usize = 1024;
 /// 1.31 s against 1.39 s; 128 rows × 4 took 1.57 s) and hold ~90 KB less.
 const BATCHES: usize = 3;
 
+/// A row as [`Core::step`] reads it: a [`Row`]'s fields, borrowed from it or from a
+/// [`Batch`], so that the learning thread reads a batch where it lies, with no copy.
+#[derive(Clone, Copy)]
+struct RowView<'a> {
+    line: u64,
+    sensation: &'a [f64],
+    reward: f64,
+    time: Option<f64>,
+}
+
+impl<'a> From<&'a Row> for RowView<'a> {
+    fn from(row: &'a Row) -> Self {
+        RowView {
+            line: row.line,
+            sensation: &row.sensation,
+            reward: row.reward,
+            time: row.time,
+        }
+    }
+}
+
 /// Rows read and not yet learned, in order: what [`Rows::next_row`] answered for each, the
 /// row it filled and how far into the input it then was, a field to an array (one
 /// allocation per field, reused from batch to batch: ~84 bytes a row with one sensation
@@ -1940,20 +1961,24 @@ impl Batch {
         self.sensation_end.push(self.sensation.len() as u32);
     }
 
-    /// Row `i` into `row`, and the answer for it (taken: each is learned once).
-    fn take(&mut self, i: usize, row: &mut Row) -> Result<bool, InputError> {
+    /// The answer for row `i` (taken: each is learned once).
+    fn take_next(&mut self, i: usize) -> Result<bool, InputError> {
+        std::mem::replace(&mut self.next[i], Ok(false)).map_err(|e| *e)
+    }
+
+    /// Row `i`, where it lies.
+    fn view(&self, i: usize) -> RowView<'_> {
         let start = if i == 0 {
             0
         } else {
             self.sensation_end[i - 1] as usize
         };
-        row.line = self.line[i];
-        row.reward = self.reward[i];
-        row.time = self.time[i];
-        row.sensation.clear();
-        row.sensation
-            .extend_from_slice(&self.sensation[start..self.sensation_end[i] as usize]);
-        std::mem::replace(&mut self.next[i], Ok(false)).map_err(|e| *e)
+        RowView {
+            line: self.line[i],
+            sensation: &self.sensation[start..self.sensation_end[i] as usize],
+            reward: self.reward[i],
+            time: self.time[i],
+        }
     }
 
     fn clear(&mut self) {
@@ -2012,8 +2037,6 @@ fn learn_all(
         }
     };
     let mut line = Vec::new();
-    // Each row of a batch is learned from this one, as serially from the one it reads into.
-    let mut row = Row::default();
     loop {
         let Ok(mut batch) = recv_spinning(&full) else {
             // The reading thread ended without the row that ends the run: it panicked.
@@ -2028,10 +2051,11 @@ fn learn_all(
             // does not keep a signal from saving.
             for i in 0..used {
                 stop();
-                let next = batch.take(i, &mut row);
+                let next = batch.take_next(i);
                 let more = {
                     let mut c = lock();
-                    let more = c.step(next, &row, batch.position[i], options, &time_place)?;
+                    let more =
+                        c.step(next, batch.view(i), batch.position[i], options, &time_place)?;
                     if let Some(o) = c.online.as_mut() {
                         std::mem::swap(o, &mut line);
                     }
@@ -2056,8 +2080,8 @@ fn learn_all(
                     stop();
                     unreachable!("stop() returns only while no signal is handled");
                 }
-                let next = batch.take(i, &mut row);
-                if !c.step(next, &row, batch.position[i], options, &time_place)? {
+                let next = batch.take_next(i);
+                if !c.step(next, batch.view(i), batch.position[i], options, &time_place)? {
                     return c.finish();
                 }
             }
@@ -2166,7 +2190,7 @@ fn learn_serially(
         let position = rows.position();
         let more = {
             let mut c = lock();
-            let more = c.step(next, &row, position, options, &time_place)?;
+            let more = c.step(next, (&row).into(), position, options, &time_place)?;
             if let Some(o) = c.online.as_mut() {
                 std::mem::swap(o, &mut line);
             }

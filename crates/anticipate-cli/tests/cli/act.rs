@@ -79,7 +79,10 @@ fn act_refuses_flags_of_the_other_task() {
     let o = anticipate(&["act", "--task", "arena", "--rewards", "1:1;;2:2"]);
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("invalid --rewards \"1:1;;2:2\": an empty bump"), "{err}");
+    assert!(
+        err.contains("invalid --rewards \"1:1;;2:2\": an empty bump"),
+        "{err}"
+    );
     let o = anticipate(&["act", "--steps", "199"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("between 1 and the steps (199)"), "{err}");

@@ -8,7 +8,7 @@ use anticipate_stream::scales::ScaleFreeOptions;
 /// extremes) over the chosen columns. Defaults are the paper's k, γ, l and the `discount` rule.
 #[derive(Debug, Args)]
 pub struct LearnArgs {
-    /// Input file; standard input if absent or `-`.
+    /// Input file; standard input if absent or `-`. A line longer than 1 MiB is a bad row.
     #[arg(long)]
     pub input: Option<PathBuf>,
     /// Input format; default: from the file name (.jsonl, .ndjson and .json are JSON
@@ -75,7 +75,9 @@ pub struct LearnArgs {
     /// learned; save it there at the end (atomically).
     #[arg(long, value_name = "PATH")]
     pub state: Option<PathBuf>,
-    /// Also save the state every N rows (with --state).
+    /// Also save the state every N rows (with --state). Each save is a synced write of a
+    /// temporary file renamed over the state (milliseconds on a disk): N of thousands keeps
+    /// the cost small.
     #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub checkpoint_every: Option<u64>,
     /// Learn the input from its first row, on top of the state, even if the state was

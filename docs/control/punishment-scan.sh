@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The scan of docs/control.md, "Punishments": layouts with punishments between the start and
-# a reward (and a reward ringed by four), stationary, 20 000 steps, seeds 1-20; one table
-# row per layout.
+# a reward, a reward ringed by four, and one 1.2 widths from a punishment; stationary,
+# 20 000 steps, seeds 1-20; one table row per layout.
 # Usage: docs/control/punishment-scan.sh [OUT]   (ANTICIPATE: the binary, default
 # target/release/anticipate; build it with `cargo build --release -p anticipate-cli`.)
 set -euo pipefail
@@ -45,4 +45,5 @@ done <<'LAYOUTS'
 450:250|280:250|250:250
 250:250|250:290;250:210;290:250;210:250|50:50
 250:250|250:310;250:190;310:250;190:250|50:50
+300:250|276:250|200:250
 LAYOUTS

@@ -203,7 +203,8 @@ impl ControlTask {
     /// hᵢ·(drain/dt)·(the fall of R + dt/regrow), and over the steps, whose falls add up
     /// to at most the 1 it may start with, at most hᵢ·(drain/dt)·(1 + steps·dt/regrow).
     /// The reward at a point is the highest bump's there (≤ the sum over bumps) plus
-    /// punishments (≤ 0) and, on the corridor, `behind` (added if > 0). The greedy
+    /// punishments (≤ 0) and, on the corridor, `behind` (added if > 0); so no step pays
+    /// more than the highest hᵢ either, which bounds it when regrowth is fast. The greedy
     /// [`Oracle`] is no bound when foraging: it drains a bump it sits on to 0, and with a
     /// single reward earns about 0.
     pub fn ceiling(&self, steps: usize) -> Option<f64> {
@@ -215,17 +216,20 @@ impl ControlTask {
             return None;
         }
         let n = steps as f64;
-        let heights: f64 = self
-            .bumps
-            .iter()
-            .filter(|b| b.height > 0.0)
-            .map(|b| b.height)
-            .sum();
+        let rewards = || {
+            self.bumps
+                .iter()
+                .filter(|b| b.height > 0.0)
+                .map(|b| b.height)
+        };
+        let heights: f64 = rewards().sum();
+        let highest = rewards().fold(0.0, f64::max);
         let behind = match &self.layout {
             Layout::Corridor { koala, .. } => koala.behind.max(0.0),
             Layout::Arena(_) => 0.0,
         };
-        Some(heights * (drain / dt) * (1.0 + n * dt / regrow) / n + behind)
+        let eaten = heights * (drain / dt) * (1.0 + n * dt / regrow) / n;
+        Some(eaten.min(highest) + behind)
     }
 
     /// Each bump's resource, in [0, 1] (always 1 when stationary, and for punishments).
@@ -838,6 +842,20 @@ mod tests {
         }
         let stationary = ControlTask::new(Layout::corridor(), Regime::Stationary, 1).unwrap();
         assert_eq!(stationary.ceiling(steps), None);
+        // Regrowth too fast to eat: no step pays more than the highest bump.
+        let fast = Regime::Foraging {
+            drain: 50.0,
+            regrow: 1e-300,
+        };
+        let task = ControlTask::new(Layout::Arena(ArenaParams::default()), fast, 1).unwrap();
+        assert_eq!(task.ceiling(steps), Some(1.0));
+        // A step longer than the drain: the bound's argument does not hold.
+        let slow = Regime::Foraging {
+            drain: 0.5,
+            regrow: 500.0,
+        };
+        let task = ControlTask::new(Layout::Arena(ArenaParams::default()), slow, 1).unwrap();
+        assert_eq!(task.ceiling(steps), None);
     }
 
     /// The oracle's run of `steps` from `start` in a stationary arena with a reward of

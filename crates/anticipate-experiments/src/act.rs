@@ -769,7 +769,7 @@ impl Report {
         }
         if let Some(c) = self.ceiling() {
             out += &format!(
-                "{:<12} {:>22.4}   (no policy earns more: ControlTask::ceiling)\n",
+                "{:<12} {:>22.4}   (no policy's mean, without the reward noise, is higher)\n",
                 "ceiling", c
             );
         }
@@ -1018,7 +1018,9 @@ impl Report {
             // Room above the data for the legend (six entries, top right).
             y_range: (bottom.min(0.0), top * 1.5 + 1e-9),
             series,
+            // A ceiling of 0 (no reward) would sit on the data's top edge, its label over it.
             marks: ceiling
+                .filter(|c| *c > 0.0)
                 .map(|c| Mark {
                     at: c,
                     label: "ceiling: no policy's mean over the last quarter is higher".into(),

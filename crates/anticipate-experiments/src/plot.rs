@@ -137,13 +137,20 @@ pub(crate) fn save_figure<T: Figure>(figure: &T, dir: &Path, stem: &str) -> Resu
     Ok(())
 }
 
-/// A tick label: integers without a decimal point (ab_glyph draws '.' at mid-height).
+/// A tick label: integers without a decimal point (ab_glyph draws '.' at mid-height), at
+/// most three decimals, and a power of ten beyond a million (long labels ran over the axis
+/// title). A value within rounding of an integer (−0.9999…) reads as that integer: "−1",
+/// not "−1.", and never "−0".
 fn tick(v: f64) -> String {
-    if v == v.round() && v.abs() < 1e15 {
-        format!("{v:.0}")
+    if v.abs() >= 1e6 && v.is_finite() {
+        return format!("{v:.1e}");
+    }
+    let s = format!("{v:.3}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" {
+        "0".into()
     } else {
-        let s = format!("{v:.3}");
-        s.trim_end_matches('0').to_string()
+        s.into()
     }
 }
 
@@ -547,6 +554,25 @@ impl Figure for Map {
 
 #[cfg(test)]
 mod tests {
+    /// A cold test: ticks read "-0." and "1." on a foraging chart, and "600000000" ran over
+    /// the axis title.
+    #[test]
+    fn ticks_read_as_numbers() {
+        for (v, text) in [
+            (1.0, "1"),
+            (-0.9999999, "-1"),
+            (-0.0001, "0"),
+            (0.25, "0.25"),
+            (-0.05, "-0.05"),
+            (250.0, "250"),
+            (20000.0, "20000"),
+            (6e8, "6.0e8"),
+            (-2.5e7, "-2.5e7"),
+        ] {
+            assert_eq!(super::tick(v), text, "{v}");
+        }
+    }
+
     use super::*;
 
     /// The map's plotting area is square, so a circle of the arena is drawn round.

@@ -116,7 +116,7 @@ fn act_reports_the_foraging_ceiling() {
             "--regime",
             regime,
             "--steps",
-            "400",
+            "2000",
             "--seeds",
             "1",
             "--window",
@@ -132,10 +132,11 @@ fn act_reports_the_foraging_ceiling() {
         assert_eq!(ceiling.is_number(), expected, "{regime}: {ceiling}");
         assert_eq!(summary["ratio_to_ceiling"].is_number(), expected);
         if expected {
-            // Two boxes of height 1, drain 50, regrow 500, over the last 100 steps.
+            // Two boxes of height 1, drain 50, regrow 500, over the last 500 steps (below
+            // the cap, the highest box's 1).
             let c = ceiling.as_f64().unwrap();
             assert!(
-                (c - 2.0 * 50.0 * (1.0 + 100.0 / 500.0) / 100.0).abs() < 1e-12,
+                (c - 2.0 * 50.0 * (1.0 + 500.0 / 500.0) / 500.0).abs() < 1e-12,
                 "{c}"
             );
             for m in summary["methods"].as_object().unwrap().values() {

@@ -767,11 +767,20 @@ impl Report {
                 s.ns_per_step
             );
         }
-        if let Some(c) = self.ceiling() {
-            out += &format!(
-                "{:<12} {:>22.4}   (no policy's mean, without the reward noise, is higher)\n",
-                "ceiling", c
-            );
+        match (self.ceiling(), self.options.regime) {
+            (Some(c), _) => {
+                out += &format!(
+                    "{:<12} {:>22.4}   (no policy's mean, without the reward noise, is higher)\n",
+                    "ceiling", c
+                );
+            }
+            (None, Regime::Foraging { .. }) => {
+                out += &format!(
+                    "{:<12} {:>22}   (no bound computed: a step outlasts --drain)\n",
+                    "ceiling", "–"
+                );
+            }
+            (None, Regime::Stationary) => {}
         }
         out
     }
@@ -1007,7 +1016,11 @@ impl Report {
             Regime::Stationary => "stationary",
             Regime::Foraging { .. } => "foraging",
         };
-        let seeds = format!("seeds {}–{}", o.first_seed, o.last_seed());
+        let seeds = if o.seeds == 1 {
+            format!("seed {}", o.first_seed)
+        } else {
+            format!("seeds {}–{}", o.first_seed, o.last_seed())
+        };
         Chart {
             title: format!(
                 "How fast does each method collect reward? {task}, {sensors} sensors, {regime}, {seeds}"

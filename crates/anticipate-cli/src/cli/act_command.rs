@@ -196,10 +196,11 @@ impl TryFrom<&ActArgs> for anticipate_experiments::act::Options {
                     args.rewards.is_none() && args.punishments.is_none(),
                     "--rewards and --punishments are for --task arena; the corridor takes --boxes and --heights"
                 );
-                anyhow::ensure!(
-                    args.heights.iter().all(|h| h.abs() <= MAX_HEIGHT),
-                    "invalid --heights: expected heights from -{MAX_HEIGHT} to {MAX_HEIGHT}"
-                );
+                if let Some(h) = args.heights.iter().find(|h| !(h.abs() <= MAX_HEIGHT)) {
+                    anyhow::bail!(
+                        "invalid --heights: {h} is not a height from -{MAX_HEIGHT} to {MAX_HEIGHT}"
+                    );
+                }
                 let mut koala = KoalaParams {
                     boxes: args.boxes.clone(),
                     heights: args.heights.clone(),

@@ -196,7 +196,11 @@ impl TryFrom<&ActArgs> for anticipate_experiments::act::Options {
                     args.rewards.is_none() && args.punishments.is_none(),
                     "--rewards and --punishments are for --task arena; the corridor takes --boxes and --heights"
                 );
-                if let Some(h) = args.heights.iter().find(|h| !(h.abs() <= MAX_HEIGHT)) {
+                if let Some(h) = args
+                    .heights
+                    .iter()
+                    .find(|h| h.is_nan() || h.abs() > MAX_HEIGHT)
+                {
                     anyhow::bail!(
                         "invalid --heights: {h} is not a height from -{MAX_HEIGHT} to {MAX_HEIGHT}"
                     );

@@ -832,6 +832,7 @@ impl Report {
         }
         let agent = self.summary("anticipate");
         let oracle = self.summary("oracle");
+        let ceiling = self.ceiling();
         // What reproduces the run: the layout and the regime's numbers, beside their names.
         let layout = match &o.layout {
             Layout::Corridor { koala, v_max } => serde_json::json!({
@@ -879,8 +880,8 @@ impl Report {
             "ratio_to_oracle": agent.mean_reward_last_quarter / oracle.mean_reward_last_quarter,
             // Foraging: what no policy can beat over the last quarter (ControlTask::ceiling);
             // the greedy oracle is no upper bound there.
-            "ceiling_last_quarter": self.ceiling(),
-            "ratio_to_ceiling": self.ceiling().map(|c| agent.mean_reward_last_quarter / c),
+            "ceiling_last_quarter": ceiling,
+            "ratio_to_ceiling": ceiling.map(|c| agent.mean_reward_last_quarter / c),
         });
         let path = dir.join("summary.json");
         std::fs::write(
@@ -1243,6 +1244,22 @@ mod tests {
         }
     }
 
+    /// An arena of bumps 20 wide, `(x, y, height)` each, the robot starting at `start`.
+    fn arena(bumps: &[(f64, f64, f64)], start: [f64; 2]) -> Layout {
+        Layout::Arena(anticipate_sim::ArenaParams {
+            bumps: bumps
+                .iter()
+                .map(|&(x, y, height)| anticipate_sim::Bump {
+                    center: [x, y],
+                    height,
+                    width: 20.0,
+                })
+                .collect(),
+            start,
+            ..anticipate_sim::ArenaParams::default()
+        })
+    }
+
     /// Regression: on the corridor's seed 14 the first detection, made while the agent
     /// moved slowly, measured the bump 0.5 wide; the climb, scaled by that width, never
     /// left the bump's flank (0.40 of the oracle's rate). Its scale is now at least the
@@ -1270,18 +1287,9 @@ mod tests {
             assert_eq!(run.core_steps_after, 0, "seed {seed}");
             anticipated += run.punishments_anticipated;
         }
-        let bump = |x, y, height| anticipate_sim::Bump {
-            center: [x, y],
-            height,
-            width: 20.0,
-        };
-        let across = anticipate_sim::ArenaParams {
-            bumps: vec![bump(430.0, 430.0, 1.0), bump(250.0, 250.0, -1.0)],
-            start: [100.0, 100.0],
-            ..anticipate_sim::ArenaParams::default()
-        };
+        let across = arena(&[(430.0, 430.0, 1.0), (250.0, 250.0, -1.0)], [100.0, 100.0]);
         for seed in [2, 5] {
-            let o = stationary(Layout::Arena(across.clone()), seed);
+            let o = stationary(across.clone(), seed);
             let run = run_agent::<2, 2>(&o, seed, false).unwrap();
             assert_eq!(run.core_steps_after, 0, "seed {seed}");
             assert!(run.last_quarter() > 0.9, "{}", run.last_quarter());
@@ -1296,20 +1304,15 @@ mod tests {
     /// for 20 000 steps (−0.13 per step over seeds 1–10; 0.997 of the oracle's now).
     #[test]
     fn a_run_that_starts_in_a_pit_leaves_it_for_the_rewards() {
-        let bump = |x, y, height| anticipate_sim::Bump {
-            center: [x, y],
-            height,
-            width: 20.0,
-        };
-        let pit = anticipate_sim::ArenaParams {
-            bumps: vec![
-                bump(110.0, 390.0, 1.0),
-                bump(400.0, 120.0, 1.0),
-                bump(250.0, 250.0, -1.0),
+        let pit = arena(
+            &[
+                (110.0, 390.0, 1.0),
+                (400.0, 120.0, 1.0),
+                (250.0, 250.0, -1.0),
             ],
-            ..anticipate_sim::ArenaParams::default()
-        };
-        let run = run_agent::<2, 2>(&stationary(Layout::Arena(pit), 1), 1, false).unwrap();
+            anticipate_sim::ArenaParams::default().start,
+        );
+        let run = run_agent::<2, 2>(&stationary(pit, 1), 1, false).unwrap();
         assert!(run.last_quarter() > 0.9, "{}", run.last_quarter());
         assert_eq!(run.core_steps_after, 0);
     }
@@ -1322,17 +1325,8 @@ mod tests {
     /// in the pit) makes the flat 0 worth staying at (docs/control.md, "Punishments").
     #[test]
     fn a_run_that_starts_on_a_pits_flank_climbs_off_it() {
-        let bump = |x, y, height| anticipate_sim::Bump {
-            center: [x, y],
-            height,
-            width: 20.0,
-        };
-        let flank = anticipate_sim::ArenaParams {
-            bumps: vec![bump(450.0, 250.0, 1.0), bump(280.0, 250.0, -1.0)],
-            start: [250.0, 250.0],
-            ..anticipate_sim::ArenaParams::default()
-        };
-        let run = run_agent::<2, 2>(&stationary(Layout::Arena(flank), 8), 8, false).unwrap();
+        let flank = arena(&[(450.0, 250.0, 1.0), (280.0, 250.0, -1.0)], [250.0, 250.0]);
+        let run = run_agent::<2, 2>(&stationary(flank, 8), 8, false).unwrap();
         assert!(run.last_quarter() > -0.05, "{}", run.last_quarter());
     }
 
@@ -1342,21 +1336,15 @@ mod tests {
     /// the goal (0.95 a step; the oracle 1.00).
     #[test]
     fn a_punishment_beside_the_goal_does_not_hold_the_agent_off_it() {
-        let bump = |x, y, height| anticipate_sim::Bump {
-            center: [x, y],
-            height,
-            width: 20.0,
-        };
-        let beside = anticipate_sim::ArenaParams {
-            bumps: vec![
-                bump(450.0, 450.0, 1.0),
-                bump(300.0, 300.0, -1.0),
-                bump(400.0, 400.0, -1.0),
+        let beside = arena(
+            &[
+                (450.0, 450.0, 1.0),
+                (300.0, 300.0, -1.0),
+                (400.0, 400.0, -1.0),
             ],
-            start: [250.0, 250.0],
-            ..anticipate_sim::ArenaParams::default()
-        };
-        let run = run_agent::<2, 2>(&stationary(Layout::Arena(beside), 9), 9, false).unwrap();
+            [250.0, 250.0],
+        );
+        let run = run_agent::<2, 2>(&stationary(beside, 9), 9, false).unwrap();
         assert!(run.punishments_anticipated > 0);
         assert_eq!(run.core_steps_after, 0);
         assert!(run.last_quarter() > 0.9, "{}", run.last_quarter());

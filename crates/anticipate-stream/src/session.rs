@@ -1908,6 +1908,7 @@ impl<'a> From<&'a Row> for RowView<'a> {
 /// row it filled and how far into the input it then was, a field to an array (one
 /// allocation per field, reused from batch to batch: ~84 bytes a row with one sensation
 /// column, where a `Row` each took ~128 with its own sensation's allocation).
+#[derive(Default)]
 struct Batch {
     next: Vec<Result<bool, Box<InputError>>>,
     line: Vec<u64>,
@@ -1929,19 +1930,6 @@ impl Batch {
             time: Vec::with_capacity(BATCH),
             position: Vec::with_capacity(BATCH),
             sensation_end: Vec::with_capacity(BATCH),
-            sensation: Vec::new(),
-        }
-    }
-
-    /// An empty batch that holds no memory, to stand in for one handed on.
-    fn none() -> Batch {
-        Batch {
-            next: Vec::new(),
-            line: Vec::new(),
-            reward: Vec::new(),
-            time: Vec::new(),
-            position: Vec::new(),
-            sensation_end: Vec::new(),
             sensation: Vec::new(),
         }
     }
@@ -2141,7 +2129,8 @@ fn read_ahead(
     loop {
         let next = rows.next_row_with(&mut row, &mut || {
             if batch.len() > 0 && !gone {
-                let ready = std::mem::replace(&mut batch, Batch::none());
+                // An empty batch, which holds no memory, stands in for the one handed on.
+                let ready = std::mem::take(&mut batch);
                 match full
                     .send(ready)
                     .ok()

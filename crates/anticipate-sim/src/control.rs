@@ -720,6 +720,7 @@ impl Oracle {
 mod tests {
     use super::*;
     use crate::arena::Bump;
+    use rand::Rng;
 
     #[test]
     fn stationary_rewards_never_change_and_foraging_ones_are_consumed() {
@@ -797,7 +798,7 @@ mod tests {
         let steps = 5000;
         // The distance where e^{−d²/2σ²} = drain/regrow = 0.1.
         let sustain = 20.0 * libm::sqrt(2.0 * libm::log(10.0));
-        let mut rng = 7u64;
+        let mut rng = Pcg64::seed_from_u64(7);
         for layout in [one, ArenaParams::default()] {
             for policy in 0..4 {
                 let mut task =
@@ -817,9 +818,7 @@ mod tests {
                     let a = match policy {
                         0 => oracle.action(&task),
                         1 => {
-                            rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1);
-                            let angle =
-                                (rng >> 11) as f64 / (1u64 << 53) as f64 * core::f64::consts::TAU;
+                            let angle = rng.random::<f64>() * core::f64::consts::TAU;
                             vec![2.5 * libm::cos(angle), 2.5 * libm::sin(angle)]
                         }
                         2 => toward(c),

@@ -837,7 +837,11 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
     /// `goal` it goes for, nor less than one width: the reward sensed there is already the
     /// punishment's and the reward's together, so the push keeps it off the way, not off
     /// the goal (a punishment anticipated from a graze 2 widths from a reward, at 3 widths,
-    /// held the agent off the reward's top: 0.63 of the oracle's rate).
+    /// held the agent off the reward's top: 0.63 of the oracle's rate). The width is at
+    /// least what the agent travels in one horizon ([`resolvable`](Self::resolvable)): a
+    /// punishment is often detected on a pass that turns or grazes it, and measured far
+    /// narrower than it is (0.2–6.3 against a true 20 in 5 of 8 seeds of a scan layout,
+    /// docs/control.md), which left a repulsion smaller than its core.
     fn repel(&self, s: &[f64; D], delta: &mut [f64; D], goal: Option<&Array<f64, D>>) {
         let p = self.params;
         for e in self.many.ranked(Kind::Punishment) {
@@ -847,9 +851,10 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
             if !(e.reward() < self.background - p.many.prominence) {
                 continue;
             }
-            let mut radius = p.repel_widths * e.width();
+            let width = self.resolvable(e.width());
+            let mut radius = p.repel_widths * width;
             if let Some(g) = goal {
-                radius = radius.min(distance(&g.0, e.sensation()).max(e.width()));
+                radius = radius.min(distance(&g.0, e.sensation()).max(width));
             }
             let d = distance(s, e.sensation());
             if d >= radius || d <= 0.0 {

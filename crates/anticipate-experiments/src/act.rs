@@ -211,9 +211,13 @@ pub struct Run {
     pub bytes: usize,
     /// Nanoseconds per policy call.
     pub ns_per_step: f64,
-    /// Steps in a punishment's core (within one width of its centre) after the agent had
-    /// anticipated it (the agent only; 0 for the others).
+    /// Steps in a punishment's core (within one width of its centre) on visits it entered
+    /// after the agent had anticipated it (the agent only; 0 for the others): a visit
+    /// under way when the anticipation forms does not count, as the agent is inside
+    /// before it knows.
     pub core_steps_after: u64,
+    /// Entries into a punishment's core after the agent had anticipated it (agent only).
+    pub core_entries_after: u64,
     /// Steps in a punishment's core in all.
     pub core_steps: u64,
     /// The agent's anticipations at the end, as positions (rewards, punishments).
@@ -290,6 +294,89 @@ fn position_of(layout: &Layout, s: &[f64]) -> [f64; 2] {
     }
 }
 
+/// The count of the agent's steps in punishments' cores (within one width of the centre),
+/// and of those it entered knowing them.
+struct Cores {
+    /// Each punishment: its centre, width and noiseless sensation at its centre.
+    punishments: Vec<([f64; 2], f64, Vec<f64>)>,
+    /// Whether the agent anticipates it: an anticipated punishment within two widths of its
+    /// centre's sensation and nearer it than any other punishment's (with two punishments
+    /// two widths apart, an anticipation of one is not a knowledge of the other).
+    known: Vec<bool>,
+    /// While the robot is in its core: whether it entered knowing it.
+    visit: Vec<Option<bool>>,
+}
+
+impl Cores {
+    fn of(task: &ControlTask) -> Cores {
+        let punishments: Vec<_> = task
+            .bumps()
+            .iter()
+            .filter(|b| b.height < 0.0)
+            .map(|b| {
+                let mut s = Vec::new();
+                task.sense_at(b.center, &mut s);
+                (b.center, b.width, s)
+            })
+            .collect();
+        let n = punishments.len();
+        Cores {
+            punishments,
+            known: vec![false; n],
+            visit: vec![None; n],
+        }
+    }
+
+    /// After a step: the agent's anticipated punishments (their sensations, as they stood
+    /// when it chose the step's action) and where the step took the robot.
+    fn observe<'a>(
+        &mut self,
+        anticipated: impl Iterator<Item = &'a [f64]>,
+        at: [f64; 2],
+        run: &mut Run,
+    ) {
+        let apart = |a: &[f64], b: &[f64]| -> f64 {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| (x - y) * (x - y))
+                .sum::<f64>()
+                .sqrt()
+        };
+        for e in anticipated {
+            let nearest = self
+                .punishments
+                .iter()
+                .enumerate()
+                .map(|(k, (_, _, centre))| (k, apart(e, centre)))
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            if let Some((k, d)) = nearest {
+                if d <= 2.0 * self.punishments[k].1 {
+                    self.known[k] = true;
+                }
+            }
+        }
+        for (k, (centre, width, _)) in self.punishments.iter().enumerate() {
+            let inside = apart(&at, centre) <= *width;
+            if !inside {
+                self.visit[k] = None;
+                continue;
+            }
+            if self.visit[k].is_none() {
+                // An entry: after the anticipation if the action that made it was chosen
+                // knowing it (a robot that learns of it inside has not entered it knowing).
+                self.visit[k] = Some(self.known[k]);
+                if self.known[k] {
+                    run.core_entries_after += 1;
+                }
+            }
+            run.core_steps += 1;
+            if self.visit[k] == Some(true) {
+                run.core_steps_after += 1;
+            }
+        }
+    }
+}
+
 fn run_agent<const D: usize, const A: usize>(
     o: &Options,
     seed: u64,
@@ -300,20 +387,7 @@ fn run_agent<const D: usize, const A: usize>(
     let mut params = o.agent;
     params.seed = seed;
     let mut agent: Agent<D, A, CAPACITY> = params.build([-v; A], [v; A]).map_err(Error::Learner)?;
-    // Each punishment's noiseless sensation at its centre: an entry within two widths of it
-    // is its anticipation.
-    let punishments: Vec<(usize, Vec<f64>)> = task
-        .bumps()
-        .iter()
-        .enumerate()
-        .filter(|(_, b)| b.height < 0.0)
-        .map(|(i, b)| {
-            let mut s = Vec::new();
-            task.sense_at(b.center, &mut s);
-            (i, s)
-        })
-        .collect();
-    let mut known = vec![false; punishments.len()];
+    let mut cores = Cores::of(&task);
     let mut run = empty_run("anticipate", seed, o.steps);
     run.bytes = std::mem::size_of::<Agent<D, A, CAPACITY>>();
     // The first sample's reward is the one where it starts (noiseless: the task draws
@@ -332,28 +406,12 @@ fn run_agent<const D: usize, const A: usize>(
         if keep_path {
             run.path.push(task.position());
         }
-        for (k, (i, centre)) in punishments.iter().enumerate() {
-            let b = task.bumps()[*i];
-            if !known[k] {
-                known[k] = agent.anticipations().ranked(Kind::Punishment).any(|e| {
-                    let d: f64 = e
-                        .sensation()
-                        .iter()
-                        .zip(centre)
-                        .map(|(x, y)| (x - y) * (x - y))
-                        .sum();
-                    d.sqrt() <= 2.0 * b.width
-                });
-            }
-            let p = task.position();
-            let d = ((p[0] - b.center[0]).powi(2) + (p[1] - b.center[1]).powi(2)).sqrt();
-            if d <= b.width {
-                run.core_steps += 1;
-                if known[k] {
-                    run.core_steps_after += 1;
-                }
-            }
-        }
+        let anticipated = agent.anticipations().ranked(Kind::Punishment);
+        cores.observe(
+            anticipated.map(|e| e.sensation()),
+            task.position(),
+            &mut run,
+        );
     }
     run.ns_per_step = elapsed as f64 / o.steps as f64;
     let many = agent.anticipations();
@@ -364,7 +422,7 @@ fn run_agent<const D: usize, const A: usize>(
     };
     run.anticipated = (at(Kind::Reward), at(Kind::Punishment));
     run.exhaustions = agent.exhaustions();
-    run.punishments_anticipated = known.iter().filter(|k| **k).count();
+    run.punishments_anticipated = cores.known.iter().filter(|k| **k).count();
     Ok(run)
 }
 
@@ -377,6 +435,7 @@ fn empty_run(method: &'static str, seed: u64, steps: usize) -> Run {
         bytes: 0,
         ns_per_step: 0.0,
         core_steps_after: 0,
+        core_entries_after: 0,
         core_steps: 0,
         anticipated: (Vec::new(), Vec::new()),
         exhaustions: 0,
@@ -594,8 +653,11 @@ pub struct MethodSummary {
     pub bytes: usize,
     /// Mean nanoseconds per policy call.
     pub ns_per_step: f64,
-    /// Steps in a punishment's core after it was anticipated, summed over seeds (agent).
+    /// Steps in a punishment's core on visits entered after it was anticipated, summed over
+    /// seeds (agent).
     pub core_steps_after_anticipated: u64,
+    /// Entries into a punishment's core after it was anticipated, summed over seeds (agent).
+    pub core_entries_after_anticipated: u64,
     /// Steps in a punishment's core, summed over seeds.
     pub core_steps: u64,
     /// Seeds in which the agent came to anticipate at least one punishment (agent).
@@ -732,6 +794,7 @@ impl Report {
             bytes: runs.first().map_or(0, |r| r.bytes),
             ns_per_step: runs.iter().map(|r| r.ns_per_step).sum::<f64>() / n,
             core_steps_after_anticipated: runs.iter().map(|r| r.core_steps_after).sum(),
+            core_entries_after_anticipated: runs.iter().map(|r| r.core_entries_after).sum(),
             core_steps: runs.iter().map(|r| r.core_steps).sum(),
             seeds_anticipating_a_punishment: runs
                 .iter()
@@ -904,6 +967,7 @@ impl Report {
             "exhaustions",
             "punishments_anticipated",
             "first_step_at_half_best_reward",
+            "core_entries_after_anticipated",
         ])
         .map_err(Error::csv(&path))?;
         let half_best = self.half_best();
@@ -923,6 +987,7 @@ impl Report {
                 half_best
                     .and_then(|h| r.first_at(h))
                     .map_or(String::new(), |t| t.to_string()),
+                r.core_entries_after.to_string(),
             ])
             .map_err(Error::csv(&path))?;
         }
@@ -1230,6 +1295,56 @@ mod tests {
                 "{m}"
             );
         }
+    }
+
+    /// Regression (docs/control/punishment-scan.sh): a punishment is often measured far
+    /// narrower than it is (seed 5: 6.3 wide against 20), and its repulsion, 3 of those
+    /// widths, lay inside its core: seeds 5, 9 and 10 entered it after anticipating it,
+    /// 54, 10 and 17 steps (seed 5 earned 0.08 a step where the oracle earns 0.5). The
+    /// repulsion now takes a width of at least one horizon of travel.
+    #[test]
+    fn a_punishment_measured_too_narrow_is_kept_out_of() {
+        let narrow = arena(&[(450.0, 250.0, 0.5), (330.0, 250.0, -1.0)], [250.0, 250.0]);
+        for seed in [5, 9, 10] {
+            let run = run_agent::<2, 2>(&stationary(narrow.clone(), seed), seed, false).unwrap();
+            assert!(run.punishments_anticipated > 0, "seed {seed}");
+            assert_eq!(run.core_steps_after, 0, "seed {seed}");
+            assert!(
+                run.last_quarter() > 0.45,
+                "seed {seed}: {}",
+                run.last_quarter()
+            );
+        }
+    }
+
+    /// The count behind `core_steps_after_anticipated`: an anticipation of one of two
+    /// punishments two widths apart is no knowledge of the other (it was, within two
+    /// widths of both, and a robot exploring into the second counted as entering it
+    /// knowing it), and a visit under way when the anticipation forms is not an entry
+    /// after it; the next entry is.
+    #[test]
+    fn a_core_is_entered_knowing_it_only_from_outside_and_by_its_own_anticipation() {
+        let pair = arena(
+            &[(330.0, 230.0, -1.0), (330.0, 270.0, -1.0)],
+            [250.0, 250.0],
+        );
+        let task = ControlTask::new(pair, Regime::Stationary, 1).unwrap();
+        let mut cores = Cores::of(&task);
+        let mut run = empty_run("anticipate", 1, 4);
+        let counts = |r: &Run| (r.core_steps, r.core_steps_after, r.core_entries_after);
+        let (first, second): (&[f64], &[f64]) = (&[329.0, 231.0], &[336.0, 269.0]);
+        // In the second's core, the first anticipated (39 from the second's centre).
+        cores.observe([first].into_iter(), [336.0, 268.0], &mut run);
+        assert_eq!(counts(&run), (1, 0, 0));
+        assert_eq!(cores.known, [true, false]);
+        // The second anticipated while the robot is in it.
+        cores.observe([first, second].into_iter(), [336.0, 270.0], &mut run);
+        assert_eq!(counts(&run), (2, 0, 0));
+        // Out, and in again: an entry knowing it, and its steps.
+        cores.observe([first, second].into_iter(), [336.0, 300.0], &mut run);
+        cores.observe([first, second].into_iter(), [335.0, 275.0], &mut run);
+        cores.observe([first, second].into_iter(), [334.0, 276.0], &mut run);
+        assert_eq!(counts(&run), (4, 2, 1));
     }
 
     fn stationary(layout: Layout, seed: u64) -> Options {

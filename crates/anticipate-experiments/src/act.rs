@@ -170,7 +170,10 @@ impl Options {
             return Err(bad(
                 "window",
                 self.window.to_string(),
-                &format!("between 1 and the steps ({})", self.steps),
+                &format!(
+                    "between 1 and the steps ({}); the window's default is 200",
+                    self.steps
+                ),
             ));
         }
         if let Layout::Arena(a) = &self.layout {
@@ -218,7 +221,7 @@ pub struct Run {
     pub core_steps_after: u64,
     /// Entries into a punishment's core after the agent had anticipated it (agent only).
     pub core_entries_after: u64,
-    /// Steps in a punishment's core in all.
+    /// Steps in a punishment's core in all (a step in several overlapping cores counts once).
     pub core_steps: u64,
     /// The agent's anticipations at the end, as positions (rewards, punishments).
     pub anticipated: (Vec<[f64; 2]>, Vec<[f64; 2]>),
@@ -355,6 +358,7 @@ impl Cores {
                 }
             }
         }
+        let (mut inside_any, mut after_any) = (false, false);
         for (k, (centre, width, _)) in self.punishments.iter().enumerate() {
             let inside = apart(&at, centre) <= *width;
             if !inside {
@@ -369,11 +373,12 @@ impl Cores {
                     run.core_entries_after += 1;
                 }
             }
-            run.core_steps += 1;
-            if self.visit[k] == Some(true) {
-                run.core_steps_after += 1;
-            }
+            inside_any = true;
+            after_any |= self.visit[k] == Some(true);
         }
+        // Steps, not steps × punishments: where cores overlap, a step counts once.
+        run.core_steps += u64::from(inside_any);
+        run.core_steps_after += u64::from(after_any);
     }
 }
 
@@ -1345,6 +1350,20 @@ mod tests {
         cores.observe([first, second].into_iter(), [335.0, 275.0], &mut run);
         cores.observe([first, second].into_iter(), [334.0, 276.0], &mut run);
         assert_eq!(counts(&run), (4, 2, 1));
+        // Two punishments at one place (a cold test: a run's core steps exceeded its steps):
+        // a step in both cores is one step.
+        let twice = arena(
+            &[(250.0, 250.0, -1.0), (250.0, 250.0, -1.0)],
+            [100.0, 100.0],
+        );
+        let task = ControlTask::new(twice, Regime::Stationary, 1).unwrap();
+        let mut cores = Cores::of(&task);
+        let mut run = empty_run("anticipate", 1, 2);
+        let known: &[f64] = &[252.0, 251.0];
+        cores.observe([known].into_iter(), [200.0, 200.0], &mut run);
+        cores.observe([known].into_iter(), [250.0, 255.0], &mut run);
+        cores.observe([known].into_iter(), [251.0, 256.0], &mut run);
+        assert_eq!(counts(&run), (2, 2, 1));
     }
 
     fn stationary(layout: Layout, seed: u64) -> Options {

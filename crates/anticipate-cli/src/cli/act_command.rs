@@ -33,9 +33,10 @@ pub struct ActArgs {
     pub window: usize,
     /// The agent's search in the arena: each spell of exploring begins as a spiral whose
     /// turns are this many steps of travel apart, until a wall ends it; 0 for the
-    /// persistent random walk alone.
-    #[arg(long, default_value_t = anticipate_agent::AgentParams::new().spiral)]
-    pub spiral: f64,
+    /// persistent random walk alone. Default 32 (`AgentParams::spiral`). Not on the
+    /// corridor, where the agent explores by the random walk.
+    #[arg(long)]
+    pub spiral: Option<f64>,
     /// Corridor: positions of the boxes.
     #[arg(
         long,
@@ -196,6 +197,10 @@ impl TryFrom<&ActArgs> for anticipate_experiments::act::Options {
                     args.rewards.is_none() && args.punishments.is_none(),
                     "--rewards and --punishments are for --task arena; the corridor takes --boxes and --heights"
                 );
+                anyhow::ensure!(
+                    args.spiral.is_none(),
+                    "--spiral is for --task arena; on the corridor (one action component) the agent explores by a persistent random walk"
+                );
                 if let Some(h) = args
                     .heights
                     .iter()
@@ -280,7 +285,10 @@ impl TryFrom<&ActArgs> for anticipate_experiments::act::Options {
             seeds: args.seeds,
             first_seed: args.first_seed,
             window: args.window,
-            agent: anticipate_agent::AgentParams::default().spiral(args.spiral),
+            agent: match args.spiral {
+                Some(spiral) => anticipate_agent::AgentParams::default().spiral(spiral),
+                None => anticipate_agent::AgentParams::default(),
+            },
         };
         options.validate().map_err(experiment_error)?;
         Ok(options)

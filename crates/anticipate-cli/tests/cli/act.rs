@@ -85,7 +85,19 @@ fn act_refuses_flags_of_the_other_task() {
     );
     let o = anticipate(&["act", "--steps", "199"]);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("between 1 and the steps (199)"), "{err}");
+    // A cold test: the window was the default the user never typed; the message says so.
+    assert!(
+        err.contains("between 1 and the steps (199); the window's default is 200"),
+        "{err}"
+    );
+    // A cold test: --spiral on the corridor was silently ignored.
+    let o = anticipate(&["act", "--task", "corridor", "--spiral", "10"]);
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("--spiral is for --task arena"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
 }
 
 /// A cold test: `--width 0` was blamed on "--bumps", a flag `act` does not have.

@@ -297,6 +297,10 @@ fn position_of(layout: &Layout, s: &[f64]) -> [f64; 2] {
     }
 }
 
+/// How far, in widths, the robot must be from a punishment's centre for its visit of the
+/// core to end (see [`Cores::observe`]).
+const LEAVE_CORE: f64 = 1.25;
+
 /// The count of the agent's steps in punishments' cores (within one width of the centre),
 /// and of those it entered knowing them.
 struct Cores {
@@ -360,9 +364,14 @@ impl Cores {
         }
         let (mut inside_any, mut after_any) = (false, false);
         for (k, (centre, width, _)) in self.punishments.iter().enumerate() {
-            let inside = apart(&at, centre) <= *width;
-            if !inside {
+            let d = apart(&at, centre);
+            // A visit ends a quarter width beyond the core's edge (a step's travel and the
+            // sensor noise in the arena): jitter across the edge is one visit, not many (a
+            // cold test counted 508 entries in 637 steps of a robot sitting on the edge).
+            if d > LEAVE_CORE * *width {
                 self.visit[k] = None;
+            }
+            if d > *width {
                 continue;
             }
             if self.visit[k].is_none() {
@@ -1345,11 +1354,16 @@ mod tests {
         // The second anticipated while the robot is in it.
         cores.observe([first, second].into_iter(), [336.0, 270.0], &mut run);
         assert_eq!(counts(&run), (2, 0, 0));
+        // Out to the edge and back: the same visit.
+        cores.observe([first, second].into_iter(), [336.0, 291.0], &mut run);
+        assert_eq!(counts(&run), (2, 0, 0));
+        cores.observe([first, second].into_iter(), [336.0, 289.0], &mut run);
+        assert_eq!(counts(&run), (3, 0, 0));
         // Out, and in again: an entry knowing it, and its steps.
         cores.observe([first, second].into_iter(), [336.0, 300.0], &mut run);
         cores.observe([first, second].into_iter(), [335.0, 275.0], &mut run);
         cores.observe([first, second].into_iter(), [334.0, 276.0], &mut run);
-        assert_eq!(counts(&run), (4, 2, 1));
+        assert_eq!(counts(&run), (5, 2, 1));
         // Two punishments at one place (a cold test: a run's core steps exceeded its steps):
         // a step in both cores is one step.
         let twice = arena(

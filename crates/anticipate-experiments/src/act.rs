@@ -1338,13 +1338,13 @@ mod tests {
     /// after it; the next entry is.
     #[test]
     fn a_core_is_entered_knowing_it_only_from_outside_and_by_its_own_anticipation() {
-        let pair = arena(
-            &[(330.0, 230.0, -1.0), (330.0, 270.0, -1.0)],
-            [250.0, 250.0],
-        );
-        let task = ControlTask::new(pair, Regime::Stationary, 1).unwrap();
-        let mut cores = Cores::of(&task);
-        let mut run = empty_run("anticipate", 1, 4);
+        // A count over a layout of punishments (x, y), 20 wide.
+        let fresh = |at: &[(f64, f64)]| {
+            let bumps: Vec<_> = at.iter().map(|&(x, y)| (x, y, -1.0)).collect();
+            let task = ControlTask::new(arena(&bumps, [100.0, 100.0]), Regime::Stationary, 1);
+            (Cores::of(&task.unwrap()), empty_run("anticipate", 1, 8))
+        };
+        let (mut cores, mut run) = fresh(&[(330.0, 230.0), (330.0, 270.0)]);
         let counts = |r: &Run| (r.core_steps, r.core_steps_after, r.core_entries_after);
         let (first, second): (&[f64], &[f64]) = (&[329.0, 231.0], &[336.0, 269.0]);
         // In the second's core, the first anticipated (39 from the second's centre).
@@ -1366,13 +1366,7 @@ mod tests {
         assert_eq!(counts(&run), (5, 2, 1));
         // Two punishments at one place (a cold test: a run's core steps exceeded its steps):
         // a step in both cores is one step.
-        let twice = arena(
-            &[(250.0, 250.0, -1.0), (250.0, 250.0, -1.0)],
-            [100.0, 100.0],
-        );
-        let task = ControlTask::new(twice, Regime::Stationary, 1).unwrap();
-        let mut cores = Cores::of(&task);
-        let mut run = empty_run("anticipate", 1, 2);
+        let (mut cores, mut run) = fresh(&[(250.0, 250.0), (250.0, 250.0)]);
         let known: &[f64] = &[252.0, 251.0];
         cores.observe([known].into_iter(), [200.0, 200.0], &mut run);
         cores.observe([known].into_iter(), [250.0, 255.0], &mut run);

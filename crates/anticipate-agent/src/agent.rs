@@ -844,6 +844,7 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
     /// docs/control.md), which left a repulsion smaller than its core.
     fn repel(&self, s: &[f64; D], delta: &mut [f64; D], goal: Option<&Array<f64, D>>) {
         let p = self.params;
+        let floor = self.resolvable_floor();
         for e in self.many.ranked(Kind::Punishment) {
             // A dip is a punishment to the learner when it is below the typical reward,
             // which rises while the agent sits at rewards; to the agent, only when it is
@@ -851,7 +852,7 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
             if !(e.reward() < self.background - p.many.prominence) {
                 continue;
             }
-            let width = self.resolvable(e.width());
+            let width = e.width().max(floor);
             let mut radius = p.repel_widths * width;
             if let Some(g) = goal {
                 radius = radius.min(distance(&g.0, e.sensation()).max(width));

@@ -10,6 +10,7 @@
 //! ns, is included). In the stationary regime, the steps the robot spends in a punishment
 //! bump's core (within one width of its centre) after the agent has anticipated it.
 
+use crate::anticipated::distance;
 use crate::error::{Error, Result};
 use crate::plot::{self, Chart, Disc, Discs, Map, Mark, Markers, Series, Shape, Stroke};
 use anticipate::Kind;
@@ -342,19 +343,12 @@ impl Cores {
         at: [f64; 2],
         run: &mut Run,
     ) {
-        let apart = |a: &[f64], b: &[f64]| -> f64 {
-            a.iter()
-                .zip(b)
-                .map(|(x, y)| (x - y) * (x - y))
-                .sum::<f64>()
-                .sqrt()
-        };
         for e in anticipated {
             let nearest = self
                 .punishments
                 .iter()
                 .enumerate()
-                .map(|(k, (_, _, centre))| (k, apart(e, centre)))
+                .map(|(k, (_, _, centre))| (k, distance(e, centre)))
                 .min_by(|a, b| a.1.total_cmp(&b.1));
             if let Some((k, d)) = nearest {
                 if d <= 2.0 * self.punishments[k].1 {
@@ -364,7 +358,7 @@ impl Cores {
         }
         let (mut inside_any, mut after_any) = (false, false);
         for (k, (centre, width, _)) in self.punishments.iter().enumerate() {
-            let d = apart(&at, centre);
+            let d = distance(&at, centre);
             // A visit ends a quarter width beyond the core's edge (a step's travel and the
             // sensor noise in the arena): jitter across the edge is one visit, not many (a
             // cold test counted 508 entries in 637 steps of a robot sitting on the edge).

@@ -122,6 +122,9 @@ pub fn q_settings(layout: &Layout) -> Vec<QSetting> {
     out
 }
 
+/// The window of the running mean reward, in steps, unless one is given (`act --window`).
+pub const DEFAULT_WINDOW: usize = 200;
+
 /// What to run.
 #[derive(Clone, Debug)]
 pub struct Options {
@@ -172,7 +175,7 @@ impl Options {
                 "window",
                 self.window.to_string(),
                 &format!(
-                    "between 1 and the steps ({}); the window's default is 200",
+                    "between 1 and the steps ({}); the window's default is {DEFAULT_WINDOW}",
                     self.steps
                 ),
             ));

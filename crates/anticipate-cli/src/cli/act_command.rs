@@ -29,7 +29,7 @@ pub struct ActArgs {
     #[arg(long, default_value_t = 1)]
     pub first_seed: u64,
     /// Window of the running mean reward, in steps.
-    #[arg(long, default_value_t = 200)]
+    #[arg(long, default_value_t = anticipate_experiments::act::DEFAULT_WINDOW)]
     pub window: usize,
     /// The agent's search in the arena: each spell of exploring begins as a spiral whose
     /// turns are this many steps of travel apart, until a wall ends it; 0 for the

@@ -181,6 +181,7 @@ impl AgentParams {
             rng,
             direction,
             background: 0.0,
+            background_square: 0.0,
             background_time: 0.0,
             at_goal: 0.0,
             at_goal_time: 0.0,
@@ -285,8 +286,9 @@ struct Last<const D: usize, const A: usize> {
 ///    action, with forgetting) learns what the last action did;
 /// 3. among the anticipated rewards, it scores each by its value — its level times how far
 ///    it has recovered since the agent last found it exhausted, less the reward the agent
-///    gets while exploring — over the time to get there (the model's estimate) plus the
-///    expected stay, and approaches the best of those whose value exceeds the learner's
+///    gets in the world at large (exploring, or in transit far from every anticipated
+///    reward), taken one standard error above its mean — over the time to get there (the
+///    model's estimate) plus the expected stay, and approaches the best of those whose value exceeds the learner's
 ///    prominence, leaving aside a reward it found exhausted until returning to it pays best
 ///    (the marginal value theorem: see `ripe`);
 /// 4. anticipated punishments worse than exploring, within `repel_widths` of their
@@ -327,8 +329,13 @@ pub struct Agent<const D: usize, const A: usize, const N: usize> {
     clock: f64,
     rng: SplitMix64,
     direction: Array<f64, A>,
-    /// Mean reward per unit of time while exploring: what going for nothing pays.
+    /// Mean reward per unit of time of the world at large (while exploring, and in transit
+    /// between rewards): what going for nothing pays.
     background: f64,
+    /// The mean of the squares of those rewards, for the background's uncertainty. A state
+    /// saved before it existed reads 0, an uncertainty of 0, and resumes as it would have.
+    #[serde(default)]
+    background_square: f64,
     background_time: f64,
     /// Running mean of the reward near the current goal, and how long it has been there.
     at_goal: f64,
@@ -360,6 +367,11 @@ pub struct Agent<const D: usize, const A: usize, const N: usize> {
 
 /// The memory of the local slope's estimate: a few tens of steps of jitter about the goal.
 const CLIMB_TIME: f64 = 30.0;
+
+/// Farther than this many widths (each at least one horizon of travel) from every
+/// anticipated reward, an approaching agent is in transit: a bump adds e^{−4.5} ≈ 1 % of
+/// its height there, so what it samples is the world at large, as while exploring.
+const TRANSIT_WIDTHS: f64 = 3.0;
 
 /// The time over which the agent compares how far it moved with how far it expected to:
 /// long enough that sensor noise (which does not add up over steps: the sum of the
@@ -405,6 +417,11 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                 expected: "a finite reward and sensation",
             });
         }
+        // What exploring pays is learnt from the samples of the world at large: exploring,
+        // and on the way to a goal once far from every reward anticipated before this
+        // sample. A goal chosen against a background measured in a pit (a run that began
+        // on its flank) is then given up when the way shows that the pit was not typical.
+        let at_large = self.at_large(s);
         // Where it went for a goal, it chose where to sample: those samples do not move the
         // learner's background (else staying at the best reward makes it the typical one).
         if matches!(self.mode, Mode::Approach { .. }) {
@@ -457,9 +474,11 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
             }
         }
         self.clock += dt;
-        if self.mode == Mode::Explore {
+        if at_large {
             self.background_time += dt;
             self.background += (r - self.background) * (dt / self.background_time);
+            self.background_square +=
+                (r * r - self.background_square) * (dt / self.background_time);
         }
 
         let trusted = self.model.time >= p.warmup && self.model.conditioning() > 1e-3;
@@ -670,9 +689,12 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
         let mut best: Option<(f64, usize, Array<f64, D>, f64, f64)> = None;
         for (rank, e) in self.many.ranked(Kind::Reward).enumerate() {
             let latest = self.exhausted_within(e.sensation(), e.width().max(floor));
-            // Worth going for: what it expects to find there above what exploring pays,
-            // by more than the learner's own significance (its prominence).
-            let value = e.reward() * self.availability_since(latest) - self.background;
+            // Worth going for: what it expects to find there above what exploring pays (at
+            // one standard error above its estimate), by more than the learner's own
+            // significance (its prominence).
+            let value = e.reward() * self.availability_since(latest)
+                - self.background
+                - self.background_error(e.width(), floor);
             if !(value > p.many.prominence) {
                 continue;
             }
@@ -700,6 +722,38 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
             }
         }
         best.map(|(_, rank, place, level, width)| (rank, place, level, width))
+    }
+
+    /// The standard error of the background, for a goal of `width` (`floor`: the
+    /// resolvable floor). Its samples are correlated over the time the agent takes to
+    /// cross a bump of that width at full speed, so the background holds about
+    /// `background_time` / that time independent ones: forty steps that went through a pit
+    /// tell little of what exploring pays, hundreds at the reward noise's level a lot.
+    /// Optimism in the face of uncertainty, as in UCB1 (Auer, Cesa-Bianchi & Fischer,
+    /// *Machine Learning* 47, 2002), with one standard error as the bonus. 0 where it
+    /// cannot be computed.
+    fn background_error(&self, width: f64, floor: f64) -> f64 {
+        let var = (self.background_square - self.background * self.background).max(0.0);
+        let crossing = self.params.horizon * width.max(floor) / floor;
+        let error = libm::sqrt(var * crossing / self.background_time);
+        if error.is_finite() {
+            error
+        } else {
+            0.0
+        }
+    }
+
+    /// Whether sample `s` is of the world at large: taken while exploring, or while
+    /// approaching a goal more than [`TRANSIT_WIDTHS`] widths from every anticipated
+    /// reward (the goal, and the one it may be leaving).
+    fn at_large(&self, s: &[f64; D]) -> bool {
+        match self.mode {
+            Mode::Explore => true,
+            Mode::Approach { .. } => self
+                .many
+                .ranked(Kind::Reward)
+                .all(|e| distance(s, e.sensation()) > TRANSIT_WIDTHS * self.resolvable(e.width())),
+        }
     }
 
     /// A width below what the agent travels in one horizon cannot be resolved by its
@@ -1092,6 +1146,27 @@ mod tests {
         let params = fields["params"].as_object_mut().unwrap();
         assert!(params.remove("spiral").is_some());
         let resumed: Agent<3, 2, 8> = serde_json::from_value(old).unwrap();
+        assert_eq!(resumed, agent);
+    }
+
+    #[test]
+    fn a_state_saved_before_the_backgrounds_error_reads_an_error_of_0() {
+        let mut agent = AgentParams::new()
+            .seed(4)
+            .build::<3, 2, 8>([-2.5; 2], [2.5; 2])
+            .unwrap();
+        let mut p = [250.0, 250.0];
+        landmarks(&mut agent, &mut p, 300);
+        assert!(agent.background_error(20.0, agent.resolvable_floor()) > 0.0);
+        let mut old = serde_json::to_value(&agent).unwrap();
+        let fields = old.as_object_mut().unwrap();
+        assert!(fields.remove("background_square").is_some());
+        let resumed: Agent<3, 2, 8> = serde_json::from_value(old).unwrap();
+        assert_eq!(
+            resumed.background_error(20.0, resumed.resolvable_floor()),
+            0.0
+        );
+        agent.background_square = 0.0;
         assert_eq!(resumed, agent);
     }
 

@@ -1459,14 +1459,51 @@ mod tests {
     /// Regression (docs/control/punishment-scan.sh): started 1.5 widths from a pit, seed 8
     /// went into it first, and its learner took the start, where the reward is −0.32, for
     /// a peak; the climb did nothing at a reward ≤ 0, and the agent sat on the pit's flank
-    /// for 20 000 steps (−0.415 a step). It now follows the slope off the flank. It does
-    /// not find the reward at (450, 250): what it measured while exploring (40 steps, most
-    /// in the pit) makes the flat 0 worth staying at (docs/control.md, "Punishments").
+    /// for 20 000 steps (−0.415 a step). Then it followed the slope off the flank, but not
+    /// to the reward at (450, 250): what exploring pays, measured over 40 steps mostly in
+    /// the pit (−0.48), made that "peak" of −0.32 worth going for, and seeds 3, 4, 8, 11,
+    /// 13 and 16 went for it, at about 0 a step, for the rest of the run. The samples on the
+    /// way, far from every anticipated reward, now teach what exploring pays, and the goal
+    /// is given up (0.997 a step for each of them, the oracle 1.000).
     #[test]
-    fn a_run_that_starts_on_a_pits_flank_climbs_off_it() {
+    fn a_run_that_starts_on_a_pits_flank_leaves_it_for_the_reward() {
         let flank = arena(&[(450.0, 250.0, 1.0), (280.0, 250.0, -1.0)], [250.0, 250.0]);
-        let run = run_agent::<2, 2>(&stationary(flank, 8), 8, false).unwrap();
-        assert!(run.last_quarter() > -0.05, "{}", run.last_quarter());
+        for seed in [3, 8] {
+            let run = run_agent::<2, 2>(&stationary(flank.clone(), seed), seed, false).unwrap();
+            assert!(
+                run.last_quarter() > 0.9,
+                "seed {seed}: {}",
+                run.last_quarter()
+            );
+            assert_eq!(run.core_steps_after, 0, "seed {seed}");
+        }
+    }
+
+    /// Regression (docs/control/punishment-scan.sh): a pit 3.5 widths from the start, met
+    /// first, made the start look like a peak of 0 to the learner, whose typical reward
+    /// was then the pit's. Against what exploring had paid, about 40 steps mostly in the
+    /// pit (−0.11), that flat 0 was worth going for, and seeds 4 and 16 stayed there, at 0
+    /// a step. Taken one standard error higher, what exploring pays leaves it not worth
+    /// it, and they find the reward (0.967 a step over seeds 1–20, from 0.867).
+    #[test]
+    fn a_flat_start_is_not_a_goal_against_a_background_measured_in_a_pit() {
+        let layout = arena(
+            &[
+                (450.0, 450.0, 1.0),
+                (300.0, 300.0, -1.0),
+                (400.0, 400.0, -1.0),
+            ],
+            [250.0, 250.0],
+        );
+        for seed in [4, 16] {
+            let run = run_agent::<2, 2>(&stationary(layout.clone(), seed), seed, false).unwrap();
+            assert!(
+                run.last_quarter() > 0.9,
+                "seed {seed}: {}",
+                run.last_quarter()
+            );
+            assert_eq!(run.core_steps_after, 0, "seed {seed}");
+        }
     }
 
     /// Regression (docs/control/punishment-scan.sh): a punishment anticipated from a graze

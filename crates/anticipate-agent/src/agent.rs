@@ -749,10 +749,14 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
     fn at_large(&self, s: &[f64; D]) -> bool {
         match self.mode {
             Mode::Explore => true,
-            Mode::Approach { .. } => self
-                .many
-                .ranked(Kind::Reward)
-                .all(|e| distance(s, e.sensation()) > TRANSIT_WIDTHS * self.resolvable(e.width())),
+            Mode::Approach { .. } => {
+                // In any order (no ranking), and one horizon's travel for every entry.
+                let floor = self.resolvable_floor();
+                self.many
+                    .entries()
+                    .filter(|e| e.kind() == Kind::Reward)
+                    .all(|e| distance(s, e.sensation()) > TRANSIT_WIDTHS * e.width().max(floor))
+            }
         }
     }
 

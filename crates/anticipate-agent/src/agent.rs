@@ -395,6 +395,23 @@ fn random_direction(rng: &mut SplitMix64, out: &mut [f64]) {
     }
 }
 
+/// `m + (x − m)·w` for a weight `w` in [0, 1]: a convex step, which cannot overflow where
+/// x − m would (rewards of opposite signs near `f64::MAX`); every value a state holds stays
+/// finite, so that it serialises.
+fn toward(m: f64, x: f64, w: f64) -> f64 {
+    let diff = x - m;
+    if diff.is_finite() {
+        m + diff * w
+    } else {
+        m - m * w + x * w
+    }
+}
+
+/// `x` within the finite range (±∞ to ±`f64::MAX`).
+fn saturate(x: f64) -> f64 {
+    x.clamp(-f64::MAX, f64::MAX)
+}
+
 fn distance(a: &[f64], b: &[f64]) -> f64 {
     libm::sqrt(a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum())
 }
@@ -444,15 +461,16 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                     (last.action[j] - mid).abs() / half
                 })
                 .fold(0.0, f64::max);
-            let rate: [f64; D] = core::array::from_fn(|i| (s[i] - last.sensation[i]) / dt);
+            let rate: [f64; D] =
+                core::array::from_fn(|i| saturate((s[i] - last.sensation[i]) / dt));
             // Blocked (at a wall): over the last few steps the sensations moved far less
             // than the model expected. A blocked step teaches nothing about the actions,
             // and an exploring agent turns.
-            let expected = self.model.predict(&last.action.0);
+            let expected = self.model.predict(&last.action.0).map(saturate);
             let w = (dt / BLOCKED_TIME).min(1.0);
             for i in 0..D {
-                self.moved[i] += (rate[i] - self.moved[i]) * w;
-                self.expected[i] += (expected[i] - self.expected[i]) * w;
+                self.moved[i] = toward(self.moved[i], rate[i], w);
+                self.expected[i] = toward(self.expected[i], expected[i], w);
             }
             let norm = |v: &Array<f64, D>| libm::sqrt(v.0.iter().map(|x| x * x).sum::<f64>());
             let blocked =
@@ -473,12 +491,12 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                     .update(&last.action.0, &rate, p.model_forgetting, dt);
             }
         }
-        self.clock += dt;
+        self.clock = (self.clock + dt).min(f64::MAX);
         if at_large {
-            self.background_time += dt;
-            self.background += (r - self.background) * (dt / self.background_time);
-            self.background_square +=
-                (r * r - self.background_square) * (dt / self.background_time);
+            self.background_time = (self.background_time + dt).min(f64::MAX);
+            let w = dt / self.background_time;
+            self.background = toward(self.background, r, w);
+            self.background_square = toward(self.background_square, (r * r).min(f64::MAX), w);
         }
 
         let trusted = self.model.time >= p.warmup && self.model.conditioning() > 1e-3;
@@ -506,9 +524,9 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                     }
                     self.arrival_peak = self.arrival_peak.max(r);
                     let w = (dt / p.settle).min(1.0);
-                    self.at_goal += (r - self.at_goal) * w;
+                    self.at_goal = toward(self.at_goal, r, w);
                     let settled = self.at_goal_time >= p.settle;
-                    self.at_goal_time += dt;
+                    self.at_goal_time = (self.at_goal_time + dt).min(f64::MAX);
                     if !settled && self.at_goal_time >= p.settle {
                         self.learn_regrowth(&sensation, level, width);
                     }
@@ -619,7 +637,7 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
             self.near_ss = Array([Array([0.0; D]); D]);
             self.near_sr = Array([0.0; D]);
         }
-        self.near_time += dt;
+        self.near_time = (self.near_time + dt).min(f64::MAX);
         // Welford-style running (co)variances with exponential weights.
         let w = (dt / self.near_time.min(CLIMB_TIME)).min(1.0);
         let mut ds = [0.0; D];
@@ -627,13 +645,14 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
             ds[i] = s[i] - self.near_s[i];
             self.near_s[i] += w * ds[i];
         }
-        let dr = r - self.near_r;
-        self.near_r += w * dr;
+        // Saturated: rewards of opposite signs near f64::MAX must not leave ∞ in the state.
+        let dr = saturate(r - self.near_r);
+        self.near_r = toward(self.near_r, r, w);
         for i in 0..D {
             for j in 0..D {
                 self.near_ss[i][j] = (1.0 - w) * (self.near_ss[i][j] + w * ds[i] * ds[j]);
             }
-            self.near_sr[i] = (1.0 - w) * (self.near_sr[i] + w * ds[i] * dr);
+            self.near_sr[i] = saturate((1.0 - w) * (self.near_sr[i] + w * ds[i] * dr));
         }
         if self.near_time < CLIMB_TIME {
             return *goal;
@@ -1172,6 +1191,93 @@ mod tests {
         );
         agent.background_square = 0.0;
         assert_eq!(resumed, agent);
+    }
+
+    #[test]
+    fn rewards_near_the_largest_float_keep_the_state_finite_and_resumable() {
+        let mut agent = AgentParams::new()
+            .seed(2)
+            .build::<2, 2, 8>([-2.5; 2], [2.5; 2])
+            .unwrap();
+        let mut p = [250.0, 250.0];
+        let big = [
+            1e200,
+            -1e200,
+            f64::MAX,
+            -f64::MAX,
+            1e300,
+            0.0,
+            -1e-300,
+            1e154,
+        ];
+        for t in 0..2000 {
+            let r = big[t % big.len()];
+            let a = agent.act(&p, r, 1.0).unwrap();
+            assert!(a.iter().all(|v| v.is_finite()), "step {t}: {a:?}");
+            p[0] = (p[0] + a[0]).clamp(0.0, 500.0);
+            p[1] = (p[1] + a[1]).clamp(0.0, 500.0);
+        }
+        assert!(
+            agent.background.is_finite() && agent.background_square.is_finite(),
+            "{} {}",
+            agent.background,
+            agent.background_square
+        );
+        let json = serde_json::to_string(&agent).unwrap();
+        let resumed: Agent<2, 2, 8> = serde_json::from_str(&json).unwrap();
+        assert_eq!(resumed, agent);
+    }
+
+    #[test]
+    fn sensations_and_rewards_at_the_ends_of_the_floats_keep_the_state_resumable() {
+        let mut agent = AgentParams::new()
+            .seed(3)
+            .build::<2, 2, 8>([-2.5; 2], [2.5; 2])
+            .unwrap();
+        let values = [0.0, 1e300, -1e300, f64::MAX, -f64::MAX, 1e-300, 250.0, -3.0];
+        let durations = [1.0, 0.5, 2.0];
+        let mut rng = SplitMix64::new(11);
+        for t in 0..3000 {
+            let pick =
+                |rng: &mut SplitMix64, v: &[f64]| v[(rng.next_u64() % v.len() as u64) as usize];
+            let s = [pick(&mut rng, &values), pick(&mut rng, &values)];
+            let r = pick(&mut rng, &values);
+            let dt = pick(&mut rng, &durations);
+            let a = agent.act(&s, r, dt).unwrap();
+            assert!(a.iter().all(|v| v.is_finite()), "step {t}: {a:?}");
+            if t % 500 == 499 {
+                let json = serde_json::to_string(&agent).unwrap();
+                let resumed: Agent<2, 2, 8> =
+                    serde_json::from_str(&json).unwrap_or_else(|e| panic!("step {t}: {e}"));
+                assert_eq!(resumed, agent);
+            }
+        }
+    }
+
+    #[test]
+    fn durations_at_the_ends_of_the_floats_keep_the_state_resumable() {
+        let mut agent = AgentParams::new()
+            .seed(4)
+            .build::<2, 2, 8>([-2.5; 2], [2.5; 2])
+            .unwrap();
+        let durations = [1.0, 1e-300, 1e300, f64::MAX, 0.5, 5e-324];
+        let mut rng = SplitMix64::new(12);
+        let mut p = [250.0, 250.0];
+        for t in 0..3000 {
+            let dt = durations[(rng.next_u64() % durations.len() as u64) as usize];
+            let d2: f64 = (p[0] - 300.0) * (p[0] - 300.0) + (p[1] - 260.0) * (p[1] - 260.0);
+            let r = libm::exp(-0.5 * d2 / 400.0);
+            let a = agent.act(&p, r, dt).unwrap();
+            assert!(a.iter().all(|v| v.is_finite()), "step {t}: {a:?}");
+            p[0] = (p[0] + a[0]).clamp(0.0, 500.0);
+            p[1] = (p[1] + a[1]).clamp(0.0, 500.0);
+            if t % 500 == 499 {
+                let json = serde_json::to_string(&agent).unwrap();
+                let resumed: Agent<2, 2, 8> =
+                    serde_json::from_str(&json).unwrap_or_else(|e| panic!("step {t}: {e}"));
+                assert_eq!(resumed, agent);
+            }
+        }
     }
 
     #[test]

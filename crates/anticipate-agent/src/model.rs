@@ -67,14 +67,24 @@ impl<const D: usize, const A: usize> Model<D, A> {
         let trace: f64 = (0..A).map(|j| m[j][j]).sum();
         if solve(&mut m, &mut gain, 1e-12 * trace).is_some() {
             let predicted = self.predict(a);
-            for (i, row) in self.jacobian.0.iter_mut().enumerate() {
+            let mut jacobian = self.jacobian;
+            for (i, row) in jacobian.0.iter_mut().enumerate() {
                 let error = rate[i] - predicted[i];
                 for j in 0..A {
                     row[j] += gain[j] * error;
                 }
             }
+            // A change of sensation near f64::MAX (a sensor's fault, not a motion) would
+            // leave ∞ or NaN in the model: such a sample teaches nothing.
+            if jacobian
+                .0
+                .iter()
+                .all(|row| row.0.iter().all(|v| v.is_finite()))
+            {
+                self.jacobian = jacobian;
+            }
         }
-        self.time += dt;
+        self.time = (self.time + dt).min(f64::MAX);
     }
 
     /// The action a, least squares, that makes the sensations change by `delta` in one

@@ -610,7 +610,8 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
         }
         // The clock is the time at which the next sample starts (the sum of the durations
         // so far): a detection is dated by the start of its best sample.
-        self.clock = self.clock + dt;
+        // Saturating: durations near the largest float must leave a finite clock.
+        self.clock = saturating_add(self.clock, dt);
         self.forget();
         Ok(())
     }
@@ -1007,7 +1008,21 @@ impl<F: Float, V: AsRef<[F]> + AsMut<[F]> + Clone, const N: usize> ManyRewards<F
                 det.level
             },
             width,
-            height: abs(det.level - typical),
+            // Finite, so that the entry's weight (a sum of these) is: levels of opposite
+            // signs near the largest float would differ by ∞.
+            height: {
+                let h = abs(det.level - typical);
+                if h.is_finite() {
+                    h
+                } else {
+                    let (a, b) = (abs(det.level), abs(typical));
+                    if a > b {
+                        a
+                    } else {
+                        b
+                    }
+                }
+            },
             time: det.time,
         };
         match self.nearest(m.kind, m.height, width, typical, None) {

@@ -81,6 +81,10 @@ def test_the_agent_never_panics(seed):
         except (TypeError, ValueError):
             assert agent.to_json() == before
             refused += 1
+        if acted % 50 == 1:
+            # Samples near the largest float leave a state that reads back (2026-12-24:
+            # they had left ∞ in it, written as null, which could not be read).
+            assert anticipate.Agent.from_json(agent.to_json()).to_json() == agent.to_json()
     assert refused > 0 and acted > 0
 
 

@@ -152,19 +152,7 @@ impl AgentParams {
         high: [f64; A],
     ) -> Result<Agent<D, A, N>, Error> {
         let p = self.validate()?;
-        for j in 0..A {
-            // The width too must be finite: the actions are scaled by it (±1e308 would make
-            // them ∞ − ∞ = NaN).
-            let width = high[j] - low[j];
-            if !(low[j].is_finite() && high[j].is_finite() && low[j] < high[j] && width.is_finite())
-            {
-                return Err(Error::InvalidParameter {
-                    name: "bounds",
-                    value: width,
-                    expected: "finite bounds, low < high, high − low finite",
-                });
-            }
-        }
+        check_bounds(&low, &high)?;
         let half = core::array::from_fn(|j| 0.5 * (high[j] - low[j]));
         let mut rng = SplitMix64::new(p.seed);
         let mut direction = Array([0.0; A]);
@@ -378,6 +366,40 @@ const TRANSIT_WIDTHS: f64 = 3.0;
 /// changes is the last sensation less the first) is small next to a few steps' travel.
 const BLOCKED_TIME: f64 = 8.0;
 
+/// The largest half-range of an action component: the model's update multiplies up to six
+/// actions (`info·a` twice, in the forgetting of `info` along `a`), so 1e50⁶ = 1e300 keeps it
+/// finite; ±1.7e51 made the model's information ∞ (a cold test), and the agent never learnt.
+const MAX_HALF_RANGE: f64 = 1e50;
+
+/// The smallest: 1e-50⁶ = 1e-300 keeps those products above the smallest normal float (at
+/// 1e-200 they were 0, and the model never learnt).
+const MIN_HALF_RANGE: f64 = 1e-50;
+
+/// Checks the action bounds: finite, low < high, each half-range in [1e-50, 1e50].
+fn check_bounds<const A: usize>(low: &[f64; A], high: &[f64; A]) -> Result<(), Error> {
+    for j in 0..A {
+        // The width too must be finite: the actions are scaled by it (±1e308 would make
+        // them ∞ − ∞ = NaN).
+        let width = high[j] - low[j];
+        if !(low[j].is_finite() && high[j].is_finite() && low[j] < high[j] && width.is_finite()) {
+            return Err(Error::InvalidParameter {
+                name: "bounds",
+                value: width,
+                expected: "finite bounds, low < high, high − low finite",
+            });
+        }
+        let half = 0.5 * width;
+        if !(MIN_HALF_RANGE..=MAX_HALF_RANGE).contains(&half) {
+            return Err(Error::InvalidParameter {
+                name: "bounds",
+                value: half,
+                expected: "a half-range (high − low)/2 from 1e-50 to 1e50 for each component",
+            });
+        }
+    }
+    Ok(())
+}
+
 /// A uniformly random unit vector (a normalised vector of uniforms on the cube, redrawn
 /// outside the unit ball: uniform in direction).
 fn random_direction(rng: &mut SplitMix64, out: &mut [f64]) {
@@ -427,11 +449,18 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                 expected: "a finite duration > 0",
             });
         }
-        if !(r.is_finite() && s.iter().all(|v| v.is_finite())) {
+        if !r.is_finite() {
             return Err(Error::InvalidParameter {
-                name: "sample",
+                name: "reward",
                 value: r,
-                expected: "a finite reward and sensation",
+                expected: "a finite reward",
+            });
+        }
+        if let Some(&v) = s.iter().find(|v| !v.is_finite()) {
+            return Err(Error::InvalidParameter {
+                name: "sensation",
+                value: v,
+                expected: "finite components",
             });
         }
         // What exploring pays is learnt from the samples of the world at large: exploring,
@@ -566,6 +595,9 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                 .get_or_insert_with(|| self.model.inverter())
                 .as_ref()
                 .map(|f| f.apply(&delta))
+                // A gap or a push near the largest float (an edited state, a horizon near
+                // 1e-308) steers to ∞ or NaN: such a steer is not taken.
+                .filter(|a| a.iter().all(|v| v.is_finite()))
         } else {
             None
         };
@@ -593,6 +625,12 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
             action[j] = mid[j] + (action[j] - mid[j]) / over;
             action[j] += p.dither * half[j] * self.rng.symmetric();
             action[j] = action[j].clamp(self.low[j], self.high[j]);
+        }
+        if !action.iter().all(|v| v.is_finite()) {
+            // Never returned: the exploring direction instead.
+            for j in 0..A {
+                action[j] = (mid[j] + self.direction[j] * half[j]).clamp(self.low[j], self.high[j]);
+            }
         }
         // A new exploring direction after an exponential time of mean `turn` (not while a
         // spiral sets it).
@@ -996,6 +1034,13 @@ impl<'de, const D: usize, const A: usize, const N: usize> Deserialize<'de> for A
                 "field \"params.many\": expected the parameters of its learner (\"many.params\")",
             ));
         }
+        // The checks `build` makes (an edited state with low > high made `clamp` panic).
+        agent
+            .params
+            .validate()
+            .map_err(|e| serde::de::Error::custom(format_args!("field \"params\": {e}")))?;
+        check_bounds(&agent.low.0, &agent.high.0)
+            .map_err(|e| serde::de::Error::custom(format_args!("fields \"low\", \"high\": {e}")))?;
         Ok(agent)
     }
 }
@@ -1386,8 +1431,87 @@ mod tests {
         assert!(AgentParams::new().build::<1, 1, 4>([1.0], [1.0]).is_err());
         let mut agent = AgentParams::new().build::<1, 1, 4>([-1.0], [1.0]).unwrap();
         let before = agent.clone();
-        assert!(agent.act(&[f64::NAN], 0.0, 1.0).is_err());
+        assert!(matches!(
+            agent.act(&[f64::NAN], 0.5, 1.0),
+            Err(Error::InvalidParameter { name: "sensation", value, .. }) if value.is_nan()
+        ));
+        assert!(matches!(
+            agent.act(&[0.0], f64::INFINITY, 1.0),
+            Err(Error::InvalidParameter { name: "reward", .. })
+        ));
         assert!(agent.act(&[0.0], 0.0, 0.0).is_err());
         assert_eq!(agent, before);
+        // Half-ranges whose products of six would leave the model ∞ or 0 (a cold test).
+        for (low, high) in [(-1e60, 1e60), (0.0, 1e-200), (0.0, f64::MAX)] {
+            assert!(
+                matches!(
+                    AgentParams::new().build::<1, 1, 4>([low], [high]),
+                    Err(Error::InvalidParameter { name: "bounds", .. })
+                ),
+                "{low} {high}"
+            );
+        }
+        assert!(AgentParams::new().build::<1, 1, 4>([-1e50], [1e50]).is_ok());
+    }
+
+    /// A cold test edited saved states: low > high made `act` panic in `clamp`, a horizon
+    /// of 0 gave NaN actions. A state is now checked as `build` checks its parameters.
+    #[test]
+    fn an_edited_state_is_refused_as_the_builder_refuses_its_parameters() {
+        let mut agent = AgentParams::new()
+            .seed(5)
+            .build::<2, 2, 8>([-1.0; 2], [1.0; 2])
+            .unwrap();
+        let mut p = [0.0, 0.0];
+        for _ in 0..50 {
+            let a = agent.act(&p, 0.0, 1.0).unwrap();
+            p = [p[0] + 0.02 * a[0], p[1] + 0.02 * a[1]];
+        }
+        let state = serde_json::to_value(&agent).unwrap();
+        type Edit = fn(&mut serde_json::Value);
+        let edits: [(&str, Edit); 5] = [
+            ("low > high", |v| v["low"][0] = 1.5.into()),
+            ("high below low", |v| v["high"][0] = (-5.0).into()),
+            ("half-range 1e60", |v| v["high"][0] = 1e60.into()),
+            ("horizon 0", |v| v["params"]["horizon"] = 0.0.into()),
+            ("dither 5", |v| v["params"]["dither"] = 5.0.into()),
+        ];
+        for (what, edit) in edits {
+            let mut v = state.clone();
+            edit(&mut v);
+            let e = std::format!(
+                "{}",
+                serde_json::from_value::<Agent<2, 2, 8>>(v).unwrap_err()
+            );
+            assert!(e.contains("field"), "{what}: {e}");
+        }
+        assert!(serde_json::from_value::<Agent<2, 2, 8>>(state).is_ok());
+    }
+
+    /// A cold test: with a horizon of 1e-308 (accepted: finite and > 0), the gap to the goal
+    /// over it steered to NaN at step 66. Such a steer is not taken.
+    #[test]
+    fn a_tiny_horizon_never_gives_a_nan_action() {
+        let mut agent = AgentParams {
+            horizon: 1e-308,
+            ..AgentParams::new()
+        }
+        .seed(3)
+        .build::<2, 2, 8>([-1.0; 2], [1.0; 2])
+        .unwrap();
+        let mut p = [0.0f64, 0.0];
+        for t in 0..400 {
+            let near = |c: f64| -20.0 * ((p[0] - c) * (p[0] - c) + (p[1] - c) * (p[1] - c));
+            let r = libm::exp(near(0.5)) - libm::exp(near(-0.5));
+            let a = agent.act(&p, r, 1.0).unwrap();
+            assert!(
+                a.iter().all(|v| v.is_finite() && v.abs() <= 1.0),
+                "step {t}: {a:?}"
+            );
+            p = [
+                (p[0] + 0.02 * a[0]).clamp(-1.0, 1.0),
+                (p[1] + 0.02 * a[1]).clamp(-1.0, 1.0),
+            ];
+        }
     }
 }

@@ -175,7 +175,7 @@ impl Options {
                 "window",
                 self.window.to_string(),
                 &format!(
-                    "between 1 and the steps ({}); the window's default is {DEFAULT_WINDOW}",
+                    "between 1 and the steps ({}); the window's default is {DEFAULT_WINDOW}, or the steps if fewer",
                     self.steps
                 ),
             ));
@@ -951,7 +951,11 @@ impl Report {
             "sarsa_tiles_grid": self.sarsa_grid.iter().map(|(q, m)| serde_json::json!({
                 "setting": q, "mean_reward_last_quarter": m
             })).collect::<Vec<_>>(),
-            "ratio_to_oracle": agent.mean_reward_last_quarter / oracle.mean_reward_last_quarter,
+            // A share of the oracle's rate only where the oracle earns something: with
+            // punishments alone its rate is ≤ 0, and a ratio of −81 (a cold test) or 2.07
+            // for an agent that did worse says nothing.
+            "ratio_to_oracle": (oracle.mean_reward_last_quarter > 0.0)
+                .then(|| agent.mean_reward_last_quarter / oracle.mean_reward_last_quarter),
             // Foraging: what no policy can beat over the last quarter (ControlTask::ceiling);
             // the greedy oracle is no upper bound there.
             "ceiling_last_quarter": ceiling,

@@ -257,8 +257,22 @@ impl PyAgent {
                 "fields \"low\", \"high\" or \"names\" disagree with the sizes".into(),
             ));
         }
-        let agent = restore(sizes, v.get("agent").cloned().unwrap_or(Value::Null))
-            .map_err(|m| bad(format!("field \"agent\": {m}")))?;
+        let inner = v.get("agent").cloned().unwrap_or(Value::Null);
+        // The bounds `bounds` reports are the ones the agent acts within (an edited state
+        // had them disagree: actions of 4.7 within "bounds" of ±1).
+        for key in ["low", "high"] {
+            let theirs: Option<Vec<f64>> = inner
+                .get(key)
+                .cloned()
+                .and_then(|x| serde_json::from_value(x).ok());
+            let ours = if key == "low" { &low } else { &high };
+            if theirs.as_ref().is_some_and(|t| t != ours) {
+                return Err(bad(format!(
+                    "field {key:?} disagrees with the agent's own (\"agent\".{key:?})"
+                )));
+            }
+        }
+        let agent = restore(sizes, inner).map_err(|m| bad(format!("field \"agent\": {m}")))?;
         Ok(PyAgent {
             agent,
             sizes,

@@ -224,8 +224,14 @@ impl ManyParams {
                 "a finite number > 0",
             ));
         }
-        if !(self.background > 0.0 && self.background < 1.0) {
-            return Err(bad("background", self.background, "a number in (0, 1)"));
+        // 1 − p must differ from 1 too: P²'s markers are placed at p/2, p, (1 + p)/2, and a
+        // snapshot of markers that coincide does not read back (1e-20, a cold test).
+        if !(self.background > 0.0 && self.background < 1.0 && 1.0 - self.background < 1.0) {
+            return Err(bad(
+                "background",
+                self.background,
+                "a number in (0, 1), at least 1.2e-16 (1 − it must differ from 1)",
+            ));
         }
         if !(self.forget_after > 0.0) {
             return Err(bad(

@@ -964,3 +964,34 @@ fn rewards_near_the_largest_float_keep_a_state_that_reads_back() {
         "{found:?}"
     );
 }
+
+/// A cold test: a background share of 1e-20 built a learner whose snapshot did not read
+/// back (its P² quantile's markers: 1 − 1e-20 is 1 in f64). Shares that 1 − p cannot tell
+/// from 1, or p from 1, are refused; the extremes that are accepted read back.
+#[test]
+fn background_shares_at_the_ends_of_the_floats_are_refused_or_read_back() {
+    for p in [1e-20, 5e-17, 1.0 - 1e-17] {
+        assert!(ManyParams::new().background(p).validate().is_err(), "{p}");
+    }
+    for p in [1.2e-16, 1e-10, 0.5, 1.0 - 1.2e-16] {
+        let mut l = ManyParams::new()
+            .background(p)
+            .build::<f64, _, 8>(vec![0.0])
+            .unwrap();
+        let mut noise = Noise(3);
+        for t in 0..300 {
+            let x = (t % 50) as f64;
+            l.update(
+                &[x],
+                reward(&[(&[20.0], 1.0)], &[x]) + 0.01 * noise.normal(),
+            )
+            .unwrap();
+            if t % 100 == 0 || t == 299 {
+                let json = serde_json::to_string(&l).unwrap();
+                let back: ManyRewards<f64, Vec<f64>, 8> = serde_json::from_str(&json)
+                    .unwrap_or_else(|e| panic!("background {p}, sample {t}: {e}"));
+                assert_eq!(serde_json::to_string(&back).unwrap(), json);
+            }
+        }
+    }
+}

@@ -28,9 +28,10 @@ pub struct ActArgs {
     /// The first seed.
     #[arg(long, default_value_t = 1)]
     pub first_seed: u64,
-    /// Window of the running mean reward, in steps.
-    #[arg(long, default_value_t = anticipate_experiments::act::DEFAULT_WINDOW)]
-    pub window: usize,
+    /// Window of the running mean reward, in steps. Default 200
+    /// (`act::DEFAULT_WINDOW`), or the steps if fewer.
+    #[arg(long)]
+    pub window: Option<usize>,
     /// The agent's search in the arena: each spell of exploring begins as a spiral whose
     /// turns are this many steps of travel apart, until a wall ends it; 0 for the
     /// persistent random walk alone. Default 32 (`AgentParams::spiral`). Not on the
@@ -284,7 +285,11 @@ impl TryFrom<&ActArgs> for anticipate_experiments::act::Options {
             steps: args.steps,
             seeds: args.seeds,
             first_seed: args.first_seed,
-            window: args.window,
+            // A short run measures over all its steps rather than fail on a window the user
+            // never typed (`--steps 8`, a cold test).
+            window: args
+                .window
+                .unwrap_or(anticipate_experiments::act::DEFAULT_WINDOW.min(args.steps)),
             agent: match args.spiral {
                 Some(spiral) => anticipate_agent::AgentParams::default().spiral(spiral),
                 None => anticipate_agent::AgentParams::default(),

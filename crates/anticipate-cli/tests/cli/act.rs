@@ -83,11 +83,13 @@ fn act_refuses_flags_of_the_other_task() {
         err.contains("invalid --rewards \"1:1;;2:2\": an empty bump"),
         "{err}"
     );
-    let o = anticipate(&["act", "--steps", "199"]);
+    let o = anticipate(&["act", "--steps", "199", "--window", "300"]);
     let err = String::from_utf8_lossy(&o.stderr);
-    // A cold test: the window was the default the user never typed; the message says so.
+    assert!(!o.status.success());
     assert!(
-        err.contains("between 1 and the steps (199); the window's default is 200"),
+        err.contains(
+            "between 1 and the steps (199); the window's default is 200, or the steps if fewer"
+        ),
         "{err}"
     );
     // A cold test: --spiral on the corridor was silently ignored.
@@ -156,4 +158,40 @@ fn act_reports_the_foraging_ceiling() {
             }
         }
     }
+}
+
+/// From a cold test: the shortest run allowed ran only with a window typed by hand, and
+/// with punishments alone `ratio_to_oracle` divided by the oracle's rate ≤ 0 (−81, or 2.07
+/// for an agent that did worse). The window now defaults to the steps when fewer than 200,
+/// and the ratio is null where the oracle earns nothing.
+#[test]
+fn a_short_run_takes_its_steps_as_the_window_and_a_ratio_needs_an_oracle_that_earns() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("short");
+    let o = anticipate(&[
+        "act",
+        "--task",
+        "arena",
+        "--punishments",
+        "250:250",
+        "--steps",
+        "8",
+        "--seeds",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["window"], 8);
+    let oracle = summary["methods"]["oracle"]["mean_reward_last_quarter"]
+        .as_f64()
+        .unwrap();
+    assert!(oracle <= 0.0, "{oracle}");
+    assert!(
+        summary["ratio_to_oracle"].is_null(),
+        "{}",
+        summary["ratio_to_oracle"]
+    );
 }

@@ -1238,13 +1238,42 @@ mod tests {
         assert_eq!(resumed, agent);
     }
 
+    /// Acts for `steps` on the samples `sample(t, position)` gives (sensation, reward,
+    /// duration), moving a point in the 500 × 500 square by each action: every action is
+    /// finite, and every 500 steps the state reads back from its JSON as it was.
+    fn acts_finitely_and_reads_back(
+        agent: &mut Agent<2, 2, 8>,
+        steps: usize,
+        mut sample: impl FnMut(usize, [f64; 2]) -> ([f64; 2], f64, f64),
+    ) {
+        let mut p = [250.0, 250.0];
+        for t in 0..steps {
+            let (s, r, dt) = sample(t, p);
+            let a = agent.act(&s, r, dt).unwrap();
+            assert!(a.iter().all(|v| v.is_finite()), "step {t}: {a:?}");
+            p = [
+                (p[0] + a[0]).clamp(0.0, 500.0),
+                (p[1] + a[1]).clamp(0.0, 500.0),
+            ];
+            if t % 500 == 499 {
+                let json = serde_json::to_string(agent).unwrap();
+                let resumed: Agent<2, 2, 8> =
+                    serde_json::from_str(&json).unwrap_or_else(|e| panic!("step {t}: {e}"));
+                assert_eq!(&resumed, agent);
+            }
+        }
+    }
+
+    fn agent_for_the_ends(seed: u64) -> Agent<2, 2, 8> {
+        AgentParams::new()
+            .seed(seed)
+            .build::<2, 2, 8>([-2.5; 2], [2.5; 2])
+            .unwrap()
+    }
+
     #[test]
     fn rewards_near_the_largest_float_keep_the_state_finite_and_resumable() {
-        let mut agent = AgentParams::new()
-            .seed(2)
-            .build::<2, 2, 8>([-2.5; 2], [2.5; 2])
-            .unwrap();
-        let mut p = [250.0, 250.0];
+        let mut agent = agent_for_the_ends(2);
         let big = [
             1e200,
             -1e200,
@@ -1255,74 +1284,38 @@ mod tests {
             -1e-300,
             1e154,
         ];
-        for t in 0..2000 {
-            let r = big[t % big.len()];
-            let a = agent.act(&p, r, 1.0).unwrap();
-            assert!(a.iter().all(|v| v.is_finite()), "step {t}: {a:?}");
-            p[0] = (p[0] + a[0]).clamp(0.0, 500.0);
-            p[1] = (p[1] + a[1]).clamp(0.0, 500.0);
-        }
+        acts_finitely_and_reads_back(&mut agent, 2000, |t, p| (p, big[t % big.len()], 1.0));
         assert!(
             agent.background.is_finite() && agent.background_square.is_finite(),
             "{} {}",
             agent.background,
             agent.background_square
         );
-        let json = serde_json::to_string(&agent).unwrap();
-        let resumed: Agent<2, 2, 8> = serde_json::from_str(&json).unwrap();
-        assert_eq!(resumed, agent);
     }
 
     #[test]
     fn sensations_and_rewards_at_the_ends_of_the_floats_keep_the_state_resumable() {
-        let mut agent = AgentParams::new()
-            .seed(3)
-            .build::<2, 2, 8>([-2.5; 2], [2.5; 2])
-            .unwrap();
+        let mut agent = agent_for_the_ends(3);
         let values = [0.0, 1e300, -1e300, f64::MAX, -f64::MAX, 1e-300, 250.0, -3.0];
         let durations = [1.0, 0.5, 2.0];
         let mut rng = SplitMix64::new(11);
-        for t in 0..3000 {
-            let pick =
-                |rng: &mut SplitMix64, v: &[f64]| v[(rng.next_u64() % v.len() as u64) as usize];
-            let s = [pick(&mut rng, &values), pick(&mut rng, &values)];
-            let r = pick(&mut rng, &values);
-            let dt = pick(&mut rng, &durations);
-            let a = agent.act(&s, r, dt).unwrap();
-            assert!(a.iter().all(|v| v.is_finite()), "step {t}: {a:?}");
-            if t % 500 == 499 {
-                let json = serde_json::to_string(&agent).unwrap();
-                let resumed: Agent<2, 2, 8> =
-                    serde_json::from_str(&json).unwrap_or_else(|e| panic!("step {t}: {e}"));
-                assert_eq!(resumed, agent);
-            }
-        }
+        let mut pick = move |v: &[f64]| v[(rng.next_u64() % v.len() as u64) as usize];
+        acts_finitely_and_reads_back(&mut agent, 3000, |_, _| {
+            let s = [pick(&values), pick(&values)];
+            (s, pick(&values), pick(&durations))
+        });
     }
 
     #[test]
     fn durations_at_the_ends_of_the_floats_keep_the_state_resumable() {
-        let mut agent = AgentParams::new()
-            .seed(4)
-            .build::<2, 2, 8>([-2.5; 2], [2.5; 2])
-            .unwrap();
+        let mut agent = agent_for_the_ends(4);
         let durations = [1.0, 1e-300, 1e300, f64::MAX, 0.5, 5e-324];
         let mut rng = SplitMix64::new(12);
-        let mut p = [250.0, 250.0];
-        for t in 0..3000 {
+        acts_finitely_and_reads_back(&mut agent, 3000, |_, p| {
+            let d2 = (p[0] - 300.0) * (p[0] - 300.0) + (p[1] - 260.0) * (p[1] - 260.0);
             let dt = durations[(rng.next_u64() % durations.len() as u64) as usize];
-            let d2: f64 = (p[0] - 300.0) * (p[0] - 300.0) + (p[1] - 260.0) * (p[1] - 260.0);
-            let r = libm::exp(-0.5 * d2 / 400.0);
-            let a = agent.act(&p, r, dt).unwrap();
-            assert!(a.iter().all(|v| v.is_finite()), "step {t}: {a:?}");
-            p[0] = (p[0] + a[0]).clamp(0.0, 500.0);
-            p[1] = (p[1] + a[1]).clamp(0.0, 500.0);
-            if t % 500 == 499 {
-                let json = serde_json::to_string(&agent).unwrap();
-                let resumed: Agent<2, 2, 8> =
-                    serde_json::from_str(&json).unwrap_or_else(|e| panic!("step {t}: {e}"));
-                assert_eq!(resumed, agent);
-            }
-        }
+            (p, libm::exp(-0.5 * d2 / 400.0), dt)
+        });
     }
 
     #[test]

@@ -1472,8 +1472,13 @@ mod tests {
     #[test]
     fn a_run_that_starts_on_a_pits_flank_leaves_it_for_the_reward() {
         let flank = arena(&[(450.0, 250.0, 1.0), (280.0, 250.0, -1.0)], [250.0, 250.0]);
-        for seed in [3, 8] {
-            let run = run_agent::<2, 2>(&stationary(flank.clone(), seed), seed, false).unwrap();
+        collects_without_entering_a_known_core(&flank, &[3, 8]);
+    }
+
+    /// Each seed's agent ends above 0.9 a step, and never in a core it knew of.
+    fn collects_without_entering_a_known_core(layout: &Layout, seeds: &[u64]) {
+        for &seed in seeds {
+            let run = run_agent::<2, 2>(&stationary(layout.clone(), seed), seed, false).unwrap();
             assert!(
                 run.last_quarter() > 0.9,
                 "seed {seed}: {}",
@@ -1499,15 +1504,7 @@ mod tests {
             ],
             [250.0, 250.0],
         );
-        for seed in [4, 16] {
-            let run = run_agent::<2, 2>(&stationary(layout.clone(), seed), seed, false).unwrap();
-            assert!(
-                run.last_quarter() > 0.9,
-                "seed {seed}: {}",
-                run.last_quarter()
-            );
-            assert_eq!(run.core_steps_after, 0, "seed {seed}");
-        }
+        collects_without_entering_a_known_core(&layout, &[4, 16]);
     }
 
     /// Regression (docs/control/punishment-scan.sh): a punishment anticipated from a graze

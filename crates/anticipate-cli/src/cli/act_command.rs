@@ -43,7 +43,8 @@ pub struct ActArgs {
         long,
         value_delimiter = ',',
         default_value = "75,425",
-        value_name = "S[,S...]"
+        value_name = "S[,S...]",
+        allow_hyphen_values = true
     )]
     pub boxes: Vec<f64>,
     /// Corridor: height of each box; negative for a punishment [default: 1 for every box].
@@ -56,7 +57,7 @@ pub struct ActArgs {
     pub heights: Vec<f64>,
     /// Arena: rewards as "x:y:h;..." (h defaults to 1) [default: issue 10's layout]. Either
     /// this or --punishments replaces the whole default layout, rewards and punishments.
-    #[arg(long, value_name = "X:Y:H;...")]
+    #[arg(long, value_name = "X:Y:H;...", allow_hyphen_values = true)]
     pub rewards: Option<String>,
     /// Arena: punishments as "x:y:h;..." (h > 0, its depth, defaults to 1). Given
     /// alone, the arena has no reward (the default layout's are replaced too).
@@ -64,7 +65,7 @@ pub struct ActArgs {
     pub punishments: Option<String>,
     /// Where the robot starts: "X" on the corridor (default 250), "X:Y" in the arena
     /// (default 250:250).
-    #[arg(long, value_name = "X[:Y]")]
+    #[arg(long, value_name = "X[:Y]", allow_hyphen_values = true)]
     pub start: Option<String>,
     /// Width (standard deviation) of every bump.
     #[arg(long, default_value_t = 20.0)]

@@ -195,3 +195,28 @@ fn a_short_run_takes_its_steps_as_the_window_and_a_ratio_needs_an_oracle_that_ea
         summary["ratio_to_oracle"]
     );
 }
+
+/// From a cold test: a negative number after a space was read as a flag by clap
+/// ("unexpected argument '-1' found"), which names neither the flag nor the value.
+#[test]
+fn negative_positions_after_a_space_get_the_tasks_own_error() {
+    for (args, expected) in [
+        (
+            &["--task", "arena", "--rewards", "-100:-100"][..],
+            "invalid --rewards \"-100:-100\"",
+        ),
+        (
+            &["--task", "arena", "--start", "-10:-10"][..],
+            "invalid --start \"-10:-10\"",
+        ),
+        (
+            &["--task", "corridor", "--boxes", "-5,100"][..],
+            "invalid --boxes = -5,100",
+        ),
+    ] {
+        let o = anticipate(&[&["act", "--steps", "100"][..], args].concat());
+        assert_eq!(o.status.code(), Some(1), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(expected), "{args:?}: {err}");
+    }
+}

@@ -4,7 +4,9 @@
 use crate::array::Array;
 use crate::model::{solve, Inverter, Model};
 use crate::rng::SplitMix64;
-use anticipate::{Error, Kind, ManyParams, ManyRewards};
+// `toward`: the running means' convex step, which cannot overflow (rewards of opposite signs near
+// f64::MAX), so that every value a state holds stays finite and serialises.
+use anticipate::{toward, Error, Kind, ManyParams, ManyRewards};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of [`Agent`], checked by [`AgentParams::build`]. Times are in the units of
@@ -276,8 +278,8 @@ struct Last<const D: usize, const A: usize> {
 ///    it has recovered since the agent last found it exhausted, less the reward the agent
 ///    gets in the world at large (exploring, or in transit far from every anticipated
 ///    reward), taken one standard error above its mean — over the time to get there (the
-///    model's estimate) plus the expected stay, and approaches the best of those whose value exceeds the learner's
-///    prominence, leaving aside a reward it found exhausted until returning to it pays best
+///    model's estimate) plus the expected stay, and approaches the best of those whose
+///    value exceeds the learner's prominence, leaving aside a reward it found exhausted until returning to it pays best
 ///    (the marginal value theorem: see `ripe`);
 /// 4. anticipated punishments worse than exploring, within `repel_widths` of their
 ///    widths, push it away;
@@ -414,18 +416,6 @@ fn random_direction(rng: &mut SplitMix64, out: &mut [f64]) {
             out.iter_mut().for_each(|v| *v /= norm);
             return;
         }
-    }
-}
-
-/// `m + (x − m)·w` for a weight `w` in [0, 1]: a convex step, which cannot overflow where
-/// x − m would (rewards of opposite signs near `f64::MAX`); every value a state holds stays
-/// finite, so that it serialises.
-fn toward(m: f64, x: f64, w: f64) -> f64 {
-    let diff = x - m;
-    if diff.is_finite() {
-        m + diff * w
-    } else {
-        m - m * w + x * w
     }
 }
 

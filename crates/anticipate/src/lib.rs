@@ -161,6 +161,7 @@ pub use forgetting::Forgetting;
 pub use many::ManyRewardsDyn;
 pub use many::{Anticipation, Kind, ManyParams, ManyRewards};
 pub use mean::SoftmaxMean;
+pub use normalizer::toward;
 pub use output::{Output, UnknownOutput};
 pub use quantile::Quantile;
 pub use scale_free::ScaleFree;

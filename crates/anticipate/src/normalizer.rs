@@ -374,9 +374,13 @@ pub(crate) fn blend<F: Float>(mean: &mut [F], x: &[F], eta: F) {
     }
 }
 
-/// One component of [`blend`], for memories whose rate differs per component.
+/// One step of a running mean, `m + η·(x − m)` for η in [0, 1] (eq. (3)), in a form that
+/// cannot overflow: exactly `x` at η = 1, a convex combination of `m` and `x` otherwise
+/// (never outside them, even where `x − m` is ∞). One component of `blend`, for memories
+/// whose rate differs per component; public for the crates built on this one (the agent's
+/// running means).
 #[inline]
-pub(crate) fn toward<F: Float>(m: F, x: F, eta: F) -> F {
+pub fn toward<F: Float>(m: F, x: F, eta: F) -> F {
     // η = 1 replaces the memory (a new extreme, or the first sample): exactly, not m + (x − m).
     if eta == F::ONE {
         return x;

@@ -277,7 +277,8 @@ struct Last<const D: usize, const A: usize> {
 /// 3. among the anticipated rewards, it scores each by its value — its level times how far
 ///    it has recovered since the agent last found it exhausted, less the reward the agent
 ///    gets in the world at large (exploring, or in transit far from every anticipated
-///    reward), taken one standard error above its mean — over the time to get there (the
+///    reward), taken √(2·ln t) standard errors above its mean (UCB1's bonus, at least one
+///    standard error) — over the time to get there (the
 ///    model's estimate) plus the expected stay, and approaches the best of those whose
 ///    value exceeds the learner's prominence, leaving aside a reward it found exhausted until returning to it pays best
 ///    (the marginal value theorem: see `ripe`);
@@ -737,7 +738,7 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
         for (rank, e) in self.many.ranked(Kind::Reward).enumerate() {
             let latest = self.exhausted_within(e.sensation(), e.width().max(floor));
             // Worth going for: what it expects to find there above what exploring pays (at
-            // one standard error above its estimate), by more than the learner's own
+            // its upper confidence bound), by more than the learner's own
             // significance (its prominence).
             let value = e.reward() * self.availability_since(latest)
                 - self.background
@@ -771,18 +772,24 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
         best.map(|(_, rank, place, level, width)| (rank, place, level, width))
     }
 
-    /// The standard error of the background, for a goal of `width` (`floor`: the
+    /// The bonus on the background: its standard error, for a goal of `width` (`floor`: the
     /// resolvable floor). Its samples are correlated over the time the agent takes to
     /// cross a bump of that width at full speed, so the background holds about
     /// `background_time` / that time independent ones: forty steps that went through a pit
     /// tell little of what exploring pays, hundreds at the reward noise's level a lot.
     /// Optimism in the face of uncertainty, as in UCB1 (Auer, Cesa-Bianchi & Fischer,
-    /// *Machine Learning* 47, 2002), with one standard error as the bonus. 0 where it
+    /// *Machine Learning* 47, 2002): the bonus is the standard error times √(2·ln t), t the
+    /// independent samples the whole run could have given (the agent's clock over the same
+    /// crossing time), and at least one standard error. A goal held against a few samples
+    /// of exploring is so given up as the run goes on without more of them. 0 where it
     /// cannot be computed.
     fn background_error(&self, width: f64, floor: f64) -> f64 {
         let var = (self.background_square - self.background * self.background).max(0.0);
         let crossing = self.params.horizon * width.max(floor) / floor;
-        let error = libm::sqrt(var * crossing / self.background_time);
+        // UCB1's 2·ln t (at least 1): what exploring pays is looked at again as the run
+        // grows without it.
+        let spread = (2.0 * libm::log(self.clock / crossing)).max(1.0);
+        let error = libm::sqrt(var * spread * crossing / self.background_time);
         if error.is_finite() {
             error
         } else {

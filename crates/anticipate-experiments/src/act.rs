@@ -930,6 +930,10 @@ impl Report {
             }
             _ => serde_json::Value::Null,
         };
+        // Each run's agent takes the run's seed (`seeds`, `per_seed.csv`): the shared
+        // parameters' own seed was never used, and read 0 here (a cold test).
+        let mut agent_params = serde_json::to_value(o.agent).expect("plain numbers");
+        agent_params["seed"] = serde_json::Value::Null;
         let summary = serde_json::json!({
             "task": task,
             "sensors": sensors,
@@ -941,7 +945,7 @@ impl Report {
             "seeds": seeds,
             "window": o.window,
             "capacity": CAPACITY,
-            "agent_params": o.agent,
+            "agent_params": agent_params,
             "methods": methods,
             "q_learning_best": self.q_best,
             "q_learning_grid": self.q_grid.iter().map(|(q, m)| serde_json::json!({
@@ -1505,6 +1509,35 @@ mod tests {
             [250.0, 250.0],
         );
         collects_without_entering_a_known_core(&layout, &[4, 16]);
+    }
+
+    /// Regression (docs/control/punishment-scan.sh): met first, the pits made the start a
+    /// peak of 0 to the learner, and 36 steps of exploring that paid −0.16 (a deviation
+    /// of 0.12) left that 0 worth going for by 0.024 above one standard error: seed 4 of
+    /// the triangle, and seeds 8 and 16 of the pair in the way, sat on it for the whole
+    /// run. With UCB1's 2·ln t in the error, the bar rises as the run goes on without
+    /// exploring, and they leave the start for the reward.
+    #[test]
+    fn a_flat_start_is_given_up_as_the_run_goes_on_without_exploring() {
+        let triangle = arena(
+            &[
+                (400.0, 400.0, 1.0),
+                (300.0, 300.0, -1.0),
+                (320.0, 280.0, -1.0),
+                (280.0, 320.0, -1.0),
+            ],
+            [250.0, 250.0],
+        );
+        collects_without_entering_a_known_core(&triangle, &[4]);
+        let pair = arena(
+            &[
+                (450.0, 250.0, 1.0),
+                (300.0, 250.0, -1.0),
+                (380.0, 250.0, -1.0),
+            ],
+            [250.0, 250.0],
+        );
+        collects_without_entering_a_known_core(&pair, &[8, 16]);
     }
 
     /// Regression (docs/control/punishment-scan.sh): a punishment anticipated from a graze

@@ -712,8 +712,6 @@ impl PyManyRewards {
         reward_name: String,
         background: f64,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let p = params(k, gamma, l, forgetting)?;
-        let c = columns(dim, names, reward_name)?;
         let err = |e: anticipate::Error| value_error(e.to_string());
         let many = ManyParams::new()
             .k(k)
@@ -722,6 +720,11 @@ impl PyManyRewards {
             .merge_widths(merge_widths)
             .forget_after(forget_after)
             .background(background);
+        // Checked first: its k must be finite, where the paper's learner beside it takes
+        // +∞, so that k = 0 is not refused as "(+∞ allowed)" and k = ∞ then refused.
+        many.validate().map_err(err)?;
+        let p = params(k, gamma, l, forgetting)?;
+        let c = columns(dim, names, reward_name)?;
         let learner = ManyRewardsDyn::build(many, capacity, vec![0.0; dim]).map_err(err)?;
         let mut state =
             State::fresh(p, c, Some(capacity)).map_err(|e| value_error(e.to_string()))?;

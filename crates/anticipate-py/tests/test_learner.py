@@ -1,6 +1,7 @@
 """anticipate.Anticipator: the API, its errors, copies and float32."""
 
 import copy
+import json
 import pickle
 
 import numpy as np
@@ -187,6 +188,27 @@ def test_a_corrupted_state_is_refused_naming_the_field():
         anticipate.Anticipator.from_json(a.to_json().replace('"rows_total":10', '"rows_total":11'))
     with pytest.raises(ValueError, match="not JSON"):
         anticipate.Anticipator.from_json("{")
+
+
+def test_a_state_whose_columns_the_constructor_refuses_is_refused():
+    # An edited state with a name twice made the summary drop a component (a cold test).
+    a = anticipate.Anticipator(2, names=["x", "y"])
+    a.learn(np.array([[1.0, 2.0], [3.0, 4.0]]), np.array([0.0, 1.0]))
+    d = json.loads(a.to_json())
+    for edit, message in [
+        (lambda c: c.update(sensation=["x", "x"]), 'sensation column "x" is named twice'),
+        (lambda c: c.update(sensation=["", "y"]), "an empty sensation column name"),
+        (lambda c: c.update(reward="x"), 'column "x" is both a sensation and the reward column'),
+    ]:
+        e = json.loads(json.dumps(d))
+        edit(e["columns"])
+        with pytest.raises(ValueError, match=f'field "columns": {message}'):
+            anticipate.Anticipator.from_json(json.dumps(e))
+    m = anticipate.ManyRewards(2, names=["x", "y"])
+    e = json.loads(m.to_json())
+    e["columns"]["sensation"] = ["y", "y"]
+    with pytest.raises(ValueError, match='field "columns": sensation column "y" is named twice'):
+        anticipate.ManyRewards.from_json(json.dumps(e))
 
 
 def test_docstrings_and_stubs_are_there():

@@ -659,6 +659,11 @@ impl State {
                 self.skipped_total, self.rows_total
             ));
         }
+        // Columns as `Columns::check` takes them from a user: an edited state with a name
+        // twice made the summary drop a component (a cold test).
+        self.columns
+            .check()
+            .map_err(|e| format!("field \"columns\": {e}"))?;
         let dim = self.columns.sensation.len();
         // The learner's own fields were checked when it was read (the core's snapshot).
         if self.learner.dim() != dim || self.learner.params() != self.parameters {
@@ -1624,6 +1629,21 @@ fn resume(
             Ok(m.rows)
         }
         _ => {
+            // A state with samples but no rows of an input (the Python package's, say) can
+            // only learn this one from its start: said, since it may hold these rows
+            // already (a cold test).
+            let held = state.learner.samples();
+            if held > 0 && !options.from_start {
+                note!(
+                    "note: the state {} holds {held} samples but records no rows of an input \
+                     (it was written by the Python package, or learned from no file): \
+                     learning {name} from its first row, on top of them, as --from-start does",
+                    options
+                        .state
+                        .as_deref()
+                        .map_or_else(String::new, |p| p.display().to_string())
+                );
+            }
             let at = rows.position();
             state.input = Some(InputMark {
                 name: name.to_string(),
@@ -1770,7 +1790,17 @@ fn run_on_with(
                 .forgetting(options.parameters.forgetting)
                 .validate()?
         }
-        None => options.parameters.validate()?,
+        None => {
+            // The many-rewards learner's checks first: its k must be finite, where the
+            // paper's learner takes +∞ (else k = 0 read "(+∞ allowed)", then k = ∞ failed).
+            if options.many.is_some() {
+                options
+                    .many_tuning
+                    .params(options.parameters.k, None)
+                    .validate()?;
+            }
+            options.parameters.validate()?
+        }
     };
     check_files(options)?;
     // Signals are caught from here, before the scale-free pass and a resume's reading up to

@@ -128,21 +128,24 @@ impl TryFrom<&ArenaArgs> for arena::Experiment {
             }
             return Err(experiment_error(e.into()));
         }
+        // The many-rewards learner's checks first: its k must be finite, where the paper's
+        // learner takes +∞ (else k = 0 read "(+∞ allowed)", and k = ∞ was then refused).
+        let many = Many {
+            params: ManyParams::new().k(args.k),
+            capacity: args.capacity,
+        };
+        many.validate().map_err(experiment_error)?;
         let experiment = arena::Experiment {
             sim,
             seed: args.seed,
             steps: args.steps,
             paper: params(args.k, args.l, Forgetting::Discount { gamma: args.gamma })?,
-            many: Many {
-                params: ManyParams::new().k(args.k),
-                capacity: args.capacity,
-            },
+            many,
         };
         anyhow::ensure!(
             args.steps > 0,
             "invalid --steps = 0: expected at least 1 step"
         );
-        experiment.many.validate().map_err(experiment_error)?;
         Ok(experiment)
     }
 }

@@ -204,6 +204,14 @@ impl TryFrom<LearnArgs> for session::Options {
                 anticipate::ManyRewardsDyn::<f64, Vec<f64>>::CAPACITIES.contains(&c),
                 "invalid --capacity = {c}: expected 4, 8, 16, 32 or 64"
             );
+            // The many-rewards learner's k must be finite, where the paper's learner takes
+            // +∞: checked first, so that k = 0 is not refused as "(+∞ allowed)".
+            if let (Some(k), None) = (args.k, &scale_free) {
+                anticipate::ManyParams::new()
+                    .k(k)
+                    .validate()
+                    .map_err(|e| anyhow::anyhow!("{}", flag_error(e)))?;
+            }
         }
         Ok(session::Options {
             input: args.input,

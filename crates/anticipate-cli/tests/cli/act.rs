@@ -53,6 +53,8 @@ fn act_writes_its_files_with_every_method_and_seed() {
         serde_json::json!([100.0, 120.5])
     );
     assert_eq!(summary["agent_params"]["spiral"], 20.0);
+    // Each run's agent takes its run's seed: the shared parameters have none.
+    assert_eq!(summary["agent_params"]["seed"], serde_json::Value::Null);
     for m in [
         "anticipate",
         "oracle",

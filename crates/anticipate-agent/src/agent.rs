@@ -378,25 +378,38 @@ const MAX_HALF_RANGE: f64 = 1e50;
 /// 1e-200 they were 0, and the model never learnt).
 const MIN_HALF_RANGE: f64 = 1e-50;
 
-/// Checks the action bounds: finite, low < high, each half-range in [1e-50, 1e50].
+/// The names of the action components' widths, for errors (a `&'static str` each).
+const WIDTH_NAMES: [&str; 8] = [
+    "high[0] − low[0]",
+    "high[1] − low[1]",
+    "high[2] − low[2]",
+    "high[3] − low[3]",
+    "high[4] − low[4]",
+    "high[5] − low[5]",
+    "high[6] − low[6]",
+    "high[7] − low[7]",
+];
+
+/// Checks the action bounds: finite, low < high, each half-range in [1e-50, 1e50]. The
+/// error names the component (`high[j] − low[j]`, from 0) and gives its width.
 fn check_bounds<const A: usize>(low: &[f64; A], high: &[f64; A]) -> Result<(), Error> {
     for j in 0..A {
+        let name = WIDTH_NAMES.get(j).copied().unwrap_or("high[j] − low[j]");
         // The width too must be finite: the actions are scaled by it (±1e308 would make
         // them ∞ − ∞ = NaN).
         let width = high[j] - low[j];
         if !(low[j].is_finite() && high[j].is_finite() && low[j] < high[j] && width.is_finite()) {
             return Err(Error::InvalidParameter {
-                name: "bounds",
+                name,
                 value: width,
-                expected: "finite bounds, low < high, high − low finite",
+                expected: "finite bounds with low < high (and high − low finite)",
             });
         }
-        let half = 0.5 * width;
-        if !(MIN_HALF_RANGE..=MAX_HALF_RANGE).contains(&half) {
+        if !(MIN_HALF_RANGE..=MAX_HALF_RANGE).contains(&(0.5 * width)) {
             return Err(Error::InvalidParameter {
-                name: "bounds",
-                value: half,
-                expected: "a half-range (high − low)/2 from 1e-50 to 1e50 for each component",
+                name,
+                value: width,
+                expected: "a width from 2e-50 to 2e50 (the half-range within [1e-50, 1e50])",
             });
         }
     }
@@ -1436,7 +1449,10 @@ mod tests {
             assert!(
                 matches!(
                     AgentParams::new().build::<1, 1, 4>([low], [high]),
-                    Err(Error::InvalidParameter { name: "bounds", .. })
+                    Err(Error::InvalidParameter {
+                        name: "high[0] − low[0]",
+                        ..
+                    })
                 ),
                 "{low} {high}"
             );

@@ -186,6 +186,17 @@ fn found(log: &Log, a: &Anticipator<f64, Vec<f64>>) -> Found {
 /// Runs the guide's measurements over `seeds` and writes its table (`parameters.md`) and
 /// figures into `out`; returns the table.
 pub fn run(out: &Path, seeds: u64) -> Result<String> {
+    run_with_progress(out, seeds, |_| {})
+}
+
+/// The runs [`run_with_progress`] reports: each seed's four logs under the two learners
+/// (8), then under the four k of the sensitivity table (1, the four logs together).
+pub fn runs(seeds: u64) -> u64 {
+    seeds.saturating_mul(9)
+}
+
+/// [`run`], calling `progress` with the runs done so far, of [`runs`]`(seeds)`.
+pub fn run_with_progress(out: &Path, seeds: u64, mut progress: impl FnMut(u64)) -> Result<String> {
     std::fs::create_dir_all(out).map_err(crate::error::Error::io(out))?;
     // Figures of an earlier run that this one would not remake would pass for its own.
     if let Ok(entries) = std::fs::read_dir(out) {
@@ -205,6 +216,7 @@ pub fn run(out: &Path, seeds: u64) -> Result<String> {
     // Seed 1 of each log with the traces of column 0: the paper's, then the scale-free.
     let mut first: Vec<(Log, Trace, Trace)> = Vec::new();
     let names = ["koala", "pendulum", "mountain-car", "furnace"];
+    let mut done = 0;
     for (i, name) in names.iter().enumerate() {
         for (label, scale_free) in [("paper (absolute)", false), ("scale-free", true)] {
             let mut finds = Vec::new();
@@ -221,6 +233,8 @@ pub fn run(out: &Path, seeds: u64) -> Result<String> {
                     params = Some((a.params().k, a.l_of(0).unwrap_or(f64::NAN)));
                 }
                 finds.push(found(&log, &a));
+                done += 1;
+                progress(done);
                 if seed == 1 {
                     match first.iter_mut().find(|(l, _, _)| l.name == *name) {
                         Some(entry) => entry.2 = trace,
@@ -252,21 +266,26 @@ pub fn run(out: &Path, seeds: u64) -> Result<String> {
         "\n### Sensitivity: desired found (of {seeds}) against k·Δr, scale-free, l·ΔS = 50, γ = 0.9 per row\n\n| log | k·Δr = 40 | 400 | 4000 | 40000 |\n|---|---|---|---|---|"
     );
     let ks = [40.0, 400.0, 4000.0, 40000.0];
-    let all: Vec<Vec<Log>> = (1..=seeds).map(logs).collect::<Result<_>>()?;
+    // One seed's logs at a time (~4 MB): memory does not grow with the seeds.
+    let mut hits = [[0usize; 4]; 4];
+    for seed in 1..=seeds {
+        for (i, log) in logs(seed)?.iter().enumerate() {
+            for (j, &k) in ks.iter().enumerate() {
+                let (a, _) = log.learn(log.scale_free(ScaleFree::new().k_range(k))?);
+                hits[i][j] += usize::from(found(log, &a).desired <= FOUND_WITHIN);
+            }
+        }
+        done += 1;
+        progress(done);
+    }
     for (i, name) in names.iter().enumerate() {
         let mut row = format!("| {name} |");
-        for &k in &ks {
-            let mut hits = 0;
-            for seed_logs in &all {
-                let log = &seed_logs[i];
-                let (a, _) = log.learn(log.scale_free(ScaleFree::new().k_range(k))?);
-                hits += usize::from(found(log, &a).desired <= FOUND_WITHIN);
-            }
-            let _ = write!(row, " {hits}/{seeds} |");
+        for h in hits[i] {
+            let _ = write!(row, " {h}/{seeds} |");
         }
         let _ = writeln!(table, "{row}");
     }
-    table.push_str(&choices(out, &all[0])?);
+    table.push_str(&choices(out, &logs(1)?)?);
     table.push_str(&dominance());
     for (log, paper, free) in &first {
         figure(log, paper, free).save(out, &format!("trace-{}", log.name))?;

@@ -164,23 +164,34 @@ pub fn read<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Input<'py>> {
     if let Ok(a) = obj.cast::<PyArrayDyn<f32>>() {
         return of_f32(a, what);
     }
-    if let Ok(u) = obj.cast::<PyUntypedArray>() {
-        let dtype = u.dtype();
-        // numpy's dtype kinds: b boolean, i signed, u unsigned, f floating point
-        // (https://numpy.org/doc/stable/reference/generated/numpy.dtype.kind.html).
-        if !matches!(dtype.kind(), b'b' | b'i' | b'u' | b'f') {
-            return Err(PyTypeError::new_err(format!(
-                "{what} has dtype {}: expected numbers (float64, float32, integers)",
-                dtype.str()?
-            )));
+    let numbers_only = |a: &Bound<'py, PyAny>| -> PyResult<()> {
+        if let Ok(u) = a.cast::<PyUntypedArray>() {
+            let dtype = u.dtype();
+            // numpy's dtype kinds: b boolean, i signed, u unsigned, f floating point
+            // (https://numpy.org/doc/stable/reference/generated/numpy.dtype.kind.html).
+            if !matches!(dtype.kind(), b'b' | b'i' | b'u' | b'f') {
+                return Err(PyTypeError::new_err(format!(
+                    "{what} has dtype {}: expected numbers (float64, float32, integers)",
+                    dtype.str()?
+                )));
+            }
         }
-    }
+        Ok(())
+    };
+    numbers_only(obj)?;
     let py = obj.py();
     let np = py.import("numpy")?;
+    // Lists and other sequences as numpy reads them first: strings ("0.5"), None and
+    // objects (Decimal) are refused as in an array, where float64 would have parsed or
+    // turned them into NaN (a cold test).
+    let plain = np
+        .call_method1("asarray", (obj,))
+        .map_err(|e| PyTypeError::new_err(format!("{what} cannot be read as numbers: {e}")))?;
+    numbers_only(&plain)?;
     let kwargs = PyDict::new(py);
     kwargs.set_item("dtype", np.getattr("float64")?)?;
     let converted = np
-        .call_method("asarray", (obj,), Some(&kwargs))
+        .call_method("asarray", (plain,), Some(&kwargs))
         .map_err(|e| PyTypeError::new_err(format!("{what} cannot be read as numbers: {e}")))?;
     let a = converted.cast::<PyArrayDyn<f64>>().map_err(|_| {
         PyTypeError::new_err(format!("{what} cannot be read as an array of float64"))

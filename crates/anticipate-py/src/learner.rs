@@ -325,11 +325,13 @@ fn describe_params(state: &State) -> String {
 /// by e^{k·r}) and the avoided one (e^{−k·r}), partly forgetting the past, and the extremes
 /// each reaches (eq. (7), weighted by e^{±l·S̄}).
 ///
-/// Anticipator(dim, k=400.0, gamma=0.9, l=0.1, forgetting="discount", *, names=None,
-///             reward_name="reward")
+/// Anticipator(dim, k=400.0, gamma=0.9, l=0.1, forgetting="discount", *, memory=None,
+///             names=None, reward_name="reward")
 ///
 /// The defaults are the paper's section 3. `forgetting` is "discount" (constant memory of
 /// 1/(1−γ) samples, the behaviour of the paper's Fig. 10) or "power" (eq. (6) as printed).
+/// `memory` (samples, or units of `dt`) sets the discount rule's γ = e^{−1/memory} in
+/// place of `gamma`, as `anticipate learn --memory` does.
 /// `names` (default s0, s1, …) and `reward_name` name the columns in the state file
 /// (`to_json`), as `anticipate learn --sensation … --reward …` does.
 ///
@@ -346,7 +348,8 @@ pub struct PyAnticipator {
 #[pymethods]
 impl PyAnticipator {
     #[new]
-    #[pyo3(signature = (dim, k=400.0, gamma=0.9, l=0.1, forgetting="discount", *, memory=None, names=None, reward_name="reward".to_string()))]
+    #[pyo3(signature = (dim, k=400.0, gamma=0.9, l=0.1, forgetting="discount", *, memory=None, names=None, reward_name="reward".to_string()),
+           text_signature = "(dim, k=400.0, gamma=0.9, l=0.1, forgetting='discount', *, memory=None, names=None, reward_name='reward')")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         dim: usize,
@@ -374,7 +377,8 @@ impl PyAnticipator {
     /// reward's max − median, each column's range). The defaults are the paper's parameters
     /// in these units (k = 400 on rewards of height 1, l = 0.1 on a sensor of 0–500).
     #[classmethod]
-    #[pyo3(signature = (reward_spread, spreads, k_range=400.0, l_range=50.0, gamma=0.9, forgetting="discount", *, memory=None, names=None, reward_name="reward".to_string()))]
+    #[pyo3(signature = (reward_spread, spreads, k_range=400.0, l_range=50.0, gamma=0.9, forgetting="discount", *, memory=None, names=None, reward_name="reward".to_string()),
+           text_signature = "(reward_spread, spreads, k_range=400.0, l_range=50.0, gamma=0.9, forgetting='discount', *, memory=None, names=None, reward_name='reward')")]
     #[allow(clippy::too_many_arguments)]
     fn scale_free(
         cls: &Bound<'_, PyType>,
@@ -695,7 +699,8 @@ fn with_many(state: State) -> PyClassInitializer<PyManyRewards> {
 #[pymethods]
 impl PyManyRewards {
     #[new]
-    #[pyo3(signature = (dim, capacity=16, k=400.0, prominence=0.1, smoothing=0.7, merge_widths=1.0, forget_after=f64::INFINITY, gamma=0.9, l=0.1, forgetting="discount", *, names=None, reward_name="reward".to_string(), background=0.1))]
+    #[pyo3(signature = (dim, capacity=16, k=400.0, prominence=0.1, smoothing=0.7, merge_widths=1.0, forget_after=f64::INFINITY, gamma=0.9, l=0.1, forgetting="discount", *, names=None, reward_name="reward".to_string(), background=0.1),
+           text_signature = "(dim, capacity=16, k=400.0, prominence=0.1, smoothing=0.7, merge_widths=1.0, forget_after=inf, gamma=0.9, l=0.1, forgetting='discount', *, names=None, reward_name='reward', background=0.1)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         dim: usize,

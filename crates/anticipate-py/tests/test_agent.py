@@ -55,6 +55,9 @@ def test_errors_and_sizes():
         anticipate.Agent(1, [-1.0, -1.0], [1.0])
     with pytest.raises(ValueError, match="bounds"):
         anticipate.Agent(1, [1.0], [1.0])
+    # The component is named, and the width given (a cold test: "bounds = -1").
+    with pytest.raises(ValueError, match=r"high\[1\] − low\[1\] = -1: expected finite bounds with low < high"):
+        anticipate.Agent(2, [-1.0, 1.0], [1.0, 0.0])
     with pytest.raises(ValueError, match="horizon"):
         anticipate.Agent(1, [-1.0], [1.0], horizon=0.0)
     agent = anticipate.Agent(2, [-1.0], [1.0])

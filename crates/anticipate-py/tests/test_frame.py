@@ -108,8 +108,14 @@ def test_errors_name_the_group_and_the_column():
         anticipate.learn_frame(bad, ["x"], "reward", time="t", by="robot")
     tie = df.copy()
     tie.loc[tie.robot == "r0", "t"] = 1.0
-    with pytest.raises(ValueError, match=r"group 'r0': row \d+: duration dt = 0"):
+    # The row that repeats a time stamp is named, by its place in the group as given, and
+    # so is the cause (a cold test: "row 0: duration dt = 0").
+    with pytest.raises(ValueError, match=r"group 'r0': row 1: time stamp 1.0 repeats that of row 0: expected time stamps that increase"):
         anticipate.learn_frame(tie, ["x"], "reward", time="t", by="robot")
+    late = df.copy()
+    late.loc[late.index[late.robot == "r1"][5], "t"] = np.nan
+    with pytest.raises(ValueError, match=r"group 'r1': row 5: time stamp nan: expected a finite number"):
+        anticipate.learn_frame(late, ["x"], "reward", time="t", by="robot")
     with pytest.raises(TypeError, match="pandas or polars"):
         anticipate.learn_frame({"x": [1]}, ["x"], "reward")
 

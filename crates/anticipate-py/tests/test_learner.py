@@ -162,6 +162,24 @@ def test_lists_and_integers_are_numbers_and_strings_are_not():
         a.learn(np.array([["a"]]), [0.0])
     with pytest.raises(TypeError, match="complex128"):
         a.learn(np.zeros((1, 1), complex), [0.0])
+    # Nor in lists, or as single values: numpy's float64 had parsed "0.5", and turned None
+    # into NaN (a cold test).
+    from decimal import Decimal
+
+    b = anticipate.Anticipator(2)
+    for call, name in [
+        (lambda: b.update(["1", "2"], 0.5), "s"),
+        (lambda: b.update([1.0, 1.0], "0.5"), "r"),
+        (lambda: b.update([1.0, 1.0], b"0.5"), "r"),
+        (lambda: b.update([1.0, 1.0], None), "r"),
+        (lambda: b.update([1.0, 1.0], Decimal("0.5")), "r"),
+        (lambda: b.learn([[1.0, 2.0]], ["0.5"]), "r"),
+        (lambda: b.learn([[1.0, 2.0]], [0.5], dt="1"), "dt"),
+        (lambda: b.learn([[1.0, 2.0]], [0.5], dt=["1"]), "dt"),
+    ]:
+        with pytest.raises(TypeError, match=f"^{name} has dtype .*: expected numbers"):
+            call()
+    assert b.samples == 0
     assert a.samples == 3
 
 

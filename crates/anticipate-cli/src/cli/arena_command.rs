@@ -17,10 +17,20 @@ pub struct ArenaArgs {
     pub steps: usize,
     /// Rewards (height 1) at X:Y, comma-separated; with --punishments, replaces the
     /// default layout (either alone means none of the other).
-    #[arg(long, value_delimiter = ',', value_name = "X:Y[,X:Y...]")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "X:Y[,X:Y...]",
+        allow_hyphen_values = true
+    )]
     pub rewards: Option<Vec<String>>,
     /// Punishments (height −1) at X:Y, comma-separated; see --rewards.
-    #[arg(long, value_delimiter = ',', value_name = "X:Y[,X:Y...]")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "X:Y[,X:Y...]",
+        allow_hyphen_values = true
+    )]
     pub punishments: Option<Vec<String>>,
     /// Width (standard deviation, position units) of every bump.
     #[arg(long, default_value_t = 20.0)]
@@ -112,6 +122,20 @@ impl TryFrom<&ArenaArgs> for arena::Experiment {
                 !layout.is_empty(),
                 "invalid --rewards/--punishments: no bump given (X:Y,... for either)"
             );
+            // Two bumps at one place are one of twice the height (or none), which the
+            // read-out would count as two found (a cold test).
+            for (i, b) in layout.iter().enumerate() {
+                if let Some(other) = layout[..i].iter().find(|o| o.center == b.center) {
+                    let flag = |h: f64| if h > 0.0 { "rewards" } else { "punishments" };
+                    anyhow::bail!(
+                        "invalid --{}: {}:{} is also given in --{}; expected one bump per place",
+                        flag(b.height),
+                        b.center[0],
+                        b.center[1],
+                        flag(other.height)
+                    );
+                }
+            }
             sim.bumps = layout;
         } else {
             for b in &mut sim.bumps {

@@ -70,10 +70,10 @@ impl TryFrom<&StudyArgs> for study::Options {
 /// `anticipate parameters`: the measurements and figures of docs/parameters.md.
 #[derive(Debug, Args)]
 pub struct ParametersArgs {
-    /// Output folder (parameters.md, trace-*.png/svg).
+    /// Output folder (parameters.md, trace-*.png/svg, choice-*.png/svg).
     #[arg(long, default_value = "out/parameters")]
     pub out: PathBuf,
-    /// Seeds 1..=N of every simulator (written into parameters.md).
+    /// Seeds 1..=N of every simulator, N from 1 to 100 000 (written into parameters.md).
     #[arg(long, default_value_t = 5)]
     pub seeds: u64,
 }

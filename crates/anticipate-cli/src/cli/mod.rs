@@ -87,6 +87,9 @@ fn params(k: f64, l: f64, forgetting: Forgetting) -> Result<Params> {
         .map_err(|e| anyhow::anyhow!("{}", flag_error(e)))
 }
 
+/// `parameters --seeds` at most: 100 000 seeds take about three hours.
+const MAX_PARAMETER_SEEDS: u64 = 100_000;
+
 /// Runs the command.
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
@@ -154,12 +157,18 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Simulate(args) => simulate(&args),
         Command::Parameters(args) => {
             anyhow::ensure!(
-                args.seeds >= 1,
-                "invalid --seeds = 0: expected a number of seeds ≥ 1"
+                (1..=MAX_PARAMETER_SEEDS).contains(&args.seeds),
+                "invalid --seeds = {}: expected a number of seeds from 1 to {MAX_PARAMETER_SEEDS} \
+                 (each takes about 0.1 s)",
+                args.seeds
             );
             out_folder(&args.out)?;
-            let table = anticipate_experiments::parameters::run(&args.out, args.seeds)
-                .map_err(experiment_error)?;
+            use anticipate_experiments::parameters;
+            let bar = progress(parameters::runs(args.seeds), "runs");
+            let table =
+                parameters::run_with_progress(&args.out, args.seeds, |n| bar.set_position(n));
+            bar.finish_and_clear();
+            let table = table.map_err(experiment_error)?;
             print!("{table}");
             println!("wrote {}", args.out.display());
             Ok(())

@@ -42,7 +42,8 @@ pub struct SimulateArgs {
     #[arg(long, default_value_t = 4000)]
     pub rows: u64,
     /// Write the log to FILE.csv and its seed, parameters and ground truth to FILE.json
-    /// beside it. Without it the log goes to standard output, alone.
+    /// beside it (both replaced if they exist). Without it the log goes to standard output,
+    /// alone.
     #[arg(long, value_name = "FILE.csv")]
     pub out: Option<PathBuf>,
 }
@@ -207,6 +208,11 @@ fn sim_error(e: anticipate_sim::ParamError) -> anyhow::Error {
 fn sidecar(out: &std::path::Path) -> Result<PathBuf> {
     let shown = out.display();
     anyhow::ensure!(
+        out.as_os_str() != "-",
+        "invalid --out -: the log goes to standard output without --out; expected a file \
+         name such as log.csv"
+    );
+    anyhow::ensure!(
         !out.is_dir(),
         "invalid --out {shown}: it is a folder; expected a file name such as log.csv"
     );
@@ -215,6 +221,12 @@ fn sidecar(out: &std::path::Path) -> Result<PathBuf> {
         json != out,
         "invalid --out {shown}: FILE.json is written beside the log; give the log a name \
          ending in .csv"
+    );
+    // Checked before the log is written, so that a failure leaves no half of the output.
+    anyhow::ensure!(
+        !json.is_dir(),
+        "invalid --out {shown}: {} is a folder, and the log's description is written there",
+        json.display()
     );
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         anyhow::ensure!(
@@ -370,7 +382,7 @@ fn describe<const N: usize>(
         .unwrap_or_default();
     let plain = |c: char| c.is_ascii_alphanumeric() || "._-/".contains(c);
     let file = if !name.is_empty() && name.chars().all(plain) {
-        name
+        name.clone()
     } else {
         format!("'{}'", name.replace('\'', "'\\''"))
     };
@@ -378,7 +390,8 @@ fn describe<const N: usize>(
         "simulator": log.name,
         "seed": args.seed,
         "rows": args.rows,
-        "csv": file,
+        // The file's name as it is (a program opens it); quoted only in `learn`, a command.
+        "csv": name,
         "columns": {
             "time": "t",
             "sensation": log.columns.as_slice(),

@@ -221,6 +221,46 @@ fn bad_flags_of_many_and_arena_are_named() {
     fails_with(&["arena", "--width", "0"], "--width");
     fails_with(&["arena", "--sensor-noise", "-1"], "invalid --sensor-noise");
     fails_with(&["arena", "--k", "0"], "invalid --k = 0");
+    // From a cold test: k = 0 read "(+∞ allowed)", where +∞ is refused; a place given
+    // twice read as two bumps found; a negative position after a space was clap's.
+    fails_with(
+        &["arena", "--k", "0"],
+        "invalid --k = 0: expected a finite number > 0",
+    );
+    fails_with(
+        &["arena", "--rewards", "100:100,100:100"],
+        "invalid --rewards: 100:100 is also given in --rewards; expected one bump per place",
+    );
+    fails_with(
+        &["arena", "--rewards", "100:100", "--punishments", "100:100"],
+        "invalid --punishments: 100:100 is also given in --rewards",
+    );
+    fails_with(
+        &["arena", "--rewards", "-100:-100"],
+        "invalid --rewards \"-100:-100\": expected a position X:Y inside the arena",
+    );
+}
+
+#[test]
+fn learn_many_names_the_k_it_can_take() {
+    let o = anticipate(&[
+        "learn",
+        "--input",
+        "-",
+        "--sensation",
+        "x",
+        "--reward",
+        "r",
+        "--many",
+        "--k",
+        "0",
+    ]);
+    assert!(!o.status.success());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("invalid --k = 0: expected a finite number > 0"),
+        "{stderr}"
+    );
 }
 
 /// `learn --many` on koala's trace finds what `koala --many` found on the same samples,

@@ -383,6 +383,10 @@ fn bad_flags_are_named_and_nothing_is_written() {
             "give the log a name ending in .csv",
         ),
         (&["pendulum", "--out", &missing], "does not exist"),
+        (
+            &["pendulum", "--out", "-"],
+            "invalid --out -: the log goes to standard output without --out",
+        ),
     ];
     for (args, needle) in cases {
         let mut all = vec!["simulate"];
@@ -398,5 +402,46 @@ fn bad_flags_are_named_and_nothing_is_written() {
         std::fs::read_dir(dir.path()).unwrap().count(),
         0,
         "nothing was written"
+    );
+    // A folder where FILE.json would go is found before the log is written (a cold test:
+    // the log was written, then the run failed).
+    let clash = tempfile::tempdir().unwrap();
+    std::fs::create_dir(clash.path().join("q.json")).unwrap();
+    let q = clash.path().join("q.csv");
+    let o = anticipate(&[
+        "simulate",
+        "pendulum",
+        "--rows",
+        "5",
+        "--out",
+        q.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("q.json is a folder"), "{stderr}");
+    assert!(!q.exists(), "no half of the output");
+}
+
+#[test]
+fn the_description_names_the_log_as_it_is_and_quotes_it_in_the_command() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("it's a log.csv");
+    let o = anticipate(&[
+        "simulate",
+        "koala",
+        "--rows",
+        "3",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("it's a log.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["csv"], "it's a log.csv");
+    assert!(dir.path().join(json["csv"].as_str().unwrap()).exists());
+    assert_eq!(
+        json["learn"],
+        "anticipate learn --input 'it'\\''s a log.csv' --sensation distance --reward reward --time t"
     );
 }

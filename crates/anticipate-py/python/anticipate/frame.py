@@ -81,6 +81,20 @@ def learn_group(
     if t is not None:
         order = np.argsort(t, kind="stable")
         S, r, t = S[order], r[order], t[order]
+        # Named here, by the rows as given: after the sort, the learner's "row 0: dt = 0"
+        # named neither the offender nor the cause (a cold test).
+        bad = np.flatnonzero(~np.isfinite(t))
+        if len(bad):
+            i = order[bad[0]]
+            raise ValueError(f"row {i}: time stamp {t[bad[0]]}: expected a finite number")
+        same = np.flatnonzero(t[1:] <= t[:-1])
+        if len(same):
+            j = same[0] + 1
+            first, again = sorted((int(order[j - 1]), int(order[j])))
+            raise ValueError(
+                f"row {again}: time stamp {t[j]} repeats that of row {first}: "
+                "expected time stamps that increase (each row lasts the time since the one before)"
+            )
     learner = _learner(len(sensation), sensation, reward, params, many, many_params)
     learner.learn(S, r, dt=None if t is None else durations(t))
     return learner

@@ -277,15 +277,92 @@ impl Chart {
                 Stroke::Solid => PathElement::new(vec![(x, y), (x + 20, y)], legend_style),
             });
         }
+        let corner = self.legend_corner((x0, x1), (y0, y1), (w, h));
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
+            .position(corner)
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK.mix(0.4))
             .label_font(("sans-serif", 15))
             .draw()
             .map_err(|e| e.to_string())?;
         Ok(())
+    }
+}
+
+impl Chart {
+    /// The corner (or the middle of a side) where the legend covers the fewest of the series'
+    /// points: the upper right unless another covers fewer (a cold test: the legend hid the mountain car's lines
+    /// where they meet, top right). The box is estimated from the labels' lengths at the
+    /// legend's 15-px font; `plot` is the plotting area in pixels.
+    fn legend_corner(
+        &self,
+        (x0, x1): (f64, f64),
+        (y0, y1): (f64, f64),
+        (w, h): (u32, u32),
+    ) -> SeriesLabelPosition {
+        let named: Vec<&Series> = self.series.iter().filter(|s| !s.name.is_empty()).collect();
+        let longest = named
+            .iter()
+            .map(|s| s.name.chars().count())
+            .max()
+            .unwrap_or(0);
+        let box_w = (longest as f64 * 8.0 + 60.0) / f64::from(w.max(1));
+        let box_h = (named.len() as f64 * 20.0 + 20.0) / f64::from(h.max(1));
+        // `upper`: Some(true) top, Some(false) bottom, None the middle.
+        let inside = |right: bool, upper: Option<bool>, (x, y): (f64, f64)| {
+            let fx = (x - x0) / (x1 - x0);
+            let fy = (y - y0) / (y1 - y0);
+            let in_x = if right {
+                fx >= 1.0 - box_w
+            } else {
+                fx <= box_w
+            };
+            let in_y = match upper {
+                Some(true) => fy >= 1.0 - box_h,
+                Some(false) => fy <= box_h,
+                None => (fy - 0.5).abs() <= 0.5 * box_h,
+            };
+            in_x && in_y && (0.0..=1.0).contains(&fx) && (0.0..=1.0).contains(&fy)
+        };
+        let covered = |right: bool, upper: Option<bool>| -> usize {
+            let points = self
+                .series
+                .iter()
+                .flat_map(|s| s.points.iter())
+                .filter(|&&p| inside(right, upper, p))
+                .count();
+            // A mark's label (at the left of a horizontal mark, the top of a vertical one)
+            // must stay readable: it counts as many points as there are.
+            let labels = self
+                .marks
+                .iter()
+                .map(|m| if m.horizontal { (x0, m.at) } else { (m.at, y1) })
+                .filter(|&p| inside(right, upper, p))
+                .count();
+            points
+                + labels
+                    * self
+                        .series
+                        .iter()
+                        .map(|s| s.points.len())
+                        .sum::<usize>()
+                        .max(1)
+        };
+        let corners = [
+            (SeriesLabelPosition::UpperRight, covered(true, Some(true))),
+            (SeriesLabelPosition::UpperLeft, covered(false, Some(true))),
+            (SeriesLabelPosition::LowerRight, covered(true, Some(false))),
+            (SeriesLabelPosition::LowerLeft, covered(false, Some(false))),
+            (SeriesLabelPosition::MiddleRight, covered(true, None)),
+            (SeriesLabelPosition::MiddleLeft, covered(false, None)),
+        ];
+        // The first of the fewest: the upper right on a tie.
+        let fewest = corners.iter().map(|c| c.1).min().unwrap_or(0);
+        corners
+            .into_iter()
+            .find(|c| c.1 == fewest)
+            .map_or(SeriesLabelPosition::UpperRight, |c| c.0)
     }
 }
 
@@ -364,6 +441,7 @@ fn draw_markers<DB: DrawingBackend>(
         Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
     >,
     m: &Markers,
+    size: f64,
 ) -> Result<(), String>
 where
     DB::ErrorType: 'static,
@@ -372,6 +450,12 @@ where
     let edge = ShapeStyle::from(&OUTLINE).stroke_width(1);
     let thick = ShapeStyle::from(&m.color).stroke_width(3);
     for &p in &m.points {
+        if !p.0.is_finite() || !p.1.is_finite() {
+            continue;
+        }
+        // Off the map: drawn at the nearest point of its edge (as plotters would anyway),
+        // and its coordinates are given in the legend (`off_map`).
+        let p = (p.0.clamp(0.0, size), p.1.clamp(0.0, size));
         let at = EmptyElement::at(p);
         match m.shape {
             Shape::Dot => chart.draw_series(std::iter::once(
@@ -389,6 +473,41 @@ where
         .map_err(|e| e.to_string())?;
     }
     Ok(())
+}
+
+/// The legend's note on `points` outside [0, size]²: drawn at the edge, at these places.
+fn off_map(points: &[(f64, f64)], size: f64) -> Option<String> {
+    let inside = |v: f64| (0.0..=size).contains(&v);
+    let short = |v: f64| {
+        if v.abs() >= 1e4 {
+            format!("{v:.2e}")
+        } else {
+            tick(v)
+        }
+    };
+    let off: Vec<String> = points
+        .iter()
+        .filter(|p| !(inside(p.0) && inside(p.1)))
+        .take(2)
+        .map(|p| format!("({}, {})", short(p.0), short(p.1)))
+        .collect();
+    if off.is_empty() {
+        return None;
+    }
+    let more = points
+        .iter()
+        .filter(|p| !(inside(p.0) && inside(p.1)))
+        .count()
+        - off.len();
+    let tail = if more > 0 {
+        format!(" and {more} more")
+    } else {
+        String::new()
+    };
+    Some(format!(
+        "off the map, drawn at its edge: {}{tail}",
+        off.join(", ")
+    ))
 }
 
 impl Map {
@@ -469,7 +588,7 @@ impl Map {
             }
         }
         for m in &self.markers {
-            draw_markers(&mut chart, m)?;
+            draw_markers(&mut chart, m, s)?;
         }
         let plotted = chart.plotting_area().dim_in_pixel();
         // The legend, beside the map.
@@ -525,6 +644,14 @@ impl Map {
             r.map_err(|e| e.to_string())?;
             side.draw(&Text::new(m.name.clone(), (44, y - 8), font.clone()))
                 .map_err(|e| e.to_string())?;
+            // A reader would take a marker at the edge for a point there (a cold test:
+            // extremes at ±1.9e6 looked like corners).
+            if let Some(note) = off_map(&m.points, self.size) {
+                y += 20;
+                let small = ("sans-serif", 13).into_font().color(&m.color);
+                side.draw(&Text::new(note, (44, y - 8), small))
+                    .map_err(|e| e.to_string())?;
+            }
         }
         Ok(plotted)
     }
@@ -592,5 +719,48 @@ mod tests {
         let root = BitMapBackend::with_buffer(&mut buffer, (1200, 800)).into_drawing_area();
         let (w, h) = map.draw(&root).unwrap();
         assert!(w.abs_diff(h) <= 1, "{w} × {h}");
+    }
+
+    /// A cold test: the legend, always at the upper right, hid the lines where they met.
+    #[test]
+    fn the_legend_goes_where_it_covers_the_least() {
+        let line = |points: Vec<(f64, f64)>| Series {
+            name: "a line".into(),
+            points,
+            stroke: Stroke::Solid,
+            color: BLUE,
+        };
+        let chart = |points: Vec<(f64, f64)>, marks: Vec<Mark>| Chart {
+            title: String::new(),
+            x_label: String::new(),
+            y_label: String::new(),
+            x_range: (0.0, 100.0),
+            y_range: (0.0, 100.0),
+            series: vec![line(points)],
+            marks,
+        };
+        let corner = |c: &Chart| c.legend_corner((0.0, 100.0), (0.0, 100.0), (1000, 500));
+        // Nothing covered anywhere: the upper right.
+        let empty = chart(vec![(50.0, 50.0)], Vec::new());
+        assert!(matches!(corner(&empty), SeriesLabelPosition::UpperRight));
+        // A line along the top: below it, on the right first.
+        let top: Vec<(f64, f64)> = (0..=100).map(|x| (f64::from(x), 99.0)).collect();
+        let topped = chart(top.clone(), Vec::new());
+        assert!(matches!(corner(&topped), SeriesLabelPosition::LowerRight));
+        // And a mark's label where that would be, at the left of a line near the bottom:
+        // the right still, its label being at the left.
+        let mut low = chart(
+            top,
+            vec![Mark {
+                at: 2.0,
+                label: "box".into(),
+                horizontal: true,
+            }],
+        );
+        assert!(matches!(corner(&low), SeriesLabelPosition::LowerRight));
+        low.series[0]
+            .points
+            .extend((0..=100).map(|y| (99.0, f64::from(y))));
+        assert!(matches!(corner(&low), SeriesLabelPosition::MiddleLeft));
     }
 }

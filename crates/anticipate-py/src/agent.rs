@@ -286,8 +286,8 @@ impl PyAgent {
 #[pymethods]
 impl PyAgent {
     #[new]
-    #[pyo3(signature = (dim, low, high, *, capacity=8, seed=0, k=400.0, prominence=0.1, smoothing=0.7, merge_widths=1.0, forget_after=f64::INFINITY, model_forgetting=0.98, warmup=20.0, horizon=4.0, stay=50.0, regrow=300.0, settle=10.0, repel_widths=3.0, turn=100.0, spiral=32.0, dither=0.1, names=None, background=0.1,
-           text_signature = "(dim, low, high, *, capacity=8, seed=0, k=400.0, prominence=0.1, smoothing=0.7, merge_widths=1.0, forget_after=inf, model_forgetting=0.98, warmup=20.0, horizon=4.0, stay=50.0, regrow=300.0, settle=10.0, repel_widths=3.0, turn=100.0, spiral=32.0, dither=0.1, names=None, background=0.1)")]
+    #[pyo3(signature = (dim, low, high, *, capacity=8, seed=0, k=400.0, prominence=0.1, smoothing=0.7, merge_widths=1.0, forget_after=f64::INFINITY, model_forgetting=0.98, warmup=20.0, horizon=4.0, stay=50.0, regrow=300.0, settle=10.0, repel_widths=3.0, turn=100.0, spiral=32.0, dither=0.1, names=None, background=0.1),
+           text_signature = "(dim, low, high, *, capacity=8, seed=0, k=400.0, prominence=0.1, smoothing=0.7, merge_widths=1.0, forget_after=1e309, model_forgetting=0.98, warmup=20.0, horizon=4.0, stay=50.0, regrow=300.0, settle=10.0, repel_widths=3.0, turn=100.0, spiral=32.0, dither=0.1, names=None, background=0.1)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         dim: usize,

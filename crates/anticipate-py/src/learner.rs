@@ -700,7 +700,7 @@ fn with_many(state: State) -> PyClassInitializer<PyManyRewards> {
 impl PyManyRewards {
     #[new]
     #[pyo3(signature = (dim, capacity=16, k=400.0, prominence=0.1, smoothing=0.7, merge_widths=1.0, forget_after=f64::INFINITY, gamma=0.9, l=0.1, forgetting="discount", *, names=None, reward_name="reward".to_string(), background=0.1),
-           text_signature = "(dim, capacity=16, k=400.0, prominence=0.1, smoothing=0.7, merge_widths=1.0, forget_after=inf, gamma=0.9, l=0.1, forgetting='discount', *, names=None, reward_name='reward', background=0.1)")]
+           text_signature = "(dim, capacity=16, k=400.0, prominence=0.1, smoothing=0.7, merge_widths=1.0, forget_after=1e309, gamma=0.9, l=0.1, forgetting='discount', *, names=None, reward_name='reward', background=0.1)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         dim: usize,

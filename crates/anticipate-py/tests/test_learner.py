@@ -229,6 +229,18 @@ def test_a_state_whose_columns_the_constructor_refuses_is_refused():
         anticipate.ManyRewards.from_json(json.dumps(e))
 
 
+def test_signatures_show_the_defaults():
+    # help() had shown reward_name=Ellipsis and forget_after=Ellipsis (a cold test).
+    import inspect
+
+    a = inspect.signature(anticipate.Anticipator).parameters
+    assert a["reward_name"].default == "reward" and a["memory"].default is None
+    m = inspect.signature(anticipate.ManyRewards).parameters
+    assert m["forget_after"].default == float("inf") and m["reward_name"].default == "reward"
+    g = inspect.signature(anticipate.Agent).parameters
+    assert g["forget_after"].default == float("inf") and g["capacity"].default == 8
+
+
 def test_docstrings_and_stubs_are_there():
     assert "eqs. (4)" in anticipate.Anticipator.__doc__
     assert "row 17" in anticipate.Anticipator.learn.__doc__

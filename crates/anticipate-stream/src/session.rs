@@ -666,8 +666,21 @@ impl State {
             .map_err(|e| format!("field \"columns\": {e}"))?;
         let dim = self.columns.sensation.len();
         // The learner's own fields were checked when it was read (the core's snapshot).
-        if self.learner.dim() != dim || self.learner.params() != self.parameters {
-            return Err("field \"learner\" is inconsistent (edited or corrupted)".into());
+        // Which field disagrees with which, for a user who edited one (a cold test).
+        if self.learner.dim() != dim {
+            return Err(format!(
+                "field \"learner\" has {} sensation components where \"columns\" names {dim} \
+                 (edited or corrupted)",
+                self.learner.dim()
+            ));
+        }
+        if self.learner.params() != self.parameters {
+            return Err(format!(
+                "field \"learner\" holds the parameters {:?}, where \"parameters\" says {:?} \
+                 (edited or corrupted)",
+                self.learner.params(),
+                self.parameters
+            ));
         }
         if let Some(t0) = self.first_time {
             if !(self.last_time.is_some_and(|t| t0.is_finite() && t0 <= t)) {

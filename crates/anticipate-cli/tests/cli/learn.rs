@@ -1573,3 +1573,40 @@ fn a_signal_mid_batch_saves_whole_rows_and_resuming_equals_one_go() {
         "the resumed trace equals the trace of one go"
     );
 }
+
+/// A state that records no rows of an input (the Python package writes none) learns the
+/// input from its first row on top of what it holds: said on standard error, since the
+/// state may hold those rows already (a cold test: nothing was said).
+#[test]
+fn a_state_without_an_input_says_it_learns_from_the_start() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "log.csv", &log(50, false));
+    let state = dir.path().join("state.json");
+    let state_arg = state.to_str().unwrap();
+    let args = [
+        "--input",
+        &input,
+        "--sensation",
+        "x,y",
+        "--reward",
+        "reward",
+        "--state",
+        state_arg,
+    ];
+    let (ok, _, stderr) = learn(&args);
+    assert!(ok, "{stderr}");
+    assert!(!stderr.contains("records no rows"), "{stderr}");
+    let mut v = json(&std::fs::read_to_string(&state).unwrap());
+    assert!(v.as_object_mut().unwrap().remove("input").is_some());
+    std::fs::write(&state, serde_json::to_string(&v).unwrap()).unwrap();
+    let (ok, stdout, stderr) = learn(&args);
+    assert!(ok, "{stderr}");
+    assert!(
+        stderr.contains("holds 50 samples but records no rows of an input")
+            && stderr.contains("from its first row, on top of them, as --from-start does"),
+        "{stderr}"
+    );
+    let summary = json(&stdout);
+    assert_eq!(summary["resumed_after"], 0);
+    assert_eq!(summary["rows_total"], 100);
+}

@@ -95,6 +95,14 @@ def test_runs_are_reproducible_and_resume_from_a_copy(name):
     assert run(gym.make(name), steps=300, seed=2, capacity=8, dither=0.5)["agent"].to_json() != a["agent"].to_json()
 
 
+def test_run_names_a_bad_number_of_steps():
+    # A cold test: steps=-1 raised numpy's "negative dimensions are not allowed".
+    for steps in [-1, 2.5, "10", True]:
+        with pytest.raises(ValueError, match=r"steps = .*: expected a number of steps >= 0"):
+            run(gym.make("Pendulum-v1"), steps=steps)
+    assert run(gym.make("Pendulum-v1"), steps=0)["rewards"].shape == (0,)
+
+
 def test_action_bounds():
     low, high = action_bounds(gym.spaces.Discrete(3))
     assert (low.tolist(), high.tolist()) == ([0.0], [3.0])

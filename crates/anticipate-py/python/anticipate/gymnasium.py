@@ -169,6 +169,8 @@ def run(
     (how many finished), ``episode_ends`` (the step at which each ended) and ``actions`` (array of the actions taken, as the environment got
     them).
     """
+    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
+        raise ValueError(f"steps = {steps!r}: expected a number of steps >= 0 (an integer)")
     low, high = action_bounds(env.action_space)
     dim = _observation_dim(env.observation_space)
     if agent is None:

@@ -378,6 +378,18 @@ const MAX_HALF_RANGE: f64 = 1e50;
 /// 1e-200 they were 0, and the model never learnt).
 const MIN_HALF_RANGE: f64 = 1e-50;
 
+/// The names of the sensation's components, for errors (a `&'static str` each).
+const SENSATION_NAMES: [&str; 8] = [
+    "sensation[0]",
+    "sensation[1]",
+    "sensation[2]",
+    "sensation[3]",
+    "sensation[4]",
+    "sensation[5]",
+    "sensation[6]",
+    "sensation[7]",
+];
+
 /// The names of the action components' widths, for errors (a `&'static str` each).
 const WIDTH_NAMES: [&str; 8] = [
     "high[0] − low[0]",
@@ -460,10 +472,10 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                 expected: "a finite reward",
             });
         }
-        if let Some(&v) = s.iter().find(|v| !v.is_finite()) {
+        if let Some(i) = s.iter().position(|v| !v.is_finite()) {
             return Err(Error::InvalidParameter {
-                name: "sensation",
-                value: v,
+                name: SENSATION_NAMES.get(i).copied().unwrap_or("sensation"),
+                value: s[i],
                 expected: "finite components",
             });
         }
@@ -1436,7 +1448,7 @@ mod tests {
         let before = agent.clone();
         assert!(matches!(
             agent.act(&[f64::NAN], 0.5, 1.0),
-            Err(Error::InvalidParameter { name: "sensation", value, .. }) if value.is_nan()
+            Err(Error::InvalidParameter { name: "sensation[0]", value, .. }) if value.is_nan()
         ));
         assert!(matches!(
             agent.act(&[0.0], f64::INFINITY, 1.0),

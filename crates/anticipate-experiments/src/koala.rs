@@ -41,6 +41,7 @@ use crate::table::CsvFile;
 use crate::values::{rule_name, Values};
 use anticipate::{Anticipator, Forgetting, Kind, Params};
 use anticipate_sim::{Koala, KoalaParams, Sample};
+use anticipate_stream::input::short;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -762,9 +763,13 @@ impl Outcome {
         let (lo, hi) = self.experiment.sim.outer_rewards();
         let (k, gamma, l) = self.kgl();
         let mut s = format!(
-            "seed {}, {} steps, k = ±{k}, γ = {gamma}, l = ±{l}; boxes at {}\n",
+            "seed {}, {} steps, k = ±{}, γ = {}, l = ±{}; boxes at {}\n",
             self.experiment.seed,
             self.experiment.steps,
+            // Short: 1e308, not its 309 digits (a cold test).
+            short(k),
+            short(gamma),
+            short(l),
             self.experiment
                 .sim
                 .boxes
@@ -886,8 +891,8 @@ impl Outcome {
             title: format!(
                 "Fig. 10 ({} rule): k = ±{}, γ = {} (seed {})",
                 run.name(),
-                k,
-                gamma,
+                short(k),
+                short(gamma),
                 self.experiment.seed
             ),
             x_label: "time step t".into(),
@@ -934,7 +939,7 @@ impl Outcome {
             title: format!(
                 "Fig. 11 ({} rule): extremes, l = ±{} (seed {})",
                 run.name(),
-                l,
+                short(l),
                 self.experiment.seed
             ),
             x_label: "time step t".into(),

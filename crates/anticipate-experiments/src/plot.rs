@@ -228,6 +228,19 @@ impl Chart {
                     .map(move |&(x, y)| (x + dx, y + dy))
                     .collect::<Vec<_>>()
             };
+            // A line of one point draws nothing (a cold test: `compare --budget 100` gave
+            // empty plots): it is marked.
+            if s.points.len() == 1
+                && matches!(s.stroke, Stroke::Solid | Stroke::Dashed | Stroke::Dotted)
+            {
+                chart
+                    .draw_series(std::iter::once(Circle::new(
+                        s.points[0],
+                        4,
+                        ShapeStyle::from(&color).filled(),
+                    )))
+                    .map_err(|e| e.to_string())?;
+            }
             let anno = match s.stroke {
                 Stroke::Solid => {
                     for &d in &shifts[1..] {

@@ -103,6 +103,18 @@ def test_run_names_a_bad_number_of_steps():
     assert run(gym.make("Pendulum-v1"), steps=0)["rewards"].shape == (0,)
 
 
+def test_run_refuses_an_agent_whose_actions_are_not_the_spaces():
+    # A cold test: an agent with bounds of ±10 sent every action outside a space of ±2;
+    # one of two components on Discrete(3) lost the second.
+    env = gym.make("Pendulum-v1")
+    with pytest.raises(ValueError, match=r"the agent's action bounds \(low \[-10.0\], high \[10.0\]\) are not the action space's"):
+        run(env, anticipate.Agent(3, [-10.0], [10.0]), steps=5)
+    with pytest.raises(ValueError, match="are not the action space's"):
+        run(gym.make("CartPole-v1"), anticipate.Agent(4, [0.0, 0.0], [2.0, 2.0]), steps=5)
+    agent = run(env, steps=5)["agent"]
+    assert run(env, agent, steps=5)["agent"].samples == 10
+
+
 def test_action_bounds():
     low, high = action_bounds(gym.spaces.Discrete(3))
     assert (low.tolist(), high.tolist()) == ([0.0], [3.0])

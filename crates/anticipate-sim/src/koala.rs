@@ -177,8 +177,10 @@ impl KoalaParams {
             ("sensor_noise", self.sensor_noise),
             ("reward_noise", self.reward_noise),
         ] {
-            if !(v >= 0.0 && v.is_finite()) {
-                return Err(bad(name, v, "a finite standard deviation ≥ 0"));
+            // A normal draw reaches ~40 deviations at most: 1e300 of them leaves every
+            // sensation finite, where 1e308 gave ±∞ after the outputs had been begun.
+            if !(0.0..=1e300).contains(&v) {
+                return Err(bad(name, v, "a standard deviation from 0 to 1e300"));
             }
         }
         Ok(())

@@ -7,9 +7,19 @@ pub(crate) trait Shown {
     fn shown(&self) -> String;
 }
 
+/// A number as written, short: 1e308 rather than its 309 digits (a cold test), 2.5 as 2.5.
+pub(crate) fn num(v: f64) -> String {
+    let a = v.abs();
+    if a.is_finite() && (a >= 1e16 || (a < 1e-5 && a > 0.0)) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 impl Shown for f64 {
     fn shown(&self) -> String {
-        format!("{self}")
+        num(*self)
     }
 }
 
@@ -27,19 +37,19 @@ impl Shown for u64 {
 
 impl Shown for (f64, f64) {
     fn shown(&self) -> String {
-        format!("{},{}", self.0, self.1)
+        format!("{},{}", num(self.0), num(self.1))
     }
 }
 
 impl Shown for [f64; 2] {
     fn shown(&self) -> String {
-        format!("({}, {})", self[0], self[1])
+        format!("({}, {})", num(self[0]), num(self[1]))
     }
 }
 
 impl Shown for Vec<f64> {
     fn shown(&self) -> String {
-        join(self.iter().map(|v| format!("{v}")))
+        join(self.iter().map(|&v| num(v)))
     }
 }
 
@@ -54,8 +64,8 @@ impl Shown for Bump {
         format!(
             "a bump at {} of height {} and width {}",
             self.center.shown(),
-            self.height,
-            self.width
+            num(self.height),
+            num(self.width)
         )
     }
 }

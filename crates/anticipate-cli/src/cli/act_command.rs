@@ -312,7 +312,7 @@ pub(super) fn act(args: &ActArgs) -> Result<()> {
         .write(&args.out)
         .map_err(experiment_error)
         .with_context(|| format!("writing into {}", args.out.display()))?;
-    print!("{}", report.table());
-    println!("wrote {}", args.out.display());
+    super::say!("{}", report.table())?;
+    super::say!("wrote {}\n", args.out.display())?;
     Ok(())
 }

@@ -33,7 +33,8 @@ pub struct KoalaArgs {
         long,
         value_delimiter = ',',
         default_value = "75,425",
-        value_name = "S[,S...]"
+        value_name = "S[,S...]",
+        allow_hyphen_values = true
     )]
     pub boxes: Vec<f64>,
     /// Height of each box, one per box, in units of --peak; negative for a punishment
@@ -184,7 +185,8 @@ impl TryFrom<&KoalaArgs> for Experiment {
             Some(n) => match Forgetting::discount_time_constant(n) {
                 Ok(f) if f.gamma() > 0.0 => f.gamma(),
                 _ => anyhow::bail!(
-                    "invalid --memory = {n}: expected a number of steps > 0 and long enough that γ = e^(−1/N) > 0 (N ≥ 0.0014)"
+                    "invalid --memory = {}: expected a number of steps > 0 and long enough that γ = e^(−1/N) > 0 (N ≥ 0.0014)",
+                    anticipate_stream::input::short(n)
                 ),
             },
         };

@@ -15,7 +15,23 @@ use anticipate_sim::{ArenaParams, Bump, Heading, KoalaParams};
 use anticipate_stream::input::{Columns, Format};
 use anticipate_stream::session;
 use anyhow::{Context, Result};
+
+/// Writes to standard output. A reader that has gone (`anticipate koala | head`) ends
+/// nothing: the files are written by then; `print!` panicked there (a cold test). Any other
+/// failure to write is an error.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        match write!(std::io::stdout(), $($arg)*) {
+            Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+                Err(anyhow::Error::from(e).context("writing to standard output"))
+            }
+            _ => Ok::<(), anyhow::Error>(()),
+        }
+    }};
+}
 use clap::{Args, Parser, Subcommand, ValueEnum};
+pub(crate) use say;
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 
@@ -117,8 +133,8 @@ pub fn run(cli: Cli) -> Result<()> {
             let outcome = outcome
                 .map_err(experiment_error)
                 .with_context(|| format!("writing into {}", args.out.display()))?;
-            print!("{}", outcome.table());
-            println!("wrote {}", args.out.display());
+            say!("{}", outcome.table())?;
+            say!("wrote {}\n", args.out.display())?;
             Ok(())
         }
         Command::Learn(args) => learn(args),
@@ -134,8 +150,8 @@ pub fn run(cli: Cli) -> Result<()> {
             bar.finish_and_clear();
             let c = c.map_err(experiment_error)?;
             c.write(&out).map_err(experiment_error)?;
-            print!("{}", c.markdown());
-            println!("wrote {}", out.display());
+            say!("{}", c.markdown())?;
+            say!("wrote {}\n", out.display())?;
             Ok(())
         }
         Command::Arena(args) => {
@@ -149,8 +165,8 @@ pub fn run(cli: Cli) -> Result<()> {
             let outcome = outcome
                 .map_err(experiment_error)
                 .with_context(|| format!("writing into {}", args.out.display()))?;
-            print!("{}", outcome.table());
-            println!("wrote {}", args.out.display());
+            say!("{}", outcome.table())?;
+            say!("wrote {}\n", args.out.display())?;
             Ok(())
         }
         Command::Act(args) => act(&args),
@@ -169,8 +185,8 @@ pub fn run(cli: Cli) -> Result<()> {
                 parameters::run_with_progress(&args.out, args.seeds, |n| bar.set_position(n));
             bar.finish_and_clear();
             let table = table.map_err(experiment_error)?;
-            print!("{table}");
-            println!("wrote {}", args.out.display());
+            say!("{table}")?;
+            say!("wrote {}\n", args.out.display())?;
             Ok(())
         }
         Command::Study(args) => {
@@ -181,8 +197,8 @@ pub fn run(cli: Cli) -> Result<()> {
             bar.finish_and_clear();
             let study = study.map_err(experiment_error)?;
             study.write(&args.out).map_err(experiment_error)?;
-            print!("{}", study.markdown);
-            println!("wrote {}", args.out.display());
+            say!("{}", study.markdown)?;
+            say!("wrote {}\n", args.out.display())?;
             Ok(())
         }
     }
@@ -208,6 +224,11 @@ fn report_files(what: &str, paths: &[PathBuf]) {
             .filter_map(|p| p.file_name())
             .map(|n| n.to_string_lossy().into_owned())
             .collect();
-        eprintln!("{what} in {}: {}", dir.display(), names.join(", "));
+        let _ = writeln!(
+            std::io::stderr(),
+            "{what} in {}: {}",
+            dir.display(),
+            names.join(", ")
+        );
     }
 }

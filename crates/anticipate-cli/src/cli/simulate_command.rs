@@ -305,7 +305,7 @@ fn write<const N: usize>(
         let description = describe(args, csv, &log, &seen);
         let text = serde_json::to_string_pretty(&description)? + "\n";
         std::fs::write(&json, text).with_context(|| format!("writing {}", json.display()))?;
-        println!("wrote {} and {}", csv.display(), json.display());
+        super::say!("wrote {} and {}\n", csv.display(), json.display())?;
     }
     Ok(())
 }

@@ -181,3 +181,37 @@ fn act_refuses_what_it_cannot_run_or_would_ignore() {
         assert!(!out.join("summary.json").exists(), "{args:?} wrote files");
     }
 }
+
+/// A reader that has gone before the report is printed (`anticipate koala | head -1`, or
+/// none at all) ends the run quietly, its files written: `print!` had panicked (a cold
+/// test, `koala`, `study` and `act`).
+#[test]
+fn a_closed_stdout_ends_the_report_quietly() {
+    let dir = tempfile::tempdir().unwrap();
+    let runs: [&[&str]; 3] = [
+        &["koala", "--steps-per-sweep", "50"],
+        &["study", "--seeds", "1", "--sweeps", "2"],
+        &[
+            "act", "--task", "corridor", "--steps", "300", "--seeds", "1",
+        ],
+    ];
+    for (i, args) in runs.iter().enumerate() {
+        let out = dir.path().join(format!("run{i}"));
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_anticipate"))
+            .args(*args)
+            .args(["--out", out.to_str().unwrap()])
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take()); // the reading end, closed before anything is printed
+        let o = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+        assert!(
+            std::fs::read_dir(&out).unwrap().count() > 0,
+            "{args:?}: files written"
+        );
+    }
+}

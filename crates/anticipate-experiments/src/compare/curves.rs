@@ -74,6 +74,13 @@ impl CurveChart {
         for c in &self.curves {
             let pts: Vec<(f64, f64)> = c.points.iter().map(|p| (p.0, p.1)).collect();
             let style = c.color.stroke_width(2);
+            // A curve of one point draws no line (a cold test: `--budget 100` gave empty
+            // plots): it is marked.
+            if let [only] = pts[..] {
+                chart
+                    .draw_series(std::iter::once(Circle::new(only, 4, c.color.filled())))
+                    .map_err(e)?;
+            }
             if c.dashed {
                 chart
                     .draw_series(DashedLineSeries::new(pts, 10, 6, style))

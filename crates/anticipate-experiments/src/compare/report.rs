@@ -343,8 +343,9 @@ impl Comparison {
                     format!("error-vs-samples-{task}"),
                     CurveChart {
                         title: format!(
-                            "{task}: location error of each method's read-out (best setting; mean and range over {} seeds)",
-                            self.seeds
+                            "{task}: location error of each method's read-out (best setting; mean and range over {} seed{})",
+                            self.seeds,
+                            if self.seeds == 1 { "" } else { "s" }
                         ),
                         x_max: budget as f64,
                         y_max: span * 1.05,

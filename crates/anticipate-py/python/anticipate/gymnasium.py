@@ -177,6 +177,15 @@ def run(
         agent = Agent(dim, low, high, **agent_params)
     elif agent.dim != dim:
         raise ValueError(f"the agent has dim {agent.dim}, the observations {dim} numbers")
+    else:
+        # Its actions must be the environment's: bounds of ±10 on a space of ±2 sent every
+        # action outside it (a cold test).
+        a_low, a_high = (np.asarray(b, dtype=np.float64) for b in agent.bounds)
+        if a_low.shape != low.shape or not (np.array_equal(a_low, low) and np.array_equal(a_high, high)):
+            raise ValueError(
+                f"the agent's action bounds (low {a_low.tolist()}, high {a_high.tolist()}) are not "
+                f"the action space's (low {low.tolist()}, high {high.tolist()}, action_bounds({env.action_space}))"
+            )
     obs, _ = env.reset(seed=seed)
     reward = 0.0
     rewards = np.empty(steps, dtype=np.float64)

@@ -1063,6 +1063,37 @@ impl<'de, const D: usize, const A: usize, const N: usize> Deserialize<'de> for A
             .map_err(|e| serde::de::Error::custom(format_args!("field \"params\": {e}")))?;
         check_bounds(&agent.low.0, &agent.high.0)
             .map_err(|e| serde::de::Error::custom(format_args!("fields \"low\", \"high\": {e}")))?;
+        // What no run can reach (a cold test: an edited information of −1e300 left the
+        // model's Jacobian at 1 where it is 2.5; a regrow of −1 was read as one).
+        let field = |name: &str| {
+            serde::de::Error::custom(format_args!(
+                "field \"{name}\": expected a finite number ≥ 0"
+            ))
+        };
+        for (name, v) in [
+            ("clock", agent.clock),
+            ("background_time", agent.background_time),
+            ("at_goal_time", agent.at_goal_time),
+            ("near_time", agent.near_time),
+        ] {
+            if !(v >= 0.0 && v.is_finite()) {
+                return Err(field(name));
+            }
+        }
+        if !(agent.regrow > 0.0 && agent.regrow.is_finite()) {
+            return Err(serde::de::Error::custom(
+                "field \"regrow\": expected a finite time > 0",
+            ));
+        }
+        if !agent.direction.0.iter().all(|v| v.is_finite()) {
+            return Err(serde::de::Error::custom(
+                "field \"direction\": expected finite numbers",
+            ));
+        }
+        agent
+            .model
+            .check()
+            .map_err(|m| serde::de::Error::custom(format_args!("field \"{m}\"")))?;
         Ok(agent)
     }
 }
@@ -1487,12 +1518,18 @@ mod tests {
         }
         let state = serde_json::to_value(&agent).unwrap();
         type Edit = fn(&mut serde_json::Value);
-        let edits: [(&str, Edit); 5] = [
+        let edits: [(&str, Edit); 10] = [
             ("low > high", |v| v["low"][0] = 1.5.into()),
             ("high below low", |v| v["high"][0] = (-5.0).into()),
             ("half-range 1e60", |v| v["high"][0] = 1e60.into()),
             ("horizon 0", |v| v["params"]["horizon"] = 0.0.into()),
             ("dither 5", |v| v["params"]["dither"] = 5.0.into()),
+            // A second cold test: these loaded, and acted.
+            ("model.info", |v| v["model"]["info"][1][1] = (-1e300).into()),
+            ("model.info", |v| v["model"]["info"][0][0] = 0.0.into()),
+            ("regrow", |v| v["regrow"] = (-1.0).into()),
+            ("clock", |v| v["clock"] = (-1e308).into()),
+            ("background_time", |v| v["background_time"] = (-1.0).into()),
         ];
         for (what, edit) in edits {
             let mut v = state.clone();
@@ -1502,6 +1539,9 @@ mod tests {
                 serde_json::from_value::<Agent<2, 2, 8>>(v).unwrap_err()
             );
             assert!(e.contains("field"), "{what}: {e}");
+            if !what.contains(' ') {
+                assert!(e.contains(what), "{what}: {e}");
+            }
         }
         assert!(serde_json::from_value::<Agent<2, 2, 8>>(state).is_ok());
     }

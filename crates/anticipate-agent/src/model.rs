@@ -39,6 +39,35 @@ impl<const D: usize, const A: usize> Model<D, A> {
         }
     }
 
+    /// For a state read back: every number finite, the information matrix with a
+    /// positive diagonal (it starts at the half-ranges' squares and only grows), the time
+    /// ≥ 0. The field at fault, named.
+    pub(crate) fn check(&self) -> Result<(), &'static str> {
+        if !self
+            .jacobian
+            .0
+            .iter()
+            .flat_map(|r| r.0.iter())
+            .all(|v| v.is_finite())
+        {
+            return Err("model.jacobian: expected finite numbers");
+        }
+        let info_ok = self
+            .info
+            .0
+            .iter()
+            .flat_map(|r| r.0.iter())
+            .all(|v| v.is_finite())
+            && (0..A).all(|j| self.info[j][j] > 0.0);
+        if !info_ok {
+            return Err("model.info: expected finite numbers and a diagonal > 0");
+        }
+        if !(self.time >= 0.0 && self.time.is_finite()) {
+            return Err("model.time: expected a finite time ≥ 0");
+        }
+        Ok(())
+    }
+
     /// J·a: the rate of change of the sensations that action `a` is expected to give.
     pub(crate) fn predict(&self, a: &[f64; A]) -> [f64; D] {
         core::array::from_fn(|i| (0..A).map(|j| self.jacobian[i][j] * a[j]).sum())

@@ -144,9 +144,14 @@ macro_rules! sizes {
             value: Value,
         ) -> Result<Box<dyn Dyn>, String> {
             match (d, a, n) {
-                $(($d, $a, $n) => serde_json::from_value::<Agent<$d, $a, $n>>(value)
+                // With the path inside the agent to the field at fault (a cold test:
+                // "invalid length 1" named no field).
+                $(($d, $a, $n) => serde_path_to_error::deserialize::<_, Agent<$d, $a, $n>>(value)
                     .map(|x| Box::new(x) as Box<dyn Dyn>)
-                    .map_err(|e| e.to_string()),)*
+                    .map_err(|e| match e.path().to_string().as_str() {
+                        "." => e.inner().to_string(),
+                        path => format!("at {path}: {}", e.inner()),
+                    }),)*
                 _ => Err(format!("sizes ({d}, {a}, {n}) are not among anticipate.AGENT_SIZES")),
             }
         }

@@ -74,6 +74,17 @@ def test_errors_and_sizes():
     assert agent.to_json() == before
     with pytest.raises(ValueError, match="agent state"):
         anticipate.Agent.from_json(before.replace('"dim":2', '"dim":3'))
+    # An edit inside the Rust agent is named by its path there (a cold test).
+    import json
+
+    edited = json.loads(before)
+    edited["agent"]["model"]["jacobian"][0] = []
+    with pytest.raises(ValueError, match=r'field "agent": at model\.jacobian\[0\]: invalid length 0'):
+        anticipate.Agent.from_json(json.dumps(edited))
+    edited = json.loads(before)
+    edited["agent"]["regrow"] = -1.0
+    with pytest.raises(ValueError, match=r'field "agent": field "regrow": expected a finite time > 0'):
+        anticipate.Agent.from_json(json.dumps(edited))
     assert (8, 3, 16) in anticipate.AGENT_SIZES and len(anticipate.AGENT_SIZES) == 48
     assert repr(agent).startswith("Agent(dim=2, actions=1, capacity=8, seed=0, samples=0")
 

@@ -790,7 +790,8 @@ impl Outcome {
                 ("avoided_min", end.avoided_min, None),
                 ("avoided_max", end.avoided_max, None),
             ] {
-                match target {
+                // No box rewards (`--heights 0,0`): nothing to compare with, not NaN.
+                match target.filter(|b| !b.is_nan()) {
                     Some(b) => s.push_str(&format!(
                         "{:<9} {:<12} {:>9.1} {:>9.1} {:>8.1}\n",
                         run.name(),
@@ -810,12 +811,19 @@ impl Outcome {
                 }
             }
             let c = &run.checks;
-            s.push_str(&format!(
-                "{:<9} desired came within {VISIT} of every box in {}/{} passes after the first\n",
-                run.name(),
-                c.sweeps_near_every_box,
-                c.sweeps_checked
-            ));
+            if lo.is_nan() {
+                s.push_str(&format!(
+                    "{:<9} no box is a reward (every height ≤ 0): no pass check\n",
+                    run.name()
+                ));
+            } else {
+                s.push_str(&format!(
+                    "{:<9} desired came within {VISIT} of every box in {}/{} passes after the first\n",
+                    run.name(),
+                    c.sweeps_near_every_box,
+                    c.sweeps_checked
+                ));
+            }
         }
         if let Some(a) = &self.anticipated {
             s.push_str(&self.anticipated_table(a));

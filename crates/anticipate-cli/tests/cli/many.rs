@@ -518,3 +518,26 @@ fn learn_many_smoothing_follows_the_time_unit() {
         Some(0.7f64.powi(100))
     );
 }
+
+/// With no rewarding box the table had rows of NaN and "within 25 of every box in 19/19
+/// passes" (a cold test).
+#[test]
+fn koala_without_a_reward_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = anticipate(&[
+        "koala",
+        "--heights",
+        "0,0",
+        "--steps-per-sweep",
+        "50",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(!table.contains("NaN"), "{table}");
+    assert!(
+        table.contains("no box is a reward (every height ≤ 0): no pass check"),
+        "{table}"
+    );
+}

@@ -36,6 +36,7 @@ pub struct AgentParams {
     /// judges a goal exhausted (below half its anticipated height): > 0, default 10.
     pub settle: f64,
     /// Anticipated punishments repel within this many of their widths: > 0, default 3.
+    /// While exploring, each width beyond the first counts at most two horizons of travel.
     pub repel_widths: f64,
     /// Mean time between changes of the exploring direction: > 0, default 100.
     pub turn: f64,
@@ -978,7 +979,9 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
     /// least what the agent travels in one horizon ([`resolvable`](Self::resolvable)): a
     /// punishment is often detected on a pass that turns or grazes it, and measured far
     /// narrower than it is (0.2–6.3 against a true 20 in 5 of 8 seeds of a scan layout,
-    /// docs/control.md), which left a repulsion smaller than its core.
+    /// docs/control.md), which left a repulsion smaller than its core. Exploring (no
+    /// goal), the margin beyond the first width is at most two horizons of travel per
+    /// width: a punishment learnt very wide keeps the search off no more than a narrow one.
     fn repel(&self, s: &[f64; D], delta: &mut [f64; D], goal: Option<&Array<f64, D>>) {
         let p = self.params;
         let floor = self.resolvable_floor();
@@ -990,10 +993,15 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                 continue;
             }
             let width = e.width().max(floor);
-            let mut radius = p.repel_widths * width;
-            if let Some(g) = goal {
-                radius = radius.min(distance(&g.0, e.sensation()).max(width));
-            }
+            let radius = match goal {
+                Some(g) => (p.repel_widths * width).min(distance(&g.0, e.sensation()).max(width)),
+                // Exploring, the margin beyond the core is `repel_widths` − 1 widths, each at
+                // most two horizons of travel: a punishment learnt very wide (three pits
+                // merged into one 66 wide) needs no wider margin than a narrow one, and its
+                // 3 widths had kept the search off the reward 138 away (seeds 6 and 14 of the
+                // scan's triangle).
+                None => width + (p.repel_widths - 1.0) * width.min(2.0 * floor),
+            };
             let d = distance(s, e.sensation());
             if d >= radius || d <= 0.0 {
                 continue;

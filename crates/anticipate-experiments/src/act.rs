@@ -1540,6 +1540,25 @@ mod tests {
         collects_without_entering_a_known_core(&pair, &[8, 16]);
     }
 
+    /// Regression (docs/control/punishment-scan.sh): seeds 6 and 14 of the triangle learnt
+    /// its three pits as one punishment 64–66 wide, whose repulsion of 3 widths kept the
+    /// search off the reward 138 from its centre for the whole run (0 a step). Exploring,
+    /// the margin beyond a punishment's core is now at most two horizons of travel per
+    /// width, and they find the reward.
+    #[test]
+    fn a_punishment_learnt_wide_does_not_keep_the_search_off_the_reward() {
+        let triangle = arena(
+            &[
+                (400.0, 400.0, 1.0),
+                (300.0, 300.0, -1.0),
+                (320.0, 280.0, -1.0),
+                (280.0, 320.0, -1.0),
+            ],
+            [250.0, 250.0],
+        );
+        collects_without_entering_a_known_core(&triangle, &[6, 14]);
+    }
+
     /// Regression (docs/control/punishment-scan.sh): a punishment anticipated from a graze
     /// 45 from the reward's top repelled the agent out to 3 of its widths, over the top, and
     /// held seed 9 at 0.63 a step; the repulsion now reaches no nearer the punishment than

@@ -304,10 +304,11 @@ impl Chart {
 }
 
 impl Chart {
-    /// The corner (or the middle of a side) where the legend covers the fewest of the series'
-    /// points: the upper right unless another covers fewer (a cold test: the legend hid the mountain car's lines
-    /// where they meet, top right). The box is estimated from the labels' lengths at the
-    /// legend's 15-px font; `plot` is the plotting area in pixels.
+    /// The corner (or the middle of a side) where the legend covers the fewest of the
+    /// series' points: the upper right unless another covers fewer (a cold test: the
+    /// legend hid the mountain car's lines where they meet, top right). The box is
+    /// estimated from the labels' lengths at the legend's 15-px font; `(w, h)` is the
+    /// plotting area in pixels.
     fn legend_corner(
         &self,
         (x0, x1): (f64, f64),

@@ -15,6 +15,9 @@ use anticipate_sim::{ArenaParams, Bump, Heading, KoalaParams};
 use anticipate_stream::input::{Columns, Format};
 use anticipate_stream::session;
 use anyhow::{Context, Result};
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
 
 /// Writes to standard output. A reader that has gone (`anticipate koala | head`) ends
 /// nothing: the files are written by then; `print!` panicked there (a cold test). Any other
@@ -30,10 +33,7 @@ macro_rules! say {
         }
     }};
 }
-use clap::{Args, Parser, Subcommand, ValueEnum};
 pub(crate) use say;
-use std::io::{IsTerminal, Write};
-use std::path::PathBuf;
 
 mod act_command;
 mod arena_command;

@@ -1519,16 +1519,7 @@ mod tests {
     /// exploring, and they leave the start for the reward.
     #[test]
     fn a_flat_start_is_given_up_as_the_run_goes_on_without_exploring() {
-        let triangle = arena(
-            &[
-                (400.0, 400.0, 1.0),
-                (300.0, 300.0, -1.0),
-                (320.0, 280.0, -1.0),
-                (280.0, 320.0, -1.0),
-            ],
-            [250.0, 250.0],
-        );
-        collects_without_entering_a_known_core(&triangle, &[4]);
+        collects_without_entering_a_known_core(&triangle(), &[4]);
         let pair = arena(
             &[
                 (450.0, 250.0, 1.0),
@@ -1547,7 +1538,13 @@ mod tests {
     /// width, and they find the reward.
     #[test]
     fn a_punishment_learnt_wide_does_not_keep_the_search_off_the_reward() {
-        let triangle = arena(
+        collects_without_entering_a_known_core(&triangle(), &[6, 14]);
+    }
+
+    /// The scan's reward at (400, 400) behind three pits in a triangle, the start at the
+    /// centre.
+    fn triangle() -> Layout {
+        arena(
             &[
                 (400.0, 400.0, 1.0),
                 (300.0, 300.0, -1.0),
@@ -1555,8 +1552,7 @@ mod tests {
                 (280.0, 320.0, -1.0),
             ],
             [250.0, 250.0],
-        );
-        collects_without_entering_a_known_core(&triangle, &[6, 14]);
+        )
     }
 
     /// Regression (docs/control/punishment-scan.sh): a punishment anticipated from a graze

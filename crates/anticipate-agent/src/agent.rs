@@ -1093,10 +1093,21 @@ impl<'de, const D: usize, const A: usize, const N: usize> Deserialize<'de> for A
                 "field \"regrow\": expected a finite time > 0",
             ));
         }
-        if !agent.direction.0.iter().all(|v| v.is_finite()) {
+        // `random_direction` draws unit vectors; a longer one was clamped into the bounds
+        // and acted, a shorter one explored at less than full speed.
+        let norm2: f64 = agent.direction.0.iter().map(|v| v * v).sum();
+        if !(agent.direction.0.iter().all(|v| v.is_finite()) && (norm2 - 1.0).abs() <= 1e-9) {
             return Err(serde::de::Error::custom(
-                "field \"direction\": expected finite numbers",
+                "field \"direction\": expected a unit vector of finite numbers",
             ));
+        }
+        // A goal's rank indexes the anticipated rewards, of which there are at most N.
+        if let Mode::Approach { rank } = agent.mode {
+            if rank >= N {
+                return Err(serde::de::Error::custom(format_args!(
+                    "field \"mode\": expected a goal's rank below the capacity {N}, got {rank}"
+                )));
+            }
         }
         agent
             .model
@@ -1526,7 +1537,7 @@ mod tests {
         }
         let state = serde_json::to_value(&agent).unwrap();
         type Edit = fn(&mut serde_json::Value);
-        let edits: [(&str, Edit); 10] = [
+        let edits: [(&str, Edit); 12] = [
             ("low > high", |v| v["low"][0] = 1.5.into()),
             ("high below low", |v| v["high"][0] = (-5.0).into()),
             ("half-range 1e60", |v| v["high"][0] = 1e60.into()),
@@ -1538,6 +1549,9 @@ mod tests {
             ("regrow", |v| v["regrow"] = (-1.0).into()),
             ("clock", |v| v["clock"] = (-1e308).into()),
             ("background_time", |v| v["background_time"] = (-1.0).into()),
+            // A third: these loaded, and acted.
+            ("direction", |v| v["direction"][0] = 3.0.into()),
+            ("mode", |v| v["mode"] = serde_json::json!({"Approach": {"rank": 99}})),
         ];
         for (what, edit) in edits {
             let mut v = state.clone();
@@ -1551,6 +1565,9 @@ mod tests {
                 assert!(e.contains(what), "{what}: {e}");
             }
         }
+        let mut goal = state.clone();
+        goal["mode"] = serde_json::json!({"Approach": {"rank": 7}});
+        assert!(serde_json::from_value::<Agent<2, 2, 8>>(goal).is_ok());
         assert!(serde_json::from_value::<Agent<2, 2, 8>>(state).is_ok());
     }
 

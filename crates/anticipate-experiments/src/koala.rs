@@ -115,14 +115,15 @@ pub struct Checks {
     pub first_box_extreme_error: f64,
     /// Complete passes after the first, checked below.
     pub sweeps_checked: usize,
-    /// Of those, the passes in which the desired sensation came within 25 of every box.
+    /// Of those, the passes in which the desired sensation came within 25 of every box (at
+    /// the paper's sweep of 500: [`within`]).
     pub sweeps_near_every_box: usize,
     /// The worst pass: max over passes of max over boxes of the closest approach.
     pub worst_sweep_distance: f64,
     /// Every extreme stayed within the range its mean had covered so far, at every step.
     pub extremes_within_mean_range: bool,
-    /// The first pass from which both desired extremes stay within 15 of their boxes to
-    /// the end (0 = from the very first pass); `None` if they never settle there.
+    /// The first pass from which both desired extremes stay within 15 of their boxes (at
+    /// the paper's sweep of 500: [`within`]) to the end (0 = from the very first pass); `None` if they never settle there.
     pub desired_extremes_settled_pass: Option<u64>,
     /// Share of the first quarter of the run the avoided sensation spent between the
     /// outer boxes (more than one width inside them).
@@ -137,8 +138,20 @@ pub struct Checks {
     pub avoided_extremes_after_first_pass: Option<(f64, f64)>,
 }
 
-/// How close, in S units, a desired extreme must be to its box to count as learned.
+/// How close, in S units at the paper's sweep of 500, a desired extreme must be to its box
+/// to count as learned ([`within`] scales it to another `--range`).
 pub const LEARNED: f64 = 15.0;
+
+/// The sweep (far − near, S units) at which [`LEARNED`] and [`VISIT`] hold as they are:
+/// the paper's "about 0–500" (Figs. 9–10).
+pub const PAPER_SWEEP: f64 = 500.0;
+
+/// `tolerance` (S units at [`PAPER_SWEEP`]) for a sweep of `range`, in proportion to it. A
+/// cold test found fixed tolerances passing every check of a sweep of 0–5, where 25 units
+/// is five times the whole range.
+pub fn within(tolerance: f64, range: (f64, f64)) -> f64 {
+    tolerance * (range.1 - range.0) / PAPER_SWEEP
+}
 
 /// One learner's run: its checks, where it ended, and the steps its figures draw.
 #[derive(Clone, Debug)]
@@ -182,8 +195,8 @@ pub struct Outcome {
     pub anticipated: Option<Anticipated>,
 }
 
-/// How close, in S units, the desired sensation must come to a box within a pass to count
-/// as visiting it (issue 3's criterion).
+/// How close, in S units at [`PAPER_SWEEP`], the desired sensation must come to a box
+/// within a pass to count as visiting it (issue 3's criterion; [`within`] scales it).
 pub const VISIT: f64 = 25.0;
 
 /// The files `koala` writes, the figures with each of these extensions.
@@ -359,7 +372,7 @@ impl<'a> Measures<'a> {
             if self.pass >= 1 {
                 let far = self.closest.iter().cloned().fold(0.0, f64::max);
                 self.checked += 1;
-                if far <= VISIT {
+                if far <= within(VISIT, sim.range) {
                     self.near += 1;
                 }
                 self.worst = self.worst.max(far);
@@ -393,8 +406,9 @@ impl<'a> Measures<'a> {
             self.settled = Some(s.sweep);
             self.pending = false;
         }
+        let tolerance = within(LEARNED, sim.range);
         let learned =
-            (l.desired_min - lo).abs() <= LEARNED && (l.desired_max - hi).abs() <= LEARNED;
+            (l.desired_min - lo).abs() <= tolerance && (l.desired_max - hi).abs() <= tolerance;
         if !learned {
             self.settled = None;
             self.pending = true;
@@ -686,7 +700,8 @@ impl Outcome {
         }
         if let Some(a) = &self.anticipated {
             let mut value = a.summary(&["S".to_string()]);
-            value["read_out"] = serde_json::json!(a.read_out(&self.truth(), LEARNED));
+            let tolerance = within(LEARNED, e.sim.range);
+            value["read_out"] = serde_json::json!(a.read_out(&self.truth(), tolerance));
             summary["anticipated"] = value;
         }
         summary
@@ -748,9 +763,10 @@ impl Outcome {
                 ));
             }
         }
-        let ro = a.read_out(&truth, LEARNED);
+        let tolerance = within(LEARNED, self.experiment.sim.range);
+        let ro = a.read_out(&truth, tolerance);
         s.push_str(&format!(
-            "many rewards: {}/{} boxes found within {LEARNED} (the nearest of their sign), {} spurious entries\n",
+            "many rewards: {}/{} boxes found within {tolerance} (the nearest of their sign), {} spurious entries\n",
             ro.found.iter().filter(|f| f.is_some()).count(),
             truth.len(),
             ro.spurious
@@ -818,8 +834,9 @@ impl Outcome {
                 ));
             } else {
                 s.push_str(&format!(
-                    "{:<9} desired came within {VISIT} of every box in {}/{} passes after the first\n",
+                    "{:<9} desired came within {} of every box in {}/{} passes after the first\n",
                     run.name(),
+                    within(VISIT, self.experiment.sim.range),
                     c.sweeps_near_every_box,
                     c.sweeps_checked
                 ));
@@ -1141,7 +1158,7 @@ mod tests {
         for pass in closest.iter().take(last_sweep as usize).skip(1) {
             let far = pass.iter().cloned().fold(0.0, f64::max);
             checked += 1;
-            if far <= VISIT {
+            if far <= within(VISIT, sim.range) {
                 near += 1;
             }
             worst = worst.max(far);
@@ -1171,7 +1188,8 @@ mod tests {
         let behind = |a: f64| a < lo - w || a > hi + w;
         let (head, tail) = (&trace[..quarter], &trace[trace.len() - quarter..]);
         let learned = |l: &Learned| {
-            (l.desired_min - lo).abs() <= LEARNED && (l.desired_max - hi).abs() <= LEARNED
+            let tolerance = super::within(LEARNED, sim.range);
+            (l.desired_min - lo).abs() <= tolerance && (l.desired_max - hi).abs() <= tolerance
         };
         let settled_from = trace
             .iter()
@@ -1339,6 +1357,43 @@ mod tests {
             .filter(|r| r.all_found_and_nothing_else())
             .count();
         assert_eq!(good, 10, "{runs:?}");
+    }
+
+    /// The paper's layout shrunk a hundredfold (range, boxes, width, noise; l a hundred
+    /// times larger, so that every weight e^{l·S̄} is the same) passes the same checks in
+    /// the same passes: the tolerances shrink with it. With fixed tolerances of 15 and 25 S
+    /// units, any learner passed every check of a sweep 5 units long.
+    #[test]
+    fn the_checks_scale_with_the_sweep() {
+        let paper = KoalaParams::default();
+        let small = KoalaParams {
+            boxes: paper.boxes.iter().map(|b| b / 100.0).collect(),
+            width: paper.width / 100.0,
+            range: (paper.range.0 / 100.0, paper.range.1 / 100.0),
+            start: paper.start / 100.0,
+            sensor_noise: paper.sensor_noise / 100.0,
+            ..paper.clone()
+        };
+        let checks = |sim: &KoalaParams, l: f64| {
+            let e = Experiment {
+                sim: sim.clone(),
+                seed: 4,
+                steps: 4000,
+                learners: vec![Params::new().l(l)],
+            };
+            e.run(|_| {}).unwrap().runs[0].checks.clone()
+        };
+        let (big, little) = (checks(&paper, 0.1), checks(&small, 10.0));
+        assert!(big.sweeps_near_every_box > 0, "{big:?}");
+        assert_eq!(big.sweeps_checked, little.sweeps_checked);
+        assert_eq!(big.sweeps_near_every_box, little.sweeps_near_every_box);
+        assert_eq!(big.desired_extremes_settled_pass, little.desired_extremes_settled_pass);
+        // A learner whose extremes stay near the trajectory's mean (l·range = 0.05): on the
+        // small sweep each is within 15 units of its box, as any value is, and not learned.
+        let flat = checks(&small, 0.01);
+        assert!(flat.desired_extremes_error < LEARNED, "{flat:?}");
+        assert!(flat.desired_extremes_error > within(LEARNED, small.range), "{flat:?}");
+        assert_eq!(flat.desired_extremes_settled_pass, None, "{flat:?}");
     }
 
     /// A negative height is a punishment: reported under `punishments`, at its box.

@@ -79,6 +79,14 @@ fn columns(dim: usize, names: Option<Vec<String>>, reward_name: String) -> PyRes
         Some(n) => n,
         None => (0..dim).map(|j| format!("s{j}")).collect(),
     };
+    // `anticipate learn --sensation a,b` splits at commas, so a state with such a name
+    // could not be resumed there, nor its columns named.
+    if let Some((j, name)) = sensation.iter().enumerate().find(|(_, n)| n.contains(',')) {
+        return Err(value_error(format!(
+            "names[{j}] = {name:?}: expected a name without a comma (`anticipate learn \
+             --sensation` splits names at commas, so it could not resume this state)"
+        )));
+    }
     let c = Columns {
         sensation,
         reward: reward_name,

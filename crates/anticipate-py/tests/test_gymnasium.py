@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import anticipate
-from anticipate.gymnasium import AnticipationWrapper, action_bounds, run
+from anticipate.gymnasium import AnticipationWrapper, StepError, action_bounds, run
 from conftest import bits
 
 ENVS = ["CartPole-v1", "MountainCar-v0", "Pendulum-v1", "Acrobot-v1", "MountainCarContinuous-v0"]
@@ -124,3 +124,50 @@ def test_action_bounds():
         action_bounds(gym.spaces.Box(-np.inf, np.inf, shape=(1,)))
     with pytest.raises(TypeError):
         action_bounds(gym.spaces.MultiBinary(2))
+
+
+class NanAt(gym.Wrapper):
+    """Returns a NaN observation from the step numbered `at` (0-based) on."""
+
+    def __init__(self, env, at):
+        super().__init__(env)
+        self.at, self.steps = at, 0
+
+    def step(self, action):
+        obs, r, term, trunc, info = self.env.step(action)
+        self.steps += 1
+        if self.steps > self.at:
+            obs = np.full_like(obs, np.nan)
+        return obs, r, term, trunc, info
+
+
+@pytest.mark.parametrize("pair", ["next", "previous"])
+def test_a_refused_observation_keeps_the_transition_and_the_learner(pair):
+    # A cold test: a NaN observation raised after env.step had run, and the transition
+    # was lost to the caller.
+    env = AnticipationWrapper(NanAt(gym.make("Pendulum-v1"), at=3), pair=pair)
+    env.reset(seed=1)
+    for _ in range(3):
+        env.step(np.array([0.5], dtype=np.float32))
+    before = env.learner.to_json()
+    if pair == "previous":
+        # The NaN observation is learnt with the next step's reward.
+        env.step(np.array([0.5], dtype=np.float32))
+        before = env.learner.to_json()
+    with pytest.raises(StepError, match="the learner refused") as caught:
+        env.step(np.array([0.5], dtype=np.float32))
+    obs, reward, terminated, truncated, info = caught.value.transition
+    assert np.isnan(obs).all() and np.isfinite(reward)
+    assert terminated is False and truncated is False
+    assert env.learner.to_json() == before
+    assert isinstance(caught.value, ValueError)
+
+
+def test_run_keeps_what_happened_before_a_refused_observation():
+    env = NanAt(gym.make("Pendulum-v1"), at=7)
+    with pytest.raises(StepError, match=r"step 8: the agent refused") as caught:
+        run(env, steps=50, seed=3)
+    out = caught.value.result
+    assert out["rewards"].shape == (8,) and np.isfinite(out["rewards"]).all()
+    assert len(out["actions"]) == 8
+    assert out["agent"].samples == 8

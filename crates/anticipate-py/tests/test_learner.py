@@ -119,6 +119,12 @@ def test_parameters_are_checked_with_the_rust_message():
         anticipate.Anticipator(0)
     with pytest.raises(ValueError, match="names has 1 names, dim is 2"):
         anticipate.Anticipator(2, names=["x"])
+    # `anticipate learn --sensation` splits at commas: such a state could not be resumed.
+    with pytest.raises(ValueError, match=r"names\[1\] = \"y,z\": expected a name without a comma"):
+        anticipate.Anticipator(2, names=["x", "y,z"])
+    with pytest.raises(ValueError, match="without a comma"):
+        anticipate.ManyRewards(1, names=["a,b"])
+    assert anticipate.Anticipator(1, names=["x"], reward_name="r,s").dim == 1
     assert anticipate.Anticipator(1, k=float("inf"), l=float("inf")).k == float("inf")
 
 

@@ -24,7 +24,31 @@ from gymnasium import spaces
 
 from ._anticipate import OUTPUTS, Agent, Anticipator, ManyRewards
 
-__all__ = ["AnticipationWrapper", "run", "action_bounds"]
+__all__ = ["AnticipationWrapper", "run", "action_bounds", "StepError"]
+
+
+class StepError(ValueError):
+    """The learner or the agent refused what the environment returned (a NaN observation,
+    say) after the environment had already stepped. A ValueError whose message is the
+    learner's, with what would otherwise be lost:
+
+    - ``transition``: from :meth:`AnticipationWrapper.step`, the environment's
+      ``(obs, reward, terminated, truncated, info)`` as it returned them (the learner
+      learnt nothing of that step, and is as it was before it);
+    - ``result``: from :func:`run`, the dict it returns, of the steps taken before the
+      refused observation (the agent acted on none of it).
+    """
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        transition: Optional[Tuple[Any, SupportsFloat, bool, bool, Dict[str, Any]]] = None,
+        result: Optional[Dict[str, Any]] = None,
+    ) -> None:
+        super().__init__(message)
+        self.transition = transition
+        self.result = result
 
 
 def _observation_dim(space: gymnasium.Space) -> int:
@@ -58,7 +82,9 @@ class AnticipationWrapper(gymnasium.Wrapper):
       integration step ``env.unwrapped.tau`` for CartPole.
 
     ``reset`` learns nothing (there is no reward yet); every ``step`` learns one sample.
-    Observations must be a Box; the environment is otherwise unchanged.
+    Observations must be a Box; the environment is otherwise unchanged. A step whose sample
+    the learner refuses (a NaN observation, say) raises :class:`StepError`, which holds the
+    environment's ``transition``.
     """
 
     def __init__(
@@ -112,7 +138,17 @@ class AnticipationWrapper(gymnasium.Wrapper):
             sample = self._previous
         else:
             sample = current
-        self.learner.update(sample, float(reward), self.dt)
+        try:
+            self.learner.update(sample, float(reward), self.dt)
+        except ValueError as e:
+            # The environment has stepped: hand its transition back with the error, so the
+            # caller can go on (a cold test found the step lost).
+            self._previous = current
+            raise StepError(
+                f"the learner refused the step's {'observation' if self.pair == 'next' else 'previous observation'} "
+                f"or reward: {e}",
+                transition=(obs, reward, terminated, truncated, dict(info)),
+            ) from e
         self._previous = current
         info = dict(info)
         info["anticipate"] = self.anticipation()
@@ -167,7 +203,8 @@ def run(
     and its action is taken. Returns a dict: ``agent``, ``rewards`` (array of each step's
     reward), ``episode_returns`` (the sum of rewards of each finished episode), ``episodes``
     (how many finished), ``episode_ends`` (the step at which each ended) and ``actions`` (array of the actions taken, as the environment got
-    them).
+    them). If the agent refuses an observation (NaN, say), it raises :class:`StepError`,
+    whose ``result`` is that dict for the steps taken before it.
     """
     if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
         raise ValueError(f"steps = {steps!r}: expected a number of steps >= 0 (an integer)")
@@ -193,8 +230,25 @@ def run(
     returns: List[float] = []
     ends: List[int] = []
     episode = 0.0
+
+    def result(taken: int) -> Dict[str, Any]:
+        return {
+            "agent": agent,
+            "rewards": rewards[:taken].copy(),
+            "episode_returns": np.asarray(returns, dtype=np.float64),
+            "episodes": len(returns),
+            "episode_ends": np.asarray(ends, dtype=np.int64),
+            "actions": np.asarray(actions),
+        }
+
     for i in range(steps):
-        action = _to_env(env.action_space, agent.act(_sensation(obs), reward, dt))
+        try:
+            act = agent.act(_sensation(obs), reward, dt)
+        except ValueError as e:
+            raise StepError(
+                f"step {i}: the agent refused the observation or reward: {e}", result=result(i)
+            ) from e
+        action = _to_env(env.action_space, act)
         obs, r, terminated, truncated, _ = env.step(action)
         reward = float(r)
         rewards[i] = reward
@@ -205,11 +259,4 @@ def run(
             ends.append(i)
             episode = 0.0
             obs, _ = env.reset()
-    return {
-        "agent": agent,
-        "rewards": rewards,
-        "episode_returns": np.asarray(returns, dtype=np.float64),
-        "episodes": len(returns),
-        "episode_ends": np.asarray(ends, dtype=np.int64),
-        "actions": np.asarray(actions),
-    }
+    return result(steps)

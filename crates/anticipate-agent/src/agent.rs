@@ -189,6 +189,8 @@ impl AgentParams {
             near_sr: Array([0.0; D]),
             near_time: 0.0,
             spiral,
+            spell: None,
+            crossing: None,
         })
     }
 }
@@ -355,7 +357,47 @@ pub struct Agent<const D: usize, const A: usize, const N: usize> {
     /// before it existed has none.
     #[serde(default)]
     spiral: Option<Spiral>,
+    /// On a line (one sensation, one action component), the span the current spell of
+    /// exploring has reached (see [`Agent::trapped`]). A state saved before it existed has
+    /// none.
+    #[serde(default)]
+    spell: Option<Spell>,
+    /// The known punishment it is crossing, on a line, to leave a pocket it has explored.
+    #[serde(default)]
+    crossing: Option<Crossing>,
 }
+
+/// The span a spell of exploring on a line has reached, when it last grew, whether a wall
+/// stopped it at its low and high ends, and how many punishments it knew when it began.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+struct Spell {
+    low: f64,
+    high: f64,
+    grew: f64,
+    walls: [bool; 2],
+    known: usize,
+}
+
+/// A crossing on a line: the punishment's centre as anticipated when it began, the point
+/// beyond it to reach, and where and when it began.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+struct Crossing {
+    pit: f64,
+    far: f64,
+    start: f64,
+    since: f64,
+}
+
+impl Crossing {
+    /// The longest it may take: twice its way at `speed`.
+    fn limit(&self, speed: f64) -> f64 {
+        2.0 * (self.far - self.start).abs() / speed
+    }
+}
+
+/// A spell of exploring on a line is trapped once its span has not grown for this many
+/// traversals of it at full speed (see [`Agent::trapped`]).
+const TRAPPED_TRAVERSALS: f64 = 5.0;
 
 /// The memory of the local slope's estimate: a few tens of steps of jitter about the goal.
 const CLIMB_TIME: f64 = 30.0;
@@ -528,6 +570,11 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                 && norm(&self.moved) < 0.5 * norm(&self.expected)
                 && self.spiral.is_some();
             if (blocked || hindered) && self.mode == Mode::Explore {
+                // On a line, the end of the spell's span it is at is a wall.
+                if let (Some(spell), true) = (&mut self.spell, D == 1) {
+                    let end = usize::from(s[0] - spell.low > spell.high - s[0]);
+                    spell.walls[end] = true;
+                }
                 self.spiral = None;
                 random_direction(&mut self.rng, &mut self.direction.0);
                 self.moved = self.expected;
@@ -590,6 +637,7 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                 if self.mode != Mode::Explore {
                     // A new spell of exploring: a new spiral out from here.
                     self.spiral = Spiral::begin(&p, A, &mut self.rng);
+                    self.spell = None;
                 }
                 self.mode = Mode::Explore;
                 if let Some(spiral) = &mut self.spiral {
@@ -597,7 +645,15 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                         self.spiral = None;
                     }
                 }
+                if A == 1 && D == 1 && trusted {
+                    if let Some(far) = self.cross(s[0]) {
+                        delta[0] = (far - s[0]) / p.horizon;
+                    }
+                }
             }
+        }
+        if goal.is_some() {
+            self.crossing = None;
         }
         if trusted {
             let goal = goal.map(|(_, sensation, _, _)| sensation);
@@ -620,9 +676,10 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
         };
         match (self.mode, steer) {
             (Mode::Approach { .. }, Some(a)) | (Mode::Explore, Some(a)) => {
-                // While exploring, only a repulsion steers; the direction adds to it.
+                // While exploring, only a repulsion (or a crossing) steers; the direction
+                // adds to it.
                 action = a;
-                if self.mode == Mode::Explore {
+                if self.mode == Mode::Explore && self.crossing.is_none() {
                     for j in 0..A {
                         action[j] += self.direction[j] * half[j];
                     }
@@ -965,6 +1022,121 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
         self.mode = Mode::Explore;
     }
 
+    /// How far the repulsion of a punishment of `width` (at least `floor`) reaches while
+    /// exploring (see [`repel`](Self::repel)).
+    fn exploring_reach(&self, width: f64, floor: f64) -> f64 {
+        let width = width.max(floor);
+        width + (self.params.repel_widths - 1.0) * width.min(2.0 * floor)
+    }
+
+    /// Whether the spell of exploring at `x`, on a line, is trapped: its span (grown only
+    /// by more than half a horizon's travel, so that sensor noise does not grow it) has not
+    /// grown for [`TRAPPED_TRAVERSALS`] traversals of it at full speed, and each of its ends
+    /// is a wall it was stopped at or lies within the repulsion of an anticipated
+    /// punishment beyond it. On a line there is no way round a punishment: an agent that
+    /// crossed one before it knew it (a cold test: 6 of 10 seeds of the corridor with its
+    /// first box a pit) was kept between it and the wall for the rest of the run, and never
+    /// explored the rest of the line.
+    fn trapped(&mut self, x: f64) -> bool {
+        let floor = self.resolvable_floor();
+        let clock = self.clock;
+        let p = self.params;
+        let known = self
+            .many
+            .ranked(Kind::Punishment)
+            .filter(|e| e.reward() < self.background - p.many.prominence)
+            .count();
+        // A punishment learnt (or given up) since the span began changes where the agent
+        // can go: the span begins again (the span from the start across a pit crossed
+        // unknowing is not the pocket behind it).
+        if self.spell.is_some_and(|spell| spell.known != known) {
+            self.spell = None;
+        }
+        let spell = self.spell.get_or_insert(Spell {
+            low: x,
+            high: x,
+            grew: clock,
+            walls: [false; 2],
+            known,
+        });
+        let margin = 0.5 * floor;
+        if x > spell.high + margin {
+            (spell.high, spell.grew, spell.walls[1]) = (x, clock, false);
+        }
+        if x < spell.low - margin {
+            (spell.low, spell.grew, spell.walls[0]) = (x, clock, false);
+        }
+        let spell = *spell;
+        // Travel per unit of time at full speed: one horizon's travel over the horizon.
+        let speed = floor / self.params.horizon;
+        if clock - spell.grew <= TRAPPED_TRAVERSALS * (spell.high - spell.low + floor) / speed {
+            return false;
+        }
+        let repelled = |end: f64, side: f64| {
+            self.many.ranked(Kind::Punishment).any(|e| {
+                let beyond = (e.sensation()[0] - end) * side;
+                e.reward() < self.background - p.many.prominence
+                    && beyond >= 0.0
+                    && beyond <= self.exploring_reach(e.width(), floor) + margin
+            })
+        };
+        (spell.walls[0] || repelled(spell.low, -1.0))
+            && (spell.walls[1] || repelled(spell.high, 1.0))
+    }
+
+    /// Exploring on a line: the point to steer to while crossing a known punishment, if it
+    /// is crossing one. A trapped spell ([`trapped`](Self::trapped)) that knows no reward
+    /// crosses the nearest anticipated punishment worse than exploring (the one that turns
+    /// it back) to a point as far beyond its centre as the repulsion reaches, with that
+    /// punishment's repulsion off, and then explores anew from there. This enters a known
+    /// core, which issue 12's target forbids: it is the price of the rest of the line
+    /// (measured and reported in docs/control.md, "Pits on the corridor"). Knowing a reward
+    /// (exhausted, or not worth its trip now), it does not cross: in the foraging corridor,
+    /// pockets it had explored were crossed into again and again. The crossing ends at that
+    /// point, when a goal is worth going for, or after twice the time it takes at full
+    /// speed from where it began.
+    fn cross(&mut self, x: f64) -> Option<f64> {
+        let floor = self.resolvable_floor();
+        let speed = floor / self.params.horizon;
+        if let Some(c) = self.crossing {
+            if (x - c.far).abs() > floor && self.clock - c.since <= c.limit(speed) {
+                return Some(c.far);
+            }
+            self.crossing = None;
+            self.spell = None;
+            return None;
+        }
+        let p = self.params;
+        let trapped = self.trapped(x);
+        let knows_reward = self
+            .many
+            .ranked(Kind::Reward)
+            .any(|e| e.reward() > self.background + p.many.prominence);
+        if !trapped || knows_reward {
+            return None;
+        }
+        let nearest = self
+            .many
+            .ranked(Kind::Punishment)
+            .filter(|e| e.reward() < self.background - p.many.prominence)
+            .map(|e| (e.sensation()[0], self.exploring_reach(e.width(), floor)))
+            .filter(|(pit, _)| *pit != x)
+            .min_by(|a, b| (a.0 - x).abs().total_cmp(&(b.0 - x).abs()));
+        let Some((pit, reach)) = nearest else {
+            // Walls at both ends: the line is explored; explore on.
+            self.spell = None;
+            return None;
+        };
+        let far = pit + (pit - x).signum() * (reach + floor);
+        self.crossing = Some(Crossing {
+            pit,
+            far,
+            start: x,
+            since: self.clock,
+        });
+        Some(far)
+    }
+
     /// Adds to `delta` a push away from each anticipated punishment (below what exploring
     /// pays) within `repel_widths` of its width: out to that radius within the horizon.
     /// Within that radius it first takes out the part of `delta` that heads into the
@@ -993,6 +1165,12 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                 continue;
             }
             let width = e.width().max(floor);
+            if self
+                .crossing
+                .is_some_and(|c| (c.pit - e.sensation()[0]).abs() <= width)
+            {
+                continue;
+            }
             let radius = match goal {
                 Some(g) => (p.repel_widths * width).min(distance(&g.0, e.sensation()).max(width)),
                 // Exploring, the margin beyond the core is `repel_widths` − 1 widths, each at
@@ -1000,7 +1178,7 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                 // merged into one 66 wide) needs no wider margin than a narrow one, and its
                 // 3 widths had kept the search off the reward 138 away (seeds 6 and 14 of the
                 // scan's triangle).
-                None => width + (p.repel_widths - 1.0) * width.min(2.0 * floor),
+                None => self.exploring_reach(width, floor),
             };
             let d = distance(s, e.sensation());
             if d >= radius || d <= 0.0 {
@@ -1101,6 +1279,27 @@ impl<'de, const D: usize, const A: usize, const N: usize> Deserialize<'de> for A
                 "field \"direction\": expected a unit vector of finite numbers",
             ));
         }
+        if let Some(spell) = agent.spell {
+            if !([spell.low, spell.high, spell.grew]
+                .iter()
+                .all(|v| v.is_finite())
+                && spell.low <= spell.high)
+            {
+                return Err(serde::de::Error::custom(
+                    "field \"spell\": expected finite numbers with low ≤ high",
+                ));
+            }
+        }
+        if let Some(c) = agent.crossing {
+            if ![c.pit, c.far, c.start, c.since]
+                .iter()
+                .all(|v| v.is_finite())
+            {
+                return Err(serde::de::Error::custom(
+                    "field \"crossing\": expected finite numbers",
+                ));
+            }
+        }
         // A goal's rank indexes the anticipated rewards, of which there are at most N.
         if let Mode::Approach { rank } = agent.mode {
             if rank >= N {
@@ -1145,6 +1344,75 @@ mod tests {
             out.push((r, a));
         }
         out
+    }
+
+    /// A cold test: on a line with a pit at 75 and a reward at 425, starting at 250, the
+    /// agents that went left crossed the pit before they knew it and were kept between it
+    /// and the wall at 0 for the rest of the run (6 of 10 seeds of `act --task corridor
+    /// --heights=-1,1`). A pocket explored without a reward in it is left across the pit.
+    #[test]
+    fn an_agent_trapped_behind_a_known_pit_on_a_line_crosses_it() {
+        let mut trapped = 0;
+        for seed in 1..=10 {
+            let mut agent = AgentParams::new()
+                .seed(seed)
+                .build::<1, 1, 8>([-2.5], [2.5])
+                .unwrap();
+            let (mut x, mut late, mut pocket) = (250.0f64, 0.0, false);
+            let steps = 8000;
+            for t in 0..steps {
+                let r = bump(x, 425.0) - bump(x, 75.0);
+                if t >= 3 * steps / 4 {
+                    late += r;
+                }
+                let knows_pit = agent
+                    .anticipations()
+                    .ranked(Kind::Punishment)
+                    .any(|e| (e.sensation()[0] - 75.0).abs() < 20.0);
+                pocket |= knows_pit && x < 40.0;
+                let a = agent.act(&[x], r, 1.0).unwrap();
+                x = (x + a[0]).clamp(0.0, 500.0);
+            }
+            let rate = late / (steps / 4) as f64;
+            assert!(rate > 0.9, "seed {seed}: {rate}");
+            trapped += usize::from(pocket);
+        }
+        // Some seeds were behind the pit when they knew it, and still got to the reward.
+        assert!(trapped >= 2, "{trapped}");
+    }
+
+    /// The span and the crossing are in the snapshot: an agent saved in the middle of a
+    /// crossing resumes it bit for bit.
+    #[test]
+    fn a_crossing_resumes_bit_identically() {
+        let step = |agent: &mut Agent<1, 1, 8>, x: &mut f64| {
+            let r = bump(*x, 425.0) - bump(*x, 75.0);
+            let a = agent.act(&[*x], r, 1.0).unwrap();
+            *x = (*x + a[0]).clamp(0.0, 500.0);
+            a[0].to_bits()
+        };
+        // Seed 1 goes left first, and is behind the pit when it learns it.
+        let mut agent = AgentParams::new()
+            .seed(1)
+            .build::<1, 1, 8>([-2.5], [2.5])
+            .unwrap();
+        let mut x = 250.0;
+        let mut t = 0;
+        while agent.crossing.is_none() {
+            step(&mut agent, &mut x);
+            t += 1;
+            assert!(t < 8000, "no crossing");
+        }
+        step(&mut agent, &mut x);
+        assert!(agent.crossing.is_some());
+        let json = serde_json::to_string(&agent).unwrap();
+        let mut resumed: Agent<1, 1, 8> = serde_json::from_str(&json).unwrap();
+        assert_eq!(resumed, agent);
+        let mut y = x;
+        for _ in 0..500 {
+            assert_eq!(step(&mut agent, &mut x), step(&mut resumed, &mut y));
+        }
+        assert_eq!(resumed, agent);
     }
 
     #[test]
@@ -1537,7 +1805,7 @@ mod tests {
         }
         let state = serde_json::to_value(&agent).unwrap();
         type Edit = fn(&mut serde_json::Value);
-        let edits: [(&str, Edit); 12] = [
+        let edits: [(&str, Edit); 13] = [
             ("low > high", |v| v["low"][0] = 1.5.into()),
             ("high below low", |v| v["high"][0] = (-5.0).into()),
             ("half-range 1e60", |v| v["high"][0] = 1e60.into()),
@@ -1551,7 +1819,13 @@ mod tests {
             ("background_time", |v| v["background_time"] = (-1.0).into()),
             // A third: these loaded, and acted.
             ("direction", |v| v["direction"][0] = 3.0.into()),
-            ("mode", |v| v["mode"] = serde_json::json!({"Approach": {"rank": 99}})),
+            ("mode", |v| {
+                v["mode"] = serde_json::json!({"Approach": {"rank": 99}})
+            }),
+            ("spell", |v| {
+                v["spell"] = serde_json::json!({"low": 5.0, "high": 1.0, "grew": 0.0,
+                    "walls": [false, false], "known": 0})
+            }),
         ];
         for (what, edit) in edits {
             let mut v = state.clone();

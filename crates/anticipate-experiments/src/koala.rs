@@ -1387,12 +1387,18 @@ mod tests {
         assert!(big.sweeps_near_every_box > 0, "{big:?}");
         assert_eq!(big.sweeps_checked, little.sweeps_checked);
         assert_eq!(big.sweeps_near_every_box, little.sweeps_near_every_box);
-        assert_eq!(big.desired_extremes_settled_pass, little.desired_extremes_settled_pass);
+        assert_eq!(
+            big.desired_extremes_settled_pass,
+            little.desired_extremes_settled_pass
+        );
         // A learner whose extremes stay near the trajectory's mean (l·range = 0.05): on the
         // small sweep each is within 15 units of its box, as any value is, and not learned.
         let flat = checks(&small, 0.01);
         assert!(flat.desired_extremes_error < LEARNED, "{flat:?}");
-        assert!(flat.desired_extremes_error > within(LEARNED, small.range), "{flat:?}");
+        assert!(
+            flat.desired_extremes_error > within(LEARNED, small.range),
+            "{flat:?}"
+        );
         assert_eq!(flat.desired_extremes_settled_pass, None, "{flat:?}");
     }
 

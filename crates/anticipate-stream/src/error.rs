@@ -137,6 +137,16 @@ pub enum Error {
         /// Its path.
         path: PathBuf,
     },
+    /// The state file is in use by another run (its lock is held), or its lock cannot be
+    /// made in its folder (which then cannot take the state either).
+    StateLock {
+        /// The state file.
+        path: PathBuf,
+        /// The lock file beside it.
+        lock: PathBuf,
+        /// `None`: another run holds it; else why it could not be made.
+        error: Option<std::io::Error>,
+    },
     /// The input cannot be opened.
     Open {
         /// Its path.
@@ -218,6 +228,26 @@ impl fmt::Display for Error {
                 path.display(),
                 first.name(),
                 first.name()
+            ),
+            Error::StateLock {
+                path,
+                lock,
+                error: None,
+            } => write!(
+                f,
+                "the state file {} is in use by another run (it holds {}): two runs saving one state would lose the learning of the first to finish; refusing before anything is read",
+                path.display(),
+                lock.display()
+            ),
+            Error::StateLock {
+                path,
+                lock,
+                error: Some(e),
+            } => write!(
+                f,
+                "the state file {} could not be saved in its folder (making {} failed: {e}); refusing before anything is read",
+                path.display(),
+                lock.display()
             ),
             Error::NoFolder { role, path } => write!(
                 f,

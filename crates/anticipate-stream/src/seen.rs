@@ -12,12 +12,30 @@ use serde::{Deserialize, Serialize};
 /// The streaming median of Jain & Chlamtac (1985), "The P² algorithm for dynamic
 /// calculation of quantiles and histograms without storing observations", CACM 28(10): the
 /// core's [`Quantile`] at p = 1/2, with the median of up to five values exact (the middle
-/// value, or the mean of the two middle ones). Deterministic, constant memory.
+/// value, or the mean of the two middle ones), and exact when more than half of the values
+/// are the largest (or the smallest) value: P²'s parabolic interpolation puts its middle
+/// marker just below a tie at the top (a cold test: a binary reward that is 1 on 86 % of
+/// the rows had a median of 0.9999998, counted every row above it, and `--scale-free` took
+/// k = 1.95e9 from a spread of 2e-7). Deterministic, constant memory.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Median(Quantile);
+pub struct Median {
+    p2: Quantile,
+    /// The largest and smallest values and how many times each came; `None` in states
+    /// written before they were kept, which go on with P² alone (bit for bit as before).
+    ties: Option<Ties>,
+}
+
+/// The extreme values a median has seen, and how many times each.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+struct Ties {
+    max: f64,
+    at_max: u64,
+    min: f64,
+    at_min: u64,
+}
 
 /// [`Median`] as the state file keeps it: the marker heights (the first values seen, sorted,
-/// until there are five), their positions, desired positions and the count.
+/// until there are five), their positions, desired positions and the count, and the ties.
 #[derive(Serialize, Deserialize)]
 struct MedianFields {
     heights: Vec<f64>,
@@ -26,6 +44,8 @@ struct MedianFields {
     #[serde(default = "first_desired")]
     desired: [f64; 5],
     count: u64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    ties: Option<Ties>,
 }
 
 /// The desired positions after five values.
@@ -35,12 +55,13 @@ fn first_desired() -> [f64; 5] {
 
 impl Serialize for Median {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let q = &self.0;
+        let q = &self.p2;
         MedianFields {
             heights: q.heights().to_vec(),
             positions: q.positions(),
             desired: q.desired(),
             count: q.count(),
+            ties: self.ties,
         }
         .serialize(s)
     }
@@ -49,31 +70,84 @@ impl Serialize for Median {
 impl<'de> Deserialize<'de> for Median {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let f = MedianFields::deserialize(d)?;
-        Quantile::from_parts(0.5, &f.heights, f.positions, f.desired, f.count)
-            .map(Median)
-            .ok_or_else(|| serde::de::Error::custom("field \"seen.median\" is inconsistent"))
+        let inconsistent = || serde::de::Error::custom("field \"seen.median\" is inconsistent");
+        let p2 = Quantile::from_parts(0.5, &f.heights, f.positions, f.desired, f.count)
+            .ok_or_else(inconsistent)?;
+        if let Some(t) = f.ties {
+            // What pushes of finite values could have made: the extremes of the markers,
+            // each counted at least once (after a first value) and at most every time.
+            let fits = match (p2.heights().first(), p2.heights().last()) {
+                (Some(&lo), Some(&hi)) => {
+                    t.min.is_finite()
+                        && t.max.is_finite()
+                        && t.min == lo
+                        && t.max == hi
+                        && (1..=f.count).contains(&t.at_max)
+                        && (1..=f.count).contains(&t.at_min)
+                }
+                _ => t.at_max == 0 && t.at_min == 0,
+            };
+            if !fits {
+                return Err(inconsistent());
+            }
+        }
+        Ok(Median { p2, ties: f.ties })
     }
 }
 
 impl Default for Median {
     fn default() -> Self {
-        Median(Quantile::new(0.5))
+        Median {
+            p2: Quantile::new(0.5),
+            ties: Some(Ties {
+                max: 0.0,
+                at_max: 0,
+                min: 0.0,
+                at_min: 0,
+            }),
+        }
     }
 }
 
 impl Median {
     /// Takes one value (finite).
     pub fn push(&mut self, x: f64) {
-        self.0.push(x);
+        let first = self.p2.count() == 0;
+        self.p2.push(x);
+        if let Some(t) = &mut self.ties {
+            if first || x > t.max {
+                (t.max, t.at_max) = (x, 0);
+            }
+            if first || x < t.min {
+                (t.min, t.at_min) = (x, 0);
+            }
+            // Saturating, as the count is: updates never panic.
+            if x == t.max {
+                t.at_max = t.at_max.saturating_add(1);
+            }
+            if x == t.min {
+                t.at_min = t.at_min.saturating_add(1);
+            }
+        }
     }
 
     /// The estimate: exact (the middle value, or the mean of the two middle ones) for up to
-    /// five values, the middle marker after. `None` before any value.
+    /// five values, and where more than half of the values are the largest or the
+    /// smallest; the middle marker otherwise. `None` before any value.
     pub fn value(&self) -> Option<f64> {
-        let q = self.0.heights();
+        let q = self.p2.heights();
+        let count = self.p2.count();
+        if let (Some(t), true) = (self.ties, count > 5) {
+            if t.at_max > count / 2 {
+                return Some(t.max);
+            }
+            if t.at_min > count / 2 {
+                return Some(t.min);
+            }
+        }
         match q.len() {
             0 => None,
-            5 if self.0.count() > 5 => Some(self.0.value()),
+            5 if count > 5 => Some(self.p2.value()),
             len if len % 2 == 1 => Some(q[len / 2]),
             len => Some(0.5 * (q[len / 2 - 1] + q[len / 2])),
         }
@@ -313,7 +387,9 @@ impl Seen {
         self.best.push(sensation, reward, dt, |new, old| new > old);
         self.worst.push(sensation, reward, dt, |new, old| new < old);
         let k = learner.params().k;
-        let gap = (reward - self.reward_first).abs();
+        // Saturating: rewards of ±1e308 are finite, and their gap must be too (∞ would be
+        // written as null, and the state would not read back: a cold test).
+        let gap = (reward - self.reward_first).abs().min(f64::MAX);
         let last = self.records.last().map_or(0.0, |r| r.gap);
         let record = if last == 0.0 {
             k * gap >= 1.0
@@ -338,7 +414,7 @@ impl Seen {
             });
         }
         let m = self.median.value().unwrap_or(reward);
-        let upper_half = m + 0.5 * (self.reward_max - m);
+        let upper_half = m + (0.5 * self.reward_max - 0.5 * m);
         if reward >= upper_half {
             self.last_confirmed = Some(now);
             self.last_confirmed_at = self.elapsed;
@@ -523,11 +599,18 @@ impl Seen {
                         }
                         _ => format!("row {}", first.row + self.since),
                     };
+                    // A log that begins at its best reward first changes by falling (a
+                    // cold test: "before the first reward" of a log rewarded from row 1).
+                    let change = if self.reward_first >= self.reward_max {
+                        "the first change of reward, a fall (the log begins at its best reward)"
+                    } else {
+                        "the first reward"
+                    };
                     out.push(warn(
                         "run_in",
                         Some(name),
                         format!(
-                            "column {name}: {} still {} the run-in before the first reward ({at}): eq. (7) forgets nothing, and before any reward the desired and avoided sensations follow the sensation itself. Learn from the first reward on (drop the rows before it), or read the sensations of --many, whose entries start at rewards",
+                            "column {name}: {} still {} the run-in before {change} ({at}): eq. (7) forgets nothing, and before any reward the desired and avoided sensations follow the sensation itself. Learn from that row on (drop the rows before it), or read the sensations of --many, whose entries start at rewards",
                             held.join(", "),
                             if held.len() == 1 { "holds" } else { "hold" }
                         ),
@@ -727,5 +810,79 @@ mod tests {
         }
         let v = m.value().unwrap();
         assert!(v.abs() < 1e-6, "{v}");
+        // And 1 on most rows: exactly 1 (P² alone gave 0.9999998), and a state that says
+        // so reads back.
+        let mut m = Median::default();
+        for i in 0..2000 {
+            m.push(if 90 < i % 200 && i % 200 < 110 {
+                0.0
+            } else {
+                1.0
+            });
+        }
+        assert_eq!(m.value(), Some(1.0));
+        assert!(m.p2.value() < 1.0, "P² alone: {}", m.p2.value());
+        let back: Median = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
+        assert_eq!(back, m);
+        // Exactly half at the top is not more than half: P² decides.
+        let mut m = Median::default();
+        for i in 0..1000 {
+            m.push(if i % 2 == 0 { 0.5 } else { 1.0 });
+        }
+        assert_eq!(m.value(), Some(m.p2.value()));
+        // A state from before the ties were kept goes on with P² alone.
+        let mut v = serde_json::to_value(&Median::default()).unwrap();
+        v.as_object_mut().unwrap().remove("ties");
+        let mut old: Median = serde_json::from_value(v).unwrap();
+        for i in 0..2000 {
+            old.push(if 90 < i % 200 && i % 200 < 110 {
+                0.0
+            } else {
+                1.0
+            });
+        }
+        assert!(old.value().unwrap() < 1.0);
+        assert!(serde_json::to_value(&old).unwrap().get("ties").is_none());
+    }
+
+    /// An edited state whose ties disagree with the markers is refused.
+    #[test]
+    fn a_median_state_whose_ties_disagree_is_refused() {
+        let mut m = Median::default();
+        for x in [3.0, 1.0, 4.0, 1.0, 5.0, 9.0, 2.0] {
+            m.push(x);
+        }
+        let good = serde_json::to_value(&m).unwrap();
+        assert_eq!(good["ties"]["at_min"], 2);
+        for (field, value) in [
+            ("max", 8.0),
+            ("min", 0.5),
+            ("at_max", 0.0),
+            ("at_min", 99.0),
+        ] {
+            let mut v = good.clone();
+            v["ties"][field] = value.into();
+            if field.starts_with("at_") {
+                v["ties"][field] = (value as u64).into();
+            }
+            assert!(serde_json::from_value::<Median>(v).is_err(), "{field}");
+        }
+        assert!(serde_json::from_value::<Median>(good).is_ok());
+    }
+
+    /// A cold test: rewards of 1e308 and −1e308 are finite, but their gap overflowed to ∞,
+    /// which the state file writes as null and cannot read back.
+    #[test]
+    fn rewards_at_the_ends_of_the_floats_leave_a_state_that_reads_back() {
+        let learner: Anticipator<f64, Vec<f64>> =
+            anticipate::Params::new().build(vec![0.0]).unwrap();
+        let mut seen = Seen::new(1, 0);
+        for r in [1e308, -1e308, 1e308] {
+            seen.push(&[0.0], r, 1.0, None, &learner);
+        }
+        assert!(seen.records.iter().all(|r| r.gap.is_finite()));
+        let text = serde_json::to_string(&seen).unwrap();
+        let back: Seen = serde_json::from_str(&text).unwrap();
+        assert_eq!(back.records, seen.records);
     }
 }

@@ -830,8 +830,68 @@ fn folder(path: &Path) -> &Path {
         .unwrap_or(Path::new("."))
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same folder, `.<name>.tmp-<pid>`.
+/// The file a path names once its symbolic links are followed (each relative to the
+/// link's folder), whether or not that file exists yet: where a save must write. Renaming
+/// over the link itself replaced the link with a file and left its target as it was (a
+/// cold test). At most 40 links, as the kernel follows.
+pub fn through_links(path: &Path) -> PathBuf {
+    let mut p = path.to_path_buf();
+    for _ in 0..40 {
+        let is_link = std::fs::symlink_metadata(&p).is_ok_and(|m| m.file_type().is_symlink());
+        let Some(target) = is_link.then(|| std::fs::read_link(&p).ok()).flatten() else {
+            break;
+        };
+        p = if target.is_absolute() {
+            target
+        } else {
+            folder(&p).join(target)
+        };
+    }
+    p
+}
+
+/// The lock of a state file, held for a run: `.<name>.lock` beside the file its links
+/// lead to, locked with the operating system's advisory lock (`flock` on Unix), which ends
+/// with the process however it ends, so that a run killed with `kill -9` leaves nothing to
+/// clear by hand. The file itself stays (removing it would let two later runs lock two
+/// different files of one name).
+#[derive(Debug)]
+pub struct StateLock {
+    _file: std::fs::File,
+}
+
+impl StateLock {
+    /// Takes the lock of the state file `path`, or says why not.
+    pub fn take(path: &Path) -> Result<StateLock, Error> {
+        let target = through_links(path);
+        let name = target
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "state".into());
+        let lock = folder(&target).join(format!(".{name}.lock"));
+        let failed = |error| Error::StateLock {
+            path: path.to_path_buf(),
+            lock: lock.clone(),
+            error,
+        };
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&lock)
+            .map_err(|e| failed(Some(e)))?;
+        match file.try_lock() {
+            Ok(()) => Ok(StateLock { _file: file }),
+            Err(std::fs::TryLockError::WouldBlock) => Err(failed(None)),
+            Err(std::fs::TryLockError::Error(e)) => Err(failed(Some(e))),
+        }
+    }
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same folder, `.<name>.tmp-<pid>`
+/// (the folder of the file its links lead to, which is the file written).
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let path = &through_links(path);
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -858,6 +918,7 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 /// Removes the temporaries `.<name>.tmp-<pid>` that processes no longer running (killed
 /// while saving) left beside `path`; returns how many.
 pub fn remove_stale_temporaries(path: &Path) -> usize {
+    let path = &through_links(path);
     let Some(name) = path.file_name().map(|n| n.to_string_lossy().into_owned()) else {
         return 0;
     };
@@ -1816,6 +1877,9 @@ fn run_on_with(
         }
     };
     check_files(options)?;
+    // One run at a time on a state file, and a folder that takes it, known before anything
+    // is learnt (a cold test learnt a whole input, then could not save it in /proc).
+    let _lock = options.state.as_deref().map(StateLock::take).transpose()?;
     // Signals are caught from here, before the scale-free pass and a resume's reading up to
     // where the state stands (both may take seconds): until the session exists there is
     // nothing to save, and a signal exits saying so.

@@ -1610,3 +1610,64 @@ fn a_state_without_an_input_says_it_learns_from_the_start() {
     assert_eq!(summary["resumed_after"], 0);
     assert_eq!(summary["rows_total"], 100);
 }
+
+/// A cold test: `--state` through a symbolic link loaded the target and then renamed the
+/// new state over the link, so the link became a file and its target kept the old state.
+#[cfg(unix)]
+#[test]
+fn a_state_through_a_link_is_saved_to_its_target() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = log(400, false);
+    let first: String = text.lines().take(201).map(|l| format!("{l}\n")).collect();
+    let input = write(dir.path(), "log.csv", &first);
+    std::fs::create_dir(dir.path().join("real")).unwrap();
+    let target = dir.path().join("real/s.json");
+    let (ok, _, err) = learn(&robot_args(&input, &["--state", target.to_str().unwrap()]));
+    assert!(ok, "{err}");
+    let link = dir.path().join("s.json");
+    std::os::unix::fs::symlink("real/s.json", &link).unwrap();
+    std::fs::write(&input, &text).unwrap();
+    let (ok, out, err) = learn(&robot_args(&input, &["--state", link.to_str().unwrap()]));
+    assert!(ok, "{err}");
+    assert_eq!(json(&out)["resumed_after"], 200);
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert_eq!(
+        json(&std::fs::read_to_string(&target).unwrap())["rows_total"],
+        400
+    );
+}
+
+/// A cold test: two runs on one state file both saved it, and the first to finish lost
+/// its learning. A run holds the state's lock (`.<name>.lock`, released when it ends,
+/// however it ends); a second run is refused before it reads anything.
+#[cfg(unix)]
+#[test]
+fn a_state_in_use_by_another_run_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "log.csv", &log(300, false));
+    let state = dir.path().join("s.json");
+    let lock = std::fs::File::create(dir.path().join(".s.json.lock")).unwrap();
+    lock.lock().unwrap();
+    let (ok, _, err) = learn(&robot_args(&input, &["--state", state.to_str().unwrap()]));
+    assert!(!ok);
+    assert!(err.contains("is in use by another run"), "{err}");
+    assert!(!state.exists());
+    lock.unlock().unwrap();
+    let (ok, _, err) = learn(&robot_args(&input, &["--state", state.to_str().unwrap()]));
+    assert!(ok, "{err}");
+}
+
+/// A cold test: `--state /proc/s.json` learnt the whole input, then could not save it.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_state_its_folder_cannot_take_is_refused_before_learning() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "log.csv", &log(300, false));
+    let (ok, out, err) = learn(&robot_args(&input, &["--state", "/proc/anticipate-s.json"]));
+    assert!(!ok && out.is_empty());
+    assert!(err.contains("could not be saved in its folder"), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+}

@@ -831,7 +831,7 @@ mod tests {
         }
         assert_eq!(m.value(), Some(m.p2.value()));
         // A state from before the ties were kept goes on with P² alone.
-        let mut v = serde_json::to_value(&Median::default()).unwrap();
+        let mut v = serde_json::to_value(Median::default()).unwrap();
         v.as_object_mut().unwrap().remove("ties");
         let mut old: Median = serde_json::from_value(v).unwrap();
         for i in 0..2000 {

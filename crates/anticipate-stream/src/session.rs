@@ -1336,7 +1336,7 @@ impl Core {
         }
         self.emit(row, skipped.as_ref())?;
         if let (Some(n), Some(_)) = (options.checkpoint_every, &self.state_path) {
-            if self.state.rows_total % n == 0 {
+            if self.state.rows_total.is_multiple_of(n) {
                 if let Err(f) = self.save() {
                     return Err(self.output_error(f.what, f.error));
                 }

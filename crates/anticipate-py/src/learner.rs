@@ -118,6 +118,12 @@ fn step(state: &mut State, s: &[f64], r: f64, dt: Option<f64>) -> Result<(), ant
     // A row without a duration lasts 1, as `anticipate learn` without `--time` learns it.
     state.learn_sample(s, r, dt.unwrap_or(1.0), None)?;
     state.rows_total += 1;
+    // A state of `anticipate learn` continued here no longer holds just the rows of the
+    // input it records: resumed by `learn`, it would skip that many rows of the file and
+    // splice these samples in between, without a word (a cold test). Without the record,
+    // `learn` says so and learns the file from its first row.
+    state.input = None;
+    state.trace = None;
     Ok(())
 }
 

@@ -55,6 +55,27 @@ def test_the_trace_is_the_clis_to_the_last_bit(cli, robot, tmp_path, timed):
     assert (bits(other.desired) != bits(a.desired)).any()
 
 
+def test_a_cli_state_continued_in_python_is_not_resumed_mid_file(cli, robot, tmp_path):
+    # A cold test: the state kept the CLI's record of 300 rows of first.csv after Python
+    # learnt 10 more samples, and `learn` then skipped 300 rows of the file and spliced the
+    # 10 samples in between, without a word.
+    first, _ = halves(tmp_path)
+    state = tmp_path / "state.json"
+    run_cli(cli, "learn", "--input", first, *COLUMNS, "--state", state)
+    a = anticipate.Anticipator.from_json(state.read_text())
+    a.learn(robot["distance"][:10], robot["reward"][:10])
+    assert json.loads(a.to_json())["input"] is None
+    state.write_text(a.to_json())
+    import subprocess
+    out = subprocess.run(
+        [str(cli), "learn", "--input", str(ROBOT), *COLUMNS, "--state", str(state)],
+        capture_output=True, text=True, check=True,
+    )
+    assert "records no rows of an input" in out.stderr
+    summary = json.loads(out.stdout)
+    assert summary["resumed_after"] == 0 and summary["rows_total"] == 310 + 600
+
+
 def test_a_cli_state_loads_in_python_and_goes_on_as_the_cli_would(cli, robot, tmp_path):
     first, _ = halves(tmp_path)
     state = tmp_path / "state.json"

@@ -108,14 +108,24 @@ def test_errors_name_the_group_and_the_column():
         anticipate.learn_frame(bad, ["x"], "reward", time="t", by="robot")
     tie = df.copy()
     tie.loc[tie.robot == "r0", "t"] = 1.0
-    # The row that repeats a time stamp is named, by its place in the group as given, and
-    # so is the cause (a cold test: "row 0: duration dt = 0").
-    with pytest.raises(ValueError, match=r"group 'r0': row 1: time stamp 1.0 repeats that of row 0: expected time stamps that increase"):
+    # The row that repeats a time stamp is named, by its place in the frame (a cold test
+    # found places in the group, which are no row of the frame), and so is the cause (a
+    # cold test: "row 0: duration dt = 0").
+    first, second = np.flatnonzero(df.robot.to_numpy() == "r0")[:2]
+    with pytest.raises(ValueError, match=rf"group 'r0': row {second}: time stamp 1.0 repeats that of row {first}: expected time stamps that increase"):
         anticipate.learn_frame(tie, ["x"], "reward", time="t", by="robot")
     late = df.copy()
     late.loc[late.index[late.robot == "r1"][5], "t"] = np.nan
-    with pytest.raises(ValueError, match=r"group 'r1': row 5: time stamp nan: expected a finite number"):
+    sixth = np.flatnonzero(df.robot.to_numpy() == "r1")[5]
+    with pytest.raises(ValueError, match=rf"group 'r1': row {sixth}: time stamp nan: expected a finite number"):
         anticipate.learn_frame(late, ["x"], "reward", time="t", by="robot")
+    # The learner's own errors too, whatever the frame's index.
+    nan = df.copy()
+    at = np.flatnonzero(df.robot.to_numpy() == "r2")[3]
+    nan.iloc[at, nan.columns.get_loc("reward")] = np.nan
+    nan.index = nan.index + 1000
+    with pytest.raises(ValueError, match=rf"group 'r2': row {at}: reward is NaN"):
+        anticipate.learn_frame(nan, ["x"], "reward", by="robot")
     with pytest.raises(TypeError, match="pandas or polars"):
         anticipate.learn_frame({"x": [1]}, ["x"], "reward")
 
@@ -178,3 +188,47 @@ def test_dask_without_time_is_refused():
     ddf = dd.from_pandas(fleet(), npartitions=2)
     with pytest.raises(ValueError, match="time: a shuffle"):
         anticipate.dask.learn_frame(ddf, ["x"], "reward", by="robot")
+
+
+def test_time_columns_of_datetimes_and_durations_are_read_in_seconds():
+    # A cold test: datetimes were read as nanoseconds (pandas) or microseconds (polars),
+    # so γ applied per ns and the desired sensation was the last sample.
+    df = fleet()
+    want = anticipate.learn_frame(df, ["x"], "reward", time="t", by="robot")
+    stamped = df.assign(t=pd.Timestamp("2024-01-01") + pd.to_timedelta(df["t"], unit="s"))
+    got = anticipate.learn_frame(stamped, ["x"], "reward", time="t", by="robot")
+    # Seconds since 1970 as float64 are whole to 2.4e-7 s: close, not the same bits.
+    assert np.allclose(got["desired_x"], want["desired_x"], rtol=1e-6)
+    waited = df.assign(t=pd.to_timedelta(df["t"], unit="s"))
+    got = anticipate.learn_frame(waited, ["x"], "reward", time="t", by="robot")
+    assert np.allclose(got["desired_x"], want["desired_x"], rtol=1e-6)  # durations are whole ns
+    pl = pytest.importorskip("polars")
+    polar = pl.from_pandas(stamped)
+    got = anticipate.learn_frame(polar, ["x"], "reward", time="t", by="robot")
+    assert np.allclose(got["desired_x"].to_numpy(), want["desired_x"].to_numpy(), rtol=1e-6)
+    # Not vacuous: the nanoseconds as seconds learnt something else.
+    raw = df.assign(t=stamped["t"].astype("int64").astype(float))
+    wrong = anticipate.learn_frame(raw, ["x"], "reward", time="t", by="robot")
+    assert not np.allclose(wrong["desired_x"], want["desired_x"], rtol=1e-3)
+
+
+def test_what_learn_frame_is_given_is_checked_with_its_name():
+    df = fleet()
+    # A string is one column, not its letters.
+    one = anticipate.learn_frame(df, "x", "reward")
+    assert (one["desired_x"] == anticipate.learn_frame(df, ["x"], "reward")["desired_x"]).all()
+    with pytest.raises(ValueError, match="time = 'x' is also a sensation"):
+        anticipate.learn_frame(df, ["x"], "reward", time="x")
+    odd = df.astype({"x": object})
+    odd.iloc[7, odd.columns.get_loc("x")] = "oops"
+    with pytest.raises(ValueError, match=r"column 'x', row 7: 'oops' is not a number"):
+        anticipate.learn_frame(odd, ["x"], "reward")
+    with pytest.raises(TypeError, match="pandas or polars DataFrame"):
+        anticipate.learn_frame(df["x"], ["x"], "reward")
+    pl = pytest.importorskip("polars")
+    with pytest.raises(TypeError, match=r"not a LazyFrame .*df.collect\(\)"):
+        anticipate.learn_frame(pl.from_pandas(df).lazy(), ["x"], "reward")
+    # A group whose key is missing sorts first instead of raising.
+    polar = pl.from_pandas(df).with_columns(pl.when(pl.col("robot") == "r1").then(None).otherwise(pl.col("robot")).alias("robot"))
+    out = anticipate.learn_frame(polar, ["x"], "reward", by="robot")
+    assert out["robot"].to_list()[0] is None and len(out) == 4

@@ -171,3 +171,30 @@ def test_run_keeps_what_happened_before_a_refused_observation():
     assert out["rewards"].shape == (8,) and np.isfinite(out["rewards"]).all()
     assert len(out["actions"]) == 8
     assert out["agent"].samples == 8
+
+
+def test_a_bad_duration_is_named_where_it_is_given():
+    # A cold test: dt=0 was accepted, then every step's StepError blamed the observation.
+    for dt in [0, -1.0, float("nan"), "1", True]:
+        with pytest.raises(ValueError, match=r"dt = .*: expected a finite duration > 0"):
+            AnticipationWrapper(gym.make("Pendulum-v1"), dt=dt)
+        with pytest.raises(ValueError, match=r"dt = .*: expected a finite duration > 0"):
+            run(gym.make("Pendulum-v1"), steps=5, dt=dt)
+    assert run(gym.make("Pendulum-v1"), steps=5, dt=0.05)["rewards"].shape == (5,)
+
+
+class NoneReward(gym.Wrapper):
+    def step(self, action):
+        obs, r, term, trunc, info = self.env.step(action)
+        return obs, None, term, trunc, info
+
+
+def test_a_reward_that_is_not_a_number_keeps_the_transition():
+    env = AnticipationWrapper(NoneReward(gym.make("Pendulum-v1")))
+    env.reset(seed=0)
+    with pytest.raises(StepError) as caught:
+        env.step(np.array([0.0], dtype=np.float32))
+    assert caught.value.transition[1] is None
+    with pytest.raises(StepError, match=r"step 0: the environment's reward None is not a number") as caught:
+        run(NoneReward(gym.make("Pendulum-v1")), steps=5, seed=0)
+    assert caught.value.result["rewards"].shape == (0,)

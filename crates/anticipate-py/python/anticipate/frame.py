@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
+import re
+
 import numpy as np
 
 from ._anticipate import OUTPUTS, Anticipator, ManyRewards
@@ -11,11 +13,71 @@ from ._anticipate import OUTPUTS, Anticipator, ManyRewards
 
 def _library(df: Any) -> str:
     module = type(df).__module__.split(".")[0]
-    if module in ("pandas", "polars"):
-        return module
-    raise TypeError(
-        f"learn_frame takes a pandas or polars DataFrame, not {type(df).__module__}.{type(df).__name__}"
-    )
+    kind = f"{type(df).__module__}.{type(df).__name__}"
+    if module == "pandas":
+        import pandas as pd
+
+        if isinstance(df, pd.DataFrame):
+            return module
+    elif module == "polars":
+        import polars as pl
+
+        if isinstance(df, pl.DataFrame):
+            return module
+        if isinstance(df, pl.LazyFrame):
+            raise TypeError(f"learn_frame takes a DataFrame, not a LazyFrame ({kind}): collect it first (df.collect())")
+    raise TypeError(f"learn_frame takes a pandas or polars DataFrame, not {kind}")
+
+
+# The frame's row of each of its rows, carried through the groups for messages.
+_ROW = "__anticipate_row__"
+
+
+def _seconds(column: Any, library: str) -> Optional[np.ndarray]:
+    """A datetime or duration column in seconds (since the epoch, for datetimes; NaN where
+    missing), None for other columns. Turned into float64 as they are, pandas' datetimes
+    were nanoseconds and polars' microseconds (a cold test): γ then applied per ns."""
+    if library == "pandas":
+        import pandas as pd
+
+        if pd.api.types.is_datetime64_any_dtype(column):
+            origin = pd.Timestamp(0, tz=getattr(column.dt, "tz", None))
+            return ((column - origin) / pd.Timedelta(seconds=1)).to_numpy(dtype=np.float64, na_value=np.nan)
+        if pd.api.types.is_timedelta64_dtype(column):
+            return (column / pd.Timedelta(seconds=1)).to_numpy(dtype=np.float64, na_value=np.nan)
+        return None
+    import polars as pl
+
+    per_second = {"ns": 1e9, "us": 1e6, "ms": 1e3}
+    if isinstance(column.dtype, pl.Datetime):
+        unit = column.dtype.time_unit
+        ticks = column.dt.epoch(unit)
+    elif isinstance(column.dtype, pl.Duration):
+        unit = column.dtype.time_unit
+        ticks = column.cast(pl.Int64)
+    else:
+        return None
+    return ticks.cast(pl.Float64).fill_null(np.nan).to_numpy() / per_second[unit]
+
+
+def _numbers(g: Any, name: str, library: str) -> np.ndarray:
+    """Column ``name`` of group ``g`` as float64 (datetimes and durations in seconds); a
+    cell that is not a number raises a ValueError naming the column and the row."""
+    column = g[name]
+    seconds = _seconds(column, library)
+    if seconds is not None:
+        return seconds
+    values = column.to_numpy()
+    try:
+        return values.astype(np.float64, copy=False)
+    except (TypeError, ValueError):
+        rows = g[_ROW].to_numpy()
+        for i, v in enumerate(values):
+            try:
+                float(v)
+            except (TypeError, ValueError):
+                raise ValueError(f"column {name!r}, row {int(rows[i])}: {v!r} is not a number") from None
+        raise
 
 
 def _names(by: Union[None, str, Sequence[str]]) -> List[str]:
@@ -24,6 +86,13 @@ def _names(by: Union[None, str, Sequence[str]]) -> List[str]:
     if isinstance(by, str):
         return [by]
     return list(by)
+
+
+def _sort_key(key: Any) -> Any:
+    """Group keys in order, missing ones (None) first: polars' null key made sorting raise
+    "'<' not supported between 'str' and 'NoneType'" (a cold test)."""
+    parts = key if isinstance(key, tuple) else (key,)
+    return tuple((v is not None, v if v is not None else 0) for v in parts)
 
 
 def durations(times: np.ndarray) -> Optional[np.ndarray]:
@@ -75,9 +144,14 @@ def learn_group(
     params: Dict[str, Any],
     many: Optional[int],
     many_params: Optional[Dict[str, Any]] = None,
+    rows: Optional[np.ndarray] = None,
 ):
     """One group's learner, learned from its rows in time order (as given when ``t`` is
-    None; sorted by ``t``, ties kept in their order, otherwise)."""
+    None; sorted by ``t``, ties kept in their order, otherwise). ``rows``: each row's
+    number in the messages (its position in the group by default; ``learn_frame`` gives
+    the frame's)."""
+    rows = np.arange(len(r)) if rows is None else np.asarray(rows)
+    order = np.arange(len(r))
     if t is not None:
         order = np.argsort(t, kind="stable")
         S, r, t = S[order], r[order], t[order]
@@ -85,18 +159,26 @@ def learn_group(
         # named neither the offender nor the cause (a cold test).
         bad = np.flatnonzero(~np.isfinite(t))
         if len(bad):
-            i = order[bad[0]]
+            i = rows[order[bad[0]]]
             raise ValueError(f"row {i}: time stamp {t[bad[0]]}: expected a finite number")
         same = np.flatnonzero(t[1:] <= t[:-1])
         if len(same):
             j = same[0] + 1
-            first, again = sorted((int(order[j - 1]), int(order[j])))
+            first, again = sorted((int(rows[order[j - 1]]), int(rows[order[j]])))
             raise ValueError(
                 f"row {again}: time stamp {t[j]} repeats that of row {first}: "
                 "expected time stamps that increase (each row lasts the time since the one before)"
             )
     learner = _learner(len(sensation), sensation, reward, params, many, many_params)
-    learner.learn(S, r, dt=None if t is None else durations(t))
+    try:
+        learner.learn(S, r, dt=None if t is None else durations(t))
+    except ValueError as e:
+        # The learner counts the rows it was given, in time order: named as the caller's.
+        message = str(e)
+        match = re.match(r"row (\d+)\b", message)
+        if match and int(match.group(1)) < len(order):
+            message = f"row {int(rows[order[int(match.group(1))]])}{message[match.end():]}"
+        raise ValueError(message) from None
     return learner
 
 
@@ -147,7 +229,8 @@ def learn_frame(
     dataframe of the same library with one row per group.
 
     - ``sensation``: the sensation columns; ``reward``: the reward column.
-    - ``time``: a column of time stamps. Within each group the rows are learned in time
+    - ``time``: a column of time stamps (numbers, or datetimes and durations, read in
+      seconds: since the epoch for datetimes). Within each group the rows are learned in time
       order (a stable sort), each lasting the time since the previous one and the first
       as long as the second, as ``anticipate learn --time`` does; time stamps that do not
       increase are refused (ValueError naming the group and the row). Without it, rows are
@@ -162,16 +245,28 @@ def learn_frame(
     - ``learners=True`` returns ``(frame, {key: learner})`` instead, the learners being
       :class:`Anticipator` (or :class:`ManyRewards`) objects to read, continue or save.
 
+    Errors name a row by its position in ``df`` (from 0), whatever its index or group.
     The result's columns are the group keys, ``samples``, and ``<output>_<column>`` for
     each of the six learned sensations (``desired_x``, …, ``avoided_min_x``).
     Each group's learner is the one learning that group alone would give, bit for bit.
     """
     library = _library(df)
-    sensation = list(sensation)
+    # A string is one column ("pos" had been read as the columns "p", "o", "s").
+    sensation = [sensation] if isinstance(sensation, str) else list(sensation)
     keys = _names(by)
     params = dict(k=k, gamma=gamma, l=l, forgetting=forgetting)
     many_params = many_options(many, prominence, smoothing)
     _check(df.columns, sensation + [reward] + ([time] if time else []) + keys)
+    if time is not None and (time in sensation or time == reward):
+        role = "a sensation" if time in sensation else "the reward"
+        raise ValueError(f"time = {time!r} is also {role}: a column has one role (as anticipate learn --time refuses)")
+    if _ROW in df.columns:
+        raise ValueError(f"column {_ROW!r}: a name learn_frame keeps for itself")
+    # Each row's position in the frame, for messages (groups number their rows from 0).
+    if library == "pandas":
+        df = df.assign(**{_ROW: np.arange(len(df))})
+    else:
+        df = df.with_row_index(_ROW)
     groups: List[Tuple[Any, Any]]
     if library == "pandas":
         if keys:
@@ -183,18 +278,19 @@ def learn_frame(
             parts = df.partition_by(keys, maintain_order=True, as_dict=True)
             groups = sorted(
                 ((k_ if len(keys) > 1 else k_[0], g) for k_, g in parts.items()),
-                key=lambda kv: kv[0],
+                key=lambda kv: _sort_key(kv[0]),
             )
         else:
             groups = [(None, df)]
     rows: List[List[Any]] = []
     fitted: Dict[Any, Any] = {}
     for key, g in groups:
-        S = g[sensation].to_numpy().astype(np.float64, copy=False)
-        r = g[reward].to_numpy().astype(np.float64, copy=False)
-        t = g[time].to_numpy().astype(np.float64, copy=False) if time else None
+        S = np.column_stack([_numbers(g, c, library) for c in sensation]) if sensation else np.empty((len(g), 0))
+        r = _numbers(g, reward, library)
+        t = _numbers(g, time, library) if time else None
+        rows_of = g[_ROW].to_numpy()
         try:
-            learner = learn_group(S, r, t, sensation, reward, params, many, many_params)
+            learner = learn_group(S, r, t, sensation, reward, params, many, many_params, rows=rows_of)
         except ValueError as e:
             where = "" if key is None else f"group {key!r}: "
             raise ValueError(f"{where}{e}") from None

@@ -63,6 +63,15 @@ def _sensation(obs: Any) -> np.ndarray:
     return np.asarray(obs, dtype=np.float64).reshape(-1)
 
 
+def _duration(dt: Any, name: str = "dt") -> None:
+    """A duration the learners take: a finite number > 0. Checked where it is given: each
+    step's StepError had blamed the observation for a dt of 0 (a cold test)."""
+    number = isinstance(dt, (int, float, np.integer, np.floating)) and not isinstance(dt, (bool, np.bool_))
+    ok = number and bool(np.isfinite(dt)) and dt > 0
+    if not ok:
+        raise ValueError(f"{name} = {dt!r}: expected a finite duration > 0")
+
+
 class AnticipationWrapper(gymnasium.Wrapper):
     """Learns from every step's observation and reward, and puts what it anticipates in
     ``info["anticipate"]``: the six learned sensations (``desired``, ``avoided``,
@@ -101,6 +110,8 @@ class AnticipationWrapper(gymnasium.Wrapper):
         dim = _observation_dim(env.observation_space)
         if pair not in ("next", "previous"):
             raise ValueError(f'pair = {pair!r}: expected "next" or "previous"')
+        if dt is not None:
+            _duration(dt)
         if learner is None:
             if many is None:
                 learner = Anticipator(dim, **params)
@@ -140,7 +151,7 @@ class AnticipationWrapper(gymnasium.Wrapper):
             sample = current
         try:
             self.learner.update(sample, float(reward), self.dt)
-        except ValueError as e:
+        except (TypeError, ValueError) as e:
             # The environment has stepped: hand its transition back with the error, so the
             # caller can go on (a cold test found the step lost).
             self._previous = current
@@ -208,6 +219,7 @@ def run(
     """
     if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
         raise ValueError(f"steps = {steps!r}: expected a number of steps >= 0 (an integer)")
+    _duration(dt)
     low, high = action_bounds(env.action_space)
     dim = _observation_dim(env.observation_space)
     if agent is None:
@@ -244,13 +256,16 @@ def run(
     for i in range(steps):
         try:
             act = agent.act(_sensation(obs), reward, dt)
-        except ValueError as e:
+        except (TypeError, ValueError) as e:
             raise StepError(
                 f"step {i}: the agent refused the observation or reward: {e}", result=result(i)
             ) from e
         action = _to_env(env.action_space, act)
         obs, r, terminated, truncated, _ = env.step(action)
-        reward = float(r)
+        try:
+            reward = float(r)
+        except (TypeError, ValueError) as e:
+            raise StepError(f"step {i}: the environment's reward {r!r} is not a number: {e}", result=result(i)) from e
         rewards[i] = reward
         actions.append(action)
         episode += reward

@@ -94,6 +94,23 @@ impl ArenaParams {
                 ));
             }
         }
+        // Two bumps at one place are one bump counted twice by every check of what was found.
+        if let Some(b) = self
+            .bumps
+            .iter()
+            .enumerate()
+            .find(|(i, b)| self.bumps[..*i].iter().any(|a| a.center == b.center))
+            .map(|(_, b)| b)
+        {
+            return Err(bad(
+                "bumps",
+                *b,
+                format!(
+                    "one bump per place ({}:{} is given twice)",
+                    b.center[0], b.center[1]
+                ),
+            ));
+        }
         if !(self.speed > 0.0 && self.speed.is_finite()) {
             return Err(bad("speed", self.speed, "a finite number > 0"));
         }

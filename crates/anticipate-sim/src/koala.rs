@@ -138,6 +138,23 @@ impl KoalaParams {
                 ));
             }
         }
+        // Two boxes at one place are one bump whose checks count it twice ("2/2 boxes"):
+        // the arena refuses a place given twice, and so does the corridor.
+        if let Some((i, b)) = self
+            .boxes
+            .iter()
+            .enumerate()
+            .find(|(i, b)| self.boxes[..*i].contains(b))
+        {
+            return Err(bad(
+                "boxes",
+                self.boxes.clone(),
+                format!(
+                    "one box per place ({b} is given twice, the second time as box {})",
+                    i + 1
+                ),
+            ));
+        }
         if !self.heights.is_empty()
             && (self.heights.len() != self.boxes.len()
                 || self.heights.iter().any(|h| !h.is_finite()))

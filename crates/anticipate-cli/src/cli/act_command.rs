@@ -238,6 +238,7 @@ impl TryFrom<&ActArgs> for anticipate_experiments::act::Options {
                     if let Some(p) = &args.punishments {
                         bumps.extend(act_bumps("punishments", p, -1.0, args.width, sim.size)?);
                     }
+                    super::arena_command::one_bump_per_place(&bumps)?;
                     sim.bumps = bumps;
                 } else {
                     sim.bumps.iter_mut().for_each(|b| b.width = args.width);

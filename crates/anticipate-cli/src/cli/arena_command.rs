@@ -122,20 +122,7 @@ impl TryFrom<&ArenaArgs> for arena::Experiment {
                 !layout.is_empty(),
                 "invalid --rewards/--punishments: no bump given (X:Y,... for either)"
             );
-            // Two bumps at one place are one of twice the height (or none), which the
-            // read-out would count as two found (a cold test).
-            for (i, b) in layout.iter().enumerate() {
-                if let Some(other) = layout[..i].iter().find(|o| o.center == b.center) {
-                    let flag = |h: f64| if h > 0.0 { "rewards" } else { "punishments" };
-                    anyhow::bail!(
-                        "invalid --{}: {}:{} is also given in --{}; expected one bump per place",
-                        flag(b.height),
-                        b.center[0],
-                        b.center[1],
-                        flag(other.height)
-                    );
-                }
-            }
+            one_bump_per_place(&layout)?;
             sim.bumps = layout;
         } else {
             for b in &mut sim.bumps {
@@ -172,4 +159,22 @@ impl TryFrom<&ArenaArgs> for arena::Experiment {
         );
         Ok(experiment)
     }
+}
+
+/// Two bumps at one place are one of twice the height (or none), which the read-out would
+/// count as two found (a cold test); the error names the flags they came from.
+pub(super) fn one_bump_per_place(layout: &[Bump]) -> anyhow::Result<()> {
+    for (i, b) in layout.iter().enumerate() {
+        if let Some(other) = layout[..i].iter().find(|o| o.center == b.center) {
+            let flag = |h: f64| if h > 0.0 { "rewards" } else { "punishments" };
+            anyhow::bail!(
+                "invalid --{}: {}:{} is also given in --{}; expected one bump per place",
+                flag(b.height),
+                b.center[0],
+                b.center[1],
+                flag(other.height)
+            );
+        }
+    }
+    Ok(())
 }

@@ -118,6 +118,46 @@ fn act_names_a_bad_width_by_its_flag() {
     }
 }
 
+/// A cold test: `act --boxes 75,75`, `act --rewards "100:100;100:100"` and `koala --boxes
+/// 75,75` ran, counting one bump as two, where `arena` refused a place given twice.
+#[test]
+fn a_place_given_twice_is_refused_by_every_command() {
+    let cases: [(&[&str], &str); 4] = [
+        (
+            &["act", "--boxes", "75,75"],
+            "invalid --boxes = 75,75: expected one box per place",
+        ),
+        (
+            &["act", "--task", "arena", "--rewards", "100:100;100:100"],
+            "invalid --rewards: 100:100 is also given in --rewards",
+        ),
+        (
+            &[
+                "act",
+                "--task",
+                "arena",
+                "--rewards",
+                "100:100",
+                "--punishments",
+                "100:100",
+            ],
+            "invalid --punishments: 100:100 is also given in --rewards",
+        ),
+        (&["koala", "--boxes", "75,75"], "expected one box per place"),
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    for (args, message) in cases {
+        let out = dir.path().join("out");
+        let mut all = args.to_vec();
+        all.extend(["--out", out.to_str().unwrap()]);
+        let o = anticipate(&all);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{args:?}");
+        assert!(err.contains(message), "{args:?}: {err}");
+        assert!(!out.join("summary.json").exists(), "{args:?}");
+    }
+}
+
 /// The foraging summary carries the ceiling no policy can beat, and the agent's share of
 /// it; the stationary one, `null` for both.
 #[test]

@@ -157,9 +157,19 @@ impl TryFrom<&ArenaArgs> for arena::Experiment {
             args.steps > 0,
             "invalid --steps = 0: expected at least 1 step"
         );
+        // Each extra sensation is a column of the trace and a component of both learners:
+        // a cold test's 1 000 000 wrote 1.9 GB in 100 steps.
+        anyhow::ensure!(
+            args.extra_dims <= MAX_EXTRA_DIMS,
+            "invalid --extra-dims = {}: expected at most {MAX_EXTRA_DIMS} (each is a column of the trace and a component of both learners)",
+            args.extra_dims
+        );
         Ok(experiment)
     }
 }
+
+/// The most uninformative sensations `--extra-dims` adds.
+const MAX_EXTRA_DIMS: usize = 1000;
 
 /// Two bumps at one place are one of twice the height (or none), which the read-out would
 /// count as two found (a cold test); the error names the flags they came from.

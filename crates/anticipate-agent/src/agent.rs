@@ -421,18 +421,6 @@ const MAX_HALF_RANGE: f64 = 1e50;
 /// 1e-200 they were 0, and the model never learnt).
 const MIN_HALF_RANGE: f64 = 1e-50;
 
-/// The names of the sensation's components, for errors (a `&'static str` each).
-const SENSATION_NAMES: [&str; 8] = [
-    "sensation[0]",
-    "sensation[1]",
-    "sensation[2]",
-    "sensation[3]",
-    "sensation[4]",
-    "sensation[5]",
-    "sensation[6]",
-    "sensation[7]",
-];
-
 /// The names of the action components' widths, for errors (a `&'static str` each).
 const WIDTH_NAMES: [&str; 8] = [
     "high[0] − low[0]",
@@ -501,25 +489,18 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
     /// Learns from one step (sensation `s`, reward `r`, duration `dt` since the previous
     /// call) and returns the action, within the bounds. On error nothing has changed.
     pub fn act(&mut self, s: &[f64; D], r: f64, dt: f64) -> Result<[f64; A], Error> {
+        // Bad data, not a bad parameter: the learner's own errors (a cold test read
+        // "invalid parameter sensation[0] = NaN").
         if !(dt > 0.0 && dt.is_finite()) {
-            return Err(Error::InvalidParameter {
-                name: "dt",
-                value: dt,
-                expected: "a finite duration > 0",
-            });
+            return Err(Error::InvalidDuration { value: dt });
         }
         if !r.is_finite() {
-            return Err(Error::InvalidParameter {
-                name: "reward",
-                value: r,
-                expected: "a finite reward",
-            });
+            return Err(Error::NonFiniteReward { value: r });
         }
-        if let Some(i) = s.iter().position(|v| !v.is_finite()) {
-            return Err(Error::InvalidParameter {
-                name: SENSATION_NAMES.get(i).copied().unwrap_or("sensation"),
-                value: s[i],
-                expected: "finite components",
+        if let Some(component) = s.iter().position(|v| !v.is_finite()) {
+            return Err(Error::NonFiniteSensation {
+                component,
+                value: s[component],
             });
         }
         // What exploring pays is learnt from the samples of the world at large: exploring,
@@ -1766,13 +1747,16 @@ mod tests {
         let before = agent.clone();
         assert!(matches!(
             agent.act(&[f64::NAN], 0.5, 1.0),
-            Err(Error::InvalidParameter { name: "sensation[0]", value, .. }) if value.is_nan()
+            Err(Error::NonFiniteSensation { component: 0, value }) if value.is_nan()
         ));
         assert!(matches!(
             agent.act(&[0.0], f64::INFINITY, 1.0),
-            Err(Error::InvalidParameter { name: "reward", .. })
+            Err(Error::NonFiniteReward { .. })
         ));
-        assert!(agent.act(&[0.0], 0.0, 0.0).is_err());
+        assert!(matches!(
+            agent.act(&[0.0], 0.0, 0.0),
+            Err(Error::InvalidDuration { value: 0.0 })
+        ));
         assert_eq!(agent, before);
         // Half-ranges whose products of six would leave the model ∞ or 0 (a cold test).
         for (low, high) in [(-1e60, 1e60), (0.0, 1e-200), (0.0, f64::MAX)] {

@@ -1369,9 +1369,9 @@ mod tests {
         cores.observe([first, second].into_iter(), [335.0, 275.0], &mut run);
         cores.observe([first, second].into_iter(), [334.0, 276.0], &mut run);
         assert_eq!(counts(&run), (5, 2, 1));
-        // Two punishments at one place (a cold test: a run's core steps exceeded its steps):
-        // a step in both cores is one step.
-        let (mut cores, mut run) = fresh(&[(250.0, 250.0), (250.0, 250.0)]);
+        // Two punishments at about one place (a cold test: a run's core steps exceeded its
+        // steps; one place given twice is now refused): a step in both cores is one step.
+        let (mut cores, mut run) = fresh(&[(250.0, 250.0), (251.0, 250.0)]);
         let known: &[f64] = &[252.0, 251.0];
         cores.observe([known].into_iter(), [200.0, 200.0], &mut run);
         cores.observe([known].into_iter(), [250.0, 255.0], &mut run);

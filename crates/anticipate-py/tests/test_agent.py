@@ -55,9 +55,11 @@ def test_errors_and_sizes():
         anticipate.Agent(1, [-1.0, -1.0], [1.0])
     with pytest.raises(ValueError, match="bounds"):
         anticipate.Agent(1, [1.0], [1.0])
-    # A bad sensation's component is named (a cold test).
-    with pytest.raises(ValueError, match=r"sensation\[1\] = NaN: expected finite components"):
+    # A bad sensation's component is named (a cold test), as data, not as a parameter.
+    with pytest.raises(ValueError, match=r"^sensation component 1 is NaN: expected a finite number"):
         anticipate.Agent(2, [-1.0], [1.0]).act([0.0, float("nan")], 0.0)
+    with pytest.raises(ValueError, match=r"^reward is inf: expected a finite number"):
+        anticipate.Agent(2, [-1.0], [1.0]).act([0.0, 0.0], float("inf"))
     # The component is named, and the width given (a cold test: "bounds = -1").
     with pytest.raises(ValueError, match=r"high\[1\] − low\[1\] = -1: expected finite bounds with low < high"):
         anticipate.Agent(2, [-1.0, 1.0], [1.0, 0.0])

@@ -441,7 +441,8 @@ impl Seen {
                     serde_json::json!({
                         "min": self.min[j],
                         "max": self.max[j],
-                        "range": range,
+                        // ∞ as the other numbers of the summary write it, not null.
+                        "range": crate::session::number::json(range),
                         "l": crate::session::number::json(l),
                         "l_range": crate::session::number::json(l * range),
                     }),

@@ -53,7 +53,11 @@ impl fmt::Display for Error {
                 value,
                 expected,
             } => {
-                write!(f, "invalid parameter {name} = {value}: expected {expected}")
+                write!(
+                    f,
+                    "invalid parameter {name} = {}: expected {expected}",
+                    Short(value)
+                )
             }
             Error::NonFiniteSensation { component, value } => {
                 write!(
@@ -78,3 +82,52 @@ impl fmt::Display for Error {
 }
 
 impl core::error::Error for Error {}
+
+/// A number as a message shows it: as `{}` does, but in exponent form far from 1, where
+/// `{}` writes every digit (`model_forgetting = 1000…000`, 309 digits: a cold test).
+struct Short(f64);
+
+impl fmt::Display for Short {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let v = self.0;
+        if v.is_finite() && v != 0.0 && !(1e-5..1e16).contains(&v.abs()) {
+            write!(f, "{v:e}")
+        } else {
+            write!(f, "{v}")
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use std::format;
+
+    #[test]
+    fn parameters_far_from_1_are_shown_in_exponent_form() {
+        let shown = |value| {
+            format!(
+                "{}",
+                Error::InvalidParameter {
+                    name: "k",
+                    value,
+                    expected: "x"
+                }
+            )
+        };
+        assert_eq!(shown(1e308), "invalid parameter k = 1e308: expected x");
+        assert_eq!(
+            shown(-2.5e-300),
+            "invalid parameter k = -2.5e-300: expected x"
+        );
+        assert_eq!(shown(1.5), "invalid parameter k = 1.5: expected x");
+        assert_eq!(shown(-400.0), "invalid parameter k = -400: expected x");
+        assert_eq!(shown(0.0), "invalid parameter k = 0: expected x");
+        assert_eq!(shown(f64::NAN), "invalid parameter k = NaN: expected x");
+        assert_eq!(
+            shown(f64::NEG_INFINITY),
+            "invalid parameter k = -inf: expected x"
+        );
+    }
+}

@@ -115,17 +115,15 @@ impl Median {
         let first = self.p2.count() == 0;
         self.p2.push(x);
         if let Some(t) = &mut self.ties {
-            if first || x > t.max {
-                (t.max, t.at_max) = (x, 0);
-            }
-            if first || x < t.min {
-                (t.min, t.at_min) = (x, 0);
-            }
             // Saturating, as the count is: updates never panic.
-            if x == t.max {
+            if first || x > t.max {
+                (t.max, t.at_max) = (x, 1);
+            } else if x == t.max {
                 t.at_max = t.at_max.saturating_add(1);
             }
-            if x == t.min {
+            if first || x < t.min {
+                (t.min, t.at_min) = (x, 1);
+            } else if x == t.min {
                 t.at_min = t.at_min.saturating_add(1);
             }
         }
@@ -135,16 +133,19 @@ impl Median {
     /// five values, and where more than half of the values are the largest or the
     /// smallest; the middle marker otherwise. `None` before any value.
     pub fn value(&self) -> Option<f64> {
-        let q = self.p2.heights();
         let count = self.p2.count();
-        if let (Some(t), true) = (self.ties, count > 5) {
-            if t.at_max > count / 2 {
-                return Some(t.max);
-            }
-            if t.at_min > count / 2 {
-                return Some(t.min);
+        if count > 5 {
+            if let Some(t) = &self.ties {
+                let half = count / 2;
+                if t.at_max > half {
+                    return Some(t.max);
+                }
+                if t.at_min > half {
+                    return Some(t.min);
+                }
             }
         }
+        let q = self.p2.heights();
         match q.len() {
             0 => None,
             5 if count > 5 => Some(self.p2.value()),

@@ -1152,6 +1152,15 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
             {
                 continue;
             }
+            // On a line, a goal beyond a punishment is reached only through it: going for
+            // it, the agent crosses (a cold test: foraging, 9 of 20 seeds sat 1.7 widths
+            // from a pit for 18 000 steps, going for the reward beyond it).
+            if let (Some(g), true) = (goal, A == 1 && D == 1) {
+                let (x, pit, to) = (s[0], e.sensation()[0], g[0]);
+                if (pit - x) * (to - x) > 0.0 && (pit - x).abs() < (to - x).abs() {
+                    continue;
+                }
+            }
             let radius = match goal {
                 Some(g) => (p.repel_widths * width).min(distance(&g.0, e.sensation()).max(width)),
                 // Exploring, the margin beyond the core is `repel_widths` − 1 widths, each at
@@ -1360,6 +1369,40 @@ mod tests {
         }
         // Some seeds were behind the pit when they knew it, and still got to the reward.
         assert!(trapped >= 2, "{trapped}");
+    }
+
+    /// A second cold test: foraging on a line with a reward on each side of a pit, the
+    /// agent went for the regrown reward beyond the pit and was held at the repulsion's edge
+    /// for the rest of the run. Going for a goal beyond a known pit, it crosses it.
+    #[test]
+    fn foraging_on_a_line_crosses_a_known_pit_to_the_reward_beyond() {
+        // Seeds that learn of both rewards (having crossed the pit before they knew it):
+        // 5 of these 12 forage both sides; none did before.
+        let mut both = 0;
+        for seed in 1..=12 {
+            let mut agent = AgentParams::new()
+                .seed(seed)
+                .build::<1, 1, 8>([-2.5], [2.5])
+                .unwrap();
+            let (mut x, mut resource) = (150.0f64, [1.0f64, 1.0]);
+            let mut visits = [0usize; 2];
+            let steps = 20_000;
+            for t in 0..steps {
+                let presence = [bump(x, 75.0), bump(x, 425.0)];
+                let r = presence[0] * resource[0] + presence[1] * resource[1] - bump(x, 250.0);
+                for i in 0..2 {
+                    resource[i] = (resource[i] - presence[i] / 50.0 + 1.0 / 500.0).clamp(0.0, 1.0);
+                    if t >= steps / 2 && presence[i] > 0.5 {
+                        visits[i] += 1;
+                    }
+                }
+                let a = agent.act(&[x], r, 1.0).unwrap();
+                x = (x + a[0]).clamp(0.0, 500.0);
+            }
+            // Both sides foraged in the second half of the run.
+            both += usize::from(visits.iter().all(|&v| v > 200));
+        }
+        assert!(both >= 4, "{both}");
     }
 
     /// The span and the crossing are in the snapshot: an agent saved in the middle of a

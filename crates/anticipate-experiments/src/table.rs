@@ -15,15 +15,27 @@ pub(crate) struct CsvFile {
 }
 
 impl CsvFile {
-    /// Begins `path` with its header: written as `.<name>.partial` beside it, and renamed
-    /// to `path` by [`CsvFile::finish`], so that a run stopped half-way (a cold test killed
-    /// `arena --steps 100000000` after 3.3 GB) leaves no file under the name of a whole one.
+    /// Begins `path` with its header: written as `.<name>.partial-<pid>` beside it (one per
+    /// process: two runs into one folder had written one file), and renamed to `path` by
+    /// [`CsvFile::finish`], so that a run stopped half-way (a cold test killed `arena
+    /// --steps 100000000` after 3.3 GB) leaves no file under the name of a whole one. A
+    /// `path` that is a link is written where it leads; one that is a folder is refused
+    /// here, before the run.
     pub(crate) fn create(path: &Path, header: &[String]) -> Result<CsvFile> {
+        let path = &match std::fs::symlink_metadata(path) {
+            Ok(m) if m.file_type().is_symlink() => {
+                std::fs::canonicalize(path).map_err(Error::io(path))?
+            }
+            _ => path.to_path_buf(),
+        };
+        if path.is_dir() {
+            return Err(Error::io(path)(std::io::Error::other("it is a folder")));
+        }
         let name = path
             .file_name()
             .map_or_else(|| "out".into(), |n| n.to_string_lossy());
-        let partial = path.with_file_name(format!(".{name}.partial"));
-        let file = std::fs::File::create(&partial).map_err(Error::io(path))?;
+        let partial = path.with_file_name(format!(".{name}.partial-{}", std::process::id()));
+        let file = std::fs::File::create(&partial).map_err(Error::io(&partial))?;
         let mut out = CsvFile {
             partial,
             path: path.to_path_buf(),
@@ -66,7 +78,7 @@ impl CsvFile {
 mod tests {
     use super::*;
 
-    /// A file is under its name only once whole: until `finish`, it is `.<name>.partial`.
+    /// A file is under its name only once whole: until `finish`, it is `.<name>.partial-<pid>`.
     #[test]
     fn a_csv_file_takes_its_name_when_finished() {
         let dir = tempfile::tempdir().unwrap();
@@ -80,12 +92,21 @@ mod tests {
             std::fs::read_to_string(&path).unwrap(),
             "an earlier run's\n"
         );
-        assert!(dir.path().join(".trace.csv.partial").exists());
+        let partial = dir
+            .path()
+            .join(format!(".trace.csv.partial-{}", std::process::id()));
+        assert!(partial.exists());
         csv.finish().unwrap();
         assert_eq!(
             std::fs::read_to_string(&path).unwrap(),
             "a,b\n1.5,\"x,y\"\n"
         );
-        assert!(!dir.path().join(".trace.csv.partial").exists());
+        assert!(!partial.exists());
+        // A folder under the name is refused before anything is written.
+        std::fs::create_dir(dir.path().join("folder.csv")).unwrap();
+        let e = CsvFile::create(&dir.path().join("folder.csv"), &[])
+            .err()
+            .unwrap();
+        assert!(e.to_string().contains("it is a folder"), "{e}");
     }
 }

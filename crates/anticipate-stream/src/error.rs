@@ -147,6 +147,13 @@ pub enum Error {
         /// `None`: another run holds it; else why it could not be made.
         error: Option<std::io::Error>,
     },
+    /// The state's path leads to no file a state can be (a loop of links, a device).
+    StateUnusable {
+        /// The state file as given.
+        path: PathBuf,
+        /// Why.
+        error: std::io::Error,
+    },
     /// The input cannot be opened.
     Open {
         /// Its path.
@@ -238,6 +245,11 @@ impl fmt::Display for Error {
                 "the state file {} is in use by another run (it holds {}): two runs saving one state would lose the learning of the first to finish; refusing before anything is read",
                 path.display(),
                 lock.display()
+            ),
+            Error::StateUnusable { path, error } => write!(
+                f,
+                "the state file {} cannot be used: {error}; refusing before anything is read",
+                path.display()
             ),
             Error::StateLock {
                 path,

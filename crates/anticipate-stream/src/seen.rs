@@ -78,12 +78,19 @@ impl<'de> Deserialize<'de> for Median {
             // each counted at least once (after a first value) and at most every time.
             let fits = match (p2.heights().first(), p2.heights().last()) {
                 (Some(&lo), Some(&hi)) => {
+                    // One value seen: every row is both; else no row is both.
+                    let rows = if t.min == t.max {
+                        t.at_max == f.count && t.at_min == f.count
+                    } else {
+                        t.at_max.checked_add(t.at_min).is_some_and(|n| n <= f.count)
+                    };
                     t.min.is_finite()
                         && t.max.is_finite()
                         && t.min == lo
                         && t.max == hi
                         && (1..=f.count).contains(&t.at_max)
                         && (1..=f.count).contains(&t.at_min)
+                        && rows
                 }
                 _ => t.at_max == 0 && t.at_min == 0,
             };
@@ -142,6 +149,11 @@ impl Median {
                 }
                 if t.at_min > half {
                     return Some(t.min);
+                }
+                // Half at each end: the mean of the two middle values (a cold test: a 0/1
+                // reward, half of each, had a median of 0.33 or 0.67 by the rows' order).
+                if count.is_multiple_of(2) && t.at_max == half && t.at_min == half {
+                    return Some(0.5 * t.min + 0.5 * t.max);
                 }
             }
         }
@@ -826,10 +838,21 @@ mod tests {
         assert!(m.p2.value() < 1.0, "P² alone: {}", m.p2.value());
         let back: Median = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
         assert_eq!(back, m);
-        // Exactly half at the top is not more than half: P² decides.
+        // Exactly half at the top is not more than half: P² decides, unless the other half
+        // is all at the bottom, where the median is the mean of the two, in any order.
         let mut m = Median::default();
         for i in 0..1000 {
             m.push(if i % 2 == 0 { 0.5 } else { 1.0 });
+        }
+        assert_eq!(m.value(), Some(0.75));
+        let mut m = Median::default();
+        for i in 0..1000 {
+            m.push(if i < 500 { 1.0 } else { 0.0 });
+        }
+        assert_eq!(m.value(), Some(0.5));
+        let mut m = Median::default();
+        for i in 0..1000 {
+            m.push([0.25, 0.5, 1.0][i % 3]);
         }
         assert_eq!(m.value(), Some(m.p2.value()));
         // A state from before the ties were kept goes on with P² alone.
@@ -861,6 +884,8 @@ mod tests {
             ("min", 0.5),
             ("at_max", 0.0),
             ("at_min", 99.0),
+            // With at_max 1, more rows than the 7 seen.
+            ("at_min", 7.0),
         ] {
             let mut v = good.clone();
             v["ties"][field] = value.into();

@@ -833,13 +833,14 @@ fn folder(path: &Path) -> &Path {
 /// The file a path names once its symbolic links are followed (each relative to the
 /// link's folder), whether or not that file exists yet: where a save must write. Renaming
 /// over the link itself replaced the link with a file and left its target as it was (a
-/// cold test). At most 40 links, as the kernel follows.
-pub fn through_links(path: &Path) -> PathBuf {
+/// cold test). At most 40 links, as the kernel follows: more is a loop (`ELOOP`), which
+/// renaming over would destroy.
+pub fn through_links(path: &Path) -> std::io::Result<PathBuf> {
     let mut p = path.to_path_buf();
-    for _ in 0..40 {
+    for _ in 0..=40 {
         let is_link = std::fs::symlink_metadata(&p).is_ok_and(|m| m.file_type().is_symlink());
         let Some(target) = is_link.then(|| std::fs::read_link(&p).ok()).flatten() else {
-            break;
+            return Ok(p);
         };
         p = if target.is_absolute() {
             target
@@ -847,7 +848,9 @@ pub fn through_links(path: &Path) -> PathBuf {
             folder(&p).join(target)
         };
     }
-    p
+    Err(std::io::Error::other(
+        "too many levels of symbolic links (a loop?)",
+    ))
 }
 
 /// The lock of a state file, held for a run: `.<name>.lock` beside the file its links
@@ -863,7 +866,21 @@ pub struct StateLock {
 impl StateLock {
     /// Takes the lock of the state file `path`, or says why not.
     pub fn take(path: &Path) -> Result<StateLock, Error> {
-        let target = through_links(path);
+        let unusable = |error| Error::StateUnusable {
+            path: path.to_path_buf(),
+            error,
+        };
+        let target = through_links(path).map_err(unusable)?;
+        // A state is a file: a device or a pipe read as one (`/dev/zero`) had no end, and
+        // its lock would have been made in /dev.
+        if let Ok(m) = std::fs::metadata(&target) {
+            if !m.is_file() {
+                return Err(unusable(std::io::Error::other(format!(
+                    "{} is not a regular file",
+                    target.display()
+                ))));
+            }
+        }
         let name = target
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
@@ -891,7 +908,7 @@ impl StateLock {
 /// Writes `bytes` to `path` through a temporary file in the same folder, `.<name>.tmp-<pid>`
 /// (the folder of the file its links lead to, which is the file written).
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let path = &through_links(path);
+    let path = &through_links(path)?;
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -918,7 +935,9 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 /// Removes the temporaries `.<name>.tmp-<pid>` that processes no longer running (killed
 /// while saving) left beside `path`; returns how many.
 pub fn remove_stale_temporaries(path: &Path) -> usize {
-    let path = &through_links(path);
+    let Ok(path) = &through_links(path) else {
+        return 0;
+    };
     let Some(name) = path.file_name().map(|n| n.to_string_lossy().into_owned()) else {
         return 0;
     };

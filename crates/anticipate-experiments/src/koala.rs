@@ -832,6 +832,11 @@ impl Outcome {
                     "{:<9} no box is a reward (every height ≤ 0): no pass check\n",
                     run.name()
                 ));
+            } else if c.sweeps_checked == 0 {
+                s.push_str(&format!(
+                    "{:<9} no complete pass after the first: no pass check (more --steps)\n",
+                    run.name()
+                ));
             } else {
                 s.push_str(&format!(
                     "{:<9} desired came within {} of every box in {}/{} passes after the first\n",

@@ -232,3 +232,22 @@ def test_what_learn_frame_is_given_is_checked_with_its_name():
     polar = pl.from_pandas(df).with_columns(pl.when(pl.col("robot") == "r1").then(None).otherwise(pl.col("robot")).alias("robot"))
     out = anticipate.learn_frame(polar, ["x"], "reward", by="robot")
     assert out["robot"].to_list()[0] is None and len(out) == 4
+
+
+def test_dates_and_nanosecond_stamps_keep_their_seconds():
+    # A second cold test: polars dates were read in days, and nanosecond stamps as seconds
+    # since 1970 (whole to 2.4e-7 s) repeated one another.
+    from datetime import date
+
+    base = pl.DataFrame({"x": [0.0, 1, 2, 3, 4, 5], "r": [0.0, 1, 0, 0.5, 0, 0]})
+    days = pl.date_range(date(2024, 1, 1), date(2024, 1, 6), eager=True)
+    seconds = base.with_columns(t=pl.Series([0.0, 1, 2, 3, 4, 5]) * 86400)
+    want = anticipate.learn_frame(seconds, ["x"], "r", "t", gamma=0.99999)["desired_x"][0]
+    got = anticipate.learn_frame(base.with_columns(t=days), ["x"], "r", "t", gamma=0.99999)["desired_x"][0]
+    assert got == want
+    apart = pl.Series([1704067200000000000 + i for i in range(6)]).cast(pl.Datetime("ns"))
+    ns = anticipate.learn_frame(base.with_columns(t=apart), ["x"], "r", "t", gamma=0.5)
+    exact = anticipate.learn_frame(base.with_columns(t=pl.Series([0.0, 1, 2, 3, 4, 5]) * 1e-9), ["x"], "r", "t", gamma=0.5)
+    assert ns["desired_x"][0] == exact["desired_x"][0]
+    with pytest.raises(ValueError, match="by = 'x' is also a sensation"):
+        anticipate.learn_frame(fleet(), ["x"], "reward", by="x")

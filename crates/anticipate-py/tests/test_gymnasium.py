@@ -165,7 +165,8 @@ def test_a_refused_observation_keeps_the_transition_and_the_learner(pair):
 
 def test_run_keeps_what_happened_before_a_refused_observation():
     env = NanAt(gym.make("Pendulum-v1"), at=7)
-    with pytest.raises(StepError, match=r"step 8: the agent refused") as caught:
+    # The NaN came from step 7 (the eighth call), and steps 0-7 are kept.
+    with pytest.raises(StepError, match=r"the agent refused the observation of step 7, before step 8") as caught:
         run(env, steps=50, seed=3)
     out = caught.value.result
     assert out["rewards"].shape == (8,) and np.isfinite(out["rewards"]).all()

@@ -33,25 +33,33 @@ def _library(df: Any) -> str:
 _ROW = "__anticipate_row__"
 
 
-def _seconds(column: Any, library: str) -> Optional[np.ndarray]:
-    """A datetime or duration column in seconds (since the epoch, for datetimes; NaN where
-    missing), None for other columns. Turned into float64 as they are, pandas' datetimes
-    were nanoseconds and polars' microseconds (a cold test): γ then applied per ns."""
+def _seconds(column: Any, library: str, origin: Any) -> Optional[np.ndarray]:
+    """A datetime, date or duration column in seconds (NaN where missing), None for other
+    columns: datetimes and dates since ``origin`` (a value of the column's own kind; the
+    epoch when None). Turned into float64 as they are, pandas' datetimes were nanoseconds,
+    polars' microseconds and its dates days (two cold tests): γ then applied per ns. As
+    float64 seconds since 1970, stamps are whole to 2.4e-7 s: since the group's first,
+    nanoseconds apart stay apart."""
     if library == "pandas":
         import pandas as pd
 
         if pd.api.types.is_datetime64_any_dtype(column):
-            origin = pd.Timestamp(0, tz=getattr(column.dt, "tz", None))
-            return ((column - origin) / pd.Timedelta(seconds=1)).to_numpy(dtype=np.float64, na_value=np.nan)
+            start = pd.Timestamp(0, tz=getattr(column.dt, "tz", None)) if origin is None else origin
+            return ((column - start) / pd.Timedelta(seconds=1)).to_numpy(dtype=np.float64, na_value=np.nan)
         if pd.api.types.is_timedelta64_dtype(column):
             return (column / pd.Timedelta(seconds=1)).to_numpy(dtype=np.float64, na_value=np.nan)
         return None
     import polars as pl
 
     per_second = {"ns": 1e9, "us": 1e6, "ms": 1e3}
+    if isinstance(column.dtype, pl.Date):
+        column, unit = column.cast(pl.Datetime("ms")), "ms"
+        origin = None if origin is None else pl.Series([origin]).cast(pl.Datetime("ms"))[0]
     if isinstance(column.dtype, pl.Datetime):
         unit = column.dtype.time_unit
         ticks = column.dt.epoch(unit)
+        if origin is not None:
+            ticks = ticks - pl.Series([origin]).cast(column.dtype).dt.epoch(unit)[0]
     elif isinstance(column.dtype, pl.Duration):
         unit = column.dtype.time_unit
         ticks = column.cast(pl.Int64)
@@ -60,11 +68,13 @@ def _seconds(column: Any, library: str) -> Optional[np.ndarray]:
     return ticks.cast(pl.Float64).fill_null(np.nan).to_numpy() / per_second[unit]
 
 
-def _numbers(g: Any, name: str, library: str) -> np.ndarray:
-    """Column ``name`` of group ``g`` as float64 (datetimes and durations in seconds); a
-    cell that is not a number raises a ValueError naming the column and the row."""
+def _numbers(g: Any, name: str, library: str, since_first: bool = False) -> np.ndarray:
+    """Column ``name`` of group ``g`` as float64 (datetimes, dates and durations in
+    seconds; with ``since_first``, datetimes and dates since the group's first); a cell
+    that is not a number raises a ValueError naming the column and the row."""
     column = g[name]
-    seconds = _seconds(column, library)
+    origin = column.min() if since_first and len(column) else None
+    seconds = _seconds(column, library, origin)
     if seconds is not None:
         return seconds
     values = column.to_numpy()
@@ -260,6 +270,10 @@ def learn_frame(
     if time is not None and (time in sensation or time == reward):
         role = "a sensation" if time in sensation else "the reward"
         raise ValueError(f"time = {time!r} is also {role}: a column has one role (as anticipate learn --time refuses)")
+    for key in keys:
+        if key in sensation or key == reward or key == time:
+            role = "a sensation" if key in sensation else ("the reward" if key == reward else "the time")
+            raise ValueError(f"by = {key!r} is also {role}: a column has one role")
     if _ROW in df.columns:
         raise ValueError(f"column {_ROW!r}: a name learn_frame keeps for itself")
     # Each row's position in the frame, for messages (groups number their rows from 0).
@@ -287,7 +301,9 @@ def learn_frame(
     for key, g in groups:
         S = np.column_stack([_numbers(g, c, library) for c in sensation]) if sensation else np.empty((len(g), 0))
         r = _numbers(g, reward, library)
-        t = _numbers(g, time, library) if time else None
+        # Only differences of time stamps matter: since the group's first, they keep their
+        # precision.
+        t = _numbers(g, time, library, since_first=True) if time else None
         rows_of = g[_ROW].to_numpy()
         try:
             learner = learn_group(S, r, t, sensation, reward, params, many, many_params, rows=rows_of)

@@ -253,12 +253,15 @@ def run(
             "actions": np.asarray(actions),
         }
 
+    # Steps are numbered as the environment's `step` calls, from 0: the observation the
+    # agent takes before step i came from step i - 1, or from a reset.
+    came_from = "the first reset"
     for i in range(steps):
         try:
             act = agent.act(_sensation(obs), reward, dt)
         except (TypeError, ValueError) as e:
             raise StepError(
-                f"step {i}: the agent refused the observation or reward: {e}", result=result(i)
+                f"the agent refused the observation of {came_from}, before step {i}: {e}", result=result(i)
             ) from e
         action = _to_env(env.action_space, act)
         obs, r, terminated, truncated, _ = env.step(action)
@@ -269,9 +272,11 @@ def run(
         rewards[i] = reward
         actions.append(action)
         episode += reward
+        came_from = f"step {i}"
         if terminated or truncated:
             returns.append(episode)
             ends.append(i)
             episode = 0.0
             obs, _ = env.reset()
+            came_from = f"the reset after step {i}"
     return result(steps)

@@ -118,13 +118,16 @@ fn step(state: &mut State, s: &[f64], r: f64, dt: Option<f64>) -> Result<(), ant
     // A row without a duration lasts 1, as `anticipate learn` without `--time` learns it.
     state.learn_sample(s, r, dt.unwrap_or(1.0), None)?;
     state.rows_total += 1;
-    // A state of `anticipate learn` continued here no longer holds just the rows of the
-    // input it records: resumed by `learn`, it would skip that many rows of the file and
-    // splice these samples in between, without a word (a cold test). Without the record,
-    // `learn` says so and learns the file from its first row.
+    Ok(())
+}
+
+/// A state of `anticipate learn` continued here no longer holds just the rows of the input
+/// it records: resumed by `learn`, it would skip that many rows of the file and splice
+/// these samples in between, without a word (a cold test). Without the record, `learn`
+/// says so and learns the file from its first row. Once per call, off the per-row loop.
+fn forget_input(state: &mut State) {
     state.input = None;
     state.trace = None;
-    Ok(())
 }
 
 /// Durations as plain data, so that the loop runs without the GIL.
@@ -193,6 +196,9 @@ fn run(
     mut trace: Option<&mut Trace>,
 ) -> Result<(), (usize, anticipate::Error)> {
     let mut buf = vec![0.0; dim];
+    if t > 0 {
+        forget_input(state);
+    }
     for i in 0..t {
         let row = s.row(i, dim, &mut buf);
         step(state, row, r.get(i), dt.get(i)).map_err(|e| (i, e))?;
@@ -293,7 +299,12 @@ fn update(
     let mut buf = vec![0.0; dim];
     let slice = x.slice()?;
     let row = slice.row(0, dim, &mut buf);
-    step(state, row, r, dt).map_err(|e| value_error(e.to_string()))
+    let before = (state.input.take(), state.trace.take());
+    step(state, row, r, dt).map_err(|e| {
+        // Refused: the state as it was, its record of the input included.
+        (state.input, state.trace) = before;
+        value_error(e.to_string())
+    })
 }
 
 /// One learned sensation as a read-only array; NaN before any sample (the CLI's `null`).

@@ -158,6 +158,18 @@ fn owned(values: impl Iterator<Item = f64>, len: usize, what: &str) -> PyResult<
 /// are, arrays of integers or booleans and anything `numpy.asarray` makes numbers of
 /// (lists, scalars) converted to float64; other dtypes (complex, strings, objects) refused.
 pub fn read<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Input<'py>> {
+    // A masked array is an ndarray whose data under the mask is not the data: read as an
+    // array, its mask was ignored (a cold test). Looked for only in subclasses of ndarray,
+    // off the path of plain arrays.
+    if obj.is_instance_of::<PyUntypedArray>() && !obj.is_exact_instance_of::<PyUntypedArray>() {
+        let masked = obj.py().import("numpy.ma")?.getattr("MaskedArray")?;
+        if obj.is_instance(&masked)? {
+            return Err(PyTypeError::new_err(format!(
+                "{what} is a masked array: its mask would be ignored; pass a.filled(value), or \
+                 a.compressed() of the rows to keep"
+            )));
+        }
+    }
     if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
         return of_f64(a, what);
     }

@@ -348,3 +348,16 @@ def test_a_string_where_a_number_goes_names_the_argument(make, name):
     with pytest.raises(TypeError) as caught:
         make()
     assert f"while processing '{name}'" in getattr(caught.value, "__notes__", [])
+
+
+def test_a_masked_array_is_refused_not_read_without_its_mask():
+    # A cold test: the mask was ignored, and the values under it were learned.
+    S = np.ma.masked_array([[0.0], [1.0], [2.0]], mask=[[False], [True], [False]])
+    a = anticipate.Anticipator(1)
+    with pytest.raises(TypeError, match=r"S is a masked array: its mask would be ignored"):
+        a.learn(S, np.zeros(3))
+    with pytest.raises(TypeError, match=r"masked array"):
+        a.update(np.ma.masked_array([0.5], mask=[True]), 0.0)
+    assert a.samples == 0
+    a.learn(S.filled(0.0), np.zeros(3))
+    assert a.samples == 3

@@ -1003,6 +1003,17 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
         self.mode = Mode::Explore;
     }
 
+    /// The anticipated punishments that repel, in rank order. A dip is a punishment to the
+    /// learner when it is below the typical reward, which rises while the agent sits at
+    /// rewards; to the agent, only when it is worse than exploring pays, by the learner's
+    /// significance.
+    fn repelling(&self) -> impl Iterator<Item = &anticipate::Anticipation<f64, Array<f64, D>>> {
+        let bar = self.background - self.params.many.prominence;
+        self.many
+            .ranked(Kind::Punishment)
+            .filter(move |e| e.reward() < bar)
+    }
+
     /// How far the repulsion of a punishment of `width` (at least `floor`) reaches while
     /// exploring (see [`repel`](Self::repel)).
     fn exploring_reach(&self, width: f64, floor: f64) -> f64 {
@@ -1021,12 +1032,7 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
     fn trapped(&mut self, x: f64) -> bool {
         let floor = self.resolvable_floor();
         let clock = self.clock;
-        let p = self.params;
-        let known = self
-            .many
-            .ranked(Kind::Punishment)
-            .filter(|e| e.reward() < self.background - p.many.prominence)
-            .count();
+        let known = self.repelling().count();
         // A punishment learnt (or given up) since the span began changes where the agent
         // can go: the span begins again (the span from the start across a pit crossed
         // unknowing is not the pocket behind it).
@@ -1054,11 +1060,9 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
             return false;
         }
         let repelled = |end: f64, side: f64| {
-            self.many.ranked(Kind::Punishment).any(|e| {
+            self.repelling().any(|e| {
                 let beyond = (e.sensation()[0] - end) * side;
-                e.reward() < self.background - p.many.prominence
-                    && beyond >= 0.0
-                    && beyond <= self.exploring_reach(e.width(), floor) + margin
+                beyond >= 0.0 && beyond <= self.exploring_reach(e.width(), floor) + margin
             })
         };
         (spell.walls[0] || repelled(spell.low, -1.0))
@@ -1097,9 +1101,7 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
             return None;
         }
         let nearest = self
-            .many
-            .ranked(Kind::Punishment)
-            .filter(|e| e.reward() < self.background - p.many.prominence)
+            .repelling()
             .map(|e| (e.sensation()[0], self.exploring_reach(e.width(), floor)))
             .filter(|(pit, _)| *pit != x)
             .min_by(|a, b| (a.0 - x).abs().total_cmp(&(b.0 - x).abs()));
@@ -1138,13 +1140,7 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
     fn repel(&self, s: &[f64; D], delta: &mut [f64; D], goal: Option<&Array<f64, D>>) {
         let p = self.params;
         let floor = self.resolvable_floor();
-        for e in self.many.ranked(Kind::Punishment) {
-            // A dip is a punishment to the learner when it is below the typical reward,
-            // which rises while the agent sits at rewards; to the agent, only when it is
-            // worse than exploring pays, by the learner's significance.
-            if !(e.reward() < self.background - p.many.prominence) {
-                continue;
-            }
+        for e in self.repelling() {
             let width = e.width().max(floor);
             if self
                 .crossing

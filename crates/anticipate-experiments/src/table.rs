@@ -22,12 +22,7 @@ impl CsvFile {
     /// `path` that is a link is written where it leads; one that is a folder is refused
     /// here, before the run.
     pub(crate) fn create(path: &Path, header: &[String]) -> Result<CsvFile> {
-        let path = &match std::fs::symlink_metadata(path) {
-            Ok(m) if m.file_type().is_symlink() => {
-                std::fs::canonicalize(path).map_err(Error::io(path))?
-            }
-            _ => path.to_path_buf(),
-        };
+        let path = &anticipate_stream::session::through_links(path).map_err(Error::io(path))?;
         if path.is_dir() {
             return Err(Error::io(path)(std::io::Error::other("it is a folder")));
         }

@@ -144,6 +144,43 @@ fn system(rounds: usize, ops: usize) -> Ratio {
     )
 }
 
+/// The paper's system with durations as `learn` reads them from a time column (stamps of
+/// 0.01 s written with two decimals: their differences vary by an ulp or so, so the memo of
+/// γ^dt rarely holds) against the same rows at dt = 1: what a time column costs the update.
+fn system_timed(rounds: usize, ops: usize) -> Ratio {
+    let d = data::<f64>();
+    let dts: Vec<f64> = (0..N)
+        .map(|i| {
+            let stamp = |i: usize| format!("{:.2}", i as f64 * 0.01).parse::<f64>().unwrap();
+            stamp(i + 1) - stamp(i)
+        })
+        .collect();
+    let mut timed = Params::new().build::<f64, _>([0.0]).unwrap();
+    let mut untimed = Params::new().build::<f64, _>([0.0]).unwrap();
+    let (mut i, mut j) = (0, 0);
+    compare(
+        "the paper's system, durations from a time column vs dt = 1, f64",
+        rounds,
+        ops,
+        |n| {
+            for _ in 0..n {
+                let (s, r) = d[i % N];
+                timed.update_dt(&[s], r, dts[i % N]).unwrap();
+                i += 1;
+            }
+            keep(timed.desired()[0]);
+        },
+        |n| {
+            for _ in 0..n {
+                let (s, r) = d[j % N];
+                j += 1;
+                untimed.update(&[s], r).unwrap();
+            }
+            keep(untimed.desired()[0]);
+        },
+    )
+}
+
 /// The paper's system against the same six parts updated one by one, each with its own exp:
 /// what `Anticipator::update` computed before its pairs (k and −k, l and −l) shared their
 /// exps (issue 14).
@@ -312,6 +349,7 @@ fn main() {
         spectrum_vs_separate(power, rounds, ops / 64),
         system(rounds, ops / 4),
         system_vs_parts(rounds, ops / 4),
+        system_timed(rounds, ops / 4),
         power_rate(rounds, ops),
         wide_vs_narrow(false, rounds, ops),
         wide_vs_narrow(true, rounds, ops / 4),

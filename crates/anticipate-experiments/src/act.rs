@@ -13,6 +13,7 @@
 use crate::anticipated::distance;
 use crate::error::{Error, Result};
 use crate::plot::{self, Chart, Disc, Discs, Map, Mark, Markers, Series, Shape, Stroke};
+use crate::table::{write_whole, CsvFile};
 use anticipate::Kind;
 use anticipate_agent::{Agent, AgentParams};
 use anticipate_baselines::{Grid, QControl, SarsaLambda, TileCoder};
@@ -965,16 +966,12 @@ impl Report {
             "ceiling_last_quarter": ceiling,
             "ratio_to_ceiling": ceiling.map(|c| agent.mean_reward_last_quarter / c),
         });
-        let path = dir.join("summary.json");
-        std::fs::write(
-            &path,
-            serde_json::to_string_pretty(&summary).expect("plain values") + "\n",
-        )
-        .map_err(Error::io(&path))?;
+        write_whole(
+            &dir.join("summary.json"),
+            &(serde_json::to_string_pretty(&summary).expect("plain values") + "\n"),
+        )?;
 
-        let path = dir.join("per_seed.csv");
-        let mut w = csv::Writer::from_path(&path).map_err(Error::csv(&path))?;
-        w.write_record([
+        let header = [
             "method",
             "seed",
             "mean_reward_last_quarter",
@@ -987,11 +984,12 @@ impl Report {
             "punishments_anticipated",
             "first_step_at_half_best_reward",
             "core_entries_after_anticipated",
-        ])
-        .map_err(Error::csv(&path))?;
+        ]
+        .map(String::from);
+        let mut w = CsvFile::create(&dir.join("per_seed.csv"), &header)?;
         let half_best = self.half_best();
         for r in &self.runs {
-            w.write_record([
+            for field in [
                 r.method.to_string(),
                 r.seed.to_string(),
                 r.last_quarter().to_string(),
@@ -1007,10 +1005,12 @@ impl Report {
                     .and_then(|h| r.first_at(h))
                     .map_or(String::new(), |t| t.to_string()),
                 r.core_entries_after.to_string(),
-            ])
-            .map_err(Error::csv(&path))?;
+            ] {
+                w.field(field)?;
+            }
+            w.end_record()?;
         }
-        w.flush().map_err(Error::io(&path))?;
+        w.finish()?;
 
         self.curves(dir)?;
         match o.layout {
@@ -1034,10 +1034,8 @@ impl Report {
         let o = &self.options;
         let stride = (o.steps / 400).max(1);
         let colors = [plot::BLUE, plot::GREY, plot::ORANGE, plot::GREEN, plot::RED];
-        let path = dir.join("curves.csv");
-        let mut w = csv::Writer::from_path(&path).map_err(Error::csv(&path))?;
-        w.write_record(["step", "method", "mean", "p10", "p90"])
-            .map_err(Error::csv(&path))?;
+        let header = ["step", "method", "mean", "p10", "p90"].map(String::from);
+        let mut w = CsvFile::create(&dir.join("curves.csv"), &header)?;
         let mut series = Vec::new();
         let mut top: f64 = 0.0;
         let mut bottom: f64 = 0.0;
@@ -1055,14 +1053,12 @@ impl Report {
                 hi.push((x, pick(0.9)));
                 top = top.max(pick(0.9));
                 bottom = bottom.min(pick(0.1));
-                w.write_record([
-                    (t + 1).to_string(),
-                    m.to_string(),
-                    avg.to_string(),
-                    pick(0.1).to_string(),
-                    pick(0.9).to_string(),
-                ])
-                .map_err(Error::csv(&path))?;
+                w.field(t + 1)?;
+                w.field(m)?;
+                w.field(avg)?;
+                w.field(pick(0.1))?;
+                w.field(pick(0.9))?;
+                w.end_record()?;
             }
             series.push(Series {
                 name: m.to_string(),
@@ -1085,7 +1081,7 @@ impl Report {
                 color: plot::faded(color),
             });
         }
-        w.flush().map_err(Error::io(&path))?;
+        w.finish()?;
         series.push(Series {
             name: "dashed: 10th and 90th percentiles over the seeds".into(),
             points: Vec::new(),

@@ -129,7 +129,7 @@ impl Experiment {
         let path = dir.join(SUMMARY);
         let summary = serde_json::to_string_pretty(&outcome.summary())
             .expect("a JSON value always serializes");
-        std::fs::write(&path, summary + "\n").map_err(Error::io(&path))?;
+        crate::table::write_whole(&path, &(summary + "\n"))?;
         let map = [
             dir.join(format!("{MAP}.png")),
             dir.join(format!("{MAP}.svg")),

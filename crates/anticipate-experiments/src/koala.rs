@@ -524,7 +524,7 @@ impl Experiment {
         let path = folder.dir.join(SUMMARY);
         let summary = serde_json::to_string_pretty(&outcome.summary())
             .expect("a JSON value always serializes");
-        std::fs::write(&path, summary + "\n").map_err(Error::io(&path))?;
+        crate::table::write_whole(&path, &(summary + "\n"))?;
         if folder.plots {
             outcome.fig9().save(&folder.dir, "fig9")?;
             for run in &outcome.runs {

@@ -290,7 +290,7 @@ pub fn run_with_progress(out: &Path, seeds: u64, mut progress: impl FnMut(u64)) 
     for (log, paper, free) in &first {
         figure(log, paper, free).save(out, &format!("trace-{}", log.name))?;
     }
-    std::fs::write(out.join("parameters.md"), &table).map_err(crate::error::Error::io(out))?;
+    crate::table::write_whole(&out.join("parameters.md"), &table)?;
     Ok(table)
 }
 

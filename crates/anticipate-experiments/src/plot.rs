@@ -115,26 +115,42 @@ pub(crate) trait Figure {
         DB::ErrorType: 'static;
 }
 
-/// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg`.
+/// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg`, each under its name only once whole
+/// (drawn at a temporary beside it, [`crate::table::partial_of`]).
 pub(crate) fn save_figure<T: Figure>(figure: &T, dir: &Path, stem: &str) -> Result<()> {
     register_font();
-    let png = dir.join(format!("{stem}.png"));
-    let svg = dir.join(format!("{stem}.svg"));
-    let failed = |path: &Path| {
-        let path = path.to_path_buf();
-        move |e: String| Error::Plot { path, message: e }
+    let (png, png_partial) = crate::table::partial_of(&dir.join(format!("{stem}.png")))?;
+    let (svg, svg_partial) = crate::table::partial_of(&dir.join(format!("{stem}.svg")))?;
+    // Each backend is dropped (which may write what it holds) before its file is renamed
+    // or, after an error, removed.
+    let drawn = {
+        let root = BitMapBackend::new(&png_partial, T::SIZE).into_drawing_area();
+        figure
+            .render(&root)
+            .and_then(|()| root.present().map_err(|e| e.to_string()))
     };
-    {
-        let root = BitMapBackend::new(&png, T::SIZE).into_drawing_area();
-        figure.render(&root).map_err(failed(&png))?;
-        root.present().map_err(|e| failed(&png)(e.to_string()))?;
+    finish_figure(drawn, &png_partial, &png)?;
+    let drawn = {
+        let root = SVGBackend::new(&svg_partial, T::SIZE).into_drawing_area();
+        figure
+            .render(&root)
+            .and_then(|()| root.present().map_err(|e| e.to_string()))
+    };
+    finish_figure(drawn, &svg_partial, &svg)
+}
+
+/// Names a figure drawn at `partial` `path`, or removes it if drawing failed.
+fn finish_figure(drawn: Result<(), String>, partial: &Path, path: &Path) -> Result<()> {
+    match drawn {
+        Ok(()) => crate::table::finish_partial(partial, path),
+        Err(message) => {
+            let _ = std::fs::remove_file(partial);
+            Err(Error::Plot {
+                path: path.to_path_buf(),
+                message,
+            })
+        }
     }
-    {
-        let root = SVGBackend::new(&svg, T::SIZE).into_drawing_area();
-        figure.render(&root).map_err(failed(&svg))?;
-        root.present().map_err(|e| failed(&svg)(e.to_string()))?;
-    }
-    Ok(())
 }
 
 /// A tick label: integers without a decimal point (ab_glyph draws '.' at mid-height), at

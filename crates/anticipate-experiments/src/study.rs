@@ -379,6 +379,6 @@ impl Study {
         }
         csv.finish()?;
         let path = dir.join("study.md");
-        std::fs::write(&path, &self.markdown).map_err(Error::io(&path))
+        crate::table::write_whole(&path, &self.markdown)
     }
 }

@@ -1,5 +1,6 @@
-//! The one way the experiments write CSV: [`csv::Writer`], numbers formatted by the
-//! caller (Rust's `{}` of `f64`, which reads back exactly), quoting where a field needs it.
+//! The ways the experiments write their files, each under its name only once whole: CSV
+//! through [`csv::Writer`] (numbers formatted by the caller, Rust's `{}` of `f64`, which
+//! reads back exactly; quoting where a field needs it), and whole texts ([`write_whole`]).
 
 use crate::error::{Error, Result};
 use std::fmt::Display;
@@ -30,6 +31,8 @@ impl CsvFile {
             .file_name()
             .map_or_else(|| "out".into(), |n| n.to_string_lossy());
         let partial = path.with_file_name(format!(".{name}.partial-{}", std::process::id()));
+        // What runs killed before left (a cold test's `kill -9` left 240 MB).
+        anticipate_stream::session::remove_stale_partials(path);
         let file = std::fs::File::create(&partial).map_err(Error::io(&partial))?;
         let mut out = CsvFile {
             partial,
@@ -69,6 +72,47 @@ impl CsvFile {
     }
 }
 
+/// Writes a whole text file (a summary, a report) through a temporary beside it, renamed
+/// when complete ([`anticipate_stream::session::write_atomically`]): a run stopped while
+/// writing leaves the file before it, not half of the new one. A link is written where it
+/// leads; a folder under the name is refused.
+pub(crate) fn write_whole(path: &Path, text: &str) -> Result<()> {
+    let target = anticipate_stream::session::through_links(path).map_err(Error::io(path))?;
+    if target.is_dir() {
+        return Err(Error::io(path)(std::io::Error::other("it is a folder")));
+    }
+    anticipate_stream::session::remove_stale_temporaries(&target);
+    anticipate_stream::session::write_atomically(&target, text.as_bytes()).map_err(Error::io(path))
+}
+
+/// Where a file is written until it is whole: `.<name>.partial-<pid>.<extension>` beside
+/// `path` (the extension kept, for writers that choose the format by it), renamed to `path`
+/// by [`finish_partial`].
+pub(crate) fn partial_of(path: &Path) -> Result<(PathBuf, PathBuf)> {
+    let path = anticipate_stream::session::through_links(path).map_err(Error::io(path))?;
+    if path.is_dir() {
+        return Err(Error::io(&path)(std::io::Error::other("it is a folder")));
+    }
+    let name = path
+        .file_name()
+        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+    let extension = path
+        .extension()
+        .map_or_else(String::new, |e| format!(".{}", e.to_string_lossy()));
+    let partial = path.with_file_name(format!(".{name}.partial-{}{extension}", std::process::id()));
+    anticipate_stream::session::remove_stale_partials(&path);
+    Ok((path, partial))
+}
+
+/// Gives a file written at [`partial_of`]'s temporary its name; on failure the temporary
+/// is removed.
+pub(crate) fn finish_partial(partial: &Path, path: &Path) -> Result<()> {
+    std::fs::rename(partial, path).map_err(|e| {
+        let _ = std::fs::remove_file(partial);
+        Error::io(path)(e)
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -103,5 +147,39 @@ mod tests {
             .err()
             .unwrap();
         assert!(e.to_string().contains("it is a folder"), "{e}");
+    }
+
+    /// A whole text replaces the file before it only once written, through a link to where
+    /// it leads, and a folder under its name is refused.
+    #[test]
+    fn a_whole_text_replaces_the_file_only_when_written() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("summary.json");
+        std::fs::write(&path, "before\n").unwrap();
+        write_whole(&path, "after\n").unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "after\n");
+        let names: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, ["summary.json"], "no temporary is left");
+        #[cfg(unix)]
+        {
+            let link = dir.path().join("link.json");
+            std::os::unix::fs::symlink(&path, &link).unwrap();
+            write_whole(&link, "through\n").unwrap();
+            assert!(link.symlink_metadata().unwrap().file_type().is_symlink());
+            assert_eq!(std::fs::read_to_string(&path).unwrap(), "through\n");
+        }
+        std::fs::create_dir(dir.path().join("folder.json")).unwrap();
+        let e = write_whole(&dir.path().join("folder.json"), "x").unwrap_err();
+        assert!(e.to_string().contains("it is a folder"), "{e}");
+        let (whole, partial) = partial_of(&dir.path().join("map.png")).unwrap();
+        assert_eq!(whole, dir.path().join("map.png"));
+        let partial = partial.file_name().unwrap().to_string_lossy().into_owned();
+        assert!(
+            partial.starts_with(".map.png.partial-") && partial.ends_with(".png"),
+            "{partial}"
+        );
     }
 }

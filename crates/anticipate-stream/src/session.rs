@@ -935,13 +935,24 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 /// Removes the temporaries `.<name>.tmp-<pid>` that processes no longer running (killed
 /// while saving) left beside `path`; returns how many.
 pub fn remove_stale_temporaries(path: &Path) -> usize {
+    remove_stale(path, "tmp")
+}
+
+/// Removes the files `.<name>.partial-<pid>` (or `.<name>.partial-<pid>.<extension>`) that
+/// processes no longer running (killed while writing an output) left beside `path`; returns
+/// how many.
+pub fn remove_stale_partials(path: &Path) -> usize {
+    remove_stale(path, "partial")
+}
+
+fn remove_stale(path: &Path, marker: &str) -> usize {
     let Ok(path) = &through_links(path) else {
         return 0;
     };
     let Some(name) = path.file_name().map(|n| n.to_string_lossy().into_owned()) else {
         return 0;
     };
-    let prefix = format!(".{name}.tmp-");
+    let prefix = format!(".{name}.{marker}-");
     let Ok(entries) = std::fs::read_dir(folder(path)) else {
         return 0;
     };
@@ -951,6 +962,11 @@ pub fn remove_stale_temporaries(path: &Path) -> usize {
         let Some(pid) = file
             .to_str()
             .and_then(|f| f.strip_prefix(&prefix))
+            // A partial output keeps its extension after the pid (`.map.png.partial-7.png`).
+            .map(|p| match p.split_once('.') {
+                Some((pid, _)) if marker == "partial" => pid,
+                _ => p,
+            })
             .and_then(|p| p.parse::<u32>().ok())
         else {
             continue;
@@ -2686,5 +2702,24 @@ mod tests {
         }
         assert_eq!(remove_stale_temporaries(&state), 1);
         assert!(!dead.exists() && mine.exists() && other.exists());
+        // Partial outputs, with their extension or without, and only those of dead processes.
+        let map = dir.path().join("map.png");
+        let dead_png = dir.path().join(".map.png.partial-999999999.png");
+        let dead_bare = dir.path().join(".map.png.partial-999999999");
+        let mine_png = dir
+            .path()
+            .join(format!(".map.png.partial-{}.png", std::process::id()));
+        let not_ours = dir.path().join(".map.png.partial-x.png");
+        for p in [&dead_png, &dead_bare, &mine_png, &not_ours] {
+            std::fs::write(p, "x").unwrap();
+        }
+        assert_eq!(remove_stale_partials(&map), 2);
+        assert!(!dead_png.exists() && !dead_bare.exists());
+        assert!(mine_png.exists() && not_ours.exists());
+        assert_eq!(
+            remove_stale_temporaries(&map),
+            0,
+            "a partial is not a temporary"
+        );
     }
 }

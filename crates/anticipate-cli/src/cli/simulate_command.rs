@@ -273,10 +273,29 @@ fn write<const N: usize>(
     rows: impl Iterator<Item = Row<N>>,
 ) -> Result<()> {
     let to_file = args.out.is_some();
-    let mut out: Box<dyn Write> = match &args.out {
-        Some(path) => Box::new(BufWriter::with_capacity(
+    // A file is written as `.<name>.partial-<pid>` beside `--out` (where its links lead) and
+    // renamed once whole: a run stopped half-way leaves no half log under the name.
+    let partial = match &args.out {
+        Some(path) => {
+            let path = anticipate_stream::session::through_links(path)
+                .with_context(|| format!("invalid --out {}", path.display()))?;
+            if path.is_dir() {
+                anyhow::bail!("invalid --out {}: it is a folder", path.display());
+            }
+            let name = path
+                .file_name()
+                .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+            let partial = path.with_file_name(format!(".{name}.partial-{}", std::process::id()));
+            // What runs killed before left beside it (a `kill -9` left 240 MB).
+            anticipate_stream::session::remove_stale_partials(&path);
+            Some((path, partial))
+        }
+        None => None,
+    };
+    let mut out: Box<dyn Write> = match &partial {
+        Some((path, partial)) => Box::new(BufWriter::with_capacity(
             1 << 16,
-            std::fs::File::create(path)
+            std::fs::File::create(partial)
                 .with_context(|| format!("invalid --out {}", path.display()))?,
         )),
         None => Box::new(BufWriter::with_capacity(1 << 16, std::io::stdout().lock())),
@@ -290,7 +309,17 @@ fn write<const N: usize>(
     };
     let seen = write_rows(&mut out, &log, rows, args.rows, |n| bar.set_position(n));
     bar.finish_and_clear();
-    let seen = match seen.and_then(|seen| out.flush().map(|()| seen)) {
+    let seen = seen.and_then(|seen| out.flush().map(|()| seen));
+    drop(out);
+    let seen = match &partial {
+        Some((path, partial)) => seen
+            .and_then(|seen| std::fs::rename(partial, path).map(|()| seen))
+            .inspect_err(|_| {
+                let _ = std::fs::remove_file(partial);
+            }),
+        None => seen,
+    };
+    let seen = match seen {
         Ok(seen) => seen,
         // `simulate … | head`: the reader has what it wanted.
         Err(e) if !to_file && e.kind() == std::io::ErrorKind::BrokenPipe => return Ok(()),
@@ -304,7 +333,8 @@ fn write<const N: usize>(
     if let (Some(csv), Some(json)) = (&args.out, json) {
         let description = describe(args, csv, &log, &seen);
         let text = serde_json::to_string_pretty(&description)? + "\n";
-        std::fs::write(&json, text).with_context(|| format!("writing {}", json.display()))?;
+        anticipate_stream::session::write_atomically(&json, text.as_bytes())
+            .with_context(|| format!("writing {}", json.display()))?;
         super::say!("wrote {} and {}\n", csv.display(), json.display())?;
     }
     Ok(())

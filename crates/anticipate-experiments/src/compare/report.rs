@@ -56,7 +56,7 @@ impl Comparison {
         std::fs::create_dir_all(dir).map_err(Error::io(dir))?;
         self.write_csv(&dir.join("compare.csv"))?;
         let path = dir.join("compare.md");
-        std::fs::write(&path, self.markdown()).map_err(Error::io(&path))?;
+        crate::table::write_whole(&path, &self.markdown())?;
         for (stem, chart) in self.curve_charts() {
             chart.save(dir, &stem)?;
         }

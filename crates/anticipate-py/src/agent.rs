@@ -262,6 +262,8 @@ impl PyAgent {
                 "fields \"low\", \"high\" or \"names\" disagree with the sizes".into(),
             ));
         }
+        let names = crate::learner::sensation_names(sizes.0, Some(names))
+            .map_err(|e| bad(format!("field \"names\": {e}")))?;
         let inner = v.get("agent").cloned().unwrap_or(Value::Null);
         // The bounds `bounds` reports are the ones the agent acts within (an edited state
         // had them disagree: actions of 4.7 within "bounds" of ±1).
@@ -333,16 +335,7 @@ impl PyAgent {
                 low.len()
             )));
         }
-        let names = match names {
-            Some(n) if n.len() != dim => {
-                return Err(value_error(format!(
-                    "names has {} names, dim is {dim}: expected one name per sensation component",
-                    n.len()
-                )))
-            }
-            Some(n) => n,
-            None => (0..dim).map(|j| format!("s{j}")).collect(),
-        };
+        let names = crate::learner::sensation_names(dim, names)?;
         let mut p = AgentParams::new();
         p.many = ManyParams::new()
             .k(k)

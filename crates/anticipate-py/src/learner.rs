@@ -69,6 +69,18 @@ fn columns(dim: usize, names: Option<Vec<String>>, reward_name: String) -> PyRes
             "dim = {dim}: expected at most {MAX_DIM} sensation components"
         )));
     }
+    let c = Columns {
+        sensation: sensation_names(dim, names)?,
+        reward: reward_name,
+        time: None,
+    };
+    c.check().map_err(|e| value_error(e.to_string()))?;
+    Ok(c)
+}
+
+/// The sensations' names, one per component (`s0`, `s1`, … by default): each without a
+/// comma, and no two alike (an Agent named `p, p` had shown one of them; a cold test).
+pub(crate) fn sensation_names(dim: usize, names: Option<Vec<String>>) -> PyResult<Vec<String>> {
     let sensation = match names {
         Some(n) if n.len() != dim => {
             return Err(value_error(format!(
@@ -87,13 +99,15 @@ fn columns(dim: usize, names: Option<Vec<String>>, reward_name: String) -> PyRes
              --sensation` splits names at commas, so it could not resume this state)"
         )));
     }
-    let c = Columns {
-        sensation,
-        reward: reward_name,
+    // The sensation columns' own rules (empty names, names given twice), as a log's.
+    Columns {
+        sensation: sensation.clone(),
+        reward: "\u{0}reward".into(),
         time: None,
-    };
-    c.check().map_err(|e| value_error(e.to_string()))?;
-    Ok(c)
+    }
+    .check()
+    .map_err(|e| value_error(format!("names: {e}")))?;
+    Ok(sensation)
 }
 
 /// States learned from a time column (`anticipate learn --time`) hold the last time stamp,
@@ -186,6 +200,19 @@ impl Trace {
     }
 }
 
+/// Why [`run`] stopped before the end.
+enum Stopped {
+    /// The learner refused this row.
+    Row(usize, anticipate::Error),
+    /// A signal's handler raised (Ctrl-C: KeyboardInterrupt).
+    Signal(PyErr),
+}
+
+/// Rows between two looks at Python's signals: ~1 ms of learning, so that Ctrl-C stops a
+/// long `learn` at once (it had waited for the end, then raised with every row learned; a
+/// cold test), at a cost the loop does not feel.
+const ROWS_BETWEEN_SIGNALS: usize = 1 << 14;
+
 fn run(
     state: &mut State,
     s: Slice<'_>,
@@ -194,14 +221,17 @@ fn run(
     t: usize,
     dim: usize,
     mut trace: Option<&mut Trace>,
-) -> Result<(), (usize, anticipate::Error)> {
+) -> Result<(), Stopped> {
     let mut buf = vec![0.0; dim];
     if t > 0 {
         forget_input(state);
     }
     for i in 0..t {
+        if i > 0 && i % ROWS_BETWEEN_SIGNALS == 0 {
+            Python::attach(|py| py.check_signals()).map_err(Stopped::Signal)?;
+        }
         let row = s.row(i, dim, &mut buf);
-        step(state, row, r.get(i), dt.get(i)).map_err(|e| (i, e))?;
+        step(state, row, r.get(i), dt.get(i)).map_err(|e| Stopped::Row(i, e))?;
         if let Some(tr) = trace.as_deref_mut() {
             tr.record(state);
         }
@@ -210,7 +240,8 @@ fn run(
 }
 
 /// `learn` for both classes: checks the shapes, learns every row without the GIL, and on
-/// an error restores the state as it was and names the row.
+/// an error, or an exception from a signal's handler (Ctrl-C), restores the state as it
+/// was; an error names the row.
 fn learn<'py>(
     py: Python<'py>,
     state: &mut State,
@@ -253,9 +284,16 @@ fn learn<'py>(
     };
     let backup = state.clone();
     let result = py.detach(|| run(state, ss, rs, dt, t, dim, buffer.as_mut()));
-    if let Err((i, e)) = result {
-        *state = backup;
-        return Err(value_error(format!("row {i}: {e}")));
+    match result {
+        Ok(()) => {}
+        Err(Stopped::Row(i, e)) => {
+            *state = backup;
+            return Err(value_error(format!("row {i}: {e}")));
+        }
+        Err(Stopped::Signal(e)) => {
+            *state = backup;
+            return Err(e);
+        }
     }
     let Some(buffer) = buffer else {
         return Ok(None);
@@ -363,7 +401,11 @@ fn describe_params(state: &State) -> String {
 /// The state is that of `anticipate learn --state`: `to_json()` writes a state file the
 /// command line resumes, `Anticipator.from_json()` reads one it wrote. Pickling and
 /// `copy()` keep every bit. Bad input raises ValueError with the Rust message and changes
-/// nothing.
+/// nothing; so does Ctrl-C during `learn` (KeyboardInterrupt).
+///
+/// One thread at a time: while `learn` runs without the GIL, another thread's call on the
+/// same learner raises RuntimeError ("Already borrowed"), and the arrays it reads in place
+/// must not change until it returns.
 #[pyclass(module = "anticipate", name = "Anticipator", subclass)]
 #[derive(Debug)]
 pub struct PyAnticipator {
@@ -703,6 +745,11 @@ impl PyAnticipator {
 /// paper's learner, which it is too (the six properties of Anticipator). `anticipated()`
 /// lists what it anticipates, as the CLI's summary does; `learn(..., trace=True)` adds to
 /// the six arrays `anticipated`, the count after each row (the trace's last column).
+///
+/// Smoothing and forgetting are per unit of `dt`, as γ is: a sample of duration dt keeps
+/// the smoothed reward of the past at smoothing^dt, so the same samples given dt = 0.1 instead of 1 are smoothed
+/// over ten times as many and can show other peaks; choose the unit of `dt` so that a
+/// reward lasts several, or scale `smoothing`. `typical_reward` is 0.0 before any sample.
 #[pyclass(module = "anticipate", name = "ManyRewards", extends = PyAnticipator)]
 #[derive(Debug)]
 pub struct PyManyRewards;

@@ -98,7 +98,6 @@ fn rust_state_seconds(
     seconds.map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))
 }
 
-/// The native part of the `anticipate` package (`anticipate._anticipate`).
 /// spreads(S, r) -> (reward_spread, [column ranges])
 ///
 /// The spreads `anticipate learn --scale-free` measures over a log, for
@@ -123,6 +122,13 @@ fn spreads(S: &Bound<'_, PyAny>, r: &Bound<'_, PyAny>) -> PyResult<(f64, Vec<f64
         return Err(pyo3::exceptions::PyValueError::new_err(format!(
             "r has shape {}: expected ({t},), one reward per row of S",
             arrays::shape_text(&rewards.shape)
+        )));
+    }
+    // No rows, or rows of nothing, have no spread: 1 had been returned as if measured.
+    if t == 0 || dim == 0 {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "S has shape {}: expected at least one row of at least one sensation component",
+            arrays::shape_text(&x.shape)
         )));
     }
     let (xs, rs) = (x.slice()?, rewards.slice()?);
@@ -153,6 +159,8 @@ fn spreads(S: &Bound<'_, PyAny>, r: &Bound<'_, PyAny>) -> PyResult<(f64, Vec<f64
     Ok((or_one(spread.value()), columns))
 }
 
+/// The native part of the `anticipate` package (`anticipate._anticipate`): the learners,
+/// the agent and `spreads`, which the package's modules wrap.
 #[pymodule]
 fn _anticipate(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<learner::PyAnticipator>()?;

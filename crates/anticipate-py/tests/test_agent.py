@@ -47,6 +47,11 @@ def test_copies_resume_bit_identically():
 
 
 def test_errors_and_sizes():
+    # A cold test: names given twice were taken, and one component then hidden.
+    with pytest.raises(ValueError, match=r"names: .*\"p\"|names: .*'p'|named twice"):
+        anticipate.Agent(2, [-1.0], [1.0], names=["p", "p"])
+    with pytest.raises(ValueError, match="without a comma"):
+        anticipate.Agent(2, [-1.0], [1.0], names=["a,b", "c"])
     with pytest.raises(ValueError, match="supported are dim 1–8"):
         anticipate.Agent(9, [-1.0], [1.0])
     with pytest.raises(ValueError, match="capacity = 4"):

@@ -188,6 +188,30 @@ def test_dask_without_time_is_refused():
     ddf = dd.from_pandas(fleet(), npartitions=2)
     with pytest.raises(ValueError, match="time: a shuffle"):
         anticipate.dask.learn_frame(ddf, ["x"], "reward", by="robot")
+    with pytest.raises(TypeError, match="takes a Dask DataFrame, not pandas"):
+        anticipate.dask.learn_frame(fleet(), ["x"], "reward", time="t", by="robot")
+
+
+def test_dask_refuses_split_groups_and_keeps_missing_keys(client):
+    # A cold test: with partitioned=True a group in two partitions gave two partial rows;
+    # a group whose key is missing was dropped; sensation="x" was read as one column per
+    # letter.
+    import dask.dataframe as dd
+
+    import anticipate.dask
+
+    df = fleet(robots=3, rows=300).sort_values(["robot", "t"]).reset_index(drop=True)
+    split = dd.from_pandas(df, npartitions=4, sort=False)
+    with pytest.raises(ValueError, match="lies in more than one partition"):
+        anticipate.dask.learn_frame(split, "x", "reward", time="t", by="robot", partitioned=True).compute()
+    holes = df.assign(robot=df.robot.where(df.robot != "r1", None))
+    out = anticipate.dask.learn_frame(dd.from_pandas(holes, npartitions=2), "x", "reward", time="t", by="robot").compute()
+    want = anticipate.learn_frame(holes, "x", "reward", time="t", by="robot")
+    assert len(out) == 3 and out["robot"].isna().sum() == 1
+    got = out.sort_values("robot", na_position="last").reset_index(drop=True)
+    # Dask's strings hold pd.NA where pandas' objects hold NaN: the keys compared as missing.
+    assert [None if pd.isna(k) else k for k in got.robot] == [None if pd.isna(k) else k for k in want.robot]
+    pd.testing.assert_frame_equal(got.drop(columns="robot"), want.drop(columns="robot"), check_exact=True, check_dtype=False)
 
 
 def test_time_columns_of_datetimes_and_durations_are_read_in_seconds():
@@ -228,10 +252,12 @@ def test_what_learn_frame_is_given_is_checked_with_its_name():
     pl = pytest.importorskip("polars")
     with pytest.raises(TypeError, match=r"not a LazyFrame .*df.collect\(\)"):
         anticipate.learn_frame(pl.from_pandas(df).lazy(), ["x"], "reward")
-    # A group whose key is missing sorts first instead of raising.
+    # A group whose key is missing sorts last, as pandas sorts it, instead of raising.
     polar = pl.from_pandas(df).with_columns(pl.when(pl.col("robot") == "r1").then(None).otherwise(pl.col("robot")).alias("robot"))
     out = anticipate.learn_frame(polar, ["x"], "reward", by="robot")
-    assert out["robot"].to_list()[0] is None and len(out) == 4
+    assert out["robot"].to_list()[-1] is None and len(out) == 4
+    panda = df.assign(robot=df.robot.where(df.robot != "r1", None))
+    assert anticipate.learn_frame(panda, ["x"], "reward", by="robot")["robot"].isna().to_list()[-1]
 
 
 def test_dates_and_nanosecond_stamps_keep_their_seconds():
@@ -251,3 +277,33 @@ def test_dates_and_nanosecond_stamps_keep_their_seconds():
     assert ns["desired_x"][0] == exact["desired_x"][0]
     with pytest.raises(ValueError, match="by = 'x' is also a sensation"):
         anticipate.learn_frame(fleet(), ["x"], "reward", by="x")
+
+
+def test_integer_stamps_complex_and_twice_named_columns():
+    # A cold test: integer stamps of 10**18 + i were read as float64 first and refused as
+    # repeats; a complex column lost its imaginary part; two columns named x gave a shape
+    # error; a NaN named "sensation component 0", not its column.
+    base = pd.DataFrame({"x": [0.0, 1, 2, 3, 4, 5], "r": [0.0, 1, 0, 0.5, 0, 0]})
+    small = anticipate.learn_frame(base.assign(t=np.arange(6)), ["x"], "r", "t", gamma=0.5)
+    for big in (10**18 + np.arange(6), np.uint64(2**63) + np.arange(6, dtype=np.uint64), -(2**62) + np.arange(6)):
+        for frame in (base.assign(t=big), pl.from_pandas(base.assign(t=big))):
+            got = anticipate.learn_frame(frame, ["x"], "r", "t", gamma=0.5)
+            assert got["desired_x"][0] == small["desired_x"][0]
+    with pytest.raises(TypeError, match="column 'x' is complex"):
+        anticipate.learn_frame(base.assign(x=base.x + 1j), ["x"], "r")
+    twice = pd.concat([base, base[["x"]]], axis=1)
+    with pytest.raises(ValueError, match="column 'x' appears 2 times"):
+        anticipate.learn_frame(twice, ["x"], "r")
+    with pytest.raises(ValueError, match="by names 'g' twice"):
+        anticipate.learn_frame(base.assign(g=1), ["x"], "r", by=["g", "g"])
+    with pytest.raises(TypeError, match="column name 0 is a int: expected a string"):
+        anticipate.learn_frame(base.rename(columns={"x": 0}), [0], "r")
+    nan = base.assign(x=[0.0, 1, np.nan, 3, 4, 5])
+    with pytest.raises(ValueError, match=r"row 2: sensation component 0 \(column 'x'\) is NaN"):
+        anticipate.learn_frame(nan, ["x"], "r")
+    # No rows: the columns keep their types.
+    keyed = base.assign(g="a")
+    empty = anticipate.learn_frame(keyed.iloc[:0], ["x"], "r", by="g")
+    assert empty["g"].dtype == keyed["g"].dtype and empty["samples"].dtype == "int64" and empty["desired_x"].dtype == "float64"
+    empty = anticipate.learn_frame(pl.from_pandas(base.assign(g="a")).head(0), ["x"], "r", by="g")
+    assert empty.schema["g"] == pl.String and empty.schema["samples"] == pl.Int64 and empty.schema["desired_x"] == pl.Float64

@@ -196,6 +196,63 @@ def test_a_reward_that_is_not_a_number_keeps_the_transition():
     with pytest.raises(StepError) as caught:
         env.step(np.array([0.0], dtype=np.float32))
     assert caught.value.transition[1] is None
-    with pytest.raises(StepError, match=r"step 0: the environment's reward None is not a number") as caught:
+    with pytest.raises(StepError, match=r"step 0: the environment's reward None is not a real number") as caught:
         run(NoneReward(gym.make("Pendulum-v1")), steps=5, seed=0)
     assert caught.value.result["rewards"].shape == (0,)
+
+
+class OddAt(gym.Wrapper):
+    """Returns `obs` (or the reward `reward`) in place of the environment's at call `at`."""
+
+    def __init__(self, env, at, obs=None, reward=None):
+        super().__init__(env)
+        self.at, self.calls, self.obs, self.reward = at, 0, obs, reward
+
+    def step(self, action):
+        obs, r, term, trunc, info = self.env.step(action)
+        self.calls += 1
+        if self.calls == self.at + 1:
+            obs = obs if self.obs is None else self.obs
+            r = r if self.reward is None else self.reward
+        return obs, r, term, trunc, info
+
+
+@pytest.mark.parametrize(
+    "odd, message",
+    [
+        (dict(obs=np.array(["a", "b", "c"])), r"observation .* has dtype <U1: expected numbers"),
+        (dict(obs=np.array([1j, 0, 0])), r"has dtype complex128"),
+        (dict(obs=[[1.0], [2.0, 3.0]]), r"is not an array of numbers"),
+        (dict(reward="5"), r"reward '5' is not a real number"),
+        (dict(reward=1j), r"reward 1j is not a real number"),
+    ],
+)
+def test_what_is_not_numbers_is_refused_and_keeps_the_transition(odd, message):
+    # A cold test: strings and ragged lists escaped as a bare ValueError with the step
+    # lost, a complex part was dropped, and "5" was learned as 5.
+    env = AnticipationWrapper(OddAt(gym.make("Pendulum-v1"), at=2, **odd))
+    env.reset(seed=0)
+    for _ in range(2):
+        env.step(np.array([0.0], dtype=np.float32))
+    before = env.learner.to_json()
+    with pytest.raises(StepError, match=message) as caught:
+        env.step(np.array([0.0], dtype=np.float32))
+    assert caught.value.transition is not None and env.learner.to_json() == before
+    with pytest.raises(StepError, match=message):
+        run(OddAt(gym.make("Pendulum-v1"), at=2, **odd), steps=10, seed=0)
+
+
+def test_learners_and_options_that_do_not_fit_are_refused():
+    env = gym.make("Pendulum-v1")
+    with pytest.raises(TypeError, match="expected an Anticipator or a ManyRewards"):
+        AnticipationWrapper(env, learner=anticipate.Agent(3, [-2.0], [2.0]))
+    with pytest.raises(ValueError, match="many, k given with a learner"):
+        AnticipationWrapper(env, learner=anticipate.Anticipator(3), k=3, many=8)
+    with pytest.raises(TypeError, match="expected an Agent"):
+        run(env, anticipate.Anticipator(3), steps=5)
+    with pytest.raises(ValueError, match="capacity given with an agent"):
+        run(env, anticipate.Agent(3, [-2.0], [2.0]), steps=5, capacity=16)
+    # A NaN reward is the reward's fault, named at its step.
+    with pytest.raises(StepError, match=r"step 3: the environment's reward nan is not finite") as caught:
+        run(OddAt(gym.make("Pendulum-v1"), at=3, reward=float("nan")), steps=10, seed=0)
+    assert caught.value.result["rewards"].shape == (3,)

@@ -361,3 +361,28 @@ def test_a_masked_array_is_refused_not_read_without_its_mask():
     assert a.samples == 0
     a.learn(S.filled(0.0), np.zeros(3))
     assert a.samples == 3
+
+
+def test_ctrl_c_stops_learn_and_leaves_the_learner_as_it_was():
+    # A cold test: Ctrl-C waited for the whole array, then raised with every row learned.
+    import _thread
+    import threading
+
+    a = anticipate.Anticipator(1)
+    a.learn(np.array([1.0, 2.0]), np.array([0.0, 1.0]))
+    before = a.to_json()
+    S = np.linspace(0.0, 1.0, 20_000_000)
+    timer = threading.Timer(0.05, _thread.interrupt_main)
+    timer.start()
+    # Raised inside the call (after it, the learner would hold 20 000 002 samples).
+    with pytest.raises(KeyboardInterrupt):
+        a.learn(S, S)
+    timer.join()
+    assert a.to_json() == before and a.samples == 2
+
+
+def test_spreads_of_nothing_are_refused():
+    # A cold test: no rows gave spreads of 1, as if measured.
+    with pytest.raises(ValueError, match=r"S has shape \(0,\): expected at least one row"):
+        anticipate.spreads(np.empty(0), np.empty(0))
+    assert anticipate.spreads(np.array([0.0, 2.0]), np.array([0.0, 1.0]))[1] == [2.0]

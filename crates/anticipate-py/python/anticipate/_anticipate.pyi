@@ -1,6 +1,6 @@
 """Type stubs of the native module (crates/anticipate-py/src)."""
 
-from typing import Any, Dict, List, Optional, Tuple, Union
+from typing import Any, Dict, List, NoReturn, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -103,6 +103,11 @@ class ManyRewards(Anticipator):
         reward_name: str = "reward",
         background: float = 0.1,
     ) -> None: ...
+    @classmethod
+    def scale_free(cls, *args: Any, **kwargs: Any) -> NoReturn:  # type: ignore[override]
+        """Not available: raises TypeError (a scale-free many-rewards state comes from
+        ``anticipate learn --many --scale-free`` and loads with ``from_json``)."""
+        ...
     def anticipated(self) -> List[Dict[str, Any]]: ...
     def __len__(self) -> int: ...
     @property

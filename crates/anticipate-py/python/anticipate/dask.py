@@ -16,7 +16,13 @@ Two ways, with the same results:
   learned in time order.
 - ``partitioned=True``: every group already lies within one partition (one partition per
   log file, as ``dask.dataframe.read_parquet`` or ``from_map`` over the logs give): each
-  partition is learned where it is (``map_partitions``), no shuffle.
+  partition is learned where it is (``map_partitions``), no shuffle. A group found in two
+  partitions raises a ValueError when computed (it had given one partial row per
+  partition; a cold test).
+
+Errors name a row by its position in the pandas frame the worker learned (a partition, or
+a group after the shuffle) and the group by its key: a position in the whole Dask frame
+would need a pass over every partition first.
 """
 
 from __future__ import annotations
@@ -40,6 +46,20 @@ def _learn_part(
     from . import learn_frame
 
     return learn_frame(pdf, sensation, reward, time=time, by=list(keys) or None, many=many, **params)
+
+
+def _one_row_per_group(results: pd.DataFrame, keys: Sequence[str]) -> pd.DataFrame:
+    """The results of every partition, checked: a key found twice is a group that lay in
+    two partitions, learned in two halves."""
+    twice = results[results.duplicated(list(keys), keep=False)]
+    if len(twice):
+        key = tuple(twice.iloc[0][list(keys)])
+        raise ValueError(
+            f"partitioned=True: the group {key[0] if len(key) == 1 else key!r} lies in more than "
+            "one partition, and each learned its part alone: repartition so that each group is "
+            "in one partition, or use partitioned=False (a shuffle, with a time column)"
+        )
+    return results
 
 
 def _meta(keys: Sequence[str], sensation: Sequence[str], many: Optional[int], dtypes: Any) -> pd.DataFrame:
@@ -71,6 +91,16 @@ def learn_frame(
     with ``.compute().sort_values(keys)``. Each row equals what
     ``anticipate.learn_frame`` gives that group alone, bit for bit. See the module's docs
     for ``partitioned``."""
+    import dask.dataframe as dd
+
+    if not isinstance(ddf, dd.DataFrame):
+        kind = f"{type(ddf).__module__}.{type(ddf).__name__}"
+        raise TypeError(
+            f"anticipate.dask.learn_frame takes a Dask DataFrame, not {kind} "
+            "(anticipate.learn_frame takes pandas and polars ones)"
+        )
+    # A string is one column ("pos" had been read as the columns "p", "o", "s").
+    sensation = [sensation] if isinstance(sensation, str) else list(sensation)
     keys = _names(by)
     if not keys:
         raise ValueError("by: expected the column(s) naming each robot or episode")
@@ -80,9 +110,11 @@ def learn_frame(
         raise ValueError(f"columns {missing} are not in the dataframe (its columns: {list(ddf.columns)})")
     meta = _meta(keys, sensation, many, ddf.dtypes)
     if partitioned:
-        return ddf.map_partitions(
+        parts = ddf.map_partitions(
             _learn_part, list(sensation), reward, time, keys, params, many, meta=meta
         )
+        # One row per group: the results are that small, so one partition checks them all.
+        return parts.repartition(npartitions=1).map_partitions(_one_row_per_group, keys, meta=meta)
     if time is None:
         raise ValueError(
             "time: a shuffle (groupby.apply) does not keep the rows' order, so each group is "
@@ -97,7 +129,9 @@ def learn_frame(
     # key columns (pandas 3 leaves the grouping columns out of the groups apply sees).
     copies = [f"__anticipate_key_{i}" for i in range(len(keys))]
     keyed = ddf.assign(**{c: ddf[k_] for c, k_ in zip(copies, keys)})
-    out = keyed.groupby(copies if len(copies) > 1 else copies[0]).apply(one, meta=meta)
+    # dropna=False: a group whose key is missing is learned, as anticipate.learn_frame
+    # learns it (it had been dropped; a cold test).
+    out = keyed.groupby(copies if len(copies) > 1 else copies[0], dropna=False).apply(one, meta=meta)
     return out.reset_index(drop=True)
 
 

@@ -78,6 +78,14 @@ def _numbers(g: Any, name: str, library: str, since_first: bool = False) -> np.n
     if seconds is not None:
         return seconds
     values = column.to_numpy()
+    if values.dtype.kind == "c":
+        raise TypeError(f"column {name!r} is complex ({values.dtype}): expected real numbers")
+    if since_first and values.dtype.kind in "iu" and len(values):
+        # Integer stamps (nanoseconds since 1970, say) as differences from the group's
+        # first, taken in integers: as float64 first, 10**18 + 1 had equalled 10**18 and
+        # been refused as a repeat (a cold test). Modulo 2**64 the difference is exact.
+        wide = values.astype(np.uint64 if values.dtype.kind == "u" else np.int64)
+        return (wide.view(np.uint64) - wide.min().astype(wide.dtype).view(np.uint64)).astype(np.float64)
     try:
         return values.astype(np.float64, copy=False)
     except (TypeError, ValueError):
@@ -98,11 +106,17 @@ def _names(by: Union[None, str, Sequence[str]]) -> List[str]:
     return list(by)
 
 
+def _missing(v: Any) -> bool:
+    return v is None or (isinstance(v, float) and v != v)
+
+
 def _sort_key(key: Any) -> Any:
-    """Group keys in order, missing ones (None) first: polars' null key made sorting raise
-    "'<' not supported between 'str' and 'NoneType'" (a cold test)."""
+    """Group keys in order, missing ones (None, NaN) last, where pandas' ``groupby(sort=True,
+    dropna=False)`` puts them: polars' null key made sorting raise "'<' not supported
+    between 'str' and 'NoneType'", and then sorted first where pandas' sorted last (two cold
+    tests)."""
     parts = key if isinstance(key, tuple) else (key,)
-    return tuple((v is not None, v if v is not None else 0) for v in parts)
+    return tuple((_missing(v), 0 if _missing(v) else v) for v in parts)
 
 
 def durations(times: np.ndarray) -> Optional[np.ndarray]:
@@ -188,7 +202,7 @@ def learn_group(
         match = re.match(r"row (\d+)\b", message)
         if match and int(match.group(1)) < len(order):
             message = f"row {int(rows[order[int(match.group(1))]])}{message[match.end():]}"
-        raise ValueError(message) from None
+        raise ValueError(_named_columns(message, sensation)) from None
     return learner
 
 
@@ -213,10 +227,26 @@ def result_row(learner, many: Optional[int]) -> List[Any]:
 
 
 def _check(columns: Sequence[str], wanted: List[str]) -> None:
-    have = set(columns)
     for name in wanted:
-        if name not in have:
-            raise ValueError(f"column {name!r} is not in the dataframe (its columns: {list(columns)})")
+        if not isinstance(name, str):
+            raise TypeError(f"column name {name!r} is a {type(name).__name__}: expected a string")
+    have = list(columns)
+    for name in wanted:
+        count = have.count(name)
+        if count == 0:
+            raise ValueError(f"column {name!r} is not in the dataframe (its columns: {have})")
+        if count > 1:
+            raise ValueError(f"column {name!r} appears {count} times in the dataframe: which one is meant?")
+
+
+def _named_columns(message: str, sensation: List[str]) -> str:
+    """The learner's "sensation component j" of a message, with its column's name."""
+
+    def name(m: "re.Match[str]") -> str:
+        j = int(m.group(1))
+        return f"{m.group(0)} (column {sensation[j]!r})" if j < len(sensation) else m.group(0)
+
+    return re.sub(r"sensation component (\d+)", name, message, count=1)
 
 
 def learn_frame(
@@ -267,6 +297,10 @@ def learn_frame(
     params = dict(k=k, gamma=gamma, l=l, forgetting=forgetting)
     many_params = many_options(many, prominence, smoothing)
     _check(df.columns, sensation + [reward] + ([time] if time else []) + keys)
+    for names, what in ((keys, "by"), (sensation, "sensation")):
+        twice = sorted({n for n in names if names.count(n) > 1})
+        if twice:
+            raise ValueError(f"{what} names {twice[0]!r} twice")
     if time is not None and (time in sensation or time == reward):
         role = "a sensation" if time in sensation else "the reward"
         raise ValueError(f"time = {time!r} is also {role}: a column has one role (as anticipate learn --time refuses)")
@@ -315,12 +349,23 @@ def learn_frame(
         fitted[key] = learner
     names = keys + result_columns(sensation, many)
     data = {name: [row[i] for row in rows] for i, name in enumerate(names)}
+    # The columns' types, also with no group (a frame of no rows had lost them).
+    counts = {"samples", "anticipated"}
     if library == "pandas":
         import pandas as pd
 
         frame = pd.DataFrame(data, columns=names)
+        if not rows:
+            frame = frame.astype(
+                {n: (df[n].dtype if n in keys else ("int64" if n in counts else "float64")) for n in names}
+            )
     else:
         import polars as pl
 
-        frame = pl.DataFrame(data)
+        if rows:
+            frame = pl.DataFrame(data)
+        else:
+            frame = pl.DataFrame(
+                data, schema={n: (df.schema[n] if n in keys else (pl.Int64 if n in counts else pl.Float64)) for n in names}
+            )
     return (frame, fitted) if learners else frame

@@ -60,7 +60,34 @@ def _observation_dim(space: gymnasium.Space) -> int:
 
 
 def _sensation(obs: Any) -> np.ndarray:
-    return np.asarray(obs, dtype=np.float64).reshape(-1)
+    """An observation as the learners take it: numbers (bool, int or float), flattened.
+    Anything else is refused here, as the arrays API refuses it: ``float64`` conversion had
+    dropped a complex part, read ``None`` as NaN and ``"5"`` as 5 (a cold test)."""
+    try:
+        array = np.asarray(obs)
+    except ValueError as e:
+        raise ValueError(f"observation {_short(obs)} is not an array of numbers: {e}") from None
+    if array.dtype.kind not in "biuf":
+        raise TypeError(
+            f"observation {_short(obs)} has dtype {array.dtype}: expected numbers (bool, int or float)"
+        )
+    return array.astype(np.float64).reshape(-1)
+
+
+def _reward(r: Any, where: str) -> float:
+    """A reward as the learners take it: a real number (not a string, a complex number or
+    None, which ``float`` had read or half-read)."""
+    number = isinstance(r, (int, float, np.integer, np.floating, np.bool_)) or (
+        isinstance(r, np.ndarray) and r.shape == () and r.dtype.kind in "biuf"
+    )
+    if not number:
+        raise TypeError(f"{where}: the environment's reward {_short(r)} is not a real number")
+    return float(r)
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def _duration(dt: Any, name: str = "dt") -> None:
@@ -108,6 +135,18 @@ class AnticipationWrapper(gymnasium.Wrapper):
     ) -> None:
         super().__init__(env)
         dim = _observation_dim(env.observation_space)
+        if learner is not None:
+            if not isinstance(learner, (Anticipator, ManyRewards)):
+                raise TypeError(
+                    f"learner = {_short(learner)}: expected an Anticipator or a ManyRewards "
+                    "(an Agent acts: see anticipate.gymnasium.run)"
+                )
+            given = (["many"] if many is not None else []) + sorted(params)
+            if given:
+                raise ValueError(
+                    f"{', '.join(given)} given with a learner: they make a new learner, and "
+                    "the one given keeps its own"
+                )
         if pair not in ("next", "previous"):
             raise ValueError(f'pair = {pair!r}: expected "next" or "previous"')
         if dt is not None:
@@ -141,19 +180,18 @@ class AnticipationWrapper(gymnasium.Wrapper):
         return obs, info
 
     def step(self, action: Any) -> Tuple[Any, SupportsFloat, bool, bool, Dict[str, Any]]:
+        if self.pair == "previous" and self._previous is None:
+            raise RuntimeError("step before reset: call reset() first")
         obs, reward, terminated, truncated, info = self.env.step(action)
-        current = _sensation(obs)
-        if self.pair == "previous":
-            if self._previous is None:
-                raise RuntimeError("step before reset: call reset() first")
-            sample = self._previous
-        else:
-            sample = current
+        current: Optional[np.ndarray] = None
         try:
-            self.learner.update(sample, float(reward), self.dt)
+            current = _sensation(obs)
+            sample = self._previous if self.pair == "previous" else current
+            self.learner.update(sample, _reward(reward, "step"), self.dt)
         except (TypeError, ValueError) as e:
             # The environment has stepped: hand its transition back with the error, so the
-            # caller can go on (a cold test found the step lost).
+            # caller can go on (a cold test found the step lost). An observation that is
+            # not numbers is no previous one to learn the next reward with.
             self._previous = current
             raise StepError(
                 f"the learner refused the step's {'observation' if self.pair == 'next' else 'previous observation'} "
@@ -224,6 +262,13 @@ def run(
     dim = _observation_dim(env.observation_space)
     if agent is None:
         agent = Agent(dim, low, high, **agent_params)
+    elif not isinstance(agent, Agent):
+        raise TypeError(f"agent = {_short(agent)}: expected an Agent (a learner that only learns: AnticipationWrapper)")
+    elif agent_params:
+        raise ValueError(
+            f"{', '.join(sorted(agent_params))} given with an agent: they make a new agent, and "
+            "the one given keeps its own"
+        )
     elif agent.dim != dim:
         raise ValueError(f"the agent has dim {agent.dim}, the observations {dim} numbers")
     else:
@@ -260,15 +305,19 @@ def run(
         try:
             act = agent.act(_sensation(obs), reward, dt)
         except (TypeError, ValueError) as e:
+            # Rewards are checked as they arrive, below: what the agent refuses here is the
+            # observation.
             raise StepError(
                 f"the agent refused the observation of {came_from}, before step {i}: {e}", result=result(i)
             ) from e
         action = _to_env(env.action_space, act)
         obs, r, terminated, truncated, _ = env.step(action)
         try:
-            reward = float(r)
-        except (TypeError, ValueError) as e:
-            raise StepError(f"step {i}: the environment's reward {r!r} is not a number: {e}", result=result(i)) from e
+            reward = _reward(r, f"step {i}")
+        except TypeError as e:
+            raise StepError(str(e), result=result(i)) from e
+        if not np.isfinite(reward):
+            raise StepError(f"step {i}: the environment's reward {reward!r} is not finite", result=result(i))
         rewards[i] = reward
         actions.append(action)
         episode += reward

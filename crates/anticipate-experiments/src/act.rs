@@ -768,7 +768,7 @@ impl Report {
     /// where the oracle's rate is not positive (80 % of it is no bar to reach).
     pub fn steps_to_80pct(&self, run: &Run) -> Option<usize> {
         let oracle = self.oracle_rate(run.seed);
-        if oracle.is_nan() || oracle <= 0.0 {
+        if !self.earns(oracle) {
             return None;
         }
         run.first_reaching(self.options.window, 0.8 * oracle)
@@ -818,10 +818,23 @@ impl Report {
 
     /// Half the height of the best reward bump of the layout; `None` without a reward.
     fn half_best(&self) -> Option<f64> {
+        self.best_height().map(|best| 0.5 * best)
+    }
+
+    /// The highest reward bump's height; None without one.
+    fn best_height(&self) -> Option<f64> {
         let o = &self.options;
         let task = ControlTask::new(o.layout.clone(), o.regime, 1).ok()?;
         let best = task.bumps().iter().map(|b| b.height).fold(0.0, f64::max);
-        (best > 0.0).then_some(0.5 * best)
+        (best > 0.0).then_some(best)
+    }
+
+    /// Whether the oracle's `rate` is a rate to compare with: at least 1 % of the highest
+    /// reward's height. Below it, it is the noise of the sensors on the flanks of bumps:
+    /// with punishments alone it was 0.0002, and the agent's −0.08 read as −419 times it;
+    /// with no reward at all, an agent that earned nothing read as 1.0 of it (a cold test).
+    fn earns(&self, rate: f64) -> bool {
+        self.best_height().is_some_and(|best| rate >= 0.01 * best)
     }
 
     /// A short table for the terminal.
@@ -959,7 +972,8 @@ impl Report {
             // A share of the oracle's rate only where the oracle earns something: with
             // punishments alone its rate is ≤ 0, and a ratio of −81 (a cold test) or 2.07
             // for an agent that did worse says nothing.
-            "ratio_to_oracle": (oracle.mean_reward_last_quarter > 0.0)
+            "ratio_to_oracle": self
+                .earns(oracle.mean_reward_last_quarter)
                 .then(|| agent.mean_reward_last_quarter / oracle.mean_reward_last_quarter),
             // Foraging: what no policy can beat over the last quarter (ControlTask::ceiling);
             // the greedy oracle is no upper bound there.
@@ -1107,7 +1121,11 @@ impl Report {
                 "How fast does each method collect reward? {task}, {sensors} sensors, {regime}, {seeds}"
             ),
             x_label: "steps".into(),
-            y_label: format!("reward per step (running mean over {} steps)", o.window),
+            y_label: format!(
+                "reward per step (running mean over {} step{})",
+                o.window,
+                if o.window == 1 { "" } else { "s" }
+            ),
             x_range: (0.0, o.steps as f64),
             // Room above the data for the legend (six entries, top right).
             y_range: (bottom.min(0.0), top * 1.5 + 1e-9),
@@ -1310,6 +1328,53 @@ mod tests {
                 "{m}"
             );
         }
+    }
+
+    /// A cold test: with punishments alone the oracle's rate was the sensors' noise
+    /// (0.0002), and the agent's −0.08 read as −419 times it; with no reward anywhere, an
+    /// agent that earned nothing read as 1.0 of the oracle. Neither is a rate to compare with.
+    #[test]
+    fn an_oracle_that_earns_nothing_is_no_measure() {
+        for heights in [vec![-1.0, -1.0], vec![0.0, 0.0]] {
+            let layout = Layout::Corridor {
+                koala: anticipate_sim::KoalaParams {
+                    heights,
+                    ..Default::default()
+                },
+                v_max: 2.5,
+            };
+            let mut options = stationary(layout, 2);
+            options.steps = 2000;
+            let report = run(&options, |_, _| {}).unwrap();
+            let dir = tempfile::tempdir().unwrap();
+            report.write(dir.path()).unwrap();
+            let summary: serde_json::Value = serde_json::from_str(
+                &std::fs::read_to_string(dir.path().join("summary.json")).unwrap(),
+            )
+            .unwrap();
+            assert!(
+                summary["ratio_to_oracle"].is_null(),
+                "{}",
+                summary["ratio_to_oracle"]
+            );
+            for m in METHODS {
+                assert!(
+                    summary["methods"][m]["steps_to_80pct_oracle"].is_null(),
+                    "{m}"
+                );
+            }
+        }
+        // Where it earns, it is one.
+        let mut options = stationary(
+            Layout::Corridor {
+                koala: anticipate_sim::KoalaParams::default(),
+                v_max: 2.5,
+            },
+            1,
+        );
+        options.steps = 2000;
+        let report = run(&options, |_, _| {}).unwrap();
+        assert!(report.earns(report.summary("oracle").mean_reward_last_quarter));
     }
 
     /// Regression (docs/control/punishment-scan.sh): a punishment is often measured far

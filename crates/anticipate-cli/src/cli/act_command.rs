@@ -209,7 +209,8 @@ impl TryFrom<&ActArgs> for anticipate_experiments::act::Options {
                     .find(|h| h.is_nan() || h.abs() > MAX_HEIGHT)
                 {
                     anyhow::bail!(
-                        "invalid --heights: {h} is not a height from -{MAX_HEIGHT} to {MAX_HEIGHT}"
+                        "invalid --heights: {} is not a height from -{MAX_HEIGHT} to {MAX_HEIGHT}",
+                        anticipate_stream::input::short(*h)
                     );
                 }
                 let mut koala = KoalaParams {
@@ -304,7 +305,7 @@ impl TryFrom<&ActArgs> for anticipate_experiments::act::Options {
 
 pub(super) fn act(args: &ActArgs) -> Result<()> {
     let options = anticipate_experiments::act::Options::try_from(args)?;
-    out_folder(&args.out)?;
+    let _lock = out_folder(&args.out)?;
     let bar = progress(options.total(), "runs");
     let report = anticipate_experiments::act::run(&options, |done, _| bar.set_position(done));
     bar.finish_and_clear();

@@ -83,6 +83,10 @@ fn bumps(flag: &str, list: &[String], height: f64, width: f64, size: f64) -> Res
                     "invalid --{flag} {}: expected a position X:Y inside the arena, 0 to {size} each",
                     anticipate_stream::input::quote(s)
                 ),
+                None if s.contains(';') => anyhow::bail!(
+                    "invalid --{flag} {}: expected X:Y, as in 110:390; here places are separated by commas (110:390,400:120), where `act --rewards` takes X:Y:H;X:Y:H",
+                    anticipate_stream::input::quote(s)
+                ),
                 None => anyhow::bail!(
                     "invalid --{flag} {}: expected X:Y, as in 110:390",
                     anticipate_stream::input::quote(s)
@@ -156,6 +160,14 @@ impl TryFrom<&ArenaArgs> for arena::Experiment {
         anyhow::ensure!(
             args.steps > 0,
             "invalid --steps = 0: expected at least 1 step"
+        );
+        // Each step is a row of the trace: 2^64 − 1 had been taken, and run without end
+        // (a cold test). As `act --steps`.
+        const MAX_STEPS: usize = 100_000_000;
+        anyhow::ensure!(
+            args.steps <= MAX_STEPS,
+            "invalid --steps = {}: expected at most {MAX_STEPS} (each step is a row of the trace)",
+            args.steps
         );
         // Each extra sensation is a column of the trace and a component of both learners:
         // a cold test's 1 000 000 wrote 1.9 GB in 100 steps.

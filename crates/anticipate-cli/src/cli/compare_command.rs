@@ -12,7 +12,7 @@ pub struct CompareArgs {
     /// Seeds 1..=N for every task and setting.
     #[arg(long, default_value_t = 10)]
     pub seeds: u64,
-    /// Samples per run on the corridors; the arena's runs take 5 times more.
+    /// Samples per run on the corridors (100 to 1000000); the arena's runs take 5 times more.
     #[arg(long, default_value_t = 4000)]
     pub budget: usize,
     /// Largest sensation dimension (robot + D−1 noise dimensions, arena + D−2).

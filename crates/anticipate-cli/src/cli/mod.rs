@@ -111,7 +111,7 @@ pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Koala(args) => {
             let experiment = Experiment::try_from(&args)?;
-            out_folder(&args.out)?;
+            let _lock = out_folder(&args.out)?;
             let many = args.many()?;
             let folder = match many {
                 Some(_) => Folder::prepare_many(&args.out, &experiment, !args.no_plots),
@@ -141,7 +141,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Compare(args) => {
             let options = compare::Options::try_from(&args)?;
             let out = args.out();
-            out_folder(&out)?;
+            let _lock = out_folder(&out)?;
             let bar = progress(0, "runs");
             let c = compare::run(&options, |done, total| {
                 bar.set_length(total);
@@ -156,7 +156,7 @@ pub fn run(cli: Cli) -> Result<()> {
         }
         Command::Arena(args) => {
             let experiment = arena::Experiment::try_from(&args)?;
-            out_folder(&args.out)?;
+            let _lock = out_folder(&args.out)?;
             let bar = progress(experiment.steps as u64, "walking");
             let outcome = experiment.run_into(&args.out, !args.no_plots, |done| {
                 bar.set_position(done as u64)
@@ -178,7 +178,7 @@ pub fn run(cli: Cli) -> Result<()> {
                  (each takes about 0.1 s)",
                 args.seeds
             );
-            out_folder(&args.out)?;
+            let _lock = out_folder(&args.out)?;
             use anticipate_experiments::parameters;
             let bar = progress(parameters::runs(args.seeds), "runs");
             let table =
@@ -191,7 +191,7 @@ pub fn run(cli: Cli) -> Result<()> {
         }
         Command::Study(args) => {
             let options = study::Options::try_from(&args)?;
-            out_folder(&args.out)?;
+            let _lock = out_folder(&args.out)?;
             let bar = progress(options.total(), "experiments");
             let study = study::run(&options, |n| bar.set_position(n));
             bar.finish_and_clear();
@@ -205,15 +205,48 @@ pub fn run(cli: Cli) -> Result<()> {
 }
 
 /// `--out` must be a folder (or not exist yet): checked before any work, so that the error
-/// names the flag instead of the file system's "File exists" at the end.
-fn out_folder(out: &std::path::Path) -> Result<()> {
+/// names the flag instead of the file system's "File exists" at the end. The folder is made
+/// and locked for the run (`.anticipate.lock` in it, an advisory lock that ends with the
+/// process, as `learn --state`'s): a folder that cannot be written is refused before the
+/// run, not after it (a cold test waited a whole run for "Permission denied"), and a second
+/// run into the same folder is refused rather than mixing its files with the first's.
+fn out_folder(out: &std::path::Path) -> Result<OutLock> {
     if out.exists() && !out.is_dir() {
         anyhow::bail!(
             "invalid --out {}: it is a file; expected a folder (made if it does not exist)",
             out.display()
         );
     }
-    Ok(())
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("invalid --out {}: the folder cannot be made", out.display()))?;
+    let lock = out.join(".anticipate.lock");
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&lock)
+        .with_context(|| {
+            format!(
+                "invalid --out {}: nothing can be written in it",
+                out.display()
+            )
+        })?;
+    match file.try_lock() {
+        Ok(()) => Ok(OutLock { _file: file }),
+        Err(std::fs::TryLockError::WouldBlock) => anyhow::bail!(
+            "--out {} is in use by another run (it holds {}): two runs writing one folder would mix their files; refusing before the run",
+            out.display(),
+            lock.display()
+        ),
+        Err(std::fs::TryLockError::Error(e)) => Err(e)
+            .with_context(|| format!("invalid --out {}: its lock {} cannot be taken", out.display(), lock.display())),
+    }
+}
+
+/// The lock of an output folder, held while a command writes into it ([`out_folder`]).
+#[must_use = "the folder is locked only while this is held"]
+struct OutLock {
+    _file: std::fs::File,
 }
 
 /// Says on standard error which files of an earlier run in the output folder changed.

@@ -151,10 +151,13 @@ fn learn_on_a_koala_trace_reproduces_its_discount_columns() {
     assert_ne!(koala["power_desired"], learn["desired_S"]);
 }
 
+/// The files in `dir`, but the folder's lock (`.anticipate.lock`, which stays, as a state's
+/// lock does): a partial file left behind would show here.
 fn files_in(dir: &std::path::Path) -> Vec<String> {
     let mut names: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n != ".anticipate.lock")
         .collect();
     names.sort();
     names
@@ -215,4 +218,35 @@ fn koala_into_a_used_folder_leaves_only_its_own_files() {
     let o = anticipate(&["koala", "--steps", "400", "--no-plots", "--out", path]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(files_in(&out), ["notes.txt", "summary.json", "trace.csv"]);
+}
+
+/// A second run into a folder in use is refused before it runs, and an output written whole
+/// or not at all: a cold test found two `act` runs into one folder mixing their files (a
+/// `curves.csv` of both), and a killed run's half file under the real name.
+#[test]
+fn a_folder_in_use_is_refused_and_outputs_are_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("a");
+    std::fs::create_dir(&out).unwrap();
+    let lock = std::fs::File::create(out.join(".anticipate.lock")).unwrap();
+    lock.try_lock().unwrap();
+    let path = out.to_str().unwrap();
+    let o = anticipate(&["act", "--steps", "300", "--seeds", "1", "--out", path]);
+    assert!(!o.status.success());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("is in use by another run"), "{stderr}");
+    assert_eq!(files_in(&out), Vec::<String>::new(), "nothing written");
+    lock.unlock().unwrap();
+    let o = anticipate(&["act", "--steps", "300", "--seeds", "1", "--out", path]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        files_in(&out),
+        [
+            "curves.csv",
+            "learning_curves.png",
+            "learning_curves.svg",
+            "per_seed.csv",
+            "summary.json"
+        ]
+    );
 }

@@ -4,7 +4,7 @@
 use super::learner::{build, TooBig, View};
 use super::readout::{score, Found};
 use super::task::Target;
-use super::{settings, tasks, Setting, Task, EVERY};
+use super::{settings, tasks, Setting, Task, EVERY, MAX_BUDGET};
 use crate::error::{Error, Result};
 use anticipate_sim::{Arena, Koala};
 use anticipate_stream::scales::measured;
@@ -33,6 +33,8 @@ impl Options {
     /// (at least [`EVERY`]; the arena's runs take [`super::task::ARENA_BUDGET_FACTOR`] times
     /// more), tasks up to `max_dims` sensation dimensions (1 to 8); one
     /// setting per method if `quick`.
+    /// Seeds 1..=`seeds`, `budget` samples per corridor run (from [`EVERY`] to
+    /// [`MAX_BUDGET`]), sensations of 1..=`max_dims` (at most 8) components.
     pub fn new(seeds: u64, budget: usize, max_dims: usize, quick: bool) -> Result<Options> {
         let bad = |name, value: String, expected: String| {
             Err(Error::InvalidOption {
@@ -44,8 +46,15 @@ impl Options {
         if seeds == 0 {
             return bad("seeds", "0".into(), "at least 1".into());
         }
-        if budget < EVERY {
-            return bad("budget", budget.to_string(), format!("at least {EVERY}"));
+        // Each run draws its samples before learning them (the arena's 5 × budget, of up to
+        // 8 components): bounded so that memory is. 2^64 − 1 had panicked, 10^18 had filled
+        // memory (a cold test).
+        if !(EVERY..=MAX_BUDGET).contains(&budget) {
+            return bad(
+                "budget",
+                budget.to_string(),
+                format!("from {EVERY} to {MAX_BUDGET}"),
+            );
         }
         if !(1..=8).contains(&max_dims) {
             return bad("max_dims", max_dims.to_string(), "1 to 8".into());

@@ -51,6 +51,9 @@ pub use task::{tasks, Target, Task};
 pub const TOLERANCE: f64 = 15.0;
 /// Read-outs are taken every this many samples.
 pub const EVERY: usize = 100;
+/// The largest budget: a run's samples are drawn before they are learned, so memory grows
+/// with it (at 10^6, the arena's 5 × 10^6 samples of 8 components take 320 MB).
+pub const MAX_BUDGET: usize = 1_000_000;
 /// A map's local maximum counts as a read-out when its prominence is at least this share of
 /// the map's maximum.
 pub const PEAK_SHARE: f64 = 0.2;

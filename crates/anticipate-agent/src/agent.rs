@@ -191,6 +191,7 @@ impl AgentParams {
             spiral,
             spell: None,
             crossing: None,
+            explored: None,
         })
     }
 }
@@ -365,6 +366,12 @@ pub struct Agent<const D: usize, const A: usize, const N: usize> {
     /// The known punishment it is crossing, on a line, to leave a pocket it has explored.
     #[serde(default)]
     crossing: Option<Crossing>,
+    /// On a line, the union of the spans its spells of exploring (and the points of its
+    /// crossings) have reached since the punishments it knows last changed: where crossing
+    /// a punishment can still lead somewhere new ([`Agent::cross`]). Its `walls` are not
+    /// read. A state saved before it existed has none.
+    #[serde(default)]
+    explored: Option<Spell>,
 }
 
 /// The span a spell of exploring on a line has reached, when it last grew, whether a wall
@@ -1065,8 +1072,14 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
                 beyond >= 0.0 && beyond <= self.exploring_reach(e.width(), floor) + margin
             })
         };
-        (spell.walls[0] || repelled(spell.low, -1.0))
-            && (spell.walls[1] || repelled(spell.high, 1.0))
+        let repelled_at = [repelled(spell.low, -1.0), repelled(spell.high, 1.0)];
+        if self.explored.is_some_and(|e| e.known != known) {
+            self.explored = None;
+        }
+        let explored = self.explored.get_or_insert(spell);
+        (explored.low, explored.high) =
+            (explored.low.min(spell.low), explored.high.max(spell.high));
+        (spell.walls[0] || repelled_at[0]) && (spell.walls[1] || repelled_at[1])
     }
 
     /// Exploring on a line: the point to steer to while crossing a known punishment, if it
@@ -1087,6 +1100,11 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
             if (x - c.far).abs() > floor && self.clock - c.since <= c.limit(speed) {
                 return Some(c.far);
             }
+            // Its point counts as explored even if it was not reached (a wall before it):
+            // crossing towards it again would find nothing more.
+            if let Some(e) = &mut self.explored {
+                (e.low, e.high) = (e.low.min(c.far), e.high.max(c.far));
+            }
             self.crossing = None;
             self.spell = None;
             return None;
@@ -1100,17 +1118,41 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
         if !trapped || knows_reward {
             return None;
         }
+        // Only towards new ground: a side where some punishment's crossing leads beyond the
+        // explored line. With none left, a crossing can find nothing new (a cold test: with
+        // two pits and no reward, the agent crossed them 34–40 times in 20 000 steps): it
+        // goes to the widest pocket, where the known punishments are farthest, and explores
+        // on there.
+        let beyond = |pit: f64, reach: f64| pit + (pit - x).signum() * (reach + floor);
+        let open = self.explored.map_or([true; 2], |e| {
+            let mut open = [false; 2];
+            for p in self.repelling() {
+                let pit = p.sensation()[0];
+                let far = beyond(pit, self.exploring_reach(p.width(), floor));
+                if pit < x && far < e.low - floor {
+                    open[0] = true;
+                }
+                if pit > x && far > e.high + floor {
+                    open[1] = true;
+                }
+            }
+            open
+        });
+        let toward = match (open, self.explored) {
+            ([false, false], Some(e)) => self.widest_pocket(x, e.low, e.high)?,
+            _ => open,
+        };
         let nearest = self
             .repelling()
             .map(|e| (e.sensation()[0], self.exploring_reach(e.width(), floor)))
-            .filter(|(pit, _)| *pit != x)
+            .filter(|(pit, _)| *pit != x && toward[usize::from(*pit > x)])
             .min_by(|a, b| (a.0 - x).abs().total_cmp(&(b.0 - x).abs()));
         let Some((pit, reach)) = nearest else {
-            // Walls at both ends: the line is explored; explore on.
+            // No known punishment on the way to new ground: explore on.
             self.spell = None;
             return None;
         };
-        let far = pit + (pit - x).signum() * (reach + floor);
+        let far = beyond(pit, reach);
         self.crossing = Some(Crossing {
             pit,
             far,
@@ -1118,6 +1160,36 @@ impl<const D: usize, const A: usize, const N: usize> Agent<D, A, N> {
             since: self.clock,
         });
         Some(far)
+    }
+
+    /// On a line explored from `low` to `high`: the side (low, high) towards
+    /// the pocket between known punishments (and the walls) that is widest, the farthest
+    /// from them all, or `None` when `x` is in it.
+    fn widest_pocket(&self, x: f64, low: f64, high: f64) -> Option<[bool; 2]> {
+        // The punishments' centres, in order: at most N, on the stack.
+        let mut pits = [0.0; N];
+        let mut n = 0;
+        for e in self.repelling() {
+            pits[n] = e.sensation()[0];
+            n += 1;
+        }
+        let pits = &mut pits[..n];
+        pits.sort_unstable_by(f64::total_cmp);
+        let edge = |i: usize| match i {
+            0 => low.min(pits.first().copied().unwrap_or(low)),
+            i if i > n => high.max(pits.last().copied().unwrap_or(high)),
+            i => pits[i - 1],
+        };
+        // Pocket i lies between edge(i) and edge(i + 1).
+        let widest = (0..=n)
+            .max_by(|&a, &b| (edge(a + 1) - edge(a)).total_cmp(&(edge(b + 1) - edge(b))))
+            .unwrap_or(0);
+        let here = pits.iter().filter(|&&p| p < x).count();
+        match here.cmp(&widest) {
+            core::cmp::Ordering::Equal => None,
+            core::cmp::Ordering::Less => Some([false, true]),
+            core::cmp::Ordering::Greater => Some([true, false]),
+        }
     }
 
     /// Adds to `delta` a push away from each anticipated punishment (below what exploring
@@ -1276,6 +1348,13 @@ impl<'de, const D: usize, const A: usize, const N: usize> Deserialize<'de> for A
                 ));
             }
         }
+        if let Some(e) = agent.explored {
+            if !([e.low, e.high, e.grew].iter().all(|v| v.is_finite()) && e.low <= e.high) {
+                return Err(serde::de::Error::custom(
+                    "field \"explored\": expected finite numbers with low ≤ high",
+                ));
+            }
+        }
         if let Some(c) = agent.crossing {
             if ![c.pit, c.far, c.start, c.since]
                 .iter()
@@ -1365,6 +1444,46 @@ mod tests {
         }
         // Some seeds were behind the pit when they knew it, and still got to the reward.
         assert!(trapped >= 2, "{trapped}");
+    }
+
+    /// A third cold test: on a line with two pits and no reward, the agent crossed them
+    /// again and again (34–40 entries into a known core in 20 000 steps of `act
+    /// --heights=-1,-1`), and ended each spell in a pocket on a pit's flank. It crosses only
+    /// towards ground it has not explored, then to the widest pocket, and explores there.
+    #[test]
+    fn with_nothing_to_find_beyond_them_known_pits_are_not_crossed_again() {
+        let mut rates = 0.0;
+        for seed in 1..=6 {
+            let mut agent = AgentParams::new()
+                .seed(seed)
+                .build::<1, 1, 8>([-2.5], [2.5])
+                .unwrap();
+            let (mut x, mut late) = (250.0f64, 0.0);
+            let (mut entries, mut inside) = (0, false);
+            let steps = 20_000;
+            for t in 0..steps {
+                let r = -bump(x, 75.0) - bump(x, 425.0);
+                if t >= 3 * steps / 4 {
+                    late += r;
+                }
+                let known = agent.anticipations().ranked(Kind::Punishment).any(|e| {
+                    [75.0, 425.0]
+                        .iter()
+                        .any(|p| (e.sensation()[0] - p).abs() < 20.0)
+                });
+                let core = [75.0, 425.0].iter().any(|p| (x - p).abs() < 20.0);
+                entries += usize::from(core && !inside && known);
+                inside = core;
+                let a = agent.act(&[x], r, 1.0).unwrap();
+                x = (x + a[0]).clamp(0.0, 500.0);
+            }
+            rates += late / (steps / 4) as f64;
+            // 5 in each of these seeds (34 in seed 1 with the nearest pit always crossed).
+            assert!(entries <= 6, "seed {seed}: {entries} entries");
+        }
+        // The middle pocket's edges are on the pits' flanks: −0.021 to −0.050 a step by seed,
+        // −0.030 on average (seed 1 at −0.092 before).
+        assert!(rates / 6.0 > -0.045, "{}", rates / 6.0);
     }
 
     /// A second cold test: foraging on a line with a reward on each side of a pit, the
@@ -1828,7 +1947,7 @@ mod tests {
         }
         let state = serde_json::to_value(&agent).unwrap();
         type Edit = fn(&mut serde_json::Value);
-        let edits: [(&str, Edit); 13] = [
+        let edits: [(&str, Edit); 14] = [
             ("low > high", |v| v["low"][0] = 1.5.into()),
             ("high below low", |v| v["high"][0] = (-5.0).into()),
             ("half-range 1e60", |v| v["high"][0] = 1e60.into()),
@@ -1847,6 +1966,10 @@ mod tests {
             }),
             ("spell", |v| {
                 v["spell"] = serde_json::json!({"low": 5.0, "high": 1.0, "grew": 0.0,
+                    "walls": [false, false], "known": 0})
+            }),
+            ("explored", |v| {
+                v["explored"] = serde_json::json!({"low": 9.0, "high": 1.0, "grew": 0.0,
                     "walls": [false, false], "known": 0})
             }),
         ];

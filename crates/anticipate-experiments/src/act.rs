@@ -196,6 +196,13 @@ impl Options {
         Ok(())
     }
 
+    /// The highest reward bump's height; None without one.
+    pub fn best_height(&self) -> Option<f64> {
+        let task = ControlTask::new(self.layout.clone(), self.regime, 1).ok()?;
+        let best = task.bumps().iter().map(|b| b.height).fold(0.0, f64::max);
+        (best > 0.0).then_some(best)
+    }
+
     /// The number of runs.
     pub fn total(&self) -> u64 {
         self.seeds
@@ -821,12 +828,8 @@ impl Report {
         self.best_height().map(|best| 0.5 * best)
     }
 
-    /// The highest reward bump's height; None without one.
     fn best_height(&self) -> Option<f64> {
-        let o = &self.options;
-        let task = ControlTask::new(o.layout.clone(), o.regime, 1).ok()?;
-        let best = task.bumps().iter().map(|b| b.height).fold(0.0, f64::max);
-        (best > 0.0).then_some(best)
+        self.options.best_height()
     }
 
     /// Whether the oracle's `rate` is a rate to compare with: at least 1 % of the highest

@@ -38,6 +38,12 @@ pub struct ActArgs {
     /// corridor, where the agent explores by the random walk.
     #[arg(long)]
     pub spiral: Option<f64>,
+    /// How far a peak of reward must stand above the background for the agent to take it
+    /// for a reward, and a trough below it for a punishment, in reward units (the
+    /// many-rewards learner's prominence, `ManyParams::prominence`). Default 0.1, which
+    /// suits rewards of order 1: rewards of 0.1 need a smaller one.
+    #[arg(long)]
+    pub prominence: Option<f64>,
     /// Corridor: positions of the boxes.
     #[arg(
         long,
@@ -293,9 +299,15 @@ impl TryFrom<&ActArgs> for anticipate_experiments::act::Options {
             window: args
                 .window
                 .unwrap_or(anticipate_experiments::act::DEFAULT_WINDOW.min(args.steps)),
-            agent: match args.spiral {
-                Some(spiral) => anticipate_agent::AgentParams::default().spiral(spiral),
-                None => anticipate_agent::AgentParams::default(),
+            agent: {
+                let mut agent = anticipate_agent::AgentParams::default();
+                if let Some(spiral) = args.spiral {
+                    agent = agent.spiral(spiral);
+                }
+                if let Some(prominence) = args.prominence {
+                    agent.many = agent.many.prominence(prominence);
+                }
+                agent
             },
         };
         options.validate().map_err(experiment_error)?;
@@ -306,6 +318,29 @@ impl TryFrom<&ActArgs> for anticipate_experiments::act::Options {
 pub(super) fn act(args: &ActArgs) -> Result<()> {
     let options = anticipate_experiments::act::Options::try_from(args)?;
     let _lock = out_folder(&args.out)?;
+    // The prominence is in reward units (a cold test: rewards of 0.1 were found and never
+    // collected, 0.0011 a step against the oracle's 0.1; rewards of 10^8 earned 0.36 of the
+    // oracle's, 1.00 with --prominence 1e7).
+    let prominence = options.agent.many.prominence;
+    let short = anticipate_stream::input::short;
+    if let Some(best) = options.best_height() {
+        let why = if best < 2.0 * prominence {
+            Some("less than twice the agent's prominence: it may never stand out as a reward; give a smaller --prominence")
+        } else if best > 1e5 * prominence {
+            Some("more than 10^5 times the agent's prominence: the agent may take small swings of reward for rewards; give a larger --prominence")
+        } else {
+            None
+        };
+        if let Some(why) = why {
+            let _ = writeln!(
+                std::io::stderr(),
+                "warning: the highest reward, {}, is {why} (such as {}, a tenth of it; the prominence is {})",
+                short(best),
+                short(best / 10.0),
+                short(prominence)
+            );
+        }
+    }
     let bar = progress(options.total(), "runs");
     let report = anticipate_experiments::act::run(&options, |done, _| bar.set_position(done));
     bar.finish_and_clear();

@@ -262,3 +262,54 @@ fn negative_positions_after_a_space_get_the_tasks_own_error() {
         assert!(err.contains(expected), "{args:?}: {err}");
     }
 }
+
+/// A cold test: rewards of 0.1 were found and never collected (the agent's prominence is
+/// 0.1 in reward units), and rewards of 10^8 earned a third of the oracle's. `act` says so,
+/// and `--prominence` sets it: 0.01 collects rewards of 0.1.
+#[test]
+fn act_warns_of_rewards_out_of_scale_with_the_prominence() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("act");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "act",
+            "--task",
+            "arena",
+            "--rewards",
+            "110:390:0.1;400:120:0.1",
+            "--steps",
+            "3000",
+            "--seeds",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = anticipate(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        (String::from_utf8_lossy(&o.stderr).into_owned(), summary)
+    };
+    let (stderr, _) = run(&[]);
+    assert!(
+        stderr.contains("less than twice the agent's prominence"),
+        "{stderr}"
+    );
+    let (stderr, summary) = run(&["--prominence", "0.01"]);
+    assert!(!stderr.contains("warning"), "{stderr}");
+    assert_eq!(summary["agent_params"]["many"]["prominence"], 0.01);
+    let ratio = summary["ratio_to_oracle"].as_f64().unwrap();
+    assert!(ratio > 0.9, "{ratio}");
+    let o = anticipate(&[
+        "act",
+        "--heights",
+        "1e8,1e8",
+        "--steps",
+        "100",
+        "--prominence",
+        "-1",
+    ]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("invalid --prominence = -1"));
+}

@@ -203,6 +203,12 @@ fn bounds(what: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
 /// capacity) must be among `anticipate.AGENT_SIZES`. Times (warmup, horizon, stay, …) are
 /// in the units of `dt`. The parameters are those of the Rust `AgentParams` and
 /// `ManyParams`, whose docs give their meaning and ranges; bad ones raise ValueError.
+/// `prominence` is in reward units (0.1 suits rewards of order 1). The learner smooths
+/// the reward (`smoothing` per unit of `dt`): a reward the agent crosses in a step or two
+/// is smoothed into a low peak beside its place. Position in [−10, 10], velocity in
+/// [−1, 1], dt = 1, a reward of 1 where |x − 3| < 0.5: with the defaults 3 of seeds 0–7
+/// never collect it (0.02 a step over steps 4000–5000), with `smoothing=0.3` every seed
+/// does (0.90–1.0).
 #[pyclass(module = "anticipate", name = "Agent")]
 #[derive(Debug)]
 pub struct PyAgent {

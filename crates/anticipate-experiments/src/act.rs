@@ -203,6 +203,30 @@ impl Options {
         (best > 0.0).then_some(best)
     }
 
+    /// The files [`Report::write`] writes.
+    pub fn output_names(&self) -> Vec<String> {
+        let mut names: Vec<String> = [
+            "summary.json",
+            "per_seed.csv",
+            "curves.csv",
+            "learning_curves.png",
+            "learning_curves.svg",
+        ]
+        .map(String::from)
+        .into();
+        if matches!(self.layout, Layout::Arena(_)) {
+            names.extend(["map.png".to_string(), "map.svg".to_string()]);
+        }
+        names
+    }
+
+    /// The deepest punishment's depth (its height's size); None without one.
+    pub fn deepest_punishment(&self) -> Option<f64> {
+        let task = ControlTask::new(self.layout.clone(), self.regime, 1).ok()?;
+        let deepest = task.bumps().iter().map(|b| -b.height).fold(0.0, f64::max);
+        (deepest > 0.0).then_some(deepest)
+    }
+
     /// The number of runs.
     pub fn total(&self) -> u64 {
         self.seeds
@@ -833,11 +857,20 @@ impl Report {
     }
 
     /// Whether the oracle's `rate` is a rate to compare with: at least 1 % of the highest
-    /// reward's height. Below it, it is the noise of the sensors on the flanks of bumps:
+    /// reward's height, and above the reward noise's floor. Below it, it is the noise of the sensors on the flanks of bumps:
     /// with punishments alone it was 0.0002, and the agent's −0.08 read as −419 times it;
     /// with no reward at all, an agent that earned nothing read as 1.0 of it (a cold test).
     fn earns(&self, rate: f64) -> bool {
-        self.best_height().is_some_and(|best| rate >= 0.01 * best)
+        // And clear of the reward's noise: four standard errors of a mean over the last
+        // quarter (rewards of 1e-9 gave an oracle's 0.00067 of noise, and a ratio of 1.0).
+        let o = &self.options;
+        let noise = match &o.layout {
+            Layout::Corridor { koala, .. } => koala.reward_noise,
+            Layout::Arena(a) => a.reward_noise,
+        };
+        let floor = 4.0 * noise / ((o.steps / 4).max(1) as f64).sqrt();
+        self.best_height()
+            .is_some_and(|best| rate >= 0.01 * best && rate > floor)
     }
 
     /// A short table for the terminal.
@@ -1338,7 +1371,7 @@ mod tests {
     /// agent that earned nothing read as 1.0 of the oracle. Neither is a rate to compare with.
     #[test]
     fn an_oracle_that_earns_nothing_is_no_measure() {
-        for heights in [vec![-1.0, -1.0], vec![0.0, 0.0]] {
+        for heights in [vec![-1.0, -1.0], vec![0.0, 0.0], vec![1e-9, 1e-9]] {
             let layout = Layout::Corridor {
                 koala: anticipate_sim::KoalaParams {
                     heights,

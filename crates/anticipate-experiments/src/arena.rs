@@ -120,6 +120,11 @@ impl Experiment {
     ) -> Result<Outcome> {
         self.validate()?;
         std::fs::create_dir_all(dir).map_err(Error::io(dir))?;
+        let mut names = vec![TRACE.to_string(), SUMMARY.to_string()];
+        if plots && self.sim.sensing == Sensing::Position {
+            names.extend([format!("{MAP}.png"), format!("{MAP}.svg")]);
+        }
+        crate::table::check_outputs(dir, &names)?;
         let mut header = vec!["t".to_string()];
         header.extend(self.names());
         header.push("reward".into());

@@ -269,6 +269,8 @@ impl Folder {
         ]
         .map(Forgetting::name);
         let ours = file_names(experiment.learners.iter().map(rule_name), plots, many);
+        // Before anything is removed or run.
+        crate::table::check_outputs(dir, &ours)?;
         let (mut removed, mut overwritten) = (Vec::new(), Vec::new());
         for name in file_names(every_rule, true, true) {
             let path = dir.join(&name);

@@ -54,3 +54,4 @@ mod table;
 mod values;
 
 pub use error::{Error, Result};
+pub use table::check_outputs;

@@ -68,6 +68,12 @@ impl CsvFile {
     /// Flushes everything and gives the file its name.
     pub(crate) fn finish(mut self) -> Result<()> {
         self.out.flush().map_err(Error::io(&self.path))?;
+        // On the disk before it has the name: after a crash, a file under its name is whole.
+        self.out
+            .get_ref()
+            .get_ref()
+            .sync_all()
+            .map_err(Error::io(&self.path))?;
         std::fs::rename(&self.partial, &self.path).map_err(Error::io(&self.path))
     }
 }
@@ -107,10 +113,40 @@ pub(crate) fn partial_of(path: &Path) -> Result<(PathBuf, PathBuf)> {
 /// Gives a file written at [`partial_of`]'s temporary its name; on failure the temporary
 /// is removed.
 pub(crate) fn finish_partial(partial: &Path, path: &Path) -> Result<()> {
-    std::fs::rename(partial, path).map_err(|e| {
-        let _ = std::fs::remove_file(partial);
-        Error::io(path)(e)
-    })
+    // On the disk before it has the name, as CsvFile::finish.
+    std::fs::File::open(partial)
+        .and_then(|f| f.sync_all())
+        .and_then(|()| std::fs::rename(partial, path))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(partial);
+            Error::io(path)(e)
+        })
+}
+
+/// Checks, before a run, that each of `names` can be written in `dir` as the writers here
+/// write it: its links lead somewhere (not round a loop), it is no folder, and its
+/// temporaries (`.<name>.partial-<pid>…`, `.<name>.tmp-<pid>`) can be made beside where it
+/// leads (made and removed here). A cold test found a link loop, a folder named
+/// `per_seed.csv`, a link into a read-only file system and a path too long for the
+/// figures' temporaries each refused only after the run, with some outputs replaced.
+pub fn check_outputs(dir: &Path, names: &[String]) -> Result<()> {
+    for name in names {
+        let path = dir.join(name);
+        let (target, partial) = partial_of(&path)?;
+        let tmp_name = target
+            .file_name()
+            .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+        let tmp = target.with_file_name(format!(".{tmp_name}.tmp-{}", std::process::id()));
+        for probe in [&partial, &tmp] {
+            std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(probe)
+                .map_err(Error::io(&path))?;
+            let _ = std::fs::remove_file(probe);
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -181,5 +217,28 @@ mod tests {
             partial.starts_with(".map.png.partial-") && partial.ends_with(".png"),
             "{partial}"
         );
+    }
+
+    /// What cannot be written is found before the run, and the check leaves nothing.
+    #[test]
+    fn outputs_that_cannot_be_written_are_found_first() {
+        let dir = tempfile::tempdir().unwrap();
+        let names = ["summary.json".to_string(), "map.png".to_string()];
+        check_outputs(dir.path(), &names).unwrap();
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            0,
+            "nothing left"
+        );
+        std::fs::create_dir(dir.path().join("map.png")).unwrap();
+        let e = check_outputs(dir.path(), &names).unwrap_err();
+        assert!(e.to_string().contains("it is a folder"), "{e}");
+        std::fs::remove_dir(dir.path().join("map.png")).unwrap();
+        #[cfg(unix)]
+        {
+            std::os::unix::fs::symlink("summary.json", dir.path().join("summary.json")).unwrap();
+            let e = check_outputs(dir.path(), &names).unwrap_err();
+            assert!(e.to_string().contains("summary.json"), "{e}");
+        }
     }
 }

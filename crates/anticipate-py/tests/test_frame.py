@@ -307,3 +307,17 @@ def test_integer_stamps_complex_and_twice_named_columns():
     assert empty["g"].dtype == keyed["g"].dtype and empty["samples"].dtype == "int64" and empty["desired_x"].dtype == "float64"
     empty = anticipate.learn_frame(pl.from_pandas(base.assign(g="a")).head(0), ["x"], "r", by="g")
     assert empty.schema["g"] == pl.String and empty.schema["samples"] == pl.Int64 and empty.schema["desired_x"] == pl.Float64
+
+
+def test_text_is_not_a_number_and_keys_keep_their_types():
+    # A cold test: "1", "2", "3" were learned as numbers; an Int8 key came back as objects
+    # (pandas) or Int64 (polars).
+    base = pd.DataFrame({"x": [0.0, 1, 2, 3], "r": [0.0, 1, 0, 0.5]})
+    for text in (base.assign(x=["0", "1", "2", "3"]), base.assign(x=pd.array(["0", "1", "2", "3"], dtype="string"))):
+        with pytest.raises(ValueError, match=r"column 'x', row 0: '0' is not a number: the column holds text"):
+            anticipate.learn_frame(text, ["x"], "r")
+        with pytest.raises(ValueError, match="holds text"):
+            anticipate.learn_frame(pl.from_pandas(text), ["x"], "r")
+    keyed = base.assign(g=np.array([1, 1, 2, 2], dtype=np.int8))
+    assert anticipate.learn_frame(keyed, ["x"], "r", by="g")["g"].dtype == np.int8
+    assert anticipate.learn_frame(pl.from_pandas(keyed), ["x"], "r", by="g").schema["g"] == pl.Int8

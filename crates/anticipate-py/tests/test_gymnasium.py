@@ -225,6 +225,7 @@ class OddAt(gym.Wrapper):
         (dict(obs=[[1.0], [2.0, 3.0]]), r"is not an array of numbers"),
         (dict(reward="5"), r"reward '5' is not a real number"),
         (dict(reward=1j), r"reward 1j is not a real number"),
+        (dict(reward=10**400), r"is beyond a float's range"),
     ],
 )
 def test_what_is_not_numbers_is_refused_and_keeps_the_transition(odd, message):

@@ -318,11 +318,28 @@ impl TryFrom<&ActArgs> for anticipate_experiments::act::Options {
 pub(super) fn act(args: &ActArgs) -> Result<()> {
     let options = anticipate_experiments::act::Options::try_from(args)?;
     let _lock = out_folder(&args.out)?;
+    anticipate_experiments::check_outputs(&args.out, &options.output_names())
+        .map_err(experiment_error)
+        .with_context(|| format!("invalid --out {}", args.out.display()))?;
     // The prominence is in reward units (a cold test: rewards of 0.1 were found and never
     // collected, 0.0011 a step against the oracle's 0.1; rewards of 10^8 earned 0.36 of the
     // oracle's, 1.00 with --prominence 1e7).
     let prominence = options.agent.many.prominence;
     let short = anticipate_stream::input::short;
+    // Punishments too: one shallower than the prominence is never anticipated, and nothing
+    // keeps the agent out of it (`--heights=-1,-1 --prominence 1`: −0.23 a step).
+    if let Some(deepest) = options
+        .deepest_punishment()
+        .filter(|&d| d < 2.0 * prominence)
+    {
+        let _ = writeln!(
+            std::io::stderr(),
+            "warning: the deepest punishment, {}, is less deep than twice the agent's prominence, {}: it may never stand out as a punishment; give a smaller --prominence (such as {}, a tenth of it)",
+            short(-deepest),
+            short(prominence),
+            short(deepest / 10.0)
+        );
+    }
     if let Some(best) = options.best_height() {
         let why = if best < 2.0 * prominence {
             Some("less than twice the agent's prominence: it may never stand out as a reward; give a smaller --prominence")

@@ -217,6 +217,13 @@ fn out_folder(out: &std::path::Path) -> Result<OutLock> {
             out.display()
         );
     }
+    if out.symlink_metadata().is_ok() && !out.exists() {
+        // A link that leads nowhere (or round in a loop): "File exists" said nothing.
+        anyhow::bail!(
+            "invalid --out {}: it is a link that leads to no folder (dangling, or a loop of links)",
+            out.display()
+        );
+    }
     std::fs::create_dir_all(out)
         .with_context(|| format!("invalid --out {}: the folder cannot be made", out.display()))?;
     let lock = out.join(".anticipate.lock");

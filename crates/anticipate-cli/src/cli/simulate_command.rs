@@ -286,8 +286,12 @@ fn write<const N: usize>(
                 .file_name()
                 .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
             let partial = path.with_file_name(format!(".{name}.partial-{}", std::process::id()));
-            // What runs killed before left beside it (a `kill -9` left 240 MB).
+            // What runs killed before left beside it (a `kill -9` left 240 MB), and the
+            // temporaries of its FILE.json.
             anticipate_stream::session::remove_stale_partials(&path);
+            if let Some(json) = &json {
+                anticipate_stream::session::remove_stale_temporaries(json);
+            }
             Some((path, partial))
         }
         None => None,
@@ -311,6 +315,13 @@ fn write<const N: usize>(
     bar.finish_and_clear();
     let seen = seen.and_then(|seen| out.flush().map(|()| seen));
     drop(out);
+    // On the disk before it has the name.
+    let seen = match &partial {
+        Some((_, partial)) => {
+            seen.and_then(|seen| std::fs::File::open(partial)?.sync_all().map(|()| seen))
+        }
+        None => seen,
+    };
     let seen = match &partial {
         Some((path, partial)) => seen
             .and_then(|seen| std::fs::rename(partial, path).map(|()| seen))

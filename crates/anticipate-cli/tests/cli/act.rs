@@ -304,6 +304,21 @@ fn act_warns_of_rewards_out_of_scale_with_the_prominence() {
     assert!(ratio > 0.9, "{ratio}");
     let o = anticipate(&[
         "act",
+        "--heights=-1,-1",
+        "--steps",
+        "100",
+        "--prominence",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("the deepest punishment, -1, is less deep than twice"),
+        "{stderr}"
+    );
+    let o = anticipate(&[
+        "act",
         "--heights",
         "1e8,1e8",
         "--steps",

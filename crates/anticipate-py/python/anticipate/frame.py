@@ -80,6 +80,19 @@ def _numbers(g: Any, name: str, library: str, since_first: bool = False) -> np.n
     values = column.to_numpy()
     if values.dtype.kind == "c":
         raise TypeError(f"column {name!r} is complex ({values.dtype}): expected real numbers")
+    # Text is not a number, even where it reads as one ("1" had been learned as 1, which
+    # the gymnasium wrapper refuses; a cold test).
+    if values.dtype.kind in "US" or (
+        values.dtype.kind == "O" and any(isinstance(v, (str, bytes)) for v in values)
+    ):
+        first = next((i for i, v in enumerate(values) if isinstance(v, (str, bytes, np.str_, np.bytes_))), 0)
+        rows = g[_ROW].to_numpy()
+        at = f", row {int(rows[first])}" if len(rows) else ""
+        # A ValueError, as a cell that is not a number has always raised.
+        raise ValueError(
+            f"column {name!r}{at}: {values[first]!r} is not a number: the column holds text "
+            "(convert it first if it reads as numbers)"
+        )
     if since_first and values.dtype.kind in "iu" and len(values):
         # Integer stamps (nanoseconds since 1970, say) as differences from the group's
         # first, taken in integers: as float64 first, 10**18 + 1 had equalled 10**18 and
@@ -359,11 +372,22 @@ def learn_frame(
             frame = frame.astype(
                 {n: (df[n].dtype if n in keys else ("int64" if n in counts else "float64")) for n in names}
             )
+        else:
+            # The keys in their own types where they hold them (an Int8 key had come back
+            # as objects; a cold test); as they are where they cannot (a missing key in
+            # an integer column).
+            for n in keys:
+                try:
+                    frame[n] = frame[n].astype(df[n].dtype)
+                except (TypeError, ValueError):
+                    pass
     else:
         import polars as pl
 
         if rows:
             frame = pl.DataFrame(data)
+            # The keys in their own types (Int8 had become Int64, Datetime[ns] μs).
+            frame = frame.with_columns([pl.col(n).cast(df.schema[n], strict=False) for n in keys])
         else:
             frame = pl.DataFrame(
                 data, schema={n: (df.schema[n] if n in keys else (pl.Int64 if n in counts else pl.Float64)) for n in names}

@@ -82,7 +82,11 @@ def _reward(r: Any, where: str) -> float:
     )
     if not number:
         raise TypeError(f"{where}: the environment's reward {_short(r)} is not a real number")
-    return float(r)
+    try:
+        return float(r)
+    except OverflowError:
+        # 10**400 is an int no float holds (a cold test: the OverflowError lost the step).
+        raise TypeError(f"{where}: the environment's reward {_short(r)} is beyond a float's range") from None
 
 
 def _short(value: Any) -> str:
@@ -181,7 +185,10 @@ class AnticipationWrapper(gymnasium.Wrapper):
 
     def step(self, action: Any) -> Tuple[Any, SupportsFloat, bool, bool, Dict[str, Any]]:
         if self.pair == "previous" and self._previous is None:
-            raise RuntimeError("step before reset: call reset() first")
+            raise RuntimeError(
+                "no previous observation to learn this step's reward with: call reset() first "
+                "(before the first step, or after a step whose observation was refused)"
+            )
         obs, reward, terminated, truncated, info = self.env.step(action)
         current: Optional[np.ndarray] = None
         try:
@@ -244,7 +251,8 @@ def run(
       :func:`action_bounds`).
     - ``agent``: an :class:`Agent` of the right sizes to go on with; else one is made
       with ``agent_params`` (``seed``, ``capacity``, ``horizon``, …: see :class:`Agent`).
-    - ``seed``: the first ``reset``'s seed (then the environment's own generator goes on).
+    - ``seed``: the first ``reset``'s seed (then the environment's own generator goes on);
+      not the agent's: to seed the agent, pass one built with it, ``Agent(..., seed=s)``.
     - ``dt``: the duration the agent is told each step lasts.
 
     Each step the agent gets the observation and the reward that came with it (0 before

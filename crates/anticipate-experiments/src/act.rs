@@ -13,7 +13,7 @@
 use crate::anticipated::distance;
 use crate::error::{Error, Result};
 use crate::plot::{self, Chart, Disc, Discs, Map, Mark, Markers, Series, Shape, Stroke};
-use crate::table::{write_whole, CsvFile};
+use crate::table::{CsvFile, Staged};
 use anticipate::Kind;
 use anticipate_agent::{Agent, AgentParams};
 use anticipate_baselines::{Grid, QControl, SarsaLambda, TileCoder};
@@ -1016,7 +1016,9 @@ impl Report {
             "ceiling_last_quarter": ceiling,
             "ratio_to_ceiling": ceiling.map(|c| agent.mean_reward_last_quarter / c),
         });
-        write_whole(
+        // Every file is named once all are written (`Staged`).
+        let mut staged = Staged::default();
+        staged.text(
             &dir.join("summary.json"),
             &(serde_json::to_string_pretty(&summary).expect("plain values") + "\n"),
         )?;
@@ -1060,18 +1062,19 @@ impl Report {
             }
             w.end_record()?;
         }
-        w.finish()?;
+        w.stage(&mut staged)?;
 
-        self.curves(dir)?;
-        match o.layout {
-            Layout::Arena(_) => self.map().save(dir, "map")?,
+        self.curves(dir, &mut staged)?;
+        if let Layout::Arena(_) = o.layout {
+            self.map().stage(dir, "map", &mut staged)?;
+        }
+        staged.commit()?;
+        if !matches!(o.layout, Layout::Arena(_)) {
             // A map of an earlier arena run in this folder would be taken for this one's.
-            _ => {
-                for stale in ["map.png", "map.svg"] {
-                    let path = dir.join(stale);
-                    if path.exists() {
-                        std::fs::remove_file(&path).map_err(Error::io(&path))?;
-                    }
+            for stale in ["map.png", "map.svg"] {
+                let path = dir.join(stale);
+                if path.exists() {
+                    std::fs::remove_file(&path).map_err(Error::io(&path))?;
                 }
             }
         }
@@ -1080,7 +1083,7 @@ impl Report {
 
     /// Mean, 10th and 90th percentiles over seeds of each method's running mean, every
     /// `stride` steps.
-    fn curves(&self, dir: &Path) -> Result<()> {
+    fn curves(&self, dir: &Path, staged: &mut Staged) -> Result<()> {
         let o = &self.options;
         let stride = (o.steps / 400).max(1);
         let colors = [plot::BLUE, plot::GREY, plot::ORANGE, plot::GREEN, plot::RED];
@@ -1131,7 +1134,7 @@ impl Report {
                 color: plot::faded(color),
             });
         }
-        w.finish()?;
+        w.stage(staged)?;
         series.push(Series {
             name: "dashed: 10th and 90th percentiles over the seeds".into(),
             points: Vec::new(),
@@ -1177,7 +1180,7 @@ impl Report {
                 .into_iter()
                 .collect(),
         }
-        .save(dir, "learning_curves")
+        .stage(dir, "learning_curves", staged)
     }
 
     /// The first seed's trajectory of the agent, the true bumps and what it anticipated.

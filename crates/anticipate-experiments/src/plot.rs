@@ -139,6 +139,38 @@ pub(crate) fn save_figure<T: Figure>(figure: &T, dir: &Path, stem: &str) -> Resu
     finish_figure(drawn, &svg_partial, &svg)
 }
 
+/// [`save_figure`], leaving the naming to `staged`.
+pub(crate) fn stage_figure<T: Figure>(
+    figure: &T,
+    dir: &Path,
+    stem: &str,
+    staged: &mut crate::table::Staged,
+) -> Result<()> {
+    register_font();
+    for (svg, ext) in [(false, "png"), (true, "svg")] {
+        let (path, partial) = crate::table::partial_of(&dir.join(format!("{stem}.{ext}")))?;
+        let drawn = if svg {
+            let root = SVGBackend::new(&partial, T::SIZE).into_drawing_area();
+            figure
+                .render(&root)
+                .and_then(|()| root.present().map_err(|e| e.to_string()))
+        } else {
+            let root = BitMapBackend::new(&partial, T::SIZE).into_drawing_area();
+            figure
+                .render(&root)
+                .and_then(|()| root.present().map_err(|e| e.to_string()))
+        };
+        match drawn {
+            Ok(()) => staged.file(partial, path)?,
+            Err(message) => {
+                let _ = std::fs::remove_file(&partial);
+                return Err(Error::Plot { path, message });
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Names a figure drawn at `partial` `path`, or removes it if drawing failed.
 fn finish_figure(drawn: Result<(), String>, partial: &Path, path: &Path) -> Result<()> {
     match drawn {
@@ -174,6 +206,16 @@ impl Chart {
     /// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg`.
     pub fn save(&self, dir: &Path, stem: &str) -> Result<()> {
         save_figure(self, dir, stem)
+    }
+
+    /// [`Chart::save`], named with the rest of `staged`.
+    pub(crate) fn stage(
+        &self,
+        dir: &Path,
+        stem: &str,
+        staged: &mut crate::table::Staged,
+    ) -> Result<()> {
+        stage_figure(self, dir, stem, staged)
     }
 
     /// Draws the chart; the error is the plotting library's message.
@@ -544,6 +586,16 @@ impl Map {
     /// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg`.
     pub fn save(&self, dir: &Path, stem: &str) -> Result<()> {
         save_figure(self, dir, stem)
+    }
+
+    /// [`Map::save`], named with the rest of `staged`.
+    pub(crate) fn stage(
+        &self,
+        dir: &Path,
+        stem: &str,
+        staged: &mut crate::table::Staged,
+    ) -> Result<()> {
+        stage_figure(self, dir, stem, staged)
     }
 
     /// Draws the map; returns the plotting area's size in pixels (square: equal aspect).

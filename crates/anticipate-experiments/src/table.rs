@@ -65,6 +65,20 @@ impl CsvFile {
             .map_err(Error::csv(&self.path))
     }
 
+    /// Flushes everything to the disk, and leaves the naming to `staged`.
+    pub(crate) fn stage(mut self, staged: &mut Staged) -> Result<()> {
+        self.out.flush().map_err(Error::io(&self.path))?;
+        self.out
+            .get_ref()
+            .get_ref()
+            .sync_all()
+            .map_err(Error::io(&self.path))?;
+        staged
+            .pending
+            .push((self.partial.clone(), self.path.clone()));
+        Ok(())
+    }
+
     /// Flushes everything and gives the file its name.
     pub(crate) fn finish(mut self) -> Result<()> {
         self.out.flush().map_err(Error::io(&self.path))?;
@@ -121,6 +135,58 @@ pub(crate) fn finish_partial(partial: &Path, path: &Path) -> Result<()> {
             let _ = std::fs::remove_file(partial);
             Error::io(path)(e)
         })
+}
+
+/// Files written whole under temporary names, to be given their names together
+/// ([`Staged::commit`]): a run stopped while writing its outputs leaves the folder as it
+/// was, not some files of the new run beside others of the old (a cold test: `kill` at
+/// the third write left a new summary beside old curves). The renames themselves take
+/// microseconds. Dropped before the commit, it removes the temporaries.
+#[derive(Default)]
+pub(crate) struct Staged {
+    pending: Vec<(PathBuf, PathBuf)>,
+}
+
+impl Staged {
+    /// A whole text, written and on the disk under its temporary (`partial_of`).
+    pub(crate) fn text(&mut self, path: &Path, text: &str) -> Result<()> {
+        use std::io::Write as _;
+        let (path, partial) = partial_of(path)?;
+        let written = std::fs::File::create(&partial).and_then(|mut f| {
+            f.write_all(text.as_bytes())?;
+            f.sync_all()
+        });
+        self.pending.push((partial, path.clone()));
+        written.map_err(Error::io(&path))
+    }
+
+    /// A file drawn at `partial`, to be named `path`.
+    pub(crate) fn file(&mut self, partial: PathBuf, path: PathBuf) -> Result<()> {
+        std::fs::File::open(&partial)
+            .and_then(|f| f.sync_all())
+            .map_err(Error::io(&path))?;
+        self.pending.push((partial, path));
+        Ok(())
+    }
+
+    /// Names every file, in the order staged.
+    pub(crate) fn commit(mut self) -> Result<()> {
+        while !self.pending.is_empty() {
+            let (partial, path) = &self.pending[0];
+            // On an error the rest stay pending, and are removed when this is dropped.
+            std::fs::rename(partial, path).map_err(Error::io(path))?;
+            self.pending.remove(0);
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        for (partial, _) in &self.pending {
+            let _ = std::fs::remove_file(partial);
+        }
+    }
 }
 
 /// Checks, before a run, that each of `names` can be written in `dir` as the writers here
@@ -217,6 +283,44 @@ mod tests {
             partial.starts_with(".map.png.partial-") && partial.ends_with(".png"),
             "{partial}"
         );
+    }
+
+    /// Staged files are named together: until the commit the folder is as it was, and a
+    /// stage dropped uncommitted (an error on the way) leaves no temporary.
+    #[test]
+    fn staged_files_are_named_together() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (
+            dir.path().join("summary.json"),
+            dir.path().join("per_seed.csv"),
+        );
+        std::fs::write(&a, "old a").unwrap();
+        std::fs::write(&b, "old b").unwrap();
+        let mut staged = Staged::default();
+        staged.text(&a, "new a").unwrap();
+        let mut csv = CsvFile::create(&b, &["x".to_string()]).unwrap();
+        csv.field(1).unwrap();
+        csv.end_record().unwrap();
+        csv.stage(&mut staged).unwrap();
+        assert_eq!(std::fs::read_to_string(&a).unwrap(), "old a");
+        assert_eq!(std::fs::read_to_string(&b).unwrap(), "old b");
+        drop(staged);
+        let names = |d: &Path| {
+            let mut n: Vec<String> = std::fs::read_dir(d)
+                .unwrap()
+                .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect();
+            n.sort();
+            n
+        };
+        assert_eq!(names(dir.path()), ["per_seed.csv", "summary.json"]);
+        let mut staged = Staged::default();
+        staged.text(&a, "new a").unwrap();
+        staged.text(&b, "new b").unwrap();
+        staged.commit().unwrap();
+        assert_eq!(std::fs::read_to_string(&a).unwrap(), "new a");
+        assert_eq!(std::fs::read_to_string(&b).unwrap(), "new b");
+        assert_eq!(names(dir.path()), ["per_seed.csv", "summary.json"]);
     }
 
     /// What cannot be written is found before the run, and the check leaves nothing.

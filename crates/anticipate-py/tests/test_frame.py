@@ -289,6 +289,8 @@ def test_integer_stamps_complex_and_twice_named_columns():
         for frame in (base.assign(t=big), pl.from_pandas(base.assign(t=big))):
             got = anticipate.learn_frame(frame, ["x"], "r", "t", gamma=0.5)
             assert got["desired_x"][0] == small["desired_x"][0]
+    with pytest.raises(ValueError, match=r"column 't': its integer time stamps span 1152921504606846977 units, more than 2\^53"):
+        anticipate.learn_frame(base.iloc[:3].assign(t=np.array([0, 2**60, 2**60 + 1])), ["x"], "r", "t")
     with pytest.raises(TypeError, match="column 'x' is complex"):
         anticipate.learn_frame(base.assign(x=base.x + 1j), ["x"], "r")
     twice = pd.concat([base, base[["x"]]], axis=1)

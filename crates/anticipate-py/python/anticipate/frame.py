@@ -98,7 +98,16 @@ def _numbers(g: Any, name: str, library: str, since_first: bool = False) -> np.n
         # first, taken in integers: as float64 first, 10**18 + 1 had equalled 10**18 and
         # been refused as a repeat (a cold test). Modulo 2**64 the difference is exact.
         wide = values.astype(np.uint64 if values.dtype.kind == "u" else np.int64)
-        return (wide.view(np.uint64) - wide.min().astype(wide.dtype).view(np.uint64)).astype(np.float64)
+        since = wide.view(np.uint64) - wide.min().astype(wide.dtype).view(np.uint64)
+        # Beyond 2^53 float64 no longer holds every integer: stamps 1 apart would read as
+        # repeats (a cold test: 2**60 and 2**60 + 1). Said as it is.
+        if since.max() > np.uint64(2**53):
+            raise ValueError(
+                f"column {name!r}: its integer time stamps span {int(since.max())} units, more than "
+                "2^53, beyond which float64 durations cannot tell neighbouring stamps apart: "
+                "give them in a coarser unit"
+            )
+        return since.astype(np.float64)
     try:
         return values.astype(np.float64, copy=False)
     except (TypeError, ValueError):

@@ -116,27 +116,11 @@ pub(crate) trait Figure {
 }
 
 /// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg`, each under its name only once whole
-/// (drawn at a temporary beside it, [`crate::table::partial_of`]).
+/// (drawn at a temporary beside it, [`crate::table::partial_of`]), both named together.
 pub(crate) fn save_figure<T: Figure>(figure: &T, dir: &Path, stem: &str) -> Result<()> {
-    register_font();
-    let (png, png_partial) = crate::table::partial_of(&dir.join(format!("{stem}.png")))?;
-    let (svg, svg_partial) = crate::table::partial_of(&dir.join(format!("{stem}.svg")))?;
-    // Each backend is dropped (which may write what it holds) before its file is renamed
-    // or, after an error, removed.
-    let drawn = {
-        let root = BitMapBackend::new(&png_partial, T::SIZE).into_drawing_area();
-        figure
-            .render(&root)
-            .and_then(|()| root.present().map_err(|e| e.to_string()))
-    };
-    finish_figure(drawn, &png_partial, &png)?;
-    let drawn = {
-        let root = SVGBackend::new(&svg_partial, T::SIZE).into_drawing_area();
-        figure
-            .render(&root)
-            .and_then(|()| root.present().map_err(|e| e.to_string()))
-    };
-    finish_figure(drawn, &svg_partial, &svg)
+    let mut staged = crate::table::Staged::default();
+    stage_figure(figure, dir, stem, &mut staged)?;
+    staged.commit()
 }
 
 /// [`save_figure`], leaving the naming to `staged`.
@@ -169,20 +153,6 @@ pub(crate) fn stage_figure<T: Figure>(
         }
     }
     Ok(())
-}
-
-/// Names a figure drawn at `partial` `path`, or removes it if drawing failed.
-fn finish_figure(drawn: Result<(), String>, partial: &Path, path: &Path) -> Result<()> {
-    match drawn {
-        Ok(()) => crate::table::finish_partial(partial, path),
-        Err(message) => {
-            let _ = std::fs::remove_file(partial);
-            Err(Error::Plot {
-                path: path.to_path_buf(),
-                message,
-            })
-        }
-    }
 }
 
 /// A tick label: integers without a decimal point (ab_glyph draws '.' at mid-height), at

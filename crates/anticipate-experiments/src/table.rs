@@ -23,10 +23,7 @@ impl CsvFile {
     /// `path` that is a link is written where it leads; one that is a folder is refused
     /// here, before the run.
     pub(crate) fn create(path: &Path, header: &[String]) -> Result<CsvFile> {
-        let path = &anticipate_stream::session::through_links(path).map_err(Error::io(path))?;
-        if path.is_dir() {
-            return Err(Error::io(path)(std::io::Error::other("it is a folder")));
-        }
+        let path = &anticipate_stream::session::output_target(path).map_err(Error::io(path))?;
         let name = path
             .file_name()
             .map_or_else(|| "out".into(), |n| n.to_string_lossy());
@@ -97,22 +94,16 @@ impl CsvFile {
 /// writing leaves the file before it, not half of the new one. A link is written where it
 /// leads; a folder under the name is refused.
 pub(crate) fn write_whole(path: &Path, text: &str) -> Result<()> {
-    let target = anticipate_stream::session::through_links(path).map_err(Error::io(path))?;
-    if target.is_dir() {
-        return Err(Error::io(path)(std::io::Error::other("it is a folder")));
-    }
+    let target = anticipate_stream::session::output_target(path).map_err(Error::io(path))?;
     anticipate_stream::session::remove_stale_temporaries(&target);
     anticipate_stream::session::write_atomically(&target, text.as_bytes()).map_err(Error::io(path))
 }
 
 /// Where a file is written until it is whole: `.<name>.partial-<pid>.<extension>` beside
 /// `path` (the extension kept, for writers that choose the format by it), renamed to `path`
-/// by [`finish_partial`].
+/// by [`Staged::commit`].
 pub(crate) fn partial_of(path: &Path) -> Result<(PathBuf, PathBuf)> {
-    let path = anticipate_stream::session::through_links(path).map_err(Error::io(path))?;
-    if path.is_dir() {
-        return Err(Error::io(&path)(std::io::Error::other("it is a folder")));
-    }
+    let path = anticipate_stream::session::output_target(path).map_err(Error::io(path))?;
     let name = path
         .file_name()
         .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
@@ -122,19 +113,6 @@ pub(crate) fn partial_of(path: &Path) -> Result<(PathBuf, PathBuf)> {
     let partial = path.with_file_name(format!(".{name}.partial-{}{extension}", std::process::id()));
     anticipate_stream::session::remove_stale_partials(&path);
     Ok((path, partial))
-}
-
-/// Gives a file written at [`partial_of`]'s temporary its name; on failure the temporary
-/// is removed.
-pub(crate) fn finish_partial(partial: &Path, path: &Path) -> Result<()> {
-    // On the disk before it has the name, as CsvFile::finish.
-    std::fs::File::open(partial)
-        .and_then(|f| f.sync_all())
-        .and_then(|()| std::fs::rename(partial, path))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(partial);
-            Error::io(path)(e)
-        })
 }
 
 /// Files written whole under temporary names, to be given their names together
@@ -252,7 +230,8 @@ mod tests {
     }
 
     /// A whole text replaces the file before it only once written, through a link to where
-    /// it leads, and a folder under its name is refused.
+    /// it leads; a folder under its name is refused, and so is a device or a pipe, which
+    /// the rename would replace.
     #[test]
     fn a_whole_text_replaces_the_file_only_when_written() {
         let dir = tempfile::tempdir().unwrap();
@@ -276,6 +255,26 @@ mod tests {
         std::fs::create_dir(dir.path().join("folder.json")).unwrap();
         let e = write_whole(&dir.path().join("folder.json"), "x").unwrap_err();
         assert!(e.to_string().contains("it is a folder"), "{e}");
+        #[cfg(unix)]
+        {
+            // A pipe stands for any file that is not a regular one (a link to /dev/null had
+            // made /dev/null a regular file).
+            let fifo = dir.path().join("fifo.json");
+            let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+            if made.is_ok_and(|s| s.success()) {
+                for e in [
+                    write_whole(&fifo, "x").unwrap_err(),
+                    partial_of(&fifo).unwrap_err(),
+                    CsvFile::create(&fifo, &[]).err().unwrap(),
+                ] {
+                    assert!(e.to_string().contains("is not a regular file"), "{e}");
+                }
+                let link = dir.path().join("to-fifo.csv");
+                std::os::unix::fs::symlink(&fifo, &link).unwrap();
+                let e = partial_of(&link).unwrap_err();
+                assert!(e.to_string().contains("is not a regular file"), "{e}");
+            }
+        }
         let (whole, partial) = partial_of(&dir.path().join("map.png")).unwrap();
         assert_eq!(whole, dir.path().join("map.png"));
         let partial = partial.file_name().unwrap().to_string_lossy().into_owned();

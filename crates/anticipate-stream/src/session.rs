@@ -905,10 +905,31 @@ impl StateLock {
     }
 }
 
+/// Where an output written through a temporary and a rename goes: the file `path`'s links
+/// lead to, which must be a regular file or nothing yet. A folder is refused, and so is a
+/// device, a pipe or a socket: the rename would replace it (a cold test's link to
+/// `/dev/null` made /dev/null a regular file, which then fed every reader of it a log).
+pub fn output_target(path: &Path) -> std::io::Result<PathBuf> {
+    let target = through_links(path)?;
+    if let Ok(m) = std::fs::metadata(&target) {
+        if m.is_dir() {
+            return Err(std::io::Error::other("it is a folder"));
+        }
+        if !m.is_file() {
+            return Err(std::io::Error::other(format!(
+                "{} is not a regular file (a device, a pipe or a socket): an output is written whole through a temporary renamed over it, which would replace it",
+                target.display()
+            )));
+        }
+    }
+    Ok(target)
+}
+
 /// Writes `bytes` to `path` through a temporary file in the same folder, `.<name>.tmp-<pid>`
-/// (the folder of the file its links lead to, which is the file written).
+/// (the folder of the file its links lead to, which is the file written; refused unless a
+/// regular file or nothing, [`output_target`]).
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let path = &through_links(path)?;
+    let path = &output_target(path)?;
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())

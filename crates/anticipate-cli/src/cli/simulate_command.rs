@@ -277,11 +277,8 @@ fn write<const N: usize>(
     // renamed once whole: a run stopped half-way leaves no half log under the name.
     let partial = match &args.out {
         Some(path) => {
-            let path = anticipate_stream::session::through_links(path)
+            let path = anticipate_stream::session::output_target(path)
                 .with_context(|| format!("invalid --out {}", path.display()))?;
-            if path.is_dir() {
-                anyhow::bail!("invalid --out {}: it is a folder", path.display());
-            }
             let name = path
                 .file_name()
                 .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());

@@ -62,7 +62,8 @@ impl CsvFile {
             .map_err(Error::csv(&self.path))
     }
 
-    /// Flushes everything to the disk, and leaves the naming to `staged`.
+    /// Flushes everything to the disk (so that after a crash a file under its name is
+    /// whole), and leaves the naming to `staged`.
     pub(crate) fn stage(mut self, staged: &mut Staged) -> Result<()> {
         self.out.flush().map_err(Error::io(&self.path))?;
         self.out
@@ -77,15 +78,10 @@ impl CsvFile {
     }
 
     /// Flushes everything and gives the file its name.
-    pub(crate) fn finish(mut self) -> Result<()> {
-        self.out.flush().map_err(Error::io(&self.path))?;
-        // On the disk before it has the name: after a crash, a file under its name is whole.
-        self.out
-            .get_ref()
-            .get_ref()
-            .sync_all()
-            .map_err(Error::io(&self.path))?;
-        std::fs::rename(&self.partial, &self.path).map_err(Error::io(&self.path))
+    pub(crate) fn finish(self) -> Result<()> {
+        let mut staged = Staged::default();
+        self.stage(&mut staged)?;
+        staged.commit()
     }
 }
 

@@ -130,18 +130,22 @@ impl Experiment {
         header.push("reward".into());
         let mut trace = CsvFile::create(&dir.join(TRACE), &header)?;
         let outcome = self.run_with(Some(&mut trace), progress)?;
-        trace.finish()?;
-        let path = dir.join(SUMMARY);
+        // Every file is named once all are written (as `act`'s and `koala`'s).
+        let mut staged = crate::table::Staged::default();
+        trace.stage(&mut staged)?;
         let summary = serde_json::to_string_pretty(&outcome.summary())
             .expect("a JSON value always serializes");
-        crate::table::write_whole(&path, &(summary + "\n"))?;
+        staged.text(&dir.join(SUMMARY), &(summary + "\n"))?;
         let map = [
             dir.join(format!("{MAP}.png")),
             dir.join(format!("{MAP}.svg")),
         ];
-        if plots && self.sim.sensing == Sensing::Position {
-            outcome.map().save(dir, MAP)?;
-        } else {
+        let mapped = plots && self.sim.sensing == Sensing::Position;
+        if mapped {
+            outcome.map().stage(dir, MAP, &mut staged)?;
+        }
+        staged.commit()?;
+        if !mapped {
             // An earlier run's map would sit beside this run's files otherwise.
             for p in map.iter().filter(|p| p.is_file()) {
                 std::fs::remove_file(p).map_err(Error::io(p))?;

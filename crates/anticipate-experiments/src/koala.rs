@@ -37,7 +37,7 @@
 use crate::anticipated::{self, Anticipated, Many, Runner, Truth};
 use crate::error::{Error, Result};
 use crate::plot::{self, Chart, Mark, Series, Stroke, BLUE, GREEN, GREY, ORANGE, RED};
-use crate::table::CsvFile;
+use crate::table::{CsvFile, Staged};
 use crate::values::{rule_name, Values};
 use anticipate::{Anticipator, Forgetting, Kind, Params};
 use anticipate_sim::{Koala, KoalaParams, Sample};
@@ -522,25 +522,32 @@ impl Experiment {
         }
         let mut trace = CsvFile::create(&folder.dir.join(TRACE), &header)?;
         let outcome = self.run_with(Some(&mut trace), many, progress)?;
-        trace.finish()?;
-        let path = folder.dir.join(SUMMARY);
+        // Every file is named once all are written: a run stopped while writing them leaves
+        // the folder's earlier run, not a mix of two.
+        let mut staged = Staged::default();
+        trace.stage(&mut staged)?;
         let summary = serde_json::to_string_pretty(&outcome.summary())
             .expect("a JSON value always serializes");
-        crate::table::write_whole(&path, &(summary + "\n"))?;
+        staged.text(&folder.dir.join(SUMMARY), &(summary + "\n"))?;
         if folder.plots {
-            outcome.fig9().save(&folder.dir, "fig9")?;
+            outcome.fig9().stage(&folder.dir, "fig9", &mut staged)?;
             for run in &outcome.runs {
-                outcome
-                    .fig10(run)
-                    .save(&folder.dir, &format!("fig10-{}", run.name()))?;
-                outcome
-                    .fig11(run)
-                    .save(&folder.dir, &format!("fig11-{}", run.name()))?;
+                outcome.fig10(run).stage(
+                    &folder.dir,
+                    &format!("fig10-{}", run.name()),
+                    &mut staged,
+                )?;
+                outcome.fig11(run).stage(
+                    &folder.dir,
+                    &format!("fig11-{}", run.name()),
+                    &mut staged,
+                )?;
             }
             if let Some(a) = &outcome.anticipated {
-                outcome.fig12(a).save(&folder.dir, "fig12")?;
+                outcome.fig12(a).stage(&folder.dir, "fig12", &mut staged)?;
             }
         }
+        staged.commit()?;
         Ok(outcome)
     }
 

@@ -445,3 +445,35 @@ fn the_description_names_the_log_as_it_is_and_quotes_it_in_the_command() {
         "anticipate learn --input 'it'\\''s a log.csv' --sensation distance --reward reward --time t"
     );
 }
+
+/// A cold test: two `simulate` runs into one file paired one's rows with the other's
+/// FILE.json. A run holds `.<name>.lock` beside the log; a second is refused.
+#[test]
+fn a_log_in_use_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("log.csv");
+    let lock = std::fs::File::create(dir.path().join(".log.csv.lock")).unwrap();
+    lock.try_lock().unwrap();
+    let o = anticipate(&[
+        "simulate",
+        "pendulum",
+        "--rows",
+        "10",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("is in use by another run"), "{stderr}");
+    assert!(!out.exists());
+    lock.unlock().unwrap();
+    let o = anticipate(&[
+        "simulate",
+        "pendulum",
+        "--rows",
+        "10",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}

@@ -891,17 +891,28 @@ impl StateLock {
             lock: lock.clone(),
             error,
         };
-        let file = std::fs::OpenOptions::new()
-            .create(true)
-            .truncate(false)
-            .write(true)
-            .open(&lock)
-            .map_err(|e| failed(Some(e)))?;
-        match file.try_lock() {
-            Ok(()) => Ok(StateLock { _file: file }),
-            Err(std::fs::TryLockError::WouldBlock) => Err(failed(None)),
-            Err(std::fs::TryLockError::Error(e)) => Err(failed(Some(e))),
+        match try_lock_file(&lock) {
+            Ok(Some(file)) => Ok(StateLock { _file: file }),
+            Ok(None) => Err(failed(None)),
+            Err(e) => Err(failed(Some(e))),
         }
+    }
+}
+
+/// Takes the advisory lock (`flock` on Unix) of the file `lock`, made if need be and left
+/// in place: the open file holds it until dropped, or until the process ends however it
+/// ends. `Ok(None)` when another process holds it. The lock of a state
+/// ([`StateLock::take`]), of an output folder and of a simulated log.
+pub fn try_lock_file(lock: &Path) -> std::io::Result<Option<std::fs::File>> {
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(lock)?;
+    match file.try_lock() {
+        Ok(()) => Ok(Some(file)),
+        Err(std::fs::TryLockError::WouldBlock) => Ok(None),
+        Err(std::fs::TryLockError::Error(e)) => Err(e),
     }
 }
 

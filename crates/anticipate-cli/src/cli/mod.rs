@@ -227,26 +227,20 @@ fn out_folder(out: &std::path::Path) -> Result<OutLock> {
     std::fs::create_dir_all(out)
         .with_context(|| format!("invalid --out {}: the folder cannot be made", out.display()))?;
     let lock = out.join(".anticipate.lock");
-    let file = std::fs::OpenOptions::new()
-        .create(true)
-        .truncate(false)
-        .write(true)
-        .open(&lock)
-        .with_context(|| {
-            format!(
-                "invalid --out {}: nothing can be written in it",
-                out.display()
-            )
-        })?;
-    match file.try_lock() {
-        Ok(()) => Ok(OutLock { _file: file }),
-        Err(std::fs::TryLockError::WouldBlock) => anyhow::bail!(
+    match anticipate_stream::session::try_lock_file(&lock) {
+        Ok(Some(file)) => Ok(OutLock { _file: file }),
+        Ok(None) => anyhow::bail!(
             "--out {} is in use by another run (it holds {}): two runs writing one folder would mix their files; refusing before the run",
             out.display(),
             lock.display()
         ),
-        Err(std::fs::TryLockError::Error(e)) => Err(e)
-            .with_context(|| format!("invalid --out {}: its lock {} cannot be taken", out.display(), lock.display())),
+        Err(e) => Err(e).with_context(|| {
+            format!(
+                "invalid --out {}: nothing can be written in it (its lock {})",
+                out.display(),
+                lock.display()
+            )
+        }),
     }
 }
 

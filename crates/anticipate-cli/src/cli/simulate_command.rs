@@ -274,7 +274,7 @@ fn write<const N: usize>(
 ) -> Result<()> {
     let to_file = args.out.is_some();
     // Held until the log and its description are written.
-    let mut locks = Vec::new();
+    let mut _held: Option<std::fs::File> = None;
     // A file is written as `.<name>.partial-<pid>` beside `--out` (where its links lead) and
     // renamed once whole: a run stopped half-way leaves no half log under the name.
     let partial = match &args.out {
@@ -288,30 +288,23 @@ fn write<const N: usize>(
             // One run at a time into a log and its FILE.json: two had paired one's rows with
             // the other's description (a cold test). The lock stays, as a state's.
             let lock = path.with_file_name(format!(".{name}.lock"));
-            let held = std::fs::OpenOptions::new()
-                .create(true)
-                .truncate(false)
-                .write(true)
-                .open(&lock)
-                .with_context(|| {
-                    format!(
-                        "invalid --out {}: its lock {} cannot be made",
-                        path.display(),
-                        lock.display()
-                    )
-                })?;
-            match held.try_lock() {
-                Ok(()) => {}
-                Err(std::fs::TryLockError::WouldBlock) => anyhow::bail!(
+            match anticipate_stream::session::try_lock_file(&lock) {
+                Ok(Some(file)) => _held = Some(file),
+                Ok(None) => anyhow::bail!(
                     "--out {} is in use by another run (it holds {}): two runs writing one log would mix it with the other's description; refusing",
                     path.display(),
                     lock.display()
                 ),
-                Err(std::fs::TryLockError::Error(e)) => {
-                    return Err(e).with_context(|| format!("invalid --out {}: its lock {} cannot be taken", path.display(), lock.display()))
+                Err(e) => {
+                    return Err(e).with_context(|| {
+                        format!(
+                            "invalid --out {}: its lock {} cannot be taken",
+                            path.display(),
+                            lock.display()
+                        )
+                    })
                 }
             }
-            locks.push(held);
             // What runs killed before left beside it (a `kill -9` left 240 MB), and the
             // temporaries of its FILE.json.
             anticipate_stream::session::remove_stale_partials(&path);

@@ -26,6 +26,12 @@ pub(crate) mod tuning {
         /// vectorises; in f32 `exp_or_zero`, libm's, so f32 computes the bits of separate
         /// learners.
         fn lane_weight(self) -> Self;
+        /// A rate below this leaves a concentration of at least
+        /// `CONCENTRATION_ABSORBS` exactly as it was (see `normalizer::concentrate`): 1 − η
+        /// rounds to 1, and η² is below the smallest normal, so below half an ulp of it.
+        const NEGLIGIBLE_RATE: Self;
+        /// See `NEGLIGIBLE_RATE`: half an ulp of this is above the smallest normal.
+        const CONCENTRATION_ABSORBS: Self;
         /// Below this a normaliser's mass is re-anchored (see `normalizer.rs`).
         const MASS_MIN: Self;
         /// Above this a normaliser's mass is re-anchored.
@@ -45,6 +51,9 @@ pub(crate) mod tuning {
         fn lane_weight(self) -> f32 {
             crate::float::exp_or_zero(crate::normalizer::neg_abs(self))
         }
+        // 2^−64 and 2^−100: η² < 2^−128 < 2^−126; half an ulp of 2^−100 is 2^−124.
+        const NEGLIGIBLE_RATE: f32 = f32::from_bits(63 << 23);
+        const CONCENTRATION_ABSORBS: f32 = f32::from_bits(27 << 23);
         const MASS_MIN: f32 = 1e-30;
         const MASS_MAX: f32 = 1e30;
     }
@@ -63,6 +72,9 @@ pub(crate) mod tuning {
             // −|x| by its sign bit: one `orpd`.
             crate::fast_exp::exp_neg(f64::from_bits(self.to_bits() | (1 << 63)))
         }
+        // 2^−512 and 2^−960: η² < 2^−1024 < 2^−1022; half an ulp of 2^−960 is 2^−1013.
+        const NEGLIGIBLE_RATE: f64 = f64::from_bits(511 << 52);
+        const CONCENTRATION_ABSORBS: f64 = f64::from_bits(63 << 52);
         const MASS_MIN: f64 = 1e-200;
         const MASS_MAX: f64 = 1e200;
     }

@@ -327,6 +327,12 @@ pub(crate) fn concentrate<F: Float>(concentration: F, eta: F) -> F {
     if eta == F::ONE {
         return F::ONE;
     }
+    // A rate that changes nothing, exactly: skipped because η² would be subnormal, which
+    // costs a microcode assist on x86 (a third of the means' time on `learn`'s bench file,
+    // whose rewards of 1 next to 0 give η ~ e^{−400}; BENCHMARKS.md, issue 14).
+    if eta < F::NEGLIGIBLE_RATE && concentration >= F::CONCENTRATION_ABSORBS {
+        return concentration;
+    }
     let keep = F::ONE - eta;
     let c = keep * keep * concentration + eta * eta;
     // At most 1 exactly (a convex combination's Σ a² is), whatever rounding or an extreme dt
@@ -342,6 +348,10 @@ pub(crate) fn concentrate<F: Float>(concentration: F, eta: F) -> F {
 /// vectorise (in scalar code the branches are faster, measured).
 #[inline(always)]
 pub(crate) fn concentrate_lane<F: Float>(concentration: F, eta: F) -> F {
+    // As `concentrate`'s shortcut: a negligible rate is taken as 0, which gives the same
+    // bits (1 − η is 1 either way, and η² is absorbed) without a subnormal η².
+    let negligible = (eta < F::NEGLIGIBLE_RATE) & (concentration >= F::CONCENTRATION_ABSORBS);
+    let eta = if negligible { F::ZERO } else { eta };
     let keep = F::ONE - eta;
     let c = keep * keep * concentration + eta * eta;
     let c = if c > F::ONE { F::ONE } else { c };
@@ -430,6 +440,7 @@ pub(crate) fn toward_lane<F: Float>(m: F, x: F, eta: F) -> F {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::float::tuning::Tuning;
 
     /// The lane versions are the scalar ones bit for bit, on rates and values of every kind.
     #[test]
@@ -452,7 +463,86 @@ mod tests {
             }
         }
         assert_eq!(concentrate_lane(f64::NAN, 1.0), 1.0);
+        assert!(concentrate_lane(f64::NAN, 1e-300).is_nan());
         assert!(concentrate_lane(f64::NAN, 0.5).is_nan());
         assert_eq!(n, 800);
+    }
+
+    /// `concentrate`'s shortcut for negligible rates gives the bits of the whole formula,
+    /// on both sides of its two thresholds, in both precisions.
+    #[test]
+    fn negligible_rates_leave_the_bits_of_the_formula() {
+        fn formula<F: Float>(c: F, eta: F) -> F {
+            if eta == F::ONE {
+                return F::ONE;
+            }
+            let keep = F::ONE - eta;
+            let c = keep * keep * c + eta * eta;
+            if c > F::ONE {
+                F::ONE
+            } else {
+                c
+            }
+        }
+        fn around<F: Float>(x: F) -> [F; 5] {
+            let (two, half) = (F::from_f64(2.0), F::from_f64(0.5));
+            [
+                x * half,
+                x * F::from_f64(0.999_999),
+                x,
+                x * F::from_f64(1.000_001),
+                x * two,
+            ]
+        }
+        fn check<F: Float>() -> usize {
+            let some_rates = [
+                F::ZERO,
+                F::from_f64(1e-300),
+                F::from_f64(1e-30),
+                F::from_f64(1e-10),
+            ];
+            let some_concentrations = [
+                F::ZERO,
+                F::from_f64(1e-300),
+                F::from_f64(1e-20),
+                F::from_f64(0.3),
+                F::ONE,
+            ];
+            let mut shortcuts = 0;
+            for &eta in some_rates.iter().chain(&around(F::NEGLIGIBLE_RATE)) {
+                for &c in some_concentrations
+                    .iter()
+                    .chain(&around(F::CONCENTRATION_ABSORBS))
+                {
+                    let (a, b) = (concentrate(c, eta), formula(c, eta));
+                    assert!(
+                        a == b || (a.is_nan() && b.is_nan()),
+                        "concentrate({c}, {eta}): {a} against {b}"
+                    );
+                    let lane = concentrate_lane(c, eta);
+                    assert!(
+                        lane == b || (lane.is_nan() && b.is_nan()),
+                        "concentrate_lane({c}, {eta}): {lane} against {b}"
+                    );
+                    shortcuts +=
+                        usize::from(eta < F::NEGLIGIBLE_RATE && c >= F::CONCENTRATION_ABSORBS);
+                }
+            }
+            shortcuts
+        }
+        // Every precision takes the shortcut in some cases and not in others.
+        assert!((1..130).contains(&check::<f64>()));
+        assert!((1..130).contains(&check::<f32>()));
+        // The thresholds are what their comments say.
+        assert_eq!(<f64 as Tuning>::NEGLIGIBLE_RATE, 7.458340731200207e-155); // 2^−512
+        assert_eq!(
+            <f64 as Tuning>::CONCENTRATION_ABSORBS,
+            1.0261342003245941e-289
+        ); // 2^−960
+        assert_eq!(<f32 as Tuning>::NEGLIGIBLE_RATE, 5.421010862427522e-20); // 2^−64
+        assert_eq!(
+            <f32 as Tuning>::CONCENTRATION_ABSORBS,
+            7.888609052210118e-31
+        ); // 2^−100
     }
 }

@@ -52,8 +52,8 @@ pub(crate) mod tuning {
             crate::float::exp_or_zero(crate::normalizer::neg_abs(self))
         }
         // 2^−64 and 2^−100: η² < 2^−128 < 2^−126; half an ulp of 2^−100 is 2^−124.
-        const NEGLIGIBLE_RATE: f32 = f32::from_bits(63 << 23);
-        const CONCENTRATION_ABSORBS: f32 = f32::from_bits(27 << 23);
+        const NEGLIGIBLE_RATE: f32 = 5.421_011e-20;
+        const CONCENTRATION_ABSORBS: f32 = 7.888_609e-31;
         const MASS_MIN: f32 = 1e-30;
         const MASS_MAX: f32 = 1e30;
     }
@@ -73,8 +73,8 @@ pub(crate) mod tuning {
             crate::fast_exp::exp_neg(f64::from_bits(self.to_bits() | (1 << 63)))
         }
         // 2^−512 and 2^−960: η² < 2^−1024 < 2^−1022; half an ulp of 2^−960 is 2^−1013.
-        const NEGLIGIBLE_RATE: f64 = f64::from_bits(511 << 52);
-        const CONCENTRATION_ABSORBS: f64 = f64::from_bits(63 << 52);
+        const NEGLIGIBLE_RATE: f64 = 7.458_340_731_200_207e-155;
+        const CONCENTRATION_ABSORBS: f64 = 1.026_134_200_324_594_1e-289;
         const MASS_MIN: f64 = 1e-200;
         const MASS_MAX: f64 = 1e200;
     }

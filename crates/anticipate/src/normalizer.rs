@@ -539,10 +539,9 @@ mod tests {
             <f64 as Tuning>::CONCENTRATION_ABSORBS,
             1.0261342003245941e-289
         ); // 2^−960
-        assert_eq!(<f32 as Tuning>::NEGLIGIBLE_RATE, 5.421010862427522e-20); // 2^−64
-        assert_eq!(
-            <f32 as Tuning>::CONCENTRATION_ABSORBS,
-            7.888609052210118e-31
-        ); // 2^−100
+        let f32_rate = f64::from(<f32 as Tuning>::NEGLIGIBLE_RATE);
+        let f32_absorbs = f64::from(<f32 as Tuning>::CONCENTRATION_ABSORBS);
+        assert_eq!(f32_rate, 5.421010862427522e-20); // 2^−64
+        assert_eq!(f32_absorbs, 7.888609052210118e-31); // 2^−100
     }
 }

@@ -116,15 +116,20 @@ pub(crate) enum Rule<F> {
     Discount { gamma: F, ln_gamma: F },
 }
 
-/// The last `dt` a [`Rule::decay_memo`] saw and its γ^dt; `dt = 0` (never a duration)
-/// before any.
+/// The last two `dt`s a [`Rule::decay_memo`] saw and their γ^dt, the latest first; `dt = 0`
+/// (never a duration) before any.
+///
+/// Two, because durations differenced from a time column alternate: stamps written with
+/// two decimals (0.01 s apart) give 23 distinct differences over 3 M rows of `learn`'s
+/// bench file, two at a time, so one entry held for 39 % of the rows and two hold for all
+/// but 8 in a million.
 ///
 /// A cache, not part of a learner's value: any two compare equal, so a learner restored
 /// from a snapshot (which does not store it) equals the one saved.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct DecayMemo<F> {
-    dt: F,
-    factor: F,
+    latest: (F, F),
+    before: (F, F),
 }
 
 impl<F> PartialEq for DecayMemo<F> {
@@ -162,20 +167,24 @@ impl<F: Float> Rule<F> {
         }
     }
 
-    /// [`Rule::decay`] through a one-entry memo: a sensor of steady rate gives the same dt
-    /// every time, and then the exp is skipped (the value is the same bits either way).
+    /// [`Rule::decay`] through a two-entry memo: a sensor of steady rate gives the same dt
+    /// every time (or one of two, from a time column), and then the exp is skipped (the
+    /// value is the same bits either way).
     #[inline]
     pub(crate) fn decay_memo(self, dt: F, memo: &mut DecayMemo<F>) -> Decay<F> {
         match self {
             Rule::Discount { ln_gamma, .. } if dt != F::ONE => {
-                if dt != memo.dt {
-                    *memo = DecayMemo {
-                        dt,
-                        factor: self.decay(dt).factor,
+                if dt != memo.latest.0 {
+                    let known = if dt == memo.before.0 {
+                        memo.before
+                    } else {
+                        (dt, self.decay(dt).factor)
                     };
+                    memo.before = memo.latest;
+                    memo.latest = known;
                 }
                 Decay {
-                    factor: memo.factor,
+                    factor: memo.latest.1,
                     ln: dt * ln_gamma,
                 }
             }
@@ -190,5 +199,36 @@ impl<F: Float> Rule<F> {
             Rule::Power { gamma } if gamma != F::ONE => (gamma * ratio.ln()).exp(),
             _ => ratio,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The memo answers what `decay` computes, bit for bit, whatever the order of the
+    /// durations: repeated, alternating between two, cycling through three, and new.
+    #[test]
+    fn the_memo_gives_the_decay_it_stands_for() {
+        let rule = Forgetting::Discount { gamma: 0.9 }
+            .validate::<f64>()
+            .unwrap();
+        let (a, b, c) = (0.01, 0.010000000000000009, 0.009999999999990905);
+        let order = [
+            a, a, b, a, b, b, c, a, b, c, c, 1.0, a, 2.5, 1e-300, 1e300, b, a,
+        ];
+        let mut memo = DecayMemo::default();
+        for (i, &dt) in order.iter().chain(order.iter().rev()).enumerate() {
+            let (memo_d, plain) = (rule.decay_memo(dt, &mut memo), rule.decay(dt));
+            assert_eq!(
+                memo_d.factor.to_bits(),
+                plain.factor.to_bits(),
+                "step {i}, dt {dt}"
+            );
+            assert_eq!(memo_d.ln.to_bits(), plain.ln.to_bits(), "step {i}, dt {dt}");
+        }
+        // Power forgets through its exponent: nothing decays, memo or not.
+        let power = Forgetting::Power { gamma: 0.9 }.validate::<f64>().unwrap();
+        assert_eq!(power.decay_memo(0.5, &mut memo), Decay::NONE);
     }
 }

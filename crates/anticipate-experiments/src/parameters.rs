@@ -198,16 +198,9 @@ pub fn runs(seeds: u64) -> u64 {
 /// [`run`], calling `progress` with the runs done so far, of [`runs`]`(seeds)`.
 pub fn run_with_progress(out: &Path, seeds: u64, mut progress: impl FnMut(u64)) -> Result<String> {
     std::fs::create_dir_all(out).map_err(crate::error::Error::io(out))?;
-    // Figures of an earlier run that this one would not remake would pass for its own.
-    if let Ok(entries) = std::fs::read_dir(out) {
-        for e in entries.flatten() {
-            let name = e.file_name().to_string_lossy().to_string();
-            let ours = name.starts_with("choice-") || name.starts_with("trace-");
-            if ours && (name.ends_with(".png") || name.ends_with(".svg")) {
-                let _ = std::fs::remove_file(e.path());
-            }
-        }
-    }
+    // Every file is named once all are written: a run stopped half-way leaves the folder
+    // of before (a cold test of `compare`, `study` and this had found mixes of two runs).
+    let mut staged = crate::table::Staged::default();
     let mut table = String::new();
     let _ = writeln!(
         table,
@@ -285,12 +278,25 @@ pub fn run_with_progress(out: &Path, seeds: u64, mut progress: impl FnMut(u64)) 
         }
         let _ = writeln!(table, "{row}");
     }
-    table.push_str(&choices(out, &logs(1)?)?);
+    table.push_str(&choices(out, &logs(1)?, &mut staged)?);
     table.push_str(&dominance());
     for (log, paper, free) in &first {
-        figure(log, paper, free).save(out, &format!("trace-{}", log.name))?;
+        figure(log, paper, free).stage(out, &format!("trace-{}", log.name), &mut staged)?;
     }
-    crate::table::write_whole(&out.join("parameters.md"), &table)?;
+    staged.text(&out.join("parameters.md"), &table)?;
+    let written = staged.names();
+    staged.commit()?;
+    // Figures of an earlier run that this one did not remake would pass for its own.
+    if let Ok(entries) = std::fs::read_dir(out) {
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().to_string();
+            let ours = name.starts_with("choice-") || name.starts_with("trace-");
+            let figure = name.ends_with(".png") || name.ends_with(".svg");
+            if ours && figure && !written.contains(&name) {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
     Ok(table)
 }
 
@@ -405,7 +411,7 @@ fn learn_with_warnings(log: &Log, p: Learner) -> Result<Learned> {
 
 /// Good and bad choices of each parameter on the robot and on a log of another scale: a
 /// table of what is found and which warnings the summary gives, and a figure per choice.
-fn choices(out: &Path, logs: &[Log]) -> Result<String> {
+fn choices(out: &Path, logs: &[Log], staged: &mut crate::table::Staged) -> Result<String> {
     let by = |name: &str| logs.iter().find(|l| l.name == name).expect("the four logs");
     let absolute = Learner::Absolute;
     let paper = Params::new();
@@ -568,7 +574,7 @@ fn choices(out: &Path, logs: &[Log]) -> Result<String> {
                 })
                 .collect(),
         }
-        .save(out, &format!("choice-{}-{}", c.parameter, c.log))?;
+        .stage(out, &format!("choice-{}-{}", c.parameter, c.log), staged)?;
     }
     Ok(md)
 }

@@ -344,7 +344,8 @@ pub fn run(options: &Options, mut progress: impl FnMut(u64)) -> Result<Study> {
 
 impl Study {
     /// Writes `study.csv` (one row per run) and `study.md` (the table) into `dir`, created
-    /// if need be.
+    /// if need be, both named once both are written (`Staged`): a run stopped while writing
+    /// them leaves the folder's files of before.
     pub fn write(&self, dir: &Path) -> Result<()> {
         std::fs::create_dir_all(dir).map_err(Error::io(dir))?;
         let header = "factor,value,rule,seed,desired_min,desired_max,avoided_min,avoided_max,desired_extremes_error,first_box_extreme_error,sweeps_near_every_box,sweeps_checked,worst_sweep_distance,settled_pass,avoided_between_first_quarter,avoided_behind_last_quarter";
@@ -377,8 +378,9 @@ impl Study {
             csv.field(c.avoided_behind_share_last_quarter)?;
             csv.end_record()?;
         }
-        csv.finish()?;
-        let path = dir.join("study.md");
-        crate::table::write_whole(&path, &self.markdown)
+        let mut staged = crate::table::Staged::default();
+        csv.stage(&mut staged)?;
+        staged.text(&dir.join("study.md"), &self.markdown)?;
+        staged.commit()
     }
 }

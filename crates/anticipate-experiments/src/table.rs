@@ -1,6 +1,6 @@
 //! The ways the experiments write their files, each under its name only once whole: CSV
 //! through [`csv::Writer`] (numbers formatted by the caller, Rust's `{}` of `f64`, which
-//! reads back exactly; quoting where a field needs it), and whole texts ([`write_whole`]).
+//! reads back exactly; quoting where a field needs it), and whole texts ([`Staged::text`]).
 
 use crate::error::{Error, Result};
 use std::fmt::Display;
@@ -85,16 +85,6 @@ impl CsvFile {
     }
 }
 
-/// Writes a whole text file (a summary, a report) through a temporary beside it, renamed
-/// when complete ([`anticipate_stream::session::write_atomically`]): a run stopped while
-/// writing leaves the file before it, not half of the new one. A link is written where it
-/// leads; a folder under the name is refused.
-pub(crate) fn write_whole(path: &Path, text: &str) -> Result<()> {
-    let target = anticipate_stream::session::output_target(path).map_err(Error::io(path))?;
-    anticipate_stream::session::remove_stale_temporaries(&target);
-    anticipate_stream::session::write_atomically(&target, text.as_bytes()).map_err(Error::io(path))
-}
-
 /// Where a file is written until it is whole: `.<name>.partial-<pid>.<extension>` beside
 /// `path` (the extension kept, for writers that choose the format by it), renamed to `path`
 /// by [`Staged::commit`].
@@ -141,6 +131,15 @@ impl Staged {
             .map_err(Error::io(&path))?;
         self.pending.push((partial, path));
         Ok(())
+    }
+
+    /// The names of the files staged, as [`Staged::commit`] will name them.
+    pub(crate) fn names(&self) -> Vec<String> {
+        let name = |path: &PathBuf| path.file_name().map(|n| n.to_string_lossy().into_owned());
+        self.pending
+            .iter()
+            .filter_map(|(_, path)| name(path))
+            .collect()
     }
 
     /// Names every file, in the order staged.
@@ -230,6 +229,11 @@ mod tests {
     /// the rename would replace.
     #[test]
     fn a_whole_text_replaces_the_file_only_when_written() {
+        fn write_whole(path: &Path, text: &str) -> Result<()> {
+            let mut staged = Staged::default();
+            staged.text(path, text)?;
+            staged.commit()
+        }
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("summary.json");
         std::fs::write(&path, "before\n").unwrap();

@@ -142,6 +142,14 @@ pub fn run(cli: Cli) -> Result<()> {
             let options = compare::Options::try_from(&args)?;
             let out = args.out();
             let _lock = out_folder(&out)?;
+            // The figures of each task are named by the run; these four always are.
+            let names = [
+                "compare.csv",
+                "compare.md",
+                "memory-vs-dims.png",
+                "memory-vs-dims.svg",
+            ];
+            check_outputs(&out, &names)?;
             let bar = progress(0, "runs");
             let c = compare::run(&options, |done, total| {
                 bar.set_length(total);
@@ -179,6 +187,8 @@ pub fn run(cli: Cli) -> Result<()> {
                 args.seeds
             );
             let _lock = out_folder(&args.out)?;
+            // The figures are named by the logs; the table always is.
+            check_outputs(&args.out, &["parameters.md"])?;
             use anticipate_experiments::parameters;
             let bar = progress(parameters::runs(args.seeds), "runs");
             let table =
@@ -192,6 +202,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Study(args) => {
             let options = study::Options::try_from(&args)?;
             let _lock = out_folder(&args.out)?;
+            check_outputs(&args.out, &["study.csv", "study.md"])?;
             let bar = progress(options.total(), "experiments");
             let study = study::run(&options, |n| bar.set_position(n));
             bar.finish_and_clear();
@@ -242,6 +253,16 @@ fn out_folder(out: &std::path::Path) -> Result<OutLock> {
             )
         }),
     }
+}
+
+/// Refuses, before the run, outputs that could not be written in `out` (a link loop, a
+/// folder under the name, a read-only target: [`anticipate_experiments::check_outputs`]),
+/// which a cold test found refused only after the run.
+fn check_outputs(out: &std::path::Path, names: &[&str]) -> Result<()> {
+    let names: Vec<String> = names.iter().map(|n| n.to_string()).collect();
+    anticipate_experiments::check_outputs(out, &names)
+        .map_err(experiment_error)
+        .with_context(|| format!("invalid --out {}", out.display()))
 }
 
 /// The lock of an output folder, held while a command writes into it ([`out_folder`]).

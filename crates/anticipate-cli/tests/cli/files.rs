@@ -250,3 +250,135 @@ fn a_folder_in_use_is_refused_and_outputs_are_whole() {
         ]
     );
 }
+
+/// `compare`, `study` and `parameters` name their files together once all are written: a
+/// write that fails half-way (here a figure whose name is taken by a folder, which only the
+/// run knows it will draw) leaves every file of the run before as it was. A cold test had
+/// found a killed run's new table beside the old one's figures. An output the command always
+/// writes is checked before the run.
+#[test]
+fn compare_and_study_replace_their_files_all_together_or_not_at_all() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("c");
+    let path = out.to_str().unwrap();
+    let compare = [
+        "compare",
+        "--quick",
+        "--seeds",
+        "1",
+        "--budget",
+        "100",
+        "--max-dims",
+        "1",
+        "--out",
+        path,
+    ];
+    let o = anticipate(&compare);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for name in ["compare.csv", "compare.md"] {
+        std::fs::write(out.join(name), "before\n").unwrap();
+    }
+    // Drawn after the table and its CSV are written.
+    std::fs::remove_file(out.join("error-vs-samples-robot.svg")).unwrap();
+    std::fs::create_dir(out.join("error-vs-samples-robot.svg")).unwrap();
+    let o = anticipate(&compare);
+    assert!(!o.status.success());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("error-vs-samples-robot.svg"), "{stderr}");
+    for name in ["compare.csv", "compare.md"] {
+        assert_eq!(
+            std::fs::read_to_string(out.join(name)).unwrap(),
+            "before\n",
+            "{name}"
+        );
+    }
+    let temporaries: Vec<String> = files_in(&out)
+        .into_iter()
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert_eq!(temporaries, Vec::<String>::new(), "no temporary is left");
+    // Known before the run: refused at once, with the flag and the file named.
+    std::fs::remove_file(out.join("compare.md")).unwrap();
+    std::fs::create_dir(out.join("compare.md")).unwrap();
+    let o = anticipate(&compare);
+    assert!(!o.status.success());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("invalid --out") && stderr.contains("compare.md"),
+        "{stderr}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("compare.csv")).unwrap(),
+        "before\n"
+    );
+
+    let out = dir.path().join("s");
+    let path = out.to_str().unwrap();
+    let study = ["study", "--seeds", "1", "--sweeps", "2", "--out", path];
+    std::fs::create_dir_all(out.join("study.md")).unwrap();
+    std::fs::write(out.join("study.csv"), "before\n").unwrap();
+    let o = anticipate(&study);
+    assert!(!o.status.success());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("invalid --out") && stderr.contains("study.md"),
+        "{stderr}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("study.csv")).unwrap(),
+        "before\n"
+    );
+    std::fs::remove_dir(out.join("study.md")).unwrap();
+    let o = anticipate(&study);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(std::fs::read_to_string(out.join("study.csv"))
+        .unwrap()
+        .starts_with("factor,"));
+    assert!(out.join("study.md").is_file());
+}
+
+/// `parameters` too: a figure that cannot be written (its name taken by a folder) leaves
+/// the table and the figures of before; a run that succeeds removes the figures of an
+/// earlier run that it did not draw again, and no other file.
+#[test]
+fn parameters_replaces_its_files_all_together_and_then_removes_stale_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p");
+    std::fs::create_dir(&out).unwrap();
+    for name in ["parameters.md", "trace-gone.png", "notes.png"] {
+        std::fs::write(out.join(name), "before\n").unwrap();
+    }
+    std::fs::create_dir(out.join("trace-pendulum.svg")).unwrap();
+    let parameters = ["parameters", "--seeds", "1", "--out", out.to_str().unwrap()];
+    let o = anticipate(&parameters);
+    assert!(!o.status.success());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("trace-pendulum.svg"), "{stderr}");
+    assert_eq!(
+        files_in(&out),
+        [
+            "notes.png",
+            "parameters.md",
+            "trace-gone.png",
+            "trace-pendulum.svg"
+        ],
+        "nothing named, no temporary left"
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("parameters.md")).unwrap(),
+        "before\n"
+    );
+    std::fs::remove_dir(out.join("trace-pendulum.svg")).unwrap();
+    let o = anticipate(&parameters);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let files = files_in(&out);
+    assert!(!files.contains(&"trace-gone.png".to_string()), "{files:?}");
+    assert!(files.contains(&"notes.png".to_string()), "{files:?}");
+    assert!(
+        files.contains(&"trace-pendulum.svg".to_string()),
+        "{files:?}"
+    );
+    assert!(std::fs::read_to_string(out.join("parameters.md"))
+        .unwrap()
+        .starts_with("Seeds 1–1"));
+}

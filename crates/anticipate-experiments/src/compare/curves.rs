@@ -4,7 +4,6 @@
 use crate::error::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use std::path::Path;
 
 /// One method's curve.
 pub(crate) struct Curve {
@@ -25,11 +24,6 @@ pub(crate) struct CurveChart {
 }
 
 impl CurveChart {
-    /// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg`.
-    pub(crate) fn save(&self, dir: &Path, stem: &str) -> Result<()> {
-        crate::plot::save_figure(self, dir, stem)
-    }
-
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
     where
         DB::ErrorType: 'static,

@@ -9,7 +9,6 @@ use crate::error::Result;
 use anticipate::Kind;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use std::path::Path;
 
 /// Draws a legend's sample at a pixel of an area.
 type Sample<'a, DB> = &'a dyn Fn(&DrawingArea<DB, Shift>, (i32, i32)) -> Result<(), String>;
@@ -27,11 +26,6 @@ pub(crate) struct ArenaMap {
 }
 
 impl ArenaMap {
-    /// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg`.
-    pub(crate) fn save(&self, dir: &Path, stem: &str) -> Result<()> {
-        crate::plot::save_figure(self, dir, stem)
-    }
-
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
     where
         DB::ErrorType: 'static,

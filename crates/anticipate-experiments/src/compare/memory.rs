@@ -4,7 +4,6 @@ use super::report::bytes;
 use crate::error::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use std::path::Path;
 
 /// A tick of the bytes axis: 100 B, 1 kB, 10 kB, 1 MB (the ticks are powers of 10).
 fn tick(b: f64) -> String {
@@ -33,11 +32,6 @@ pub(crate) struct MemoryChart {
 }
 
 impl MemoryChart {
-    /// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg`.
-    pub(crate) fn save(&self, dir: &Path, stem: &str) -> Result<()> {
-        crate::plot::save_figure(self, dir, stem)
-    }
-
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
     where
         DB::ErrorType: 'static,

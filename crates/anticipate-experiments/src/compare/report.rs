@@ -8,7 +8,7 @@ use super::readout::Found;
 use super::{Comparison, Method, Setting, Summary, Task, MAX_ENTRIES};
 use crate::error::{Error, Result};
 use crate::plot::{Stroke, BLUE, GREEN, GREY, ORANGE, RED};
-use crate::table::CsvFile;
+use crate::table::{CsvFile, Staged};
 use anticipate::{Kind, ManyParams};
 use anticipate_sim::Arena;
 use std::fmt::Write as _;
@@ -51,20 +51,22 @@ pub fn format_found(f: &Found) -> String {
 
 impl Comparison {
     /// Writes compare.csv, compare.md and the figures (PNG and SVG) into `dir`, created if
-    /// need be.
+    /// need be, every file named once all are written (`Staged`): a run stopped while
+    /// writing them leaves the folder's files of before, not some of each run.
     pub fn write(&self, dir: &Path) -> Result<()> {
+        use crate::plot::stage_figure;
         std::fs::create_dir_all(dir).map_err(Error::io(dir))?;
-        self.write_csv(&dir.join("compare.csv"))?;
-        let path = dir.join("compare.md");
-        crate::table::write_whole(&path, &self.markdown())?;
+        let mut staged = Staged::default();
+        self.csv(&dir.join("compare.csv"))?.stage(&mut staged)?;
+        staged.text(&dir.join("compare.md"), &self.markdown())?;
         for (stem, chart) in self.curve_charts() {
-            chart.save(dir, &stem)?;
+            stage_figure(&chart, dir, &stem, &mut staged)?;
         }
-        self.memory_chart().save(dir, "memory-vs-dims")?;
+        stage_figure(&self.memory_chart(), dir, "memory-vs-dims", &mut staged)?;
         if let Some(map) = self.arena_map()? {
-            map.save(dir, "arena-map")?;
+            stage_figure(&map, dir, "arena-map", &mut staged)?;
         }
-        Ok(())
+        staged.commit()
     }
 
     /// Memory against D: one setting of each method that the grid has, on the robot.
@@ -160,6 +162,11 @@ impl Comparison {
 
     /// Writes one CSV row per run into `path`.
     pub fn write_csv(&self, path: &Path) -> Result<()> {
+        self.csv(path)?.finish()
+    }
+
+    /// [`Comparison::write_csv`]'s file, written and not yet named.
+    fn csv(&self, path: &Path) -> Result<CsvFile> {
         let mut csv = CsvFile::create(path, &HEADER.map(String::from))?;
         for r in &self.runs {
             // The true bumps of the run's seed, written as its read-outs are.
@@ -211,7 +218,7 @@ impl Comparison {
             csv.field(targets.join(" "))?;
             csv.end_record()?;
         }
-        csv.finish()
+        Ok(csv)
     }
 
     /// The median ns per update of the paper's system at k = 400, γ = 0.9 on each task: the

@@ -341,32 +341,59 @@ fn write<const N: usize>(
         }
         None => seen,
     };
-    let seen = match &partial {
-        Some((path, partial)) => seen
-            .and_then(|seen| std::fs::rename(partial, path).map(|()| seen))
-            .inspect_err(|_| {
-                let _ = std::fs::remove_file(partial);
-            }),
-        None => seen,
-    };
     let seen = match seen {
         Ok(seen) => seen,
         // `simulate … | head`: the reader has what it wanted.
         Err(e) if !to_file && e.kind() == std::io::ErrorKind::BrokenPipe => return Ok(()),
         Err(e) => {
+            if let Some((_, partial)) = &partial {
+                let _ = std::fs::remove_file(partial);
+            }
             return Err(e).with_context(|| match &args.out {
                 Some(path) => format!("writing {}", path.display()),
                 None => "writing the log to standard output".to_string(),
-            })
+            });
         }
     };
-    if let (Some(csv), Some(json)) = (&args.out, json) {
-        let description = describe(args, csv, &log, &seen);
-        let text = serde_json::to_string_pretty(&description)? + "\n";
-        anticipate_stream::session::write_atomically(&json, text.as_bytes())
-            .with_context(|| format!("writing {}", json.display()))?;
-        super::say!("wrote {} and {}\n", csv.display(), json.display())?;
+    let (Some((path, partial)), Some(csv), Some(json)) = (&partial, &args.out, json) else {
+        return Ok(());
+    };
+    // FILE.json is written whole too before either file is named; then the two renames
+    // follow each other (a kill between the log's rename and its description's had left a
+    // new log beside the description of the old).
+    let description = describe(args, csv, &log, &seen);
+    let text = serde_json::to_string_pretty(&description)? + "\n";
+    let named = (|| -> std::io::Result<()> {
+        // Beside where its links lead, as the log's.
+        let json = anticipate_stream::session::output_target(&json)?;
+        let name = json
+            .file_name()
+            .map_or_else(|| "out.json".into(), |n| n.to_string_lossy().into_owned());
+        let partial_json = json.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+        let written = (|| {
+            let mut f = std::fs::File::create(&partial_json)?;
+            f.write_all(text.as_bytes())?;
+            f.sync_all()?;
+            drop(f);
+            std::fs::rename(partial, path)?;
+            std::fs::rename(&partial_json, &json)?;
+            // The renames themselves must reach the disk too.
+            let folder = json.parent().filter(|f| !f.as_os_str().is_empty());
+            if let Ok(d) = std::fs::File::open(folder.unwrap_or(std::path::Path::new("."))) {
+                let _ = d.sync_all();
+            }
+            Ok(())
+        })();
+        if written.is_err() {
+            let _ = std::fs::remove_file(&partial_json);
+        }
+        written
+    })();
+    if let Err(e) = named {
+        let _ = std::fs::remove_file(partial);
+        return Err(e).with_context(|| format!("writing {}", json.display()));
     }
+    super::say!("wrote {} and {}\n", csv.display(), json.display())?;
     Ok(())
 }
 

@@ -477,3 +477,44 @@ fn a_log_in_use_is_refused() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+/// The log and FILE.json are named together, once both are whole: a description that
+/// cannot be written (here FILE.json is a pipe, which a rename would replace) leaves the
+/// log of before under its name, not a new log beside the old description.
+#[cfg(unix)]
+#[test]
+fn a_description_that_cannot_be_written_leaves_the_log_of_before() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("log.csv");
+    std::fs::write(&log, "before\n").unwrap();
+    let fifo = dir.path().join("log.json");
+    let made = Command::new("mkfifo").arg(&fifo).status();
+    if !made.is_ok_and(|s| s.success()) {
+        return; // no mkfifo here: nothing to test with
+    }
+    let o = anticipate(&[
+        "simulate",
+        "furnace",
+        "--rows",
+        "50",
+        "--out",
+        log.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("log.json") && stderr.contains("not a regular file"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read_to_string(&log).unwrap(), "before\n");
+    let mut names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [".log.csv.lock", "log.csv", "log.json"],
+        "no temporary is left"
+    );
+}

@@ -24,10 +24,7 @@ impl CsvFile {
     /// here, before the run.
     pub(crate) fn create(path: &Path, header: &[String]) -> Result<CsvFile> {
         let path = &anticipate_stream::session::output_target(path).map_err(Error::io(path))?;
-        let name = path
-            .file_name()
-            .map_or_else(|| "out".into(), |n| n.to_string_lossy());
-        let partial = path.with_file_name(format!(".{name}.partial-{}", std::process::id()));
+        let partial = anticipate_stream::session::temporary_of(path, "partial", "");
         // What runs killed before left (a cold test's `kill -9` left 240 MB).
         anticipate_stream::session::remove_stale_partials(path);
         let file = std::fs::File::create(&partial).map_err(Error::io(&partial))?;
@@ -90,13 +87,10 @@ impl CsvFile {
 /// by [`Staged::commit`].
 pub(crate) fn partial_of(path: &Path) -> Result<(PathBuf, PathBuf)> {
     let path = anticipate_stream::session::output_target(path).map_err(Error::io(path))?;
-    let name = path
-        .file_name()
-        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
     let extension = path
         .extension()
         .map_or_else(String::new, |e| format!(".{}", e.to_string_lossy()));
-    let partial = path.with_file_name(format!(".{name}.partial-{}{extension}", std::process::id()));
+    let partial = anticipate_stream::session::temporary_of(&path, "partial", &extension);
     anticipate_stream::session::remove_stale_partials(&path);
     Ok((path, partial))
 }
@@ -172,10 +166,7 @@ pub fn check_outputs(dir: &Path, names: &[String]) -> Result<()> {
     for name in names {
         let path = dir.join(name);
         let (target, partial) = partial_of(&path)?;
-        let tmp_name = target
-            .file_name()
-            .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
-        let tmp = target.with_file_name(format!(".{tmp_name}.tmp-{}", std::process::id()));
+        let tmp = anticipate_stream::session::temporary_of(&target, "tmp", "");
         for probe in [&partial, &tmp] {
             std::fs::OpenOptions::new()
                 .write(true)

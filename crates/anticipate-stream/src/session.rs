@@ -885,7 +885,7 @@ impl StateLock {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_else(|| "state".into());
-        let lock = folder(&target).join(format!(".{name}.lock"));
+        let lock = folder(&target).join(lock_name(&name));
         let failed = |error| Error::StateLock {
             path: path.to_path_buf(),
             lock: lock.clone(),
@@ -936,17 +936,56 @@ pub fn output_target(path: &Path) -> std::io::Result<PathBuf> {
     Ok(target)
 }
 
+/// The name of the lock beside a file named `name`: `.<name>.lock`, the name cut and
+/// hashed past 255 bytes as [`temporary_prefix`] does.
+pub fn lock_name(name: &str) -> String {
+    let prefix = temporary_prefix(name, "lock", "");
+    prefix.trim_end_matches('-').to_string()
+}
+
+/// The longest file name most file systems take (ext4, XFS, APFS, NTFS: 255 bytes).
+const NAME_MAX: usize = 255;
+
+/// Where `path` is written until it is whole: `.<name>.<marker>-<pid><extension>` beside it
+/// (`marker` is `partial` or `tmp`; `extension` is `""` or the file's own, such as `".png"`,
+/// for writers that choose the format by it). A name too long for that within 255 bytes is
+/// cut at a character boundary and ends in `~` and a hash of the whole name
+/// ([`temporary_prefix`]): a cold test's `simulate --out` of a 240-byte name was refused
+/// ("File name too long") though the name itself was allowed.
+pub fn temporary_of(path: &Path, marker: &str, extension: &str) -> PathBuf {
+    let name = path
+        .file_name()
+        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+    let prefix = temporary_prefix(&name, marker, extension);
+    path.with_file_name(format!("{prefix}{}{extension}", std::process::id()))
+}
+
+/// `.<name>.<marker>-`, the start of every temporary of a file named `name`, what
+/// [`remove_stale_partials`] and [`remove_stale_temporaries`] look for. Room is kept for
+/// the largest pid (10 digits) and `extension`; past 255 bytes the name is cut and marked
+/// with a hash of all of it (FNV-1a, 64 bits: the same on every run and platform).
+pub fn temporary_prefix(name: &str, marker: &str, extension: &str) -> String {
+    let fixed = 1 + 1 + marker.len() + 1 + 10 + extension.len();
+    if name.len() + fixed <= NAME_MAX {
+        return format!(".{name}.{marker}-");
+    }
+    let hash = name.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    });
+    let mut keep = NAME_MAX.saturating_sub(fixed + 17);
+    while !name.is_char_boundary(keep) {
+        keep -= 1;
+    }
+    format!(".{}~{hash:016x}.{marker}-", &name[..keep])
+}
+
 /// Writes `bytes` to `path` through a temporary file in the same folder, `.<name>.tmp-<pid>`
-/// (the folder of the file its links lead to, which is the file written; refused unless a
+/// ([`temporary_of`]; the folder of the file its links lead to, which is the file written; refused unless a
 /// regular file or nothing, [`output_target`]).
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let path = &output_target(path)?;
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "state".into());
     let dir = folder(path);
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let tmp = temporary_of(path, "tmp", "");
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
@@ -984,7 +1023,14 @@ fn remove_stale(path: &Path, marker: &str) -> usize {
     let Some(name) = path.file_name().map(|n| n.to_string_lossy().into_owned()) else {
         return 0;
     };
-    let prefix = format!(".{name}.{marker}-");
+    // A partial output may keep its extension, which changes where a long name is cut.
+    let extension = path
+        .extension()
+        .map_or_else(String::new, |e| format!(".{}", e.to_string_lossy()));
+    let mut prefixes = vec![temporary_prefix(&name, marker, "")];
+    if marker == "partial" {
+        prefixes.push(temporary_prefix(&name, marker, &extension));
+    }
     let Ok(entries) = std::fs::read_dir(folder(path)) else {
         return 0;
     };
@@ -993,7 +1039,7 @@ fn remove_stale(path: &Path, marker: &str) -> usize {
         let file = entry.file_name();
         let Some(pid) = file
             .to_str()
-            .and_then(|f| f.strip_prefix(&prefix))
+            .and_then(|f| prefixes.iter().find_map(|p| f.strip_prefix(p.as_str())))
             // A partial output keeps its extension after the pid (`.map.png.partial-7.png`).
             .map(|p| match p.split_once('.') {
                 Some((pid, _)) if marker == "partial" => pid,
@@ -2753,5 +2799,50 @@ mod tests {
             0,
             "a partial is not a temporary"
         );
+    }
+
+    /// A temporary's name fits in 255 bytes whatever the file's: short names as they were,
+    /// long ones cut at a character boundary and told apart by a hash of the whole name;
+    /// the stale ones of long names are found and removed too.
+    #[test]
+    fn temporaries_of_long_names_fit_and_are_told_apart() {
+        assert_eq!(
+            temporary_prefix("trace.csv", "partial", ""),
+            ".trace.csv.partial-"
+        );
+        assert_eq!(lock_name("log.csv"), ".log.csv.lock");
+        let dir = tempfile::tempdir().unwrap();
+        let long = format!("{}.png", "é".repeat(120)); // 244 bytes: allowed, as a name
+        let other = format!("{}x.png", "é".repeat(120));
+        let (a, b) = (
+            temporary_of(&dir.path().join(&long), "partial", ".png"),
+            temporary_of(&dir.path().join(&other), "partial", ".png"),
+        );
+        for (t, marker) in [(&a, "partial"), (&b, "partial")] {
+            let name = t.file_name().unwrap().to_str().unwrap();
+            assert!(name.len() <= 255, "{} bytes", name.len());
+            assert!(
+                name.contains(&format!(".{marker}-{}.png", std::process::id())),
+                "{name}"
+            );
+            std::fs::write(t, "x").unwrap();
+        }
+        assert_ne!(a, b, "two long names sharing a start share no temporary");
+        assert!(lock_name(&long).len() <= 255);
+        let tmp = temporary_of(&dir.path().join(&long), "tmp", "");
+        assert!(tmp.file_name().unwrap().len() <= 255);
+        write_atomically(&dir.path().join(&long), b"whole").unwrap();
+        assert_eq!(std::fs::read(dir.path().join(&long)).unwrap(), b"whole");
+        // A dead process's partial of the long name, and one without the extension.
+        let prefix = temporary_prefix(&long, "partial", ".png");
+        let dead = dir.path().join(format!("{prefix}999999999.png"));
+        let bare = dir.path().join(format!(
+            "{}999999999",
+            temporary_prefix(&long, "partial", "")
+        ));
+        std::fs::write(&dead, "x").unwrap();
+        std::fs::write(&bare, "x").unwrap();
+        assert_eq!(remove_stale_partials(&dir.path().join(&long)), 2);
+        assert!(!dead.exists() && !bare.exists() && a.exists() && b.exists());
     }
 }

@@ -281,13 +281,13 @@ fn write<const N: usize>(
         Some(path) => {
             let path = anticipate_stream::session::output_target(path)
                 .with_context(|| format!("invalid --out {}", path.display()))?;
+            let partial = anticipate_stream::session::temporary_of(&path, "partial", "");
+            // One run at a time into a log and its FILE.json: two had paired one's rows with
+            // the other's description (a cold test). The lock stays, as a state's.
             let name = path
                 .file_name()
                 .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
-            let partial = path.with_file_name(format!(".{name}.partial-{}", std::process::id()));
-            // One run at a time into a log and its FILE.json: two had paired one's rows with
-            // the other's description (a cold test). The lock stays, as a state's.
-            let lock = path.with_file_name(format!(".{name}.lock"));
+            let lock = path.with_file_name(anticipate_stream::session::lock_name(&name));
             match anticipate_stream::session::try_lock_file(&lock) {
                 Ok(Some(file)) => _held = Some(file),
                 Ok(None) => anyhow::bail!(
@@ -366,10 +366,7 @@ fn write<const N: usize>(
     let named = (|| -> std::io::Result<()> {
         // Beside where its links lead, as the log's.
         let json = anticipate_stream::session::output_target(&json)?;
-        let name = json
-            .file_name()
-            .map_or_else(|| "out.json".into(), |n| n.to_string_lossy().into_owned());
-        let partial_json = json.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+        let partial_json = anticipate_stream::session::temporary_of(&json, "tmp", "");
         let written = (|| {
             let mut f = std::fs::File::create(&partial_json)?;
             f.write_all(text.as_bytes())?;

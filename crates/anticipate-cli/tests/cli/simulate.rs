@@ -518,3 +518,22 @@ fn a_description_that_cannot_be_written_leaves_the_log_of_before() {
         "no temporary is left"
     );
 }
+
+/// A log whose name is near the 255-byte limit is written: its temporaries and lock are
+/// cut to fit (a cold test's 240-byte name was refused, "File name too long").
+#[test]
+fn a_log_with_a_long_name_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join(format!("{}.csv", "l".repeat(246)));
+    let o = anticipate(&[
+        "simulate",
+        "furnace",
+        "--rows",
+        "20",
+        "--out",
+        log.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read_to_string(&log).unwrap().lines().count(), 21);
+    assert!(log.with_extension("json").is_file());
+}

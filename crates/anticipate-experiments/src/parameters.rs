@@ -292,7 +292,10 @@ pub fn run_with_progress(out: &Path, seeds: u64, mut progress: impl FnMut(u64)) 
             let name = e.file_name().to_string_lossy().to_string();
             let ours = name.starts_with("choice-") || name.starts_with("trace-");
             let figure = name.ends_with(".png") || name.ends_with(".svg");
-            if ours && figure && !written.contains(&name) {
+            // Only files: a link, a pipe or a folder under such a name is not a figure
+            // this command drew (a cold test saw links and pipes removed).
+            let file = std::fs::symlink_metadata(e.path()).is_ok_and(|m| m.is_file());
+            if ours && figure && file && !written.contains(&name) {
                 let _ = std::fs::remove_file(e.path());
             }
         }

@@ -116,7 +116,7 @@ pub(crate) trait Figure {
 }
 
 /// Writes `<dir>/<stem>.png` and `<dir>/<stem>.svg`, each under its name only once whole
-/// (drawn at a temporary beside it, [`crate::table::partial_of`]), both named together.
+/// (drawn at a temporary beside it, [`crate::table::Staged::create`]), both named together.
 pub(crate) fn save_figure<T: Figure>(figure: &T, dir: &Path, stem: &str) -> Result<()> {
     let mut staged = crate::table::Staged::default();
     stage_figure(figure, dir, stem, &mut staged)?;
@@ -132,7 +132,8 @@ pub(crate) fn stage_figure<T: Figure>(
 ) -> Result<()> {
     register_font();
     for (svg, ext) in [(false, "png"), (true, "svg")] {
-        let (path, partial) = crate::table::partial_of(&dir.join(format!("{stem}.{ext}")))?;
+        let (path, partial) =
+            staged.create(&dir.join(format!("{stem}.{ext}")), &format!(".{ext}"))?;
         let drawn = if svg {
             let root = SVGBackend::new(&partial, T::SIZE).into_drawing_area();
             figure
@@ -143,16 +144,39 @@ pub(crate) fn stage_figure<T: Figure>(
             figure
                 .render(&root)
                 .and_then(|()| root.present().map_err(|e| e.to_string()))
-        };
-        match drawn {
-            Ok(()) => staged.file(partial, path)?,
-            Err(message) => {
-                let _ = std::fs::remove_file(&partial);
-                return Err(Error::Plot { path, message });
-            }
         }
+        .and_then(|()| whole(&partial, svg));
+        if let Err(message) = drawn {
+            return Err(Error::Plot { path, message });
+        }
+        staged.sync(&partial, &path)?;
     }
     Ok(())
+}
+
+/// Whether a figure's file ends as a whole one does: a PNG with its `IEND` chunk, an SVG
+/// with `</svg>`. The writers drop the error of their last write (a cold test: a disk
+/// full at the PNG's last 16 bytes left a file without `IEND`, and the run said nothing).
+fn whole(path: &Path, svg: bool) -> Result<(), String> {
+    use std::io::{Read, Seek, SeekFrom};
+    let mut f = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let mut tail = [0u8; 12];
+    let ends = f.seek(SeekFrom::End(-12)).is_ok() && f.read_exact(&mut tail).is_ok();
+    // The IEND chunk: length 0, "IEND", and its CRC (the PNG specification, §11.2.5).
+    const IEND: [u8; 12] = [0, 0, 0, 0, b'I', b'E', b'N', b'D', 0xAE, 0x42, 0x60, 0x82];
+    let whole = ends
+        && if svg {
+            String::from_utf8_lossy(&tail)
+                .trim_end()
+                .ends_with("</svg>")
+        } else {
+            tail == IEND
+        };
+    if whole {
+        Ok(())
+    } else {
+        Err("the file was not written whole (a full disk?)".into())
+    }
 }
 
 /// A tick label: integers without a decimal point (ab_glyph draws '.' at mid-height), at
@@ -733,6 +757,27 @@ impl Figure for Map {
 
 #[cfg(test)]
 mod tests {
+    /// A figure's file counts as written only with its end: a PNG's IEND chunk, an SVG's
+    /// `</svg>` (a cold test's full disk cut the PNG's last 16 bytes).
+    #[test]
+    fn a_figure_is_whole_only_with_its_end() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = |name: &str, bytes: &[u8]| {
+            let p = dir.path().join(name);
+            std::fs::write(&p, bytes).unwrap();
+            p
+        };
+        let mut png = b"\x89PNG\r\n\x1a\n and the image".to_vec();
+        png.extend([0, 0, 0, 0, b'I', b'E', b'N', b'D', 0xAE, 0x42, 0x60, 0x82]);
+        assert!(super::whole(&file("a.png", &png), false).is_ok());
+        let cut = &png[..png.len() - 4];
+        let e = super::whole(&file("b.png", cut), false).unwrap_err();
+        assert!(e.contains("not written whole"), "{e}");
+        assert!(super::whole(&file("c.png", b"IEND"), false).is_err());
+        assert!(super::whole(&file("a.svg", b"<svg>\n<text/>\n</svg>\n"), true).is_ok());
+        assert!(super::whole(&file("b.svg", b"<svg>\n<text/>\n</sv"), true).is_err());
+    }
+
     /// A cold test: ticks read "-0." and "1." on a foraging chart, and "600000000" ran over
     /// the axis title.
     #[test]

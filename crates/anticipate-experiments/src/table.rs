@@ -27,7 +27,8 @@ impl CsvFile {
         let partial = anticipate_stream::session::temporary_of(path, "partial", "");
         // What runs killed before left (a cold test's `kill -9` left 240 MB).
         anticipate_stream::session::remove_stale_partials(path);
-        let file = std::fs::File::create(&partial).map_err(Error::io(&partial))?;
+        let file =
+            anticipate_stream::outputs::create_temporary(&partial).map_err(Error::io(path))?;
         let mut out = CsvFile {
             partial,
             path: path.to_path_buf(),
@@ -62,16 +63,14 @@ impl CsvFile {
     /// Flushes everything to the disk (so that after a crash a file under its name is
     /// whole), and leaves the naming to `staged`.
     pub(crate) fn stage(mut self, staged: &mut Staged) -> Result<()> {
+        // Staged first, so that a failure below removes the temporary with the rest.
+        staged.adopt(self.partial.clone(), self.path.clone());
         self.out.flush().map_err(Error::io(&self.path))?;
         self.out
             .get_ref()
             .get_ref()
             .sync_all()
-            .map_err(Error::io(&self.path))?;
-        staged
-            .pending
-            .push((self.partial.clone(), self.path.clone()));
-        Ok(())
+            .map_err(Error::io(&self.path))
     }
 
     /// Flushes everything and gives the file its name.
@@ -82,77 +81,56 @@ impl CsvFile {
     }
 }
 
-/// Where a file is written until it is whole: `.<name>.partial-<pid>.<extension>` beside
-/// `path` (the extension kept, for writers that choose the format by it), renamed to `path`
-/// by [`Staged::commit`].
-pub(crate) fn partial_of(path: &Path) -> Result<(PathBuf, PathBuf)> {
-    let path = anticipate_stream::session::output_target(path).map_err(Error::io(path))?;
-    let extension = path
-        .extension()
-        .map_or_else(String::new, |e| format!(".{}", e.to_string_lossy()));
-    let partial = anticipate_stream::session::temporary_of(&path, "partial", &extension);
-    anticipate_stream::session::remove_stale_partials(&path);
-    Ok((path, partial))
-}
-
 /// Files written whole under temporary names, to be given their names together
-/// ([`Staged::commit`]): a run stopped while writing its outputs leaves the folder as it
-/// was, not some files of the new run beside others of the old (a cold test: `kill` at
-/// the third write left a new summary beside old curves). The renames themselves take
-/// microseconds. Dropped before the commit, it removes the temporaries.
+/// ([`Staged::commit`], [`anticipate_stream::outputs::Staged`]): a run stopped or refused
+/// while writing its outputs leaves the folder as it was, not some files of the new run
+/// beside others of the old (a cold test: `kill` at the third write left a new summary
+/// beside old curves). Dropped before the commit, it removes the temporaries.
 #[derive(Default)]
 pub(crate) struct Staged {
-    pending: Vec<(PathBuf, PathBuf)>,
+    inner: anticipate_stream::outputs::Staged,
 }
 
 impl Staged {
-    /// A whole text, written and on the disk under its temporary (`partial_of`).
+    /// A whole text, written and on the disk under its temporary.
     pub(crate) fn text(&mut self, path: &Path, text: &str) -> Result<()> {
-        use std::io::Write as _;
-        let (path, partial) = partial_of(path)?;
-        let written = std::fs::File::create(&partial).and_then(|mut f| {
-            f.write_all(text.as_bytes())?;
-            f.sync_all()
-        });
-        self.pending.push((partial, path.clone()));
-        written.map_err(Error::io(&path))
+        self.inner
+            .text(path, text.as_bytes())
+            .map_err(Error::io(path))
     }
 
-    /// A file drawn at `partial`, to be named `path`.
-    pub(crate) fn file(&mut self, partial: PathBuf, path: PathBuf) -> Result<()> {
-        std::fs::File::open(&partial)
-            .and_then(|f| f.sync_all())
-            .map_err(Error::io(&path))?;
-        self.pending.push((partial, path));
-        Ok(())
+    /// The temporary of `path`, made empty and staged: `(where it goes, the temporary)`.
+    /// `extension` (`".png"`, or `""`) ends the temporary's name, for writers that choose
+    /// the format by it.
+    pub(crate) fn create(&mut self, path: &Path, extension: &str) -> Result<(PathBuf, PathBuf)> {
+        self.inner.create(path, extension).map_err(Error::io(path))
     }
 
-    /// The names of the files staged, as [`Staged::commit`] will name them.
+    /// A temporary made elsewhere, to be named `path`.
+    pub(crate) fn adopt(&mut self, partial: PathBuf, path: PathBuf) {
+        self.inner.adopt(partial, path);
+    }
+
+    /// Puts the staged temporary of `path` on the disk, once written.
+    pub(crate) fn sync(&self, partial: &Path, path: &Path) -> Result<()> {
+        self.inner.sync(partial).map_err(Error::io(path))
+    }
+
+    /// The names of the files staged.
     pub(crate) fn names(&self) -> Vec<String> {
-        let name = |path: &PathBuf| path.file_name().map(|n| n.to_string_lossy().into_owned());
-        self.pending
-            .iter()
-            .filter_map(|(_, path)| name(path))
-            .collect()
+        self.inner.names()
     }
 
-    /// Names every file, in the order staged.
-    pub(crate) fn commit(mut self) -> Result<()> {
-        while !self.pending.is_empty() {
-            let (partial, path) = &self.pending[0];
-            // On an error the rest stay pending, and are removed when this is dropped.
-            std::fs::rename(partial, path).map_err(Error::io(path))?;
-            self.pending.remove(0);
-        }
-        Ok(())
-    }
-}
-
-impl Drop for Staged {
-    fn drop(&mut self) {
-        for (partial, _) in &self.pending {
-            let _ = std::fs::remove_file(partial);
-        }
+    /// Names every file, in the order staged; if one cannot be named, those named before
+    /// it are put back.
+    pub(crate) fn commit(self) -> Result<()> {
+        self.inner.commit().map_err(|e| {
+            let message = format!("{}; {}", e.error, e.consequence());
+            Error::Io {
+                source: std::io::Error::new(e.error.kind(), message),
+                path: e.path,
+            }
+        })
     }
 }
 
@@ -165,14 +143,14 @@ impl Drop for Staged {
 pub fn check_outputs(dir: &Path, names: &[String]) -> Result<()> {
     for name in names {
         let path = dir.join(name);
-        let (target, partial) = partial_of(&path)?;
+        let target = anticipate_stream::session::output_target(&path).map_err(Error::io(&path))?;
+        let extension = target
+            .extension()
+            .map_or_else(String::new, |e| format!(".{}", e.to_string_lossy()));
+        let partial = anticipate_stream::session::temporary_of(&target, "partial", &extension);
         let tmp = anticipate_stream::session::temporary_of(&target, "tmp", "");
         for probe in [&partial, &tmp] {
-            std::fs::OpenOptions::new()
-                .write(true)
-                .create_new(true)
-                .open(probe)
-                .map_err(Error::io(&path))?;
+            anticipate_stream::outputs::create_temporary(probe).map_err(Error::io(&path))?;
             let _ = std::fs::remove_file(probe);
         }
     }
@@ -255,18 +233,19 @@ mod tests {
             if made.is_ok_and(|s| s.success()) {
                 for e in [
                     write_whole(&fifo, "x").unwrap_err(),
-                    partial_of(&fifo).unwrap_err(),
+                    Staged::default().create(&fifo, "").unwrap_err(),
                     CsvFile::create(&fifo, &[]).err().unwrap(),
                 ] {
                     assert!(e.to_string().contains("is not a regular file"), "{e}");
                 }
                 let link = dir.path().join("to-fifo.csv");
                 std::os::unix::fs::symlink(&fifo, &link).unwrap();
-                let e = partial_of(&link).unwrap_err();
+                let e = Staged::default().create(&link, "").unwrap_err();
                 assert!(e.to_string().contains("is not a regular file"), "{e}");
             }
         }
-        let (whole, partial) = partial_of(&dir.path().join("map.png")).unwrap();
+        let mut staged = Staged::default();
+        let (whole, partial) = staged.create(&dir.path().join("map.png"), ".png").unwrap();
         assert_eq!(whole, dir.path().join("map.png"));
         let partial = partial.file_name().unwrap().to_string_lossy().into_owned();
         assert!(

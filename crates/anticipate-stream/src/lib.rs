@@ -43,6 +43,7 @@
 
 pub mod error;
 pub mod input;
+pub mod outputs;
 pub mod scales;
 pub mod seen;
 pub mod session;

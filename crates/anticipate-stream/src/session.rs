@@ -38,6 +38,12 @@ use anticipate::{Anticipator, Forgetting, Kind, ManyParams, ManyRewardsDyn, Para
 use serde::{Deserialize, Serialize};
 use std::io::{BufReader, Read, Seek, Write};
 use std::path::{Path, PathBuf};
+
+use crate::outputs::folder;
+pub use crate::outputs::{
+    lock_name, output_target, remove_stale_partials, remove_stale_temporaries, temporary_of,
+    temporary_prefix, through_links, try_lock_file, write_atomically,
+};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, PoisonError, TryLockError};
 
@@ -824,35 +830,6 @@ fn describe(p: &Params) -> String {
     )
 }
 
-fn folder(path: &Path) -> &Path {
-    path.parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."))
-}
-
-/// The file a path names once its symbolic links are followed (each relative to the
-/// link's folder), whether or not that file exists yet: where a save must write. Renaming
-/// over the link itself replaced the link with a file and left its target as it was (a
-/// cold test). At most 40 links, as the kernel follows: more is a loop (`ELOOP`), which
-/// renaming over would destroy.
-pub fn through_links(path: &Path) -> std::io::Result<PathBuf> {
-    let mut p = path.to_path_buf();
-    for _ in 0..=40 {
-        let is_link = std::fs::symlink_metadata(&p).is_ok_and(|m| m.file_type().is_symlink());
-        let Some(target) = is_link.then(|| std::fs::read_link(&p).ok()).flatten() else {
-            return Ok(p);
-        };
-        p = if target.is_absolute() {
-            target
-        } else {
-            folder(&p).join(target)
-        };
-    }
-    Err(std::io::Error::other(
-        "too many levels of symbolic links (a loop?)",
-    ))
-}
-
 /// The lock of a state file, held for a run: `.<name>.lock` beside the file its links
 /// lead to, locked with the operating system's advisory lock (`flock` on Unix), which ends
 /// with the process however it ends, so that a run killed with `kill -9` leaves nothing to
@@ -871,6 +848,9 @@ impl StateLock {
             error,
         };
         let target = through_links(path).map_err(unusable)?;
+        // A name too long to save under was refused only when the state was saved, after
+        // the run (a cold test: the rows of a pipe were lost).
+        crate::outputs::check_name_length(&target).map_err(unusable)?;
         // A state is a file: a device or a pipe read as one (`/dev/zero`) had no end, and
         // its lock would have been made in /dev.
         if let Ok(m) = std::fs::metadata(&target) {
@@ -897,184 +877,6 @@ impl StateLock {
             Err(e) => Err(failed(Some(e))),
         }
     }
-}
-
-/// Takes the advisory lock (`flock` on Unix) of the file `lock`, made if need be and left
-/// in place: the open file holds it until dropped, or until the process ends however it
-/// ends. `Ok(None)` when another process holds it. The lock of a state
-/// ([`StateLock::take`]), of an output folder and of a simulated log.
-pub fn try_lock_file(lock: &Path) -> std::io::Result<Option<std::fs::File>> {
-    let file = std::fs::OpenOptions::new()
-        .create(true)
-        .truncate(false)
-        .write(true)
-        .open(lock)?;
-    match file.try_lock() {
-        Ok(()) => Ok(Some(file)),
-        Err(std::fs::TryLockError::WouldBlock) => Ok(None),
-        Err(std::fs::TryLockError::Error(e)) => Err(e),
-    }
-}
-
-/// Where an output written through a temporary and a rename goes: the file `path`'s links
-/// lead to, which must be a regular file or nothing yet. A folder is refused, and so is a
-/// device, a pipe or a socket: the rename would replace it (a cold test's link to
-/// `/dev/null` made /dev/null a regular file, which then fed every reader of it a log).
-pub fn output_target(path: &Path) -> std::io::Result<PathBuf> {
-    let target = through_links(path)?;
-    if let Ok(m) = std::fs::metadata(&target) {
-        if m.is_dir() {
-            return Err(std::io::Error::other("it is a folder"));
-        }
-        if !m.is_file() {
-            return Err(std::io::Error::other(format!(
-                "{} is not a regular file (a device, a pipe or a socket): an output is written whole through a temporary renamed over it, which would replace it",
-                target.display()
-            )));
-        }
-    }
-    Ok(target)
-}
-
-/// The name of the lock beside a file named `name`: `.<name>.lock`, the name cut and
-/// hashed past 255 bytes as [`temporary_prefix`] does.
-pub fn lock_name(name: &str) -> String {
-    let prefix = temporary_prefix(name, "lock", "");
-    prefix.trim_end_matches('-').to_string()
-}
-
-/// The longest file name most file systems take (ext4, XFS, APFS, NTFS: 255 bytes).
-const NAME_MAX: usize = 255;
-
-/// Where `path` is written until it is whole: `.<name>.<marker>-<pid><extension>` beside it
-/// (`marker` is `partial` or `tmp`; `extension` is `""` or the file's own, such as `".png"`,
-/// for writers that choose the format by it). A name too long for that within 255 bytes is
-/// cut at a character boundary and ends in `~` and a hash of the whole name
-/// ([`temporary_prefix`]): a cold test's `simulate --out` of a 240-byte name was refused
-/// ("File name too long") though the name itself was allowed.
-pub fn temporary_of(path: &Path, marker: &str, extension: &str) -> PathBuf {
-    let name = path
-        .file_name()
-        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
-    let prefix = temporary_prefix(&name, marker, extension);
-    path.with_file_name(format!("{prefix}{}{extension}", std::process::id()))
-}
-
-/// `.<name>.<marker>-`, the start of every temporary of a file named `name`, what
-/// [`remove_stale_partials`] and [`remove_stale_temporaries`] look for. Room is kept for
-/// the largest pid (10 digits) and `extension`; past 255 bytes the name is cut and marked
-/// with a hash of all of it (FNV-1a, 64 bits: the same on every run and platform).
-pub fn temporary_prefix(name: &str, marker: &str, extension: &str) -> String {
-    let fixed = 1 + 1 + marker.len() + 1 + 10 + extension.len();
-    if name.len() + fixed <= NAME_MAX {
-        return format!(".{name}.{marker}-");
-    }
-    let hash = name.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    });
-    let mut keep = NAME_MAX.saturating_sub(fixed + 17);
-    while !name.is_char_boundary(keep) {
-        keep -= 1;
-    }
-    format!(".{}~{hash:016x}.{marker}-", &name[..keep])
-}
-
-/// Writes `bytes` to `path` through a temporary file in the same folder, `.<name>.tmp-<pid>`
-/// ([`temporary_of`]; the folder of the file its links lead to, which is the file written; refused unless a
-/// regular file or nothing, [`output_target`]).
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let path = &output_target(path)?;
-    let dir = folder(path);
-    let tmp = temporary_of(path, "tmp", "");
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)?;
-        // The rename itself must reach the disk too.
-        if let Ok(d) = std::fs::File::open(dir) {
-            let _ = d.sync_all();
-        }
-        Ok(())
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
-}
-
-/// Removes the temporaries `.<name>.tmp-<pid>` that processes no longer running (killed
-/// while saving) left beside `path`; returns how many.
-pub fn remove_stale_temporaries(path: &Path) -> usize {
-    remove_stale(path, "tmp")
-}
-
-/// Removes the files `.<name>.partial-<pid>` (or `.<name>.partial-<pid>.<extension>`) that
-/// processes no longer running (killed while writing an output) left beside `path`; returns
-/// how many.
-pub fn remove_stale_partials(path: &Path) -> usize {
-    remove_stale(path, "partial")
-}
-
-fn remove_stale(path: &Path, marker: &str) -> usize {
-    let Ok(path) = &through_links(path) else {
-        return 0;
-    };
-    let Some(name) = path.file_name().map(|n| n.to_string_lossy().into_owned()) else {
-        return 0;
-    };
-    // A partial output may keep its extension, which changes where a long name is cut.
-    let extension = path
-        .extension()
-        .map_or_else(String::new, |e| format!(".{}", e.to_string_lossy()));
-    let mut prefixes = vec![temporary_prefix(&name, marker, "")];
-    if marker == "partial" {
-        prefixes.push(temporary_prefix(&name, marker, &extension));
-    }
-    let Ok(entries) = std::fs::read_dir(folder(path)) else {
-        return 0;
-    };
-    let mut removed = 0;
-    for entry in entries.flatten() {
-        let file = entry.file_name();
-        let Some(pid) = file
-            .to_str()
-            .and_then(|f| prefixes.iter().find_map(|p| f.strip_prefix(p.as_str())))
-            // A partial output keeps its extension after the pid (`.map.png.partial-7.png`).
-            .map(|p| match p.split_once('.') {
-                Some((pid, _)) if marker == "partial" => pid,
-                _ => p,
-            })
-            .and_then(|p| p.parse::<u32>().ok())
-        else {
-            continue;
-        };
-        if pid != std::process::id()
-            && !process_alive(pid)
-            && std::fs::remove_file(entry.path()).is_ok()
-        {
-            removed += 1;
-        }
-    }
-    removed
-}
-
-#[cfg(unix)]
-fn process_alive(pid: u32) -> bool {
-    let Ok(pid) = i32::try_from(pid) else {
-        return false;
-    };
-    // kill(pid, 0) sends nothing: it only asks whether the process exists (POSIX kill(2));
-    // EPERM means it exists but belongs to someone else.
-    // SAFETY: no memory is involved; any pid value is valid to ask about.
-    let r = unsafe { libc::kill(pid, 0) };
-    r == 0 || std::io::Error::last_os_error().raw_os_error() == Some(libc::EPERM)
-}
-
-#[cfg(not(unix))]
-fn process_alive(_pid: u32) -> bool {
-    // Without a portable way to ask, never remove another process's file.
-    true
 }
 
 /// The six learned sensations, each one value per sensation column.

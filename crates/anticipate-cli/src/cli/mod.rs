@@ -157,7 +157,9 @@ pub fn run(cli: Cli) -> Result<()> {
             });
             bar.finish_and_clear();
             let c = c.map_err(experiment_error)?;
-            c.write(&out).map_err(experiment_error)?;
+            c.write(&out)
+                .map_err(experiment_error)
+                .with_context(|| format!("writing into --out {}", out.display()))?;
             say!("{}", c.markdown())?;
             say!("wrote {}\n", out.display())?;
             Ok(())
@@ -194,7 +196,9 @@ pub fn run(cli: Cli) -> Result<()> {
             let table =
                 parameters::run_with_progress(&args.out, args.seeds, |n| bar.set_position(n));
             bar.finish_and_clear();
-            let table = table.map_err(experiment_error)?;
+            let table = table
+                .map_err(experiment_error)
+                .with_context(|| format!("writing into --out {}", args.out.display()))?;
             say!("{table}")?;
             say!("wrote {}\n", args.out.display())?;
             Ok(())
@@ -207,7 +211,10 @@ pub fn run(cli: Cli) -> Result<()> {
             let study = study::run(&options, |n| bar.set_position(n));
             bar.finish_and_clear();
             let study = study.map_err(experiment_error)?;
-            study.write(&args.out).map_err(experiment_error)?;
+            study
+                .write(&args.out)
+                .map_err(experiment_error)
+                .with_context(|| format!("writing into --out {}", args.out.display()))?;
             say!("{}", study.markdown)?;
             say!("wrote {}\n", args.out.display())?;
             Ok(())

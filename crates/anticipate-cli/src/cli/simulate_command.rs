@@ -235,6 +235,11 @@ fn sidecar(out: &std::path::Path) -> Result<PathBuf> {
             dir.display()
         );
     }
+    // A 255-byte log's FILE.json is 256 bytes: refused after the log was written, before.
+    for file in [out, json.as_path()] {
+        anticipate_stream::outputs::check_name_length(file)
+            .with_context(|| format!("invalid --out {shown}: {}", file.display()))?;
+    }
     Ok(json)
 }
 
@@ -275,19 +280,21 @@ fn write<const N: usize>(
     let to_file = args.out.is_some();
     // Held until the log and its description are written.
     let mut _held: Option<std::fs::File> = None;
-    // A file is written as `.<name>.partial-<pid>` beside `--out` (where its links lead) and
-    // renamed once whole: a run stopped half-way leaves no half log under the name.
+    // The log and FILE.json are written whole under temporaries (`.<name>.partial-<pid>`,
+    // beside where their links lead) and named together at the end: a run stopped or
+    // refused half-way leaves the pair of before (a kill between two renames had left a
+    // new log beside the old description).
+    let mut staged = anticipate_stream::outputs::Staged::new();
     let partial = match &args.out {
         Some(path) => {
-            let path = anticipate_stream::session::output_target(path)
+            let target = anticipate_stream::session::output_target(path)
                 .with_context(|| format!("invalid --out {}", path.display()))?;
-            let partial = anticipate_stream::session::temporary_of(&path, "partial", "");
             // One run at a time into a log and its FILE.json: two had paired one's rows with
             // the other's description (a cold test). The lock stays, as a state's.
-            let name = path
+            let name = target
                 .file_name()
                 .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
-            let lock = path.with_file_name(anticipate_stream::session::lock_name(&name));
+            let lock = target.with_file_name(anticipate_stream::session::lock_name(&name));
             match anticipate_stream::session::try_lock_file(&lock) {
                 Ok(Some(file)) => _held = Some(file),
                 Ok(None) => anyhow::bail!(
@@ -307,19 +314,24 @@ fn write<const N: usize>(
             }
             // What runs killed before left beside it (a `kill -9` left 240 MB), and the
             // temporaries of its FILE.json.
-            anticipate_stream::session::remove_stale_partials(&path);
             if let Some(json) = &json {
                 anticipate_stream::session::remove_stale_temporaries(json);
+                anticipate_stream::session::remove_stale_partials(json);
             }
-            Some((path, partial))
+            let (_, partial) = staged
+                .create(&target, "")
+                .with_context(|| format!("invalid --out {}", path.display()))?;
+            Some(partial)
         }
         None => None,
     };
     let mut out: Box<dyn Write> = match &partial {
-        Some((path, partial)) => Box::new(BufWriter::with_capacity(
+        Some(partial) => Box::new(BufWriter::with_capacity(
             1 << 16,
-            std::fs::File::create(partial)
-                .with_context(|| format!("invalid --out {}", path.display()))?,
+            std::fs::OpenOptions::new()
+                .write(true)
+                .open(partial)
+                .with_context(|| format!("writing {}", partial.display()))?,
         )),
         None => Box::new(BufWriter::with_capacity(1 << 16, std::io::stdout().lock())),
     };
@@ -336,9 +348,7 @@ fn write<const N: usize>(
     drop(out);
     // On the disk before it has the name.
     let seen = match &partial {
-        Some((_, partial)) => {
-            seen.and_then(|seen| std::fs::File::open(partial)?.sync_all().map(|()| seen))
-        }
+        Some(partial) => seen.and_then(|seen| staged.sync(partial).map(|()| seen)),
         None => seen,
     };
     let seen = match seen {
@@ -346,50 +356,24 @@ fn write<const N: usize>(
         // `simulate … | head`: the reader has what it wanted.
         Err(e) if !to_file && e.kind() == std::io::ErrorKind::BrokenPipe => return Ok(()),
         Err(e) => {
-            if let Some((_, partial)) = &partial {
-                let _ = std::fs::remove_file(partial);
-            }
+            // The temporary goes with `staged`.
             return Err(e).with_context(|| match &args.out {
                 Some(path) => format!("writing {}", path.display()),
                 None => "writing the log to standard output".to_string(),
             });
         }
     };
-    let (Some((path, partial)), Some(csv), Some(json)) = (&partial, &args.out, json) else {
+    let (Some(csv), Some(json)) = (&args.out, json) else {
         return Ok(());
     };
-    // FILE.json is written whole too before either file is named; then the two renames
-    // follow each other (a kill between the log's rename and its description's had left a
-    // new log beside the description of the old).
     let description = describe(args, csv, &log, &seen);
     let text = serde_json::to_string_pretty(&description)? + "\n";
-    let named = (|| -> std::io::Result<()> {
-        // Beside where its links lead, as the log's.
-        let json = anticipate_stream::session::output_target(&json)?;
-        let partial_json = anticipate_stream::session::temporary_of(&json, "tmp", "");
-        let written = (|| {
-            let mut f = std::fs::File::create(&partial_json)?;
-            f.write_all(text.as_bytes())?;
-            f.sync_all()?;
-            drop(f);
-            std::fs::rename(partial, path)?;
-            std::fs::rename(&partial_json, &json)?;
-            // The renames themselves must reach the disk too.
-            let folder = json.parent().filter(|f| !f.as_os_str().is_empty());
-            if let Ok(d) = std::fs::File::open(folder.unwrap_or(std::path::Path::new("."))) {
-                let _ = d.sync_all();
-            }
-            Ok(())
-        })();
-        if written.is_err() {
-            let _ = std::fs::remove_file(&partial_json);
-        }
-        written
-    })();
-    if let Err(e) = named {
-        let _ = std::fs::remove_file(partial);
-        return Err(e).with_context(|| format!("writing {}", json.display()));
-    }
+    staged
+        .text(&json, text.as_bytes())
+        .with_context(|| format!("writing {}", json.display()))?;
+    staged
+        .commit()
+        .with_context(|| format!("naming {} and {}", csv.display(), json.display()))?;
     super::say!("wrote {} and {}\n", csv.display(), json.display())?;
     Ok(())
 }

@@ -1671,3 +1671,36 @@ fn a_state_its_folder_cannot_take_is_refused_before_learning() {
     assert!(err.contains("could not be saved in its folder"), "{err}");
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
 }
+
+/// A state file whose name is too long to save under is refused before a row is read (it
+/// had been refused only when saved, after the whole input: a pipe's rows were lost).
+#[test]
+fn a_state_name_too_long_is_refused_before_reading() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "log.csv", &log(200, false));
+    let state = dir.path().join(format!("{}.json", "s".repeat(251)));
+    let (ok, _, stderr) = learn(&[
+        "--input",
+        &input,
+        "--sensation",
+        "x,y",
+        "--reward",
+        "reward",
+        "--state",
+        state.to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("256 bytes, over the 255-byte limit"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("refusing before anything is read"),
+        "{stderr}"
+    );
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "only the log"
+    );
+}

@@ -537,3 +537,30 @@ fn a_log_with_a_long_name_is_written() {
     assert_eq!(std::fs::read_to_string(&log).unwrap().lines().count(), 21);
     assert!(log.with_extension("json").is_file());
 }
+
+/// A log of 255 bytes, whose FILE.json would be 256, is refused before anything is
+/// written (it had been written, and its description then refused).
+#[test]
+fn a_log_whose_description_name_is_too_long_is_refused_first() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join(format!("{}.csv", "a".repeat(251)));
+    let o = anticipate(&[
+        "simulate",
+        "koala",
+        "--rows",
+        "100",
+        "--out",
+        log.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("invalid --out") && stderr.contains("256 bytes"),
+        "{stderr}"
+    );
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "nothing written"
+    );
+}

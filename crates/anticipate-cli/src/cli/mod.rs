@@ -230,8 +230,13 @@ pub fn run(cli: Cli) -> Result<()> {
 /// run into the same folder is refused rather than mixing its files with the first's.
 fn out_folder(out: &std::path::Path) -> Result<OutLock> {
     if out.exists() && !out.is_dir() {
+        let what = if out.is_file() {
+            "a file"
+        } else {
+            "not a folder (a pipe, a device or a socket)"
+        };
         anyhow::bail!(
-            "invalid --out {}: it is a file; expected a folder (made if it does not exist)",
+            "invalid --out {}: it is {what}; expected a folder (made if it does not exist)",
             out.display()
         );
     }

@@ -28,9 +28,10 @@ pub(crate) mod tuning {
         fn lane_weight(self) -> Self;
         /// A rate below this leaves a concentration of at least
         /// `CONCENTRATION_ABSORBS` exactly as it was (see `normalizer::concentrate`): 1 − η
-        /// rounds to 1, and η² is below the smallest normal, so below half an ulp of it.
+        /// rounds to 1, and η² is below half an ulp of that concentration. Every rate whose
+        /// square is subnormal is below it.
         const NEGLIGIBLE_RATE: Self;
-        /// See `NEGLIGIBLE_RATE`: half an ulp of this is above the smallest normal.
+        /// See `NEGLIGIBLE_RATE`: half an ulp of this is above `NEGLIGIBLE_RATE²`.
         const CONCENTRATION_ABSORBS: Self;
         /// Below this a normaliser's mass is re-anchored (see `normalizer.rs`).
         const MASS_MIN: Self;
@@ -51,8 +52,8 @@ pub(crate) mod tuning {
         fn lane_weight(self) -> f32 {
             crate::float::exp_or_zero(crate::normalizer::neg_abs(self))
         }
-        // 2^−64 and 2^−100: η² < 2^−128 < 2^−126; half an ulp of 2^−100 is 2^−124.
-        const NEGLIGIBLE_RATE: f32 = 5.421_011e-20;
+        // 2^−62 and 2^−100: η² < 2^−124, half an ulp of 2^−100; subnormal below 2^−126.
+        const NEGLIGIBLE_RATE: f32 = 2.168_404_3e-19;
         const CONCENTRATION_ABSORBS: f32 = 7.888_609e-31;
         const MASS_MIN: f32 = 1e-30;
         const MASS_MAX: f32 = 1e30;
@@ -72,8 +73,9 @@ pub(crate) mod tuning {
             // −|x| by its sign bit: one `orpd`.
             crate::fast_exp::exp_neg(f64::from_bits(self.to_bits() | (1 << 63)))
         }
-        // 2^−512 and 2^−960: η² < 2^−1024 < 2^−1022; half an ulp of 2^−960 is 2^−1013.
-        const NEGLIGIBLE_RATE: f64 = 7.458_340_731_200_207e-155;
+        // 2^−510 and 2^−960: η² < 2^−1020 < 2^−1013, half an ulp of 2^−960; subnormal
+        // below 2^−1022.
+        const NEGLIGIBLE_RATE: f64 = 2.983_336_292_480_083e-154;
         const CONCENTRATION_ABSORBS: f64 = 1.026_134_200_324_594_1e-289;
         const MASS_MIN: f64 = 1e-200;
         const MASS_MAX: f64 = 1e200;

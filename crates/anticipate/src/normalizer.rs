@@ -534,14 +534,14 @@ mod tests {
         assert!((1..130).contains(&check::<f64>()));
         assert!((1..130).contains(&check::<f32>()));
         // The thresholds are what their comments say.
-        assert_eq!(<f64 as Tuning>::NEGLIGIBLE_RATE, 7.458340731200207e-155); // 2^−512
+        assert_eq!(<f64 as Tuning>::NEGLIGIBLE_RATE, 2.983336292480083e-154); // 2^−510
         assert_eq!(
             <f64 as Tuning>::CONCENTRATION_ABSORBS,
             1.0261342003245941e-289
         ); // 2^−960
         let f32_rate = f64::from(<f32 as Tuning>::NEGLIGIBLE_RATE);
         let f32_absorbs = f64::from(<f32 as Tuning>::CONCENTRATION_ABSORBS);
-        assert_eq!(f32_rate, 5.421010862427522e-20); // 2^−64
+        assert_eq!(f32_rate, 2.168404344971009e-19); // 2^−62
         assert_eq!(f32_absorbs, 7.888609052210118e-31); // 2^−100
     }
 }

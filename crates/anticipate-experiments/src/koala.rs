@@ -204,14 +204,16 @@ const FIGURE_EXTENSIONS: [&str; 2] = ["png", "svg"];
 const TRACE: &str = "trace.csv";
 const SUMMARY: &str = "summary.json";
 
-/// A folder made ready for one experiment's files: created if need be, and without any
-/// file of a koala run that this one will not write (another run's figures would sit
-/// beside this one's otherwise).
+/// A folder made ready for one experiment's files: created if need be; the files of a
+/// koala run there that this one will not write are removed once this one's are named
+/// (another run's figures would sit beside this one's otherwise).
 #[derive(Clone, Debug)]
 pub struct Folder {
     dir: PathBuf,
     plots: bool,
-    /// Files of an earlier run that this one does not write, removed.
+    /// Files of an earlier run that this one does not write: removed once this run's files
+    /// are named (before, they were removed before the run, and a run that failed had
+    /// lost them: a cold test).
     pub removed: Vec<PathBuf>,
     /// Files of an earlier run that this one will overwrite.
     pub overwritten: Vec<PathBuf>,
@@ -280,7 +282,6 @@ impl Folder {
             if ours.contains(&name) {
                 overwritten.push(path);
             } else {
-                std::fs::remove_file(&path).map_err(Error::io(&path))?;
                 removed.push(path);
             }
         }
@@ -548,6 +549,9 @@ impl Experiment {
             }
         }
         staged.commit()?;
+        for path in &folder.removed {
+            std::fs::remove_file(path).map_err(Error::io(path))?;
+        }
         Ok(outcome)
     }
 
@@ -1139,6 +1143,32 @@ impl Outcome {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A file of an earlier run that this one will not write stays until this run's files
+    /// are named: a run that fails keeps it (a cold test: a failed run had lost them).
+    #[test]
+    fn files_of_an_earlier_run_go_only_once_this_runs_are_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let experiment = Experiment {
+            sim: KoalaParams::default(),
+            seed: 1,
+            steps: 200,
+            learners: vec![Params::new()],
+        };
+        let old = dir.path().join("fig12.png");
+        std::fs::write(&old, "an earlier run's").unwrap();
+        let folder = Folder::prepare(dir.path(), &experiment, false).unwrap();
+        assert_eq!(folder.removed, std::slice::from_ref(&old));
+        assert!(old.is_file(), "not removed before the run");
+        // This run fails: its summary's name is taken by a folder that is not empty.
+        std::fs::create_dir(dir.path().join(SUMMARY)).unwrap();
+        std::fs::write(dir.path().join(SUMMARY).join("x"), "").unwrap();
+        assert!(experiment.run_into(&folder, |_| {}).is_err());
+        assert!(old.is_file(), "kept by a run that failed");
+        std::fs::remove_dir_all(dir.path().join(SUMMARY)).unwrap();
+        experiment.run_into(&folder, |_| {}).unwrap();
+        assert!(!old.exists(), "removed once the run's files are named");
+    }
 
     /// The measures as they were computed before they became running values: from the
     /// whole run held in memory (kept here as the reference).

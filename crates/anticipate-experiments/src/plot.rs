@@ -132,26 +132,65 @@ pub(crate) fn stage_figure<T: Figure>(
 ) -> Result<()> {
     register_font();
     for (svg, ext) in [(false, "png"), (true, "svg")] {
-        let (path, partial) =
+        let (path, partial, file) =
             staged.create(&dir.join(format!("{stem}.{ext}")), &format!(".{ext}"))?;
-        let drawn = if svg {
-            let root = SVGBackend::new(&partial, T::SIZE).into_drawing_area();
-            figure
-                .render(&root)
-                .and_then(|()| root.present().map_err(|e| e.to_string()))
+        // Drawn in memory, then written through the file `create` made (O_EXCL), never
+        // reopened by its name: a link swapped in under the name had been written through
+        // (a cold test), and the encoders dropped the error of their last write.
+        let written = if svg {
+            let mut text = String::new();
+            let drawn = {
+                let root = SVGBackend::with_string(&mut text, T::SIZE).into_drawing_area();
+                figure
+                    .render(&root)
+                    .and_then(|()| root.present().map_err(|e| e.to_string()))
+            };
+            drawn.and_then(|()| {
+                write_through(file, |w| std::io::Write::write_all(w, text.as_bytes()))
+            })
         } else {
-            let root = BitMapBackend::new(&partial, T::SIZE).into_drawing_area();
-            figure
-                .render(&root)
-                .and_then(|()| root.present().map_err(|e| e.to_string()))
-        }
-        .and_then(|()| whole(&partial, svg));
-        if let Err(message) = drawn {
+            let (width, height) = T::SIZE;
+            let mut pixels = vec![0u8; width as usize * height as usize * 3];
+            let drawn = {
+                let root = BitMapBackend::with_buffer(&mut pixels, T::SIZE).into_drawing_area();
+                figure
+                    .render(&root)
+                    .and_then(|()| root.present().map_err(|e| e.to_string()))
+            };
+            drawn.and_then(|()| {
+                write_through(file, |w| {
+                    let png = image::ImageOutputFormat::Png;
+                    image::write_buffer_with_format(
+                        w,
+                        &pixels,
+                        width,
+                        height,
+                        image::ColorType::Rgb8,
+                        png,
+                    )
+                    .map_err(std::io::Error::other)
+                })
+            })
+        };
+        if let Err(message) = written.and_then(|()| whole(&partial, svg)) {
             return Err(Error::Plot { path, message });
         }
         staged.sync(&partial, &path)?;
     }
     Ok(())
+}
+
+/// Writes a staged temporary through `file`, the descriptor its creation opened, buffered,
+/// and flushes it: every error said.
+fn write_through(
+    file: std::fs::File,
+    write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+) -> Result<(), String> {
+    use std::io::Write as _;
+    let mut w = std::io::BufWriter::new(file);
+    write(&mut w)
+        .and_then(|()| w.flush())
+        .map_err(|e| e.to_string())
 }
 
 /// Whether a figure's file ends as a whole one does: a PNG with its `IEND` chunk, an SVG

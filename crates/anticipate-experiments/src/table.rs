@@ -13,6 +13,18 @@ pub(crate) struct CsvFile {
     partial: PathBuf,
     out: csv::Writer<std::io::BufWriter<std::fs::File>>,
     field: String,
+    /// Whether a [`Staged`] has the temporary now (and removes it, if not named).
+    handed_over: bool,
+}
+
+impl Drop for CsvFile {
+    /// A file dropped before it is staged (an error while writing it: a cold test's full
+    /// disk at the first 64 KiB) takes its temporary with it.
+    fn drop(&mut self) {
+        if !self.handed_over {
+            let _ = std::fs::remove_file(&self.partial);
+        }
+    }
 }
 
 impl CsvFile {
@@ -36,6 +48,7 @@ impl CsvFile {
                 .has_headers(false)
                 .from_writer(std::io::BufWriter::with_capacity(1 << 16, file)),
             field: String::new(),
+            handed_over: false,
         };
         out.out
             .write_record(header)
@@ -65,6 +78,7 @@ impl CsvFile {
     pub(crate) fn stage(mut self, staged: &mut Staged) -> Result<()> {
         // Staged first, so that a failure below removes the temporary with the rest.
         staged.adopt(self.partial.clone(), self.path.clone());
+        self.handed_over = true;
         self.out.flush().map_err(Error::io(&self.path))?;
         self.out
             .get_ref()
@@ -99,10 +113,14 @@ impl Staged {
             .map_err(Error::io(path))
     }
 
-    /// The temporary of `path`, made empty and staged: `(where it goes, the temporary)`.
-    /// `extension` (`".png"`, or `""`) ends the temporary's name, for writers that choose
-    /// the format by it.
-    pub(crate) fn create(&mut self, path: &Path, extension: &str) -> Result<(PathBuf, PathBuf)> {
+    /// The temporary of `path`, made empty and staged: where it goes, the temporary, and
+    /// the temporary opened as made (write through it, never by the name). `extension`
+    /// (`".png"`, or `""`) ends the temporary's name.
+    pub(crate) fn create(
+        &mut self,
+        path: &Path,
+        extension: &str,
+    ) -> Result<(PathBuf, PathBuf, std::fs::File)> {
         self.inner.create(path, extension).map_err(Error::io(path))
     }
 
@@ -245,7 +263,7 @@ mod tests {
             }
         }
         let mut staged = Staged::default();
-        let (whole, partial) = staged.create(&dir.path().join("map.png"), ".png").unwrap();
+        let (whole, partial, _) = staged.create(&dir.path().join("map.png"), ".png").unwrap();
         assert_eq!(whole, dir.path().join("map.png"));
         let partial = partial.file_name().unwrap().to_string_lossy().into_owned();
         assert!(

@@ -276,22 +276,25 @@ impl Staged {
     }
 
     /// Makes the temporary of `path` (the file its links lead to, [`output_target`]; with
-    /// `extension` kept at its end, for writers that choose the format by it) and stages it:
-    /// returns where the file goes and its temporary, made empty ([`create_temporary`]).
-    pub fn create(&mut self, path: &Path, extension: &str) -> std::io::Result<(PathBuf, PathBuf)> {
+    /// `extension` kept at its end) and stages it: returns where the file goes, its
+    /// temporary, and the temporary opened for writing, as made ([`create_temporary`]):
+    /// write through that, never by the name.
+    pub fn create(
+        &mut self,
+        path: &Path,
+        extension: &str,
+    ) -> std::io::Result<(PathBuf, PathBuf, std::fs::File)> {
         let target = output_target(path)?;
         let partial = temporary_of(&target, "partial", extension);
         remove_stale_partials(&target);
-        remove_stale(&target, "old");
-        create_temporary(&partial)?;
+        let file = create_temporary(&partial)?;
         self.pending.push((partial.clone(), target.clone()));
-        Ok((target, partial))
+        Ok((target, partial, file))
     }
 
     /// A whole text, written and on the disk under its temporary.
     pub fn text(&mut self, path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-        let (_, partial) = self.create(path, "")?;
-        let mut f = std::fs::OpenOptions::new().write(true).open(&partial)?;
+        let (_, _, mut f) = self.create(path, "")?;
         f.write_all(bytes)?;
         f.sync_all()
     }
@@ -318,17 +321,26 @@ impl Staged {
     /// Names every file, in the order staged. Each file of before is kept (a hard link,
     /// `.<name>.old-<pid>`) until all are named: if one rename fails (a cold test: a file
     /// that cannot be replaced, `chattr +i`), those already made are undone, and the folder
-    /// holds the files of before. The error names the file and says whether that worked.
+    /// holds the files of before. A file of before that could not be kept (no hard links
+    /// on the file system, or not allowed) is never removed: it is left replaced, and the
+    /// error says the folder holds files of both runs. Copies that could not be put back
+    /// stay, and the error names them.
     pub fn commit(mut self) -> Result<(), CommitError> {
-        let mut kept: Vec<Option<PathBuf>> = Vec::new();
+        let mut kept: Vec<Before> = Vec::new();
         let mut done = 0;
         let mut failed = None;
         for (partial, path) in &self.pending {
-            let old = temporary_of(path, "old", "");
-            let _ = std::fs::remove_file(&old);
-            // Best effort: a file system without hard links keeps no copy to go back to.
-            let keep = path.is_file() && std::fs::hard_link(path, &old).is_ok();
-            kept.push(keep.then_some(old));
+            let before = if std::fs::symlink_metadata(path).is_ok() {
+                let old = temporary_of(path, "old", "");
+                let copied = create_free(&old).and_then(|()| std::fs::hard_link(path, &old));
+                match copied {
+                    Ok(()) => Before::Kept(old),
+                    Err(_) => Before::NotKept,
+                }
+            } else {
+                Before::Nothing
+            };
+            kept.push(before);
             if let Err(error) = std::fs::rename(partial, path) {
                 failed = Some((path.clone(), error));
                 break;
@@ -336,17 +348,27 @@ impl Staged {
             done += 1;
         }
         let mut restored = true;
+        let mut left = Vec::new();
         if failed.is_some() {
-            for ((_, path), old) in self.pending[..done].iter().zip(&kept).rev() {
-                let back = match old {
-                    Some(old) => std::fs::rename(old, path),
-                    None => std::fs::remove_file(path),
-                };
-                restored &= back.is_ok();
+            for ((_, path), before) in self.pending[..done].iter().zip(&kept).rev() {
+                match before {
+                    Before::Kept(old) => {
+                        if std::fs::rename(old, path).is_err() {
+                            restored = false;
+                            left.push(old.clone());
+                        }
+                    }
+                    Before::Nothing => restored &= std::fs::remove_file(path).is_ok(),
+                    Before::NotKept => restored = false,
+                }
             }
         }
-        for old in kept.iter().flatten() {
-            let _ = std::fs::remove_file(old);
+        for before in &kept {
+            if let Before::Kept(old) = before {
+                if !left.contains(old) {
+                    let _ = std::fs::remove_file(old);
+                }
+            }
         }
         // The renames themselves must reach the disk too.
         let mut folders: Vec<&Path> = self.pending.iter().map(|(_, p)| folder(p)).collect();
@@ -368,9 +390,29 @@ impl Staged {
                     path,
                     error,
                     restored,
+                    left,
                 })
             }
         }
+    }
+}
+
+/// What a commit knows of the file a rename replaces.
+enum Before {
+    /// None was there.
+    Nothing,
+    /// One was, kept as this hard link until every file is named.
+    Kept(PathBuf),
+    /// One was, and no copy could be made: it cannot be put back.
+    NotKept,
+}
+
+/// Makes room for a file at `path`, a name of this process ([`temporary_of`]): removes
+/// whatever is there. A folder planted there is an error.
+fn create_free(path: &Path) -> std::io::Result<()> {
+    match std::fs::symlink_metadata(path) {
+        Ok(_) => std::fs::remove_file(path),
+        Err(_) => Ok(()),
     }
 }
 
@@ -391,16 +433,27 @@ pub struct CommitError {
     pub error: std::io::Error,
     /// Whether the files named before it were put back as they were.
     pub restored: bool,
+    /// The copies of files of before that could not be put back, where they are.
+    pub left: Vec<PathBuf>,
 }
 
 impl CommitError {
     /// What the folder holds after it.
-    pub fn consequence(&self) -> &'static str {
+    pub fn consequence(&self) -> String {
         if self.restored {
-            "nothing was replaced: every file of before is as it was"
-        } else {
-            "some files of before could not be put back: the folder holds files of both runs"
+            return "nothing was replaced: every file of before is as it was".into();
         }
+        let mut s = String::from(
+            "some files of before could not be put back: the folder holds files of both runs",
+        );
+        if !self.left.is_empty() {
+            let left: Vec<String> = self.left.iter().map(|p| p.display().to_string()).collect();
+            s.push_str(&format!(
+                " (the files of before are kept as {})",
+                left.join(", ")
+            ));
+        }
+        s
     }
 }
 
@@ -469,6 +522,31 @@ mod tests {
         drop(staged);
         assert_eq!(std::fs::read_to_string(&a).unwrap(), "new a");
         assert_eq!(names_in(dir.path()), ["a.txt", "b.txt"]);
+    }
+
+    /// A file of before that cannot be kept (here a folder holds its copy's name) is never
+    /// removed by a failed commit: it is left replaced, and the error says so.
+    #[test]
+    fn a_file_of_before_without_a_copy_is_never_removed() {
+        let dir = tempfile::tempdir().unwrap();
+        let [a, b] = ["a.txt", "b.txt"].map(|n| dir.path().join(n));
+        std::fs::write(&a, "old a").unwrap();
+        let blocked = temporary_of(&a, "old", "");
+        std::fs::create_dir(&blocked).unwrap();
+        std::fs::write(blocked.join("inside"), "x").unwrap();
+        let mut staged = Staged::new();
+        staged.text(&a, b"new a").unwrap();
+        staged.text(&b, b"new b").unwrap();
+        std::fs::create_dir(&b).unwrap();
+        std::fs::write(b.join("inside"), "x").unwrap();
+        let e = staged.commit().unwrap_err();
+        assert!(!e.restored);
+        assert!(e.to_string().contains("files of both runs"), "{e}");
+        assert_eq!(
+            std::fs::read_to_string(&a).unwrap(),
+            "new a",
+            "replaced, not removed"
+        );
     }
 
     /// A link planted under a temporary's name is removed, not written through.

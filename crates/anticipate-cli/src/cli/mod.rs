@@ -118,7 +118,6 @@ pub fn run(cli: Cli) -> Result<()> {
                 None => Folder::prepare(&args.out, &experiment, !args.no_plots),
             }
             .map_err(experiment_error)?;
-            report_files("removed, from an earlier run", &folder.removed);
             report_files("overwriting", &folder.overwritten);
             let bar = progress(
                 (experiment.steps * experiment.learners.len()) as u64,
@@ -133,6 +132,7 @@ pub fn run(cli: Cli) -> Result<()> {
             let outcome = outcome
                 .map_err(experiment_error)
                 .with_context(|| format!("writing into {}", args.out.display()))?;
+            report_files("removed, from an earlier run", &folder.removed);
             say!("{}", outcome.table())?;
             say!("wrote {}\n", args.out.display())?;
             Ok(())

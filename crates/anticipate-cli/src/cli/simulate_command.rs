@@ -279,7 +279,7 @@ fn write<const N: usize>(
 ) -> Result<()> {
     let to_file = args.out.is_some();
     // Held until the log and its description are written.
-    let mut _held: Option<std::fs::File> = None;
+    let mut held: Vec<std::fs::File> = Vec::new();
     // The log and FILE.json are written whole under temporaries (`.<name>.partial-<pid>`,
     // beside where their links lead) and named together at the end: a run stopped or
     // refused half-way leaves the pair of before (a kill between two renames had left a
@@ -290,26 +290,37 @@ fn write<const N: usize>(
             let target = anticipate_stream::session::output_target(path)
                 .with_context(|| format!("invalid --out {}", path.display()))?;
             // One run at a time into a log and its FILE.json: two had paired one's rows with
-            // the other's description (a cold test). The lock stays, as a state's.
-            let name = target
-                .file_name()
-                .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
-            let lock = target.with_file_name(anticipate_stream::session::lock_name(&name));
-            match anticipate_stream::session::try_lock_file(&lock) {
-                Ok(Some(file)) => _held = Some(file),
-                Ok(None) => anyhow::bail!(
-                    "--out {} is in use by another run (it holds {}): two runs writing one log would mix it with the other's description; refusing",
-                    path.display(),
-                    lock.display()
+            // the other's description (a cold test). Both are locked: `--out b` and `--out
+            // b.csv` share b.json. The locks stay, as a state's.
+            let json_target = match &json {
+                Some(json) => Some(
+                    anticipate_stream::session::output_target(json).with_context(|| {
+                        format!("invalid --out {}: {}", path.display(), json.display())
+                    })?,
                 ),
-                Err(e) => {
-                    return Err(e).with_context(|| {
-                        format!(
-                            "invalid --out {}: its lock {} cannot be taken",
-                            path.display(),
-                            lock.display()
-                        )
-                    })
+                None => None,
+            };
+            for file in std::iter::once(&target).chain(json_target.as_ref()) {
+                let name = file
+                    .file_name()
+                    .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
+                let lock = file.with_file_name(anticipate_stream::session::lock_name(&name));
+                match anticipate_stream::session::try_lock_file(&lock) {
+                    Ok(Some(file)) => held.push(file),
+                    Ok(None) => anyhow::bail!(
+                        "--out {} is in use by another run (it holds {}): two runs writing one log would mix it with the other's description; refusing",
+                        path.display(),
+                        lock.display()
+                    ),
+                    Err(e) => {
+                        return Err(e).with_context(|| {
+                            format!(
+                                "invalid --out {}: its lock {} cannot be taken",
+                                path.display(),
+                                lock.display()
+                            )
+                        })
+                    }
                 }
             }
             // What runs killed before left beside it (a `kill -9` left 240 MB), and the
@@ -318,21 +329,17 @@ fn write<const N: usize>(
                 anticipate_stream::session::remove_stale_temporaries(json);
                 anticipate_stream::session::remove_stale_partials(json);
             }
-            let (_, partial) = staged
+            let (_, partial, file) = staged
                 .create(&target, "")
                 .with_context(|| format!("invalid --out {}", path.display()))?;
-            Some(partial)
+            Some((partial, file))
         }
         None => None,
     };
-    let mut out: Box<dyn Write> = match &partial {
-        Some(partial) => Box::new(BufWriter::with_capacity(
-            1 << 16,
-            std::fs::OpenOptions::new()
-                .write(true)
-                .open(partial)
-                .with_context(|| format!("writing {}", partial.display()))?,
-        )),
+    // Written through the descriptor its creation opened, never reopened by its name.
+    let (partial, file) = partial.unzip();
+    let mut out: Box<dyn Write> = match file {
+        Some(file) => Box::new(BufWriter::with_capacity(1 << 16, file)),
         None => Box::new(BufWriter::with_capacity(1 << 16, std::io::stdout().lock())),
     };
     // A bar on standard error when it is a terminal that the log is not printed on.

@@ -512,11 +512,8 @@ fn a_description_that_cannot_be_written_leaves_the_log_of_before() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     names.sort();
-    assert_eq!(
-        names,
-        [".log.csv.lock", "log.csv", "log.json"],
-        "no temporary is left"
-    );
+    // Refused before the run, before its locks are taken.
+    assert_eq!(names, ["log.csv", "log.json"], "no temporary is left");
 }
 
 /// A log whose name is near the 255-byte limit is written: its temporaries and lock are
@@ -563,4 +560,39 @@ fn a_log_whose_description_name_is_too_long_is_refused_first() {
         0,
         "nothing written"
     );
+}
+
+/// `--out b` and `--out b.csv` share b.json: a run holding the description's lock keeps
+/// another out of it (two such runs had left b.json describing the other's log).
+#[test]
+fn the_description_is_locked_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let lock = std::fs::File::create(dir.path().join(".b.json.lock")).unwrap();
+    lock.try_lock().unwrap();
+    let log = dir.path().join("b.csv");
+    let o = anticipate(&[
+        "simulate",
+        "koala",
+        "--rows",
+        "10",
+        "--out",
+        log.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("is in use by another run") && stderr.contains(".b.json.lock"),
+        "{stderr}"
+    );
+    assert!(!log.exists());
+    lock.unlock().unwrap();
+    let o = anticipate(&[
+        "simulate",
+        "koala",
+        "--rows",
+        "10",
+        "--out",
+        log.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }

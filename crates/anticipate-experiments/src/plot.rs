@@ -132,7 +132,7 @@ pub(crate) fn stage_figure<T: Figure>(
 ) -> Result<()> {
     register_font();
     for (svg, ext) in [(false, "png"), (true, "svg")] {
-        let (path, partial, file) =
+        let (path, _, file) =
             staged.create(&dir.join(format!("{stem}.{ext}")), &format!(".{ext}"))?;
         // Drawn in memory, then written through the file `create` made (O_EXCL), never
         // reopened by its name: a link swapped in under the name had been written through
@@ -146,7 +146,7 @@ pub(crate) fn stage_figure<T: Figure>(
                     .and_then(|()| root.present().map_err(|e| e.to_string()))
             };
             drawn.and_then(|()| {
-                write_through(file, |w| std::io::Write::write_all(w, text.as_bytes()))
+                write_through(file, svg, |w| std::io::Write::write_all(w, text.as_bytes()))
             })
         } else {
             let (width, height) = T::SIZE;
@@ -158,7 +158,7 @@ pub(crate) fn stage_figure<T: Figure>(
                     .and_then(|()| root.present().map_err(|e| e.to_string()))
             };
             drawn.and_then(|()| {
-                write_through(file, |w| {
+                write_through(file, svg, |w| {
                     let png = image::ImageOutputFormat::Png;
                     image::write_buffer_with_format(
                         w,
@@ -172,33 +172,36 @@ pub(crate) fn stage_figure<T: Figure>(
                 })
             })
         };
-        if let Err(message) = written.and_then(|()| whole(&partial, svg)) {
+        if let Err(message) = written {
             return Err(Error::Plot { path, message });
         }
-        staged.sync(&partial, &path)?;
     }
     Ok(())
 }
 
 /// Writes a staged temporary through `file`, the descriptor its creation opened, buffered,
-/// and flushes it: every error said.
+/// checks it ends whole ([`whole`]) and puts it on the disk, all through that descriptor:
+/// every error said, and no name looked up again.
 fn write_through(
     file: std::fs::File,
+    svg: bool,
     write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
 ) -> Result<(), String> {
     use std::io::Write as _;
     let mut w = std::io::BufWriter::new(file);
     write(&mut w)
         .and_then(|()| w.flush())
-        .map_err(|e| e.to_string())
+        .map_err(|e| e.to_string())?;
+    let mut file = w.into_inner().map_err(|e| e.to_string())?;
+    whole(&mut file, svg)?;
+    file.sync_all().map_err(|e| e.to_string())
 }
 
 /// Whether a figure's file ends as a whole one does: a PNG with its `IEND` chunk, an SVG
 /// with `</svg>`. The writers drop the error of their last write (a cold test: a disk
 /// full at the PNG's last 16 bytes left a file without `IEND`, and the run said nothing).
-fn whole(path: &Path, svg: bool) -> Result<(), String> {
+fn whole(f: &mut std::fs::File, svg: bool) -> Result<(), String> {
     use std::io::{Read, Seek, SeekFrom};
-    let mut f = std::fs::File::open(path).map_err(|e| e.to_string())?;
     let mut tail = [0u8; 12];
     let ends = f.seek(SeekFrom::End(-12)).is_ok() && f.read_exact(&mut tail).is_ok();
     // The IEND chunk: length 0, "IEND", and its CRC (the PNG specification, §11.2.5).
@@ -806,15 +809,16 @@ mod tests {
             std::fs::write(&p, bytes).unwrap();
             p
         };
+        let open = |p: std::path::PathBuf| std::fs::File::open(p).unwrap();
         let mut png = b"\x89PNG\r\n\x1a\n and the image".to_vec();
         png.extend([0, 0, 0, 0, b'I', b'E', b'N', b'D', 0xAE, 0x42, 0x60, 0x82]);
-        assert!(super::whole(&file("a.png", &png), false).is_ok());
+        assert!(super::whole(&mut open(file("a.png", &png)), false).is_ok());
         let cut = &png[..png.len() - 4];
-        let e = super::whole(&file("b.png", cut), false).unwrap_err();
+        let e = super::whole(&mut open(file("b.png", cut)), false).unwrap_err();
         assert!(e.contains("not written whole"), "{e}");
-        assert!(super::whole(&file("c.png", b"IEND"), false).is_err());
-        assert!(super::whole(&file("a.svg", b"<svg>\n<text/>\n</svg>\n"), true).is_ok());
-        assert!(super::whole(&file("b.svg", b"<svg>\n<text/>\n</sv"), true).is_err());
+        assert!(super::whole(&mut open(file("c.png", b"IEND")), false).is_err());
+        assert!(super::whole(&mut open(file("a.svg", b"<svg>\n<text/>\n</svg>\n")), true).is_ok());
+        assert!(super::whole(&mut open(file("b.svg", b"<svg>\n<text/>\n</sv")), true).is_err());
     }
 
     /// A cold test: ticks read "-0." and "1." on a foraging chart, and "600000000" ran over

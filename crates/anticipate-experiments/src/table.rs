@@ -129,11 +129,6 @@ impl Staged {
         self.inner.adopt(partial, path);
     }
 
-    /// Puts the staged temporary of `path` on the disk, once written.
-    pub(crate) fn sync(&self, partial: &Path, path: &Path) -> Result<()> {
-        self.inner.sync(partial).map_err(Error::io(path))
-    }
-
     /// The names of the files staged.
     pub(crate) fn names(&self) -> Vec<String> {
         self.inner.names()

@@ -243,6 +243,7 @@ pub fn create_temporary(tmp: &Path) -> std::io::Result<std::fs::File> {
         std::fs::remove_file(tmp)?;
     }
     std::fs::OpenOptions::new()
+        .read(true)
         .write(true)
         .create_new(true)
         .open(tmp)
@@ -306,7 +307,14 @@ impl Staged {
 
     /// Puts a staged temporary on the disk, once written (by whatever wrote it).
     pub fn sync(&self, partial: &Path) -> std::io::Result<()> {
-        std::fs::File::open(partial)?.sync_all()
+        let file = std::fs::File::open(partial)?;
+        if !file.metadata()?.is_file() {
+            return Err(std::io::Error::other(format!(
+                "{} is not a regular file",
+                partial.display()
+            )));
+        }
+        file.sync_all()
     }
 
     /// The names of the files staged, as [`Staged::commit`] will name them.
@@ -318,24 +326,41 @@ impl Staged {
             .collect()
     }
 
-    /// Names every file, in the order staged. Each file of before is kept (a hard link,
-    /// `.<name>.old-<pid>`) until all are named: if one rename fails (a cold test: a file
-    /// that cannot be replaced, `chattr +i`), those already made are undone, and the folder
-    /// holds the files of before. A file of before that could not be kept (no hard links
-    /// on the file system, or not allowed) is never removed: it is left replaced, and the
-    /// error says the folder holds files of both runs. Copies that could not be put back
-    /// stay, and the error names them.
+    /// Names every file, in the order staged. Each file of before is kept (a hard link, or
+    /// a copy, `.<name>.old-<pid>`) until all are named: if one rename fails (a cold test:
+    /// a file that cannot be replaced, `chattr +i`), those already made are undone, and
+    /// the folder holds the files of before. A file of before of which no copy can be kept
+    /// is not replaced: the commit stops there and undoes the rest. Copies that could not
+    /// be put back stay, and the error names them.
     pub fn commit(mut self) -> Result<(), CommitError> {
         let mut kept: Vec<Before> = Vec::new();
         let mut done = 0;
         let mut failed = None;
         for (partial, path) in &self.pending {
+            // Only a regular file made by this run is named: a link swapped in under the
+            // temporary's name would have become the output (a cold test).
+            if !std::fs::symlink_metadata(partial).is_ok_and(|m| m.is_file()) {
+                let error = std::io::Error::other(format!(
+                    "its temporary {} is no longer a regular file",
+                    partial.display()
+                ));
+                failed = Some((path.clone(), error));
+                break;
+            }
             let before = if std::fs::symlink_metadata(path).is_ok() {
                 let old = temporary_of(path, "old", "");
-                let copied = create_free(&old).and_then(|()| std::fs::hard_link(path, &old));
-                match copied {
+                match keep_copy(path, &old) {
                     Ok(()) => Before::Kept(old),
-                    Err(_) => Before::NotKept,
+                    Err(error) => {
+                        // Never replaced without a copy to go back to (a cold test: a link
+                        // refused, then a later rename, had lost the file).
+                        let error = std::io::Error::new(
+                            error.kind(),
+                            format!("no copy of it could be kept to go back to: {error}"),
+                        );
+                        failed = Some((path.clone(), error));
+                        break;
+                    }
                 }
             } else {
                 Before::Nothing
@@ -359,7 +384,6 @@ impl Staged {
                         }
                     }
                     Before::Nothing => restored &= std::fs::remove_file(path).is_ok(),
-                    Before::NotKept => restored = false,
                 }
             }
         }
@@ -401,10 +425,28 @@ impl Staged {
 enum Before {
     /// None was there.
     Nothing,
-    /// One was, kept as this hard link until every file is named.
+    /// One was, kept as this copy until every file is named.
     Kept(PathBuf),
-    /// One was, and no copy could be made: it cannot be put back.
-    NotKept,
+}
+
+/// Keeps the file `path` as `old` until a commit is done: a hard link (no copying), or,
+/// where the file system or its rules refuse one (vfat; `fs.protected_hardlinks` for a
+/// file of another user), a copy, made afresh.
+fn keep_copy(path: &Path, old: &Path) -> std::io::Result<()> {
+    create_free(old)?;
+    if std::fs::hard_link(path, old).is_ok() {
+        return Ok(());
+    }
+    let copied = (|| {
+        let mut from = std::fs::File::open(path)?;
+        let mut to = create_temporary(old)?;
+        std::io::copy(&mut from, &mut to)?;
+        to.sync_all()
+    })();
+    if copied.is_err() {
+        let _ = std::fs::remove_file(old);
+    }
+    copied
 }
 
 /// Makes room for a file at `path`, a name of this process ([`temporary_of`]): removes
@@ -524,8 +566,8 @@ mod tests {
         assert_eq!(names_in(dir.path()), ["a.txt", "b.txt"]);
     }
 
-    /// A file of before that cannot be kept (here a folder holds its copy's name) is never
-    /// removed by a failed commit: it is left replaced, and the error says so.
+    /// A file of before of which no copy can be kept (here a folder holds the copy's name)
+    /// is not replaced: the commit stops before it, and says so.
     #[test]
     fn a_file_of_before_without_a_copy_is_never_removed() {
         let dir = tempfile::tempdir().unwrap();
@@ -535,18 +577,39 @@ mod tests {
         std::fs::create_dir(&blocked).unwrap();
         std::fs::write(blocked.join("inside"), "x").unwrap();
         let mut staged = Staged::new();
-        staged.text(&a, b"new a").unwrap();
         staged.text(&b, b"new b").unwrap();
-        std::fs::create_dir(&b).unwrap();
-        std::fs::write(b.join("inside"), "x").unwrap();
+        staged.text(&a, b"new a").unwrap();
         let e = staged.commit().unwrap_err();
-        assert!(!e.restored);
-        assert!(e.to_string().contains("files of both runs"), "{e}");
+        assert_eq!(e.path, a);
+        assert!(e.restored);
+        assert!(e.to_string().contains("no copy of it could be kept"), "{e}");
+        assert!(e.to_string().contains("nothing was replaced"), "{e}");
         assert_eq!(
             std::fs::read_to_string(&a).unwrap(),
-            "new a",
-            "replaced, not removed"
+            "old a",
+            "not replaced"
         );
+        assert!(!b.exists(), "b.txt, named before a.txt failed, is undone");
+    }
+
+    /// A link swapped in for a staged temporary is not named: the commit refuses it.
+    #[cfg(unix)]
+    #[test]
+    fn a_temporary_swapped_for_a_link_is_not_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, victim) = (dir.path().join("a.png"), dir.path().join("victim"));
+        std::fs::write(&a, "old a").unwrap();
+        std::fs::write(&victim, "kept").unwrap();
+        let mut staged = Staged::new();
+        staged.text(&a, b"new a").unwrap();
+        let partial = temporary_of(&a, "partial", "");
+        std::fs::remove_file(&partial).unwrap();
+        std::os::unix::fs::symlink(&victim, &partial).unwrap();
+        let e = staged.commit().unwrap_err();
+        assert!(e.to_string().contains("no longer a regular file"), "{e}");
+        assert!(std::fs::symlink_metadata(&a).unwrap().is_file());
+        assert_eq!(std::fs::read_to_string(&a).unwrap(), "old a");
+        assert_eq!(std::fs::read_to_string(&victim).unwrap(), "kept");
     }
 
     /// A link planted under a temporary's name is removed, not written through.

@@ -42,7 +42,8 @@ pub fn through_links(path: &Path) -> std::io::Result<PathBuf> {
 /// Takes the advisory lock (`flock` on Unix) of the file `lock`, made if need be and left
 /// in place: the open file holds it until dropped, or until the process ends however it
 /// ends. `Ok(None)` when another process holds it. The lock of a state
-/// ([`StateLock::take`]), of an output folder and of a simulated log.
+/// ([`StateLock::take`](crate::session::StateLock::take)), of an output folder and of a
+/// simulated log.
 ///
 /// A lock that is a link, a pipe or anything but a regular file is refused: a pipe there
 /// made every run wait forever on opening it, and a link was followed to make its target

@@ -323,11 +323,10 @@ fn write<const N: usize>(
                     }
                 }
             }
-            // What runs killed before left beside it (a `kill -9` left 240 MB), and the
-            // temporaries of its FILE.json.
+            // What runs killed before left beside FILE.json, as temporaries of the name they
+            // had before its description was staged (`Staged` removes the partials of both).
             if let Some(json) = &json {
                 anticipate_stream::session::remove_stale_temporaries(json);
-                anticipate_stream::session::remove_stale_partials(json);
             }
             let (_, partial, file) = staged
                 .create(&target, "")

@@ -145,8 +145,9 @@ fn system(rounds: usize, ops: usize) -> Ratio {
 }
 
 /// The paper's system with durations as `learn` reads them from a time column (stamps of
-/// 0.01 s written with two decimals: their differences vary by an ulp or so, so the memo of
-/// γ^dt rarely holds) against the same rows at dt = 1: what a time column costs the update.
+/// 0.01 s written with two decimals: their differences alternate between two values, which
+/// the two-entry memo of γ^dt holds) against the same rows at dt = 1: what a time column
+/// costs the update.
 fn system_timed(rounds: usize, ops: usize) -> Ratio {
     let d = data::<f64>();
     let dts: Vec<f64> = (0..N)
@@ -177,6 +178,39 @@ fn system_timed(rounds: usize, ops: usize) -> Ratio {
                 untimed.update(&[s], r).unwrap();
             }
             keep(untimed.desired()[0]);
+        },
+    )
+}
+
+/// The paper's system on the sweep with its rewards up to 1 (as `learn`'s bench file has
+/// them) against the sweep of the rows above (rewards up to 0.5). With rewards of 1 next to
+/// 0 the desired mean's rate between the bumps is ~e^{−400}: its square underflowed, a
+/// microcode assist per update on x86, until `concentrate` skipped it (BENCHMARKS.md).
+fn system_full_rewards(rounds: usize, ops: usize) -> Ratio {
+    let half = data::<f64>();
+    let full: Vec<(f64, f64)> = half.iter().map(|&(s, r)| (s, 2.0 * r)).collect();
+    let mut a = Params::new().build::<f64, _>([0.0]).unwrap();
+    let mut b = Params::new().build::<f64, _>([0.0]).unwrap();
+    let (mut i, mut j) = (0, 0);
+    compare(
+        "the paper's system, rewards up to 1 vs up to 0.5, f64",
+        rounds,
+        ops,
+        |n| {
+            for _ in 0..n {
+                let (s, r) = full[i % N];
+                i += 1;
+                a.update(&[s], r).unwrap();
+            }
+            keep(a.desired()[0]);
+        },
+        |n| {
+            for _ in 0..n {
+                let (s, r) = half[j % N];
+                j += 1;
+                b.update(&[s], r).unwrap();
+            }
+            keep(b.desired()[0]);
         },
     )
 }
@@ -350,6 +384,7 @@ fn main() {
         system(rounds, ops / 4),
         system_vs_parts(rounds, ops / 4),
         system_timed(rounds, ops / 4),
+        system_full_rewards(rounds, ops / 4),
         power_rate(rounds, ops),
         wide_vs_narrow(false, rounds, ops),
         wide_vs_narrow(true, rounds, ops / 4),

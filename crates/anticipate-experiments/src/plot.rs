@@ -139,24 +139,14 @@ pub(crate) fn stage_figure<T: Figure>(
         // (a cold test), and the encoders dropped the error of their last write.
         let written = if svg {
             let mut text = String::new();
-            let drawn = {
-                let root = SVGBackend::with_string(&mut text, T::SIZE).into_drawing_area();
-                figure
-                    .render(&root)
-                    .and_then(|()| root.present().map_err(|e| e.to_string()))
-            };
+            let drawn = draw(figure, SVGBackend::with_string(&mut text, T::SIZE));
             drawn.and_then(|()| {
                 write_through(file, svg, |w| std::io::Write::write_all(w, text.as_bytes()))
             })
         } else {
             let (width, height) = T::SIZE;
             let mut pixels = vec![0u8; width as usize * height as usize * 3];
-            let drawn = {
-                let root = BitMapBackend::with_buffer(&mut pixels, T::SIZE).into_drawing_area();
-                figure
-                    .render(&root)
-                    .and_then(|()| root.present().map_err(|e| e.to_string()))
-            };
+            let drawn = draw(figure, BitMapBackend::with_buffer(&mut pixels, T::SIZE));
             drawn.and_then(|()| {
                 write_through(file, svg, |w| {
                     let png = image::ImageOutputFormat::Png;
@@ -177,6 +167,17 @@ pub(crate) fn stage_figure<T: Figure>(
         }
     }
     Ok(())
+}
+
+/// Renders `figure` on `backend` and presents it (into its buffer or string).
+fn draw<T: Figure, DB: DrawingBackend>(figure: &T, backend: DB) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let root = backend.into_drawing_area();
+    figure
+        .render(&root)
+        .and_then(|()| root.present().map_err(|e| e.to_string()))
 }
 
 /// Writes a staged temporary through `file`, the descriptor its creation opened, buffered,

@@ -35,15 +35,12 @@ impl CsvFile {
     /// `path` that is a link is written where it leads; one that is a folder is refused
     /// here, before the run.
     pub(crate) fn create(path: &Path, header: &[String]) -> Result<CsvFile> {
-        let path = &anticipate_stream::session::output_target(path).map_err(Error::io(path))?;
-        let partial = anticipate_stream::session::temporary_of(path, "partial", "");
-        // What runs killed before left (a cold test's `kill -9` left 240 MB).
-        anticipate_stream::session::remove_stale_partials(path);
-        let file =
-            anticipate_stream::outputs::create_temporary(&partial).map_err(Error::io(path))?;
+        // Also removes what runs killed before left (a cold test's `kill -9` left 240 MB).
+        let (target, partial, file) =
+            anticipate_stream::outputs::create_partial(path, "").map_err(Error::io(path))?;
         let mut out = CsvFile {
             partial,
-            path: path.to_path_buf(),
+            path: target,
             out: csv::WriterBuilder::new()
                 .has_headers(false)
                 .from_writer(std::io::BufWriter::with_capacity(1 << 16, file)),

@@ -250,6 +250,22 @@ pub fn create_temporary(tmp: &Path) -> std::io::Result<std::fs::File> {
         .open(tmp)
 }
 
+/// The partial output of `path`: where it goes (the file its links lead to,
+/// [`output_target`]), its temporary `.<name>.partial-<pid><extension>` beside that, and
+/// the temporary made afresh ([`create_temporary`]), once the partials that killed runs
+/// left are removed. [`Staged::create`] stages it; a writer that names its file itself
+/// renames it.
+pub fn create_partial(
+    path: &Path,
+    extension: &str,
+) -> std::io::Result<(PathBuf, PathBuf, std::fs::File)> {
+    let target = output_target(path)?;
+    let partial = temporary_of(&target, "partial", extension);
+    remove_stale_partials(&target);
+    let file = create_temporary(&partial)?;
+    Ok((target, partial, file))
+}
+
 /// Refuses a file name longer than most file systems take (255 bytes), before a run: the
 /// run would otherwise end on "File name too long" with nothing saved.
 pub fn check_name_length(path: &Path) -> std::io::Result<()> {
@@ -286,10 +302,7 @@ impl Staged {
         path: &Path,
         extension: &str,
     ) -> std::io::Result<(PathBuf, PathBuf, std::fs::File)> {
-        let target = output_target(path)?;
-        let partial = temporary_of(&target, "partial", extension);
-        remove_stale_partials(&target);
-        let file = create_temporary(&partial)?;
+        let (target, partial, file) = create_partial(path, extension)?;
         self.pending.push((partial.clone(), target.clone()));
         Ok((target, partial, file))
     }

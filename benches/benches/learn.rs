@@ -3,8 +3,9 @@
 //! parsed to f64), timed in alternating rounds in one run (issue 4: target ≥ 50 %; issue 14:
 //! ≥ 75 %). Also two bare parses at once against one (what the machine's two cores give when
 //! both work, which bounds a pipeline of two threads), the CPU time of each of learn's two
-//! threads (reading, learning) as a ratio to the bare parse's, and the peak memory after 1
-//! and after 10 million rows: constant if streamed.
+//! threads (reading, learning) as a ratio to the bare parse's, `learn` with both threads on
+//! one CPU (the sum of their work, whatever the host does with its second CPU), and the peak
+//! memory after 1 and after 10 million rows: constant if streamed.
 //!
 //! Run: `cargo bench -p anticipate-benches --bench learn` (writes the file once, ~330 MB,
 //! under target/bench-data).
@@ -105,6 +106,45 @@ fn two_bare_parses(path: &Path) {
     });
 }
 
+/// The flag on which this program runs `learn` once on the file that follows it, pinned to
+/// one CPU, and exits: a process of its own, because `learn` asks how many CPUs it has once
+/// per process.
+const ONE_CPU: &str = "--learn-on-one-cpu";
+
+/// `learn` on one CPU, in a process of its own: its two threads take turns, so its time is
+/// the sum of their work, which is what a host with a second CPU to spare could split
+/// between two. (Includes starting the process, a millisecond against seconds.)
+fn learn_on_one_cpu(path: &Path) {
+    let status = std::process::Command::new(std::env::current_exe().unwrap())
+        .arg(ONE_CPU)
+        .arg(path)
+        .status()
+        .unwrap();
+    assert!(status.success(), "learn on one CPU: {status}");
+}
+
+/// Pins this process to the CPU it is running on (its threads to come inherit it).
+fn pin_to_one_cpu() {
+    // SAFETY: plain system calls on a zeroed, stack-owned CPU set.
+    unsafe {
+        let cpu = libc::sched_getcpu().max(0) as usize;
+        let mut set: libc::cpu_set_t = std::mem::zeroed();
+        libc::CPU_SET(cpu, &mut set);
+        let done = libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set);
+        assert_eq!(
+            done,
+            0,
+            "sched_setaffinity: {}",
+            std::io::Error::last_os_error()
+        );
+    }
+    assert_eq!(
+        std::thread::available_parallelism().map_or(0, |n| n.get()),
+        1,
+        "pinned to one CPU"
+    );
+}
+
 /// CPU time used so far (user + system, in clock ticks) by the process (`/proc/self/stat`)
 /// or by the calling thread (`/proc/thread-self/stat`): fields 14 and 15 of proc(5).
 fn cpu_ticks(of: &str) -> u64 {
@@ -159,6 +199,12 @@ fn peak_rss_kib() -> u64 {
 }
 
 fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    if let Some(at) = args.iter().position(|a| a == ONE_CPU) {
+        pin_to_one_cpu();
+        learn(Path::new(&args[at + 1]));
+        return;
+    }
     let quick = std::env::args().any(|a| a == "--quick" || a == "--test");
     let (rows, rounds) = if quick { (100_000, 3) } else { (10_000_000, 9) };
     let small = data_file(rows / 10);
@@ -184,6 +230,13 @@ fn main() {
         rounds,
         1,
         |_| two_bare_parses(&big),
+        |_| bare_parse(&big),
+    );
+    let one_cpu = compare(
+        "learn on one CPU vs bare csv parse",
+        rounds,
+        1,
+        |_| learn_on_one_cpu(&big),
         |_| bare_parse(&big),
     );
     let (reading, learning) = thread_cpu(&big, rounds);
@@ -221,7 +274,24 @@ fn main() {
         100.0 / both.spread.1,
         100.0 / both.spread.0
     );
+    println!(
+        "| {} rows: {} (both threads' work, one after the other) | {:.1} | {:.1} | {:.0} % | {:.0}–{:.0} % |",
+        rows,
+        one_cpu.name,
+        per_row(one_cpu.subject_ns),
+        per_row(one_cpu.baseline_ns),
+        100.0 / one_cpu.median,
+        100.0 / one_cpu.spread.1,
+        100.0 / one_cpu.spread.0
+    );
     println!();
+    // Two threads share the work at best evenly: on two CPUs to themselves, learn takes at
+    // least half of what it takes on one.
+    println!(
+        "bound on two CPUs that are both free, the work split evenly: {:.0} % of the bare parse ({:.2}× its time on one CPU; 75 % needs ≤ 2.67×)",
+        200.0 / one_cpu.median,
+        one_cpu.median,
+    );
     // Not a bound on the wall clock: a thread waiting for a batch spins for a while
     // (session::SPIN), and that counts as its CPU time.
     println!(

@@ -524,6 +524,8 @@ struct Lines<R: BufRead> {
     line: u64,
     started: bool,
     fingerprint: Fingerprint,
+    /// Records are hashed into `fingerprint` (until [`Rows::stop_fingerprinting`]).
+    hashing: bool,
     /// The BOM's length if the first line had one (for JSON character positions).
     bom_on_line_1: bool,
     /// The bytes the input had buffered are used up: the next one read may wait for it.
@@ -539,13 +541,15 @@ impl<R: BufRead> Lines<R> {
             line: 0,
             started: false,
             fingerprint: Fingerprint::default(),
+            hashing: true,
             bom_on_line_1: false,
             drained: true,
             quoted: false,
         }
     }
 
-    /// The next record into `buf` (cleared first), hashed into the fingerprint.
+    /// The next record into `buf` (cleared first), hashed into the fingerprint (while
+    /// `hashing`).
     /// `before_read` is called before every read of the input that may block: whenever the
     /// bytes buffered so far are used up.
     fn next(
@@ -582,7 +586,7 @@ impl<R: BufRead> Lines<R> {
             if buf.last() != Some(&b'\n') && buf.len() > MAX_RECORD {
                 self.discard_line(before_read)?;
                 buf.truncate(MAX_RECORD);
-                self.fingerprint.record(buf);
+                self.hash(buf);
                 buf.clear();
                 return Ok(Got::TooLong(start));
             }
@@ -606,8 +610,14 @@ impl<R: BufRead> Lines<R> {
             }
             break;
         }
-        self.fingerprint.record(buf);
+        self.hash(buf);
         Ok(Got::Record(start))
+    }
+
+    fn hash(&mut self, record: &[u8]) {
+        if self.hashing {
+            self.fingerprint.record(record);
+        }
     }
 
     /// `BufRead::read_until(b'\n')` of at most `limit` bytes (as through `Read::take`), but
@@ -715,6 +725,12 @@ pub trait Rows {
     fn skip_records(&mut self, n: u64) -> Result<u64, InputError>;
     /// How far the reader got: records read so far and their fingerprint.
     fn position(&self) -> Position;
+    /// Stops hashing the records read from here on: [`Position::fingerprint`] then stays
+    /// as it is. For a caller that will not use it (`learn` without a state file to write):
+    /// FNV-1a takes a multiplication per byte, one after the other, ~14 of the ~80 ns our
+    /// CSV reader spends on a row of 21 bytes (BENCHMARKS.md). The provided method does
+    /// nothing.
+    fn stop_fingerprinting(&mut self) {}
     /// The fingerprint of the header alone (of nothing, for JSON Lines).
     fn header_fingerprint(&self) -> Fingerprint;
     /// Where the time stamp is, for messages about it.
@@ -967,6 +983,10 @@ impl<R: BufRead> Rows for CsvRows<R> {
         }
     }
 
+    fn stop_fingerprinting(&mut self) {
+        self.lines.hashing = false;
+    }
+
     fn header_fingerprint(&self) -> Fingerprint {
         self.header
     }
@@ -1145,6 +1165,10 @@ impl<R: BufRead> Rows for JsonlRows<R> {
             line: self.last_line,
             fingerprint: self.lines.fingerprint,
         }
+    }
+
+    fn stop_fingerprinting(&mut self) {
+        self.lines.hashing = false;
     }
 
     fn header_fingerprint(&self) -> Fingerprint {
@@ -1551,6 +1575,53 @@ mod tests {
         c.sensation = vec!["x".into()];
         c.time = Some("r".into());
         assert!(c.check().is_err());
+    }
+
+    #[test]
+    fn rows_read_without_fingerprinting_are_the_same_rows() {
+        fn read_all(rows: &mut dyn Rows, stop_after: u64) -> (Vec<Row>, Position) {
+            let (mut all, mut row) = (Vec::new(), Row::default());
+            while rows.next_row(&mut row).unwrap() {
+                all.push(row.clone());
+                if all.len() as u64 == stop_after {
+                    rows.stop_fingerprinting();
+                }
+            }
+            (all, rows.position())
+        }
+        let csv = b"x,y,r\n1,2,3\n4,5,6\n7,8,9\n".as_slice();
+        let jsonl = b"{\"x\":1,\"y\":2,\"r\":3}\n{\"x\":4,\"y\":5,\"r\":6}\n".as_slice();
+        let whole = |stop| {
+            let mut c = CsvRows::new(csv, &cols(false)).unwrap();
+            let mut j = JsonlRows::new(jsonl, &cols(false));
+            (read_all(&mut c, stop), read_all(&mut j, stop))
+        };
+        let ((csv_all, csv_at), (jsonl_all, jsonl_at)) = whole(u64::MAX);
+        let ((csv_one, csv_one_at), (jsonl_one, jsonl_one_at)) = whole(1);
+        assert_eq!((csv_one, jsonl_one), (csv_all, jsonl_all));
+        assert_eq!(
+            (csv_one_at.records, csv_one_at.line),
+            (csv_at.records, csv_at.line)
+        );
+        assert_eq!(jsonl_one_at.records, jsonl_at.records);
+        // The fingerprint stops where it was told to: that of the header and one record.
+        let ((_, csv_first), (_, jsonl_first)) = {
+            // Up to the end of the n-th line.
+            let lines = |text: &'static [u8], n: usize| {
+                let end = text
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, &b)| b == b'\n')
+                    .nth(n - 1);
+                &text[..end.unwrap().0 + 1]
+            };
+            let mut c = CsvRows::new(lines(csv, 2), &cols(false)).unwrap();
+            let mut j = JsonlRows::new(lines(jsonl, 1), &cols(false));
+            (read_all(&mut c, u64::MAX), read_all(&mut j, u64::MAX))
+        };
+        assert_eq!(csv_one_at.fingerprint, csv_first.fingerprint);
+        assert_eq!(jsonl_one_at.fingerprint, jsonl_first.fingerprint);
+        assert_ne!(csv_one_at.fingerprint, csv_at.fingerprint);
     }
 
     #[test]

@@ -1859,6 +1859,10 @@ fn run_on_with(
         Format::Jsonl => Box::new(JsonlRows::new(buffered, &options.columns)),
     };
     let resumed_after = resume(&mut state, rows.as_mut(), options, name, format)?;
+    if options.state.is_none() {
+        // Only a state file keeps the fingerprint of the rows read (for resuming).
+        rows.stop_fingerprinting();
+    }
     let trace = open_trace(options, &mut state, resuming)?;
     let core = Arc::new(Mutex::new(Core {
         state,

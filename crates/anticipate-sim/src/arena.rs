@@ -1,9 +1,10 @@
 //! A two-dimensional arena: a point robot on a continuous random-waypoint walk among
 //! rewards and punishments (issue 10: the paper's "many more dimensions").
 
+use crate::error::{bad, ParamError};
 use crate::exp::exp;
-use crate::koala::{bad, ParamError};
 use crate::normal::standard_normal;
+use crate::shown::{num, Shown};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
@@ -16,6 +17,18 @@ pub struct Bump {
     pub height: f64,
     /// Its standard deviation, in position units.
     pub width: f64,
+}
+
+/// As an error message shows a bump.
+impl Shown for Bump {
+    fn shown(&self) -> String {
+        format!(
+            "a bump at {} of height {} and width {}",
+            self.center.shown(),
+            num(self.height),
+            num(self.width)
+        )
+    }
 }
 
 /// What the robot senses.

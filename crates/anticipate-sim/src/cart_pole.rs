@@ -17,7 +17,7 @@
 //! Gymnasium's observations are f32; here they stay f64. A row is what one call of
 //! Gymnasium's `step` returns: the state after the step and its reward, 1.
 
-use crate::koala::{bad, ParamError};
+use crate::error::{bad, ParamError};
 use crate::log::{positive, time_of, uniform, RewardedState, Row};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;

@@ -25,8 +25,9 @@
 //! ```
 
 use crate::arena::{ArenaParams, Sensing};
+use crate::error::ParamError;
 use crate::exp::exp;
-use crate::koala::{KoalaParams, ParamError};
+use crate::koala::KoalaParams;
 use crate::normal::standard_normal;
 use rand::SeedableRng;
 use rand_pcg::Pcg64;

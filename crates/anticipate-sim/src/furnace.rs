@@ -17,8 +17,8 @@
 //! furnace heats and cools through the range 300–1500 K and crosses the target in about 9
 //! firings in 10. Each episode is a firing of 3 hours from a cold furnace.
 
+use crate::error::{bad, ParamError};
 use crate::exp::exp;
-use crate::koala::{bad, ParamError};
 use crate::log::{non_negative, positive, time_of, uniform, RewardedState, Row};
 use crate::normal::standard_normal;
 use rand::{Rng, SeedableRng};

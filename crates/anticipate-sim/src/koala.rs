@@ -1,8 +1,8 @@
 //! The robot of the paper's section 3 (Figs. 1, 9, 10).
 
+use crate::error::{bad, ParamError};
 use crate::exp::exp;
 use crate::normal::standard_normal;
-use core::fmt;
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
 
@@ -76,42 +76,6 @@ impl Default for KoalaParams {
             sensor_noise: 2.0,
             reward_noise: 0.01,
         }
-    }
-}
-
-/// A parameter of [`KoalaParams`] is invalid: names it, its value, and what was expected.
-#[derive(Clone, Debug, PartialEq)]
-#[non_exhaustive]
-pub struct ParamError {
-    /// The parameter's name.
-    pub name: &'static str,
-    /// Its value, as given.
-    pub value: String,
-    /// What it should have been.
-    pub expected: String,
-}
-
-impl fmt::Display for ParamError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "invalid {} = {}: expected {}",
-            self.name, self.value, self.expected
-        )
-    }
-}
-
-impl core::error::Error for ParamError {}
-
-pub(crate) fn bad(
-    name: &'static str,
-    value: impl crate::shown::Shown,
-    expected: impl Into<String>,
-) -> ParamError {
-    ParamError {
-        name,
-        value: value.shown(),
-        expected: expected.into(),
     }
 }
 

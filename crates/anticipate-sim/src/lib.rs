@@ -59,6 +59,7 @@
 mod arena;
 mod cart_pole;
 pub mod control;
+mod error;
 mod exp;
 mod furnace;
 mod koala;
@@ -70,8 +71,9 @@ mod shown;
 
 pub use arena::{Arena, ArenaParams, ArenaSample, Bump, Sensing};
 pub use cart_pole::{CartPole, CartPoleParams};
+pub use error::ParamError;
 pub use furnace::{Furnace, FurnaceParams};
-pub use koala::{Heading, Koala, KoalaParams, ParamError, Sample};
+pub use koala::{Heading, Koala, KoalaParams, Sample};
 pub use log::{RewardedState, Row};
 pub use mountain_car::{CarStep, MountainCar, MountainCarParams};
 pub use pendulum::{angle_normalize, Pendulum, PendulumParams};

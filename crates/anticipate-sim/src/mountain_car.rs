@@ -16,7 +16,7 @@
 //! step, so the row that carries the +100 is the first one at the goal. The model has no
 //! clock: time is in steps.
 
-use crate::koala::{bad, ParamError};
+use crate::error::{bad, ParamError};
 use crate::log::{non_negative, positive, time_of, uniform, RewardedState, Row};
 use crate::normal::standard_normal;
 use rand::SeedableRng;

@@ -16,7 +16,7 @@
 //! call of Gymnasium's `step` returns: the observation after the step and the reward of the
 //! step.
 
-use crate::koala::{bad, ParamError};
+use crate::error::{bad, ParamError};
 use crate::log::{non_negative, positive, time_of, uniform, RewardedState, Row};
 use crate::normal::standard_normal;
 use core::f64::consts::{PI, TAU};

@@ -1,8 +1,6 @@
 //! Values as error messages show them: numbers as written (`1`, `0.5`, `NaN`), lists joined
 //! by commas, a bump in words; never Rust's debug form.
 
-use crate::arena::Bump;
-
 pub(crate) trait Shown {
     fn shown(&self) -> String;
 }
@@ -56,17 +54,6 @@ impl Shown for Vec<f64> {
 impl Shown for Vec<[f64; 2]> {
     fn shown(&self) -> String {
         join(self.iter().map(|p| p.shown()))
-    }
-}
-
-impl Shown for Bump {
-    fn shown(&self) -> String {
-        format!(
-            "a bump at {} of height {} and width {}",
-            self.center.shown(),
-            num(self.height),
-            num(self.width)
-        )
     }
 }
 

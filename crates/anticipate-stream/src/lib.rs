@@ -9,8 +9,13 @@
 //! - [`session`] learns them with the paper's whole system ([`anticipate::Anticipator`]):
 //!   [`session::run_on`] drives one run (trace, online lines, checkpoints, signals,
 //!   resuming) and returns its summary; [`session::State`] is what a state file holds.
+//! - [`seen`]: what a run saw beside what it learned (the ranges, the reward's median, eq.
+//!   (1)'s best and worst sensations) and the warnings drawn from it; [`scales`]: k and l in
+//!   units of the columns' spreads (scale-free learning).
 //! - [`error`]: the session's one error type, [`Error`], which names files, lines, columns
 //!   and values, and says what the state file holds after a failure.
+//! - [`outputs`]: files written whole, and a set of them named together; [`number`]: ±∞ in
+//!   JSON, as state files and summaries write it.
 //!
 //! ```
 //! use anticipate_stream::input::Columns;
@@ -43,6 +48,7 @@
 
 pub mod error;
 pub mod input;
+pub mod number;
 pub mod outputs;
 pub mod scales;
 pub mod seen;

@@ -34,10 +34,10 @@ pub struct ScaleFreeOptions {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Spreads {
     /// k·Δr.
-    #[serde(with = "crate::session::number")]
+    #[serde(with = "crate::number")]
     pub k_range: f64,
     /// l·ΔS.
-    #[serde(with = "crate::session::number")]
+    #[serde(with = "crate::number")]
     pub l_range: f64,
     /// The reward's spread ([`Spread`]: max − median).
     pub reward: f64,
@@ -400,9 +400,9 @@ impl Spreads {
             })
             .collect();
         serde_json::json!({
-            "k_range": crate::session::number::json(self.k_range),
-            "l_range": crate::session::number::json(self.l_range),
-            "reward": {"spread": self.reward, "source": source(&columns.reward), "k": crate::session::number::json(self.k_range / self.reward)},
+            "k_range": crate::number::json(self.k_range),
+            "l_range": crate::number::json(self.l_range),
+            "reward": {"spread": self.reward, "source": source(&columns.reward), "k": crate::number::json(self.k_range / self.reward)},
             "columns": cols,
             "measured_on": self.measured_on,
         })

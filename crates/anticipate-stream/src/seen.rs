@@ -455,9 +455,9 @@ impl Seen {
                         "min": self.min[j],
                         "max": self.max[j],
                         // ∞ as the other numbers of the summary write it, not null.
-                        "range": crate::session::number::json(range),
-                        "l": crate::session::number::json(l),
-                        "l_range": crate::session::number::json(l * range),
+                        "range": crate::number::json(range),
+                        "l": crate::number::json(l),
+                        "l_range": crate::number::json(l * range),
                     }),
                 )
             })
@@ -485,8 +485,8 @@ impl Seen {
             "reward": {
                 "min": self.reward_min,
                 "max": self.reward_max,
-                "range": crate::session::number::json(range),
-                "k_range": crate::session::number::json(learner.params().k * range),
+                "range": crate::number::json(range),
+                "k_range": crate::number::json(learner.params().k * range),
                 "median": self.median.value(),
                 "rows_above_median": self.above_median,
             },

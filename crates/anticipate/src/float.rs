@@ -50,7 +50,7 @@ pub(crate) mod tuning {
         }
         #[inline]
         fn lane_weight(self) -> f32 {
-            crate::float::exp_or_zero(crate::normalizer::neg_abs(self))
+            crate::float::exp_or_zero(crate::float::neg_abs(self))
         }
         // 2^−62 and 2^−100: η² < 2^−124, half an ulp of 2^−100; subnormal below 2^−126.
         const NEGLIGIBLE_RATE: f32 = 2.168_404_3e-19;
@@ -178,6 +178,17 @@ macro_rules! impl_float {
 
 impl_float!(f32, libm::expf, libm::logf, libm::log1pf, libm::sqrtf);
 impl_float!(f64, libm::exp, libm::log, libm::log1p, libm::sqrt);
+
+/// −|d|: the argument of the one exp a normaliser's push needs (`e^{−d}` to re-anchor when
+/// `d > 0`, else `e^{d}`).
+#[inline]
+pub(crate) fn neg_abs<F: Float>(d: F) -> F {
+    if d > F::ZERO {
+        -d
+    } else {
+        d
+    }
+}
 
 /// [`exp_or_zero`] through `Tuning::pair_exp`.
 #[inline]

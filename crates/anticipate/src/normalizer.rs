@@ -8,7 +8,7 @@
 //! <https://arxiv.org/abs/1805.02867>. So each step costs one `exp` and never forms
 //! `e^{scale·key}` itself, yet it is exact: no term is dropped, only rescaled.
 
-use crate::float::{exp_or_zero, pair_exp_or_zero};
+use crate::float::{exp_or_zero, neg_abs, pair_exp_or_zero};
 use crate::Float;
 
 /// How much the past normaliser keeps before a sample: the factor `γ^dt` of the `Discount`
@@ -155,17 +155,6 @@ impl<F: Float> Normalizer<F> {
                 self.mass = F::ONE;
             }
         }
-    }
-}
-
-/// −|d|: the argument of the one exp a push needs (`e^{−d}` to re-anchor when `d > 0`, else
-/// `e^{d}`).
-#[inline]
-pub(crate) fn neg_abs<F: Float>(d: F) -> F {
-    if d > F::ZERO {
-        -d
-    } else {
-        d
     }
 }
 

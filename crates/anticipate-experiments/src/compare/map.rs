@@ -2,7 +2,7 @@
 //! paper's per-component extremes put them, for one seed.
 
 use super::readout::Found;
-use super::report::color;
+use super::style::color;
 use super::task::Target;
 use super::Method;
 use crate::error::Result;

@@ -1,6 +1,5 @@
 //! Memory against D on a logarithmic axis labelled in bytes (1 kB, 1 MB), integer ticks for D.
 
-use super::report::bytes;
 use crate::error::Result;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -151,5 +150,18 @@ impl crate::plot::Figure for MemoryChart {
         DB::ErrorType: 'static,
     {
         self.draw(root)
+    }
+}
+
+/// Bytes in a readable unit.
+pub fn bytes(b: f64) -> String {
+    if b >= 1e9 {
+        format!("{:.1} GB", b / 1e9)
+    } else if b >= 1e6 {
+        format!("{:.1} MB", b / 1e6)
+    } else if b >= 1e3 {
+        format!("{:.1} kB", b / 1e3)
+    } else {
+        format!("{b:.0} B")
     }
 }

@@ -28,7 +28,8 @@
 //!
 //! The modules: [`task`] and [`setting`] say what is run; `learner` puts every method
 //! behind one interface; [`readout`] finds a map's peaks and scores them; `harness` runs
-//! and aggregates; `report` writes the files.
+//! and aggregates; `report` writes the files, drawing with `curves`, `map` and `memory`, in
+//! each method's colour and stroke from `style`.
 
 mod curves;
 mod harness;
@@ -38,12 +39,13 @@ mod memory;
 pub mod readout;
 mod report;
 pub mod setting;
+mod style;
 pub mod task;
 
 pub use harness::{run, run_one, stream, Comparison, Measured, Options, Run, Stream, Summary};
 pub use learner::TooBig;
+pub use memory::bytes;
 pub use readout::{peaks, peaks2, score, Found};
-pub use report::bytes;
 pub use setting::{settings, Method, Setting};
 pub use task::{tasks, Target, Task};
 

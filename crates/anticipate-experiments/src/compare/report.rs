@@ -3,11 +3,12 @@
 
 use super::curves::{Curve, CurveChart};
 use super::map::ArenaMap;
-use super::memory::{Line, MemoryChart};
+use super::memory::{bytes, Line, MemoryChart};
 use super::readout::Found;
+use super::style::{color, stroke};
 use super::{Comparison, Method, Setting, Summary, Task, MAX_ENTRIES};
 use crate::error::{Error, Result};
-use crate::plot::{Stroke, BLUE, GREEN, GREY, ORANGE, RED};
+use crate::plot::Stroke;
 use crate::table::{CsvFile, Staged};
 use anticipate::{Kind, ManyParams};
 use anticipate_sim::Arena;
@@ -362,42 +363,5 @@ impl Comparison {
                 )
             })
             .collect()
-    }
-}
-
-/// A method's colour, the same in every figure (matplotlib's tab10 order).
-pub(crate) fn color(m: Method) -> plotters::style::RGBColor {
-    match m {
-        Method::Anticipate => BLUE,
-        Method::TdReward => RED,
-        Method::TdValue => GREEN,
-        Method::QLearning => ORANGE,
-        Method::Tiles => GREY,
-        Method::Doya => plotters::style::RGBColor(148, 103, 189),
-        Method::Many => plotters::style::RGBColor(0, 0, 0),
-        // tab10's cyan.
-        Method::ScaleFree => plotters::style::RGBColor(23, 190, 207),
-    }
-}
-
-/// Ours solid, the baselines dashed.
-fn stroke(m: Method) -> Stroke {
-    if matches!(m, Method::Anticipate | Method::Many | Method::ScaleFree) {
-        Stroke::Solid
-    } else {
-        Stroke::Dashed
-    }
-}
-
-/// Bytes in a readable unit.
-pub fn bytes(b: f64) -> String {
-    if b >= 1e9 {
-        format!("{:.1} GB", b / 1e9)
-    } else if b >= 1e6 {
-        format!("{:.1} MB", b / 1e6)
-    } else if b >= 1e3 {
-        format!("{:.1} kB", b / 1e3)
-    } else {
-        format!("{b:.0} B")
     }
 }

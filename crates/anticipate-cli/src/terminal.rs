@@ -75,6 +75,22 @@ pub fn columns_flag_error(e: &ColumnsError, columns: &Columns) -> String {
 
 /// A session error of `learn`, with the flags that bear on it.
 pub fn learn_error(e: &Error, options: &Options) -> String {
+    let mut m = learn_error_alone(e, options);
+    if let Error::Input { saved, .. } | Error::Output { saved, .. } = e {
+        if let anticipate_stream::session::Saved::Saved {
+            from_start: true, ..
+        } = **saved
+        {
+            m.push_str(
+                "\n(rerun without --from-start: with it, the rows saved would be learned again)",
+            );
+        }
+    }
+    m
+}
+
+/// [`learn_error`] but for what a failed `--from-start` run must not repeat.
+fn learn_error_alone(e: &Error, options: &Options) -> String {
     use anticipate_stream::scales::SpreadError;
     let flag = |role: Role| match role {
         Role::Input => "--input",

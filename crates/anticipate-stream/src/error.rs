@@ -45,6 +45,10 @@ pub enum Saved {
         rows_total: u64,
         /// The physical line of the input where the last row consumed ends (0: none yet).
         after_line: u64,
+        /// The run learned its input from the first row on top of the state
+        /// ([`Options::from_start`](crate::session::Options::from_start)): a rerun that asks
+        /// for that again learns the rows saved here a second time.
+        from_start: bool,
     },
     /// Saving failed too.
     Failed {
@@ -64,6 +68,7 @@ impl fmt::Display for Saved {
                 rows,
                 rows_total,
                 after_line,
+                from_start,
             } => {
                 let what = if *rows == 1 {
                     "row of this run before it is"
@@ -75,13 +80,17 @@ impl fmt::Display for Saved {
                     "\nthe {rows} {what} learned and saved in {} ({rows_total} in all); ",
                     path.display()
                 )?;
-                if *after_line == 0 {
-                    write!(f, "rerunning the same command starts at the first row")
+                // A run asked to start at the first row would start there again, and learn
+                // the rows saved a second time (a cold test).
+                let rerun = if *from_start {
+                    "rerunning the command without asking to start at the first row"
                 } else {
-                    write!(
-                        f,
-                        "rerunning the same command resumes after line {after_line}"
-                    )
+                    "rerunning the same command"
+                };
+                if *after_line == 0 {
+                    write!(f, "{rerun} starts at the first row")
+                } else {
+                    write!(f, "{rerun} resumes after line {after_line}")
                 }
             }
             Saved::Failed { path, reason } => {

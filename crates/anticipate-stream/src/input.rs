@@ -487,7 +487,8 @@ impl Fingerprint {
     /// Reads [`Fingerprint::to_text`]'s form.
     pub fn from_text(s: &str) -> Option<Fingerprint> {
         let hex = s.strip_prefix("fnv1a64:")?;
-        if hex.len() != 16 {
+        // `from_str_radix` takes a sign too (a cold test: `+56f7…` was read as `056f7…`).
+        if hex.len() != 16 || !hex.bytes().all(|b| b.is_ascii_hexdigit()) {
             return None;
         }
         u64::from_str_radix(hex, 16).ok().map(Fingerprint)
@@ -592,9 +593,13 @@ impl<R: BufRead> Lines<R> {
             }
             if buf.last() == Some(&b'\n') {
                 buf.pop();
-                if buf.last() == Some(&b'\r') {
-                    buf.pop();
-                }
+            }
+            // A CR before the newline, or before the end of the input: a CRLF log read
+            // between its writer's two bytes ends in a CR that the rerun, once the LF has
+            // come, does not have in the record (a cold test: it was hashed, and the rerun
+            // refused).
+            if buf.last() == Some(&b'\r') {
+                buf.pop();
             }
             // Counted only on a line with a quote: most have none, and one search finds that.
             self.quoted |= csv && memchr::memchr(b'"', &buf[before..]).is_some();
@@ -1622,6 +1627,49 @@ mod tests {
         assert_eq!(csv_one_at.fingerprint, csv_first.fingerprint);
         assert_eq!(jsonl_one_at.fingerprint, jsonl_first.fingerprint);
         assert_ne!(csv_one_at.fingerprint, csv_at.fingerprint);
+    }
+
+    /// A CRLF log read between its writer's CR and LF ends in a CR: the same record, with
+    /// the same fingerprint, as once the LF has come (a cold test: the rerun was refused).
+    #[test]
+    fn a_last_line_cut_between_cr_and_lf_is_the_same_record() {
+        let whole = b"x,y,r\r\n1,2,3\r\n4,5,6\r\n".as_slice();
+        let cut = &whole[..whole.len() - 1];
+        let read = |text: &[u8]| {
+            let mut c = CsvRows::new(text, &cols(false)).unwrap();
+            let mut rows = Vec::new();
+            let mut row = Row::default();
+            while c.next_row(&mut row).unwrap() {
+                rows.push(row.clone());
+            }
+            (rows, c.position())
+        };
+        assert_eq!(read(cut), read(whole));
+        let jsonl = b"{\"x\":1,\"y\":2,\"r\":3}\r\n".as_slice();
+        let position = |text: &[u8]| {
+            let mut j = JsonlRows::new(text, &cols(false));
+            while j.next_row(&mut Row::default()).unwrap() {}
+            j.position()
+        };
+        assert_eq!(position(&jsonl[..jsonl.len() - 1]), position(jsonl));
+    }
+
+    #[test]
+    fn a_fingerprint_is_its_prefix_and_16_hexadecimal_digits() {
+        let f = Fingerprint(0x056f_713f_c1f7_b4cb);
+        assert_eq!(Fingerprint::from_text(&f.to_text()), Some(f));
+        // A sign, which `from_str_radix` takes, is not a digit (a cold test).
+        for bad in [
+            "fnv1a64:+56f713fc1f7b4cb",
+            "fnv1a64:-56f713fc1f7b4cb",
+            "fnv1a64: 56f713fc1f7b4cb",
+            "fnv1a64:056f713fc1f7b4c",
+            "fnv1a64:056f713fc1f7b4cbb",
+            "fnv1a64:056f713fc1f7b4cg",
+            "fnv:056f713fc1f7b4cb",
+        ] {
+            assert_eq!(Fingerprint::from_text(bad), None, "{bad}");
+        }
     }
 
     #[test]

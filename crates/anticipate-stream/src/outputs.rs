@@ -74,6 +74,19 @@ pub fn try_lock_file(lock: &Path) -> std::io::Result<Option<std::fs::File>> {
     }
 }
 
+/// `path` opened to read, refused if it is a link (or, on Unix, a pipe, which is not waited
+/// for).
+fn open_no_follow(path: &Path) -> std::io::Result<std::fs::File> {
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(libc::O_NOFOLLOW | libc::O_NONBLOCK);
+    }
+    options.open(path)
+}
+
 /// Where an output written through a temporary and a rename goes: the file `path`'s links
 /// lead to, which must be a regular file or nothing yet. A folder is refused, and so is a
 /// device, a pipe or a socket: the rename would replace it (a cold test's link to
@@ -147,6 +160,7 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let result = (|| {
         let mut f = create_temporary(&tmp)?;
         f.write_all(bytes)?;
+        keep_mode(path, &f)?;
         f.sync_all()?;
         std::fs::rename(&tmp, path)?;
         // The rename itself must reach the disk too.
@@ -159,6 +173,16 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         let _ = std::fs::remove_file(&tmp);
     }
     result
+}
+
+/// Gives `new` (the temporary that will replace `path`) the permissions of the regular file
+/// at `path`, if there is one: a rename carries over no mode, so a private state file had
+/// become world-readable, a read-only one writable (a cold test).
+fn keep_mode(path: &Path, new: &std::fs::File) -> std::io::Result<()> {
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_file() => new.set_permissions(m.permissions()),
+        _ => Ok(()),
+    }
 }
 
 /// Removes the temporaries `.<name>.tmp-<pid>` that processes no longer running (killed
@@ -380,7 +404,10 @@ impl Staged {
                 Before::Nothing
             };
             kept.push(before);
-            if let Err(error) = std::fs::rename(partial, path) {
+            // Through the temporary itself, never a link (checked above; opened without
+            // following one).
+            let mode = open_no_follow(partial).and_then(|f| keep_mode(path, &f));
+            if let Err(error) = mode.and_then(|()| std::fs::rename(partial, path)) {
                 failed = Some((path.clone(), error));
                 break;
             }
@@ -533,6 +560,38 @@ mod tests {
             .collect();
         names.sort();
         names
+    }
+
+    /// A file replaced keeps its mode, whether written alone or staged with others (a cold
+    /// test: a private state file became world-readable, a read-only one writable); a new
+    /// file has the default mode.
+    #[cfg(unix)]
+    #[test]
+    fn a_replaced_file_keeps_its_mode() {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        let dir = tempfile::tempdir().unwrap();
+        let [state, figure, new] = ["s.json", "f.png", "n.csv"].map(|n| dir.path().join(n));
+        for (path, m) in [(&state, 0o600), (&figure, 0o444)] {
+            std::fs::write(path, "old").unwrap();
+            std::fs::set_permissions(path, std::fs::Permissions::from_mode(m)).unwrap();
+        }
+        write_atomically(&state, b"new").unwrap();
+        assert_eq!(
+            (std::fs::read_to_string(&state).unwrap(), mode(&state)),
+            ("new".into(), 0o600)
+        );
+        let mut staged = Staged::new();
+        staged.text(&figure, b"new").unwrap();
+        staged.text(&new, b"new").unwrap();
+        staged.commit().unwrap();
+        assert_eq!(std::fs::read_to_string(&figure).unwrap(), "new");
+        assert_eq!(mode(&figure), 0o444);
+        let fresh = std::fs::File::create(dir.path().join("fresh")).unwrap();
+        assert_eq!(
+            mode(&new),
+            fresh.metadata().unwrap().permissions().mode() & 0o777
+        );
     }
 
     /// A rename that fails half-way through a commit puts back the files already named:

@@ -1704,3 +1704,121 @@ fn a_state_name_too_long_is_refused_before_reading() {
         "only the log"
     );
 }
+
+/// Regression (cold test): a `--from-start` run stopped by a bad row said "rerunning the
+/// same command resumes after line N", and the same command learned the saved rows again.
+#[test]
+fn a_failed_from_start_run_says_to_rerun_without_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = log(300, false);
+    let full = write(dir.path(), "full.csv", &text);
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines[51] = "oops,1,0.5";
+    let bad = write(dir.path(), "bad.csv", &(lines.join("\n") + "\n"));
+    let state = dir.path().join("s.json");
+    let st = state.to_str().unwrap();
+    assert!(learn(&robot_args(&full, &["--state", st])).0);
+    let (ok, _, err) = learn(&robot_args(&bad, &["--state", st, "--from-start"]));
+    assert!(!ok && err.contains("line 52"), "{err}");
+    assert!(
+        err.contains("without asking to start at the first row resumes after line 51")
+            && err.contains("rerun without --from-start"),
+        "{err}"
+    );
+    assert!(!err.contains("rerunning the same command"), "{err}");
+    // Done as it says, every row is learned once: 300, then 50 and the 249 after the bad one.
+    let (ok, out, err) = learn(&robot_args(&bad, &["--state", st, "--skip-invalid"]));
+    assert!(ok, "{err}");
+    let summary = json(&out);
+    assert_eq!(
+        (&summary["rows_total"], &summary["skipped_total"]),
+        (&600.into(), &1.into())
+    );
+}
+
+/// Regression (cold test): `--state s.json/` was taken as `s.json` until the save, after
+/// the whole input, failed on it.
+#[test]
+fn a_state_named_like_a_folder_is_refused_before_reading() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "log.csv", &log(50, false));
+    let state = format!("{}/s.json/", dir.path().display());
+    let (ok, out, err) = learn(&robot_args(&input, &["--state", &state]));
+    assert!(!ok && out.is_empty());
+    assert!(
+        err.contains("ends in a slash") && err.contains("refusing before anything is read"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "only the log"
+    );
+}
+
+/// Regression (cold test): a trace deleted since the state was saved was started afresh
+/// without a word, losing the rows of before, where an emptied one was refused.
+#[test]
+fn a_deleted_trace_is_refused_as_an_emptied_one_is() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = log(400, false);
+    let cut = text.match_indices('\n').nth(200).unwrap().0 + 1;
+    let grow = write(dir.path(), "grow.csv", &text[..cut]);
+    let state = dir.path().join("s.json");
+    let trace = dir.path().join("t.csv");
+    let args = [
+        "--state",
+        state.to_str().unwrap(),
+        "--trace",
+        trace.to_str().unwrap(),
+    ];
+    assert!(learn(&robot_args(&grow, &args)).0);
+    std::fs::write(&grow, &text).unwrap();
+    let saved = std::fs::read(&state).unwrap();
+    std::fs::remove_file(&trace).unwrap();
+    let (ok, _, err) = learn(&robot_args(&grow, &args));
+    assert!(!ok, "{err}");
+    assert!(
+        err.contains("it is gone") && err.contains("give another --trace PATH"),
+        "{err}"
+    );
+    assert!(!trace.exists());
+    assert_eq!(std::fs::read(&state).unwrap(), saved, "the state changed");
+    // Another trace holds this run's rows.
+    let other = dir.path().join("t2.csv");
+    let (ok, _, err) = learn(&robot_args(
+        &grow,
+        &[
+            "--state",
+            state.to_str().unwrap(),
+            "--trace",
+            other.to_str().unwrap(),
+        ],
+    ));
+    assert!(ok, "{err}");
+    assert_eq!(
+        std::fs::read_to_string(&other).unwrap().lines().count(),
+        1 + 200
+    );
+}
+
+/// Regression (cold test): a CRLF log learned while its last row's LF was not yet written
+/// could not be resumed once it was: the CR had been hashed with the row.
+#[test]
+fn a_log_cut_between_cr_and_lf_resumes() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = log(300, false).replace('\n', "\r\n");
+    let cut = text.match_indices('\n').nth(150).unwrap().0;
+    let grow = write(dir.path(), "grow.csv", &text[..cut]);
+    let state = dir.path().join("s.json");
+    let st = state.to_str().unwrap();
+    assert!(learn(&robot_args(&grow, &["--state", st])).0);
+    std::fs::write(&grow, &text).unwrap();
+    let (ok, out, err) = learn(&robot_args(&grow, &["--state", st]));
+    assert!(ok, "{err}");
+    let summary = json(&out);
+    assert_eq!(
+        (&summary["resumed_after"], &summary["rows_total"]),
+        (&150.into(), &300.into())
+    );
+}

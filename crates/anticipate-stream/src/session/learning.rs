@@ -94,6 +94,9 @@ pub(super) struct Core {
     /// as it was (a `--from-start` run stopped at its first row must not forget the input
     /// the state had learned).
     pub(super) existed: bool,
+    /// The run learns its input from the first row on top of the state
+    /// ([`Options::from_start`]).
+    pub(super) from_start: bool,
 }
 
 /// Which write failed first in [`Core::save`], and why the state was not saved, if it was not.
@@ -166,6 +169,7 @@ impl Core {
                 rows: self.rows_read,
                 rows_total: self.state.rows_total,
                 after_line: self.state.input.as_ref().map_or(0, |m| m.line),
+                from_start: self.from_start,
             },
         }
     }

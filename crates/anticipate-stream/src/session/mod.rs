@@ -377,6 +377,20 @@ fn open_trace(
             failed: false,
         }));
     }
+    if resuming && meta.is_none() {
+        // Gone: started afresh, it silently lost the rows of before, where a trace emptied
+        // was refused (a cold test).
+        if let Some(mark) = state
+            .trace
+            .as_ref()
+            .filter(|m| m.bytes > 0 && Some(&m.path) == canonical(path).as_ref())
+        {
+            return Err(other(format!(
+                "it is gone, and the state covers its first {} bytes: a new one would miss the rows of before",
+                mark.bytes
+            )));
+        }
+    }
     let file = std::fs::File::create(path).map_err(fail)?;
     let regular = file.metadata().is_ok_and(|m| m.is_file());
     state.trace = regular
@@ -523,6 +537,7 @@ fn run_on_with(
         cleaned: false,
         line_buf: String::new(),
         existed,
+        from_start: options.from_start,
     }));
     let _ = session.set(Arc::clone(&core));
     if pipelined {

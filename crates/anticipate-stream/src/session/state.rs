@@ -670,6 +670,17 @@ impl StateLock {
             path: path.to_path_buf(),
             error,
         };
+        // `s.json/` was taken as `s.json` until the save, after the whole input, failed on
+        // it (a cold test).
+        if path
+            .as_os_str()
+            .to_string_lossy()
+            .ends_with(['/', std::path::MAIN_SEPARATOR])
+        {
+            return Err(unusable(std::io::Error::other(
+                "its name ends in a slash, as a folder's does",
+            )));
+        }
         let target = through_links(path).map_err(unusable)?;
         // A name too long to save under was refused only when the state was saved, after
         // the run (a cold test: the rows of a pipe were lost).

@@ -585,9 +585,7 @@ impl<R: BufRead> Lines<R> {
                 }
             }
             if buf.last() != Some(&b'\n') && buf.len() > MAX_RECORD {
-                self.discard_line(before_read)?;
-                buf.truncate(MAX_RECORD);
-                self.hash(buf);
+                self.discard_line(buf, before_read)?;
                 buf.clear();
                 return Ok(Got::TooLong(start));
             }
@@ -633,20 +631,57 @@ impl<R: BufRead> Lines<R> {
         limit: usize,
         before_read: &mut dyn FnMut(),
     ) -> std::io::Result<usize> {
-        self.scan_line(Some(buf), limit, before_read)
+        self.scan_line(|bytes| buf.extend_from_slice(bytes), limit, before_read)
     }
 
-    /// Reads on to the end of the current physical line.
-    fn discard_line(&mut self, before_read: &mut dyn FnMut()) -> std::io::Result<()> {
-        self.scan_line(None, usize::MAX, before_read).map(|_| ())
+    /// Reads on to the end of the current physical line, of which `head` was read: the
+    /// record too long to keep, hashed whole all the same (a cold test: only its first MiB
+    /// was, so a change past it went unseen on resuming), without its line ending.
+    fn discard_line(&mut self, head: &[u8], before_read: &mut dyn FnMut()) -> std::io::Result<()> {
+        let hashing = self.hashing;
+        let mut f = self.fingerprint;
+        // A CR held back: dropped if the line (or the input) ends after it, as `next` drops
+        // a line's CR.
+        let mut cr = false;
+        let mut hash = |bytes: &[u8]| {
+            let (body, ends) = match bytes.split_last() {
+                Some((b'\n', body)) => (body, true),
+                _ => (bytes, false),
+            };
+            if std::mem::take(&mut cr) && !(ends && body.is_empty()) {
+                f.write(b"\r");
+            }
+            match body.split_last() {
+                Some((b'\r', before)) => {
+                    f.write(before);
+                    cr = !ends;
+                }
+                _ => f.write(body),
+            }
+        };
+        hash(head);
+        self.scan_line(
+            |bytes| {
+                if hashing {
+                    hash(bytes)
+                }
+            },
+            usize::MAX,
+            before_read,
+        )?;
+        if hashing {
+            f.write(b"\n");
+            self.fingerprint = f;
+        }
+        Ok(())
     }
 
     /// Consumes the input up to and including the next newline, at most `limit` bytes,
-    /// appending them to `keep` if given; how many were consumed. `before_read` is called
-    /// before the input is asked for bytes it has not buffered.
+    /// handing them to `keep`; how many were consumed. `before_read` is called before the
+    /// input is asked for bytes it has not buffered.
     fn scan_line(
         &mut self,
-        mut keep: Option<&mut Vec<u8>>,
+        mut keep: impl FnMut(&[u8]),
         limit: usize,
         before_read: &mut dyn FnMut(),
     ) -> std::io::Result<usize> {
@@ -669,9 +704,7 @@ impl<R: BufRead> Lines<R> {
                 Some(i) => (i + 1, true),
                 None => (avail.len(), false),
             };
-            if let Some(buf) = keep.as_deref_mut() {
-                buf.extend_from_slice(&avail[..used]);
-            }
+            keep(&avail[..used]);
             self.drained = used == chunk.len();
             self.input.consume(used);
             n += used;
@@ -1652,6 +1685,51 @@ mod tests {
             j.position()
         };
         assert_eq!(position(&jsonl[..jsonl.len() - 1]), position(jsonl));
+    }
+
+    /// A line too long to be a row is skipped, and hashed whole: a change past its first
+    /// MiB is a change (a cold test), and its line ending is not part of it.
+    #[test]
+    fn a_line_too_long_is_hashed_whole() {
+        let text = |last: u8, ending: &str| {
+            let mut t = b"x,y,r\n1,2,3\n".to_vec();
+            t.extend(std::iter::repeat_n(b'1', MAX_RECORD + 100_000));
+            t.push(last);
+            t.extend_from_slice(ending.as_bytes());
+            t.extend_from_slice(b"4,5,6\n");
+            t
+        };
+        let read = |t: &[u8]| {
+            // Through a small buffer, so that the long line comes in many chunks.
+            let mut c =
+                CsvRows::new(std::io::BufReader::with_capacity(4096, t), &cols(false)).unwrap();
+            let mut answers = Vec::new();
+            loop {
+                match c.next_row(&mut Row::default()) {
+                    Ok(true) => answers.push(true),
+                    Ok(false) => break,
+                    Err(e) => {
+                        assert!(e.message.contains("longer than"), "{}", e.message);
+                        answers.push(false);
+                    }
+                }
+            }
+            (answers, c.position())
+        };
+        let (answers, lf) = read(&text(b'1', "\n"));
+        assert_eq!(answers, [true, false, true]);
+        assert_eq!(read(&text(b'1', "\r\n")).1, lf);
+        assert_ne!(read(&text(b'2', "\n")).1.fingerprint, lf.fingerprint);
+        // FNV-1a of the header, each record and its newline, computed here.
+        let mut f = Fingerprint::default();
+        let whole = text(b'1', "\n");
+        f.write(&whole[..6]);
+        f.write(&whole[6..]);
+        assert_eq!(lf.fingerprint, f);
+        // A CR inside the line is the line's.
+        let mut inner = text(b'1', "\n");
+        inner[20] = b'\r';
+        assert_ne!(read(&inner).1.fingerprint, lf.fingerprint);
     }
 
     #[test]

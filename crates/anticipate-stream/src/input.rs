@@ -527,6 +527,11 @@ struct Lines<R: BufRead> {
     fingerprint: Fingerprint,
     /// Records are hashed into `fingerprint` (until [`Rows::stop_fingerprinting`]).
     hashing: bool,
+    /// `fingerprint` before the last record was hashed into it.
+    before_last: Fingerprint,
+    /// The last record ends the input without a line ending: a log's writer may not have
+    /// finished it.
+    unfinished: bool,
     /// The BOM's length if the first line had one (for JSON character positions).
     bom_on_line_1: bool,
     /// The bytes the input had buffered are used up: the next one read may wait for it.
@@ -543,6 +548,8 @@ impl<R: BufRead> Lines<R> {
             started: false,
             fingerprint: Fingerprint::default(),
             hashing: true,
+            before_last: Fingerprint::default(),
+            unfinished: false,
             bom_on_line_1: false,
             drained: true,
             quoted: false,
@@ -561,6 +568,8 @@ impl<R: BufRead> Lines<R> {
     ) -> std::io::Result<Got> {
         buf.clear();
         self.quoted = false;
+        self.unfinished = false;
+        self.before_last = self.fingerprint;
         let mut start = 0;
         loop {
             let before = buf.len();
@@ -571,8 +580,12 @@ impl<R: BufRead> Lines<R> {
                     return Ok(Got::End);
                 }
                 // End of input inside a quoted field: the record as it is.
+                self.unfinished = true;
                 break;
             }
+            // Only the end of the input stops a line short of its newline (a line too long
+            // is handled below).
+            self.unfinished = buf.last() != Some(&b'\n');
             self.line += 1;
             if start == 0 {
                 start = self.line;
@@ -585,6 +598,8 @@ impl<R: BufRead> Lines<R> {
                 }
             }
             if buf.last() != Some(&b'\n') && buf.len() > MAX_RECORD {
+                // Too long to be a row, finished or not.
+                self.unfinished = false;
                 self.discard_line(buf, before_read)?;
                 buf.clear();
                 return Ok(Got::TooLong(start));
@@ -939,67 +954,79 @@ impl<R: BufRead> Rows for CsvRows<R> {
         row: &mut Row,
         before_read: &mut dyn FnMut(),
     ) -> Result<bool, InputError> {
-        let Some(line) = next_record(
-            &mut self.lines,
-            &mut self.record,
-            true,
-            &mut self.records,
-            &mut self.last_line,
-            before_read,
-        )?
-        else {
-            return Ok(false);
-        };
-        row.line = line;
-        row.sensation.clear();
-        row.time = None;
-        // The fields' bytes: the record's own when it has no quote (most logs), else unquoted.
-        let text: &[u8] = if !self.lines.quoted {
-            split_plain(&self.record, &mut self.fields);
-            &self.record
-        } else {
-            if !split_csv(&self.record, &mut self.unquoted, &mut self.fields) {
-                return Err(row_error(line, None, "unterminated quoted field".into()));
-            }
-            &self.unquoted
-        };
-        // Checked as UTF-8 once: a field of a valid text, cut at character boundaries, is
-        // valid; a field that is not (or a text that is not) is checked alone, as it was.
-        let whole = std::str::from_utf8(text).ok();
-        let n = self.fields.len();
-        if n != self.header_len {
-            // The first column read that the row lacks, if any: the place to look.
-            let lacking = self
-                .index
-                .iter()
-                .zip(&self.names)
-                .filter(|(&i, _)| i >= n)
-                .min_by_key(|(&i, _)| i)
-                .map_or(String::new(), |(&i, name)| {
-                    format!(": no value for column {} ({})", i + 1, quote(name))
-                });
-            return Err(row_error(
-                line,
-                None,
-                format!(
-                    "{n} {}, but the header has {}{lacking}",
-                    fields_word(n),
-                    self.header_len
-                ),
-            ));
-        }
-        for (k, (&i, name)) in self.index.iter().zip(&self.names).enumerate() {
-            let at = || Some(Place::Column(i + 1, name.clone()));
-            let (a, b) = self.fields[i];
-            let text = match whole.and_then(|w| w.get(a..b)) {
-                Some(t) => t,
-                None => std::str::from_utf8(&text[a..b])
-                    .map_err(|_| row_error(line, at(), "not valid UTF-8".into()))?,
+        let before = (self.records, self.last_line);
+        let read = (|| -> Result<bool, InputError> {
+            let Some(line) = next_record(
+                &mut self.lines,
+                &mut self.record,
+                true,
+                &mut self.records,
+                &mut self.last_line,
+                before_read,
+            )?
+            else {
+                return Ok(false);
             };
-            let v = number(text).map_err(|message| row_error(line, at(), message))?;
-            store(row, k, self.sensations, v);
-        }
-        Ok(true)
+            row.line = line;
+            row.sensation.clear();
+            row.time = None;
+            // The fields' bytes: the record's own when it has no quote (most logs), else unquoted.
+            let text: &[u8] = if !self.lines.quoted {
+                split_plain(&self.record, &mut self.fields);
+                &self.record
+            } else {
+                if !split_csv(&self.record, &mut self.unquoted, &mut self.fields) {
+                    return Err(row_error(line, None, "unterminated quoted field".into()));
+                }
+                &self.unquoted
+            };
+            // Checked as UTF-8 once: a field of a valid text, cut at character boundaries, is
+            // valid; a field that is not (or a text that is not) is checked alone, as it was.
+            let whole = std::str::from_utf8(text).ok();
+            let n = self.fields.len();
+            if n != self.header_len {
+                // The first column read that the row lacks, if any: the place to look.
+                let lacking = self
+                    .index
+                    .iter()
+                    .zip(&self.names)
+                    .filter(|(&i, _)| i >= n)
+                    .min_by_key(|(&i, _)| i)
+                    .map_or(String::new(), |(&i, name)| {
+                        format!(": no value for column {} ({})", i + 1, quote(name))
+                    });
+                return Err(row_error(
+                    line,
+                    None,
+                    format!(
+                        "{n} {}, but the header has {}{lacking}",
+                        fields_word(n),
+                        self.header_len
+                    ),
+                ));
+            }
+            for (k, (&i, name)) in self.index.iter().zip(&self.names).enumerate() {
+                let at = || Some(Place::Column(i + 1, name.clone()));
+                let (a, b) = self.fields[i];
+                let text = match whole.and_then(|w| w.get(a..b)) {
+                    Some(t) => t,
+                    None => std::str::from_utf8(&text[a..b])
+                        .map_err(|_| row_error(line, at(), "not valid UTF-8".into()))?,
+                };
+                let v = number(text).map_err(|message| row_error(line, at(), message))?;
+                store(row, k, self.sensations, v);
+            }
+            Ok(true)
+        })();
+        read.map_err(|e| {
+            give_back_unfinished(
+                &mut self.lines,
+                &mut self.records,
+                &mut self.last_line,
+                before,
+                e,
+            )
+        })
     }
 
     fn skip_records(&mut self, n: u64) -> Result<u64, InputError> {
@@ -1126,64 +1153,77 @@ impl<R: BufRead> Rows for JsonlRows<R> {
         row: &mut Row,
         before_read: &mut dyn FnMut(),
     ) -> Result<bool, InputError> {
-        let Some(line) = next_record(
-            &mut self.lines,
-            &mut self.record,
-            false,
-            &mut self.records,
-            &mut self.last_line,
-            before_read,
-        )?
-        else {
-            return Ok(false);
-        };
-        row.line = line;
-        row.sensation.clear();
-        row.time = None;
-        if std::str::from_utf8(&self.record).is_err() {
-            return Err(row_error(line, None, "not valid UTF-8".into()));
-        }
-        self.values.iter_mut().for_each(|v| *v = None);
-        let mut de = serde_json::Deserializer::from_slice(&self.record);
-        let parsed = serde::de::DeserializeSeed::deserialize(
-            Wanted {
-                names: &self.names,
-                values: &mut self.values,
-            },
-            &mut de,
-        )
-        .and_then(|()| de.end());
-        if let Err(e) = parsed {
-            let shift = u64::from(line == 1 && self.lines.bom_on_line_1);
-            // serde_json gives column 0 where it has none (a line that is not an object):
-            // the line alone, then.
-            let place = (e.column() > 0).then(|| Place::Char(e.column() as u64 + shift));
-            return Err(row_error(
-                line,
-                place,
-                format!("malformed JSON: {}", json_message(&e)),
-            ));
-        }
-        for (k, (name, value)) in self.names.iter().zip(&self.values).enumerate() {
-            let bad = |message: String| row_error(line, Some(Place::Field(name.clone())), message);
-            let v = match value {
-                None => return Err(bad("missing".into())),
-                Some(serde_json::Value::Number(n)) => match n.as_f64() {
-                    Some(v) if v.is_finite() => v,
-                    _ => return Err(bad(format!("{n}: expected a finite number"))),
-                },
-                Some(other) => {
-                    let text = other.to_string();
-                    let mut shown: String = text.chars().take(40).collect();
-                    if shown.len() < text.len() {
-                        shown.push('…');
-                    }
-                    return Err(bad(format!("{shown}: expected a number")));
-                }
+        let before = (self.records, self.last_line);
+        let read = (|| -> Result<bool, InputError> {
+            let Some(line) = next_record(
+                &mut self.lines,
+                &mut self.record,
+                false,
+                &mut self.records,
+                &mut self.last_line,
+                before_read,
+            )?
+            else {
+                return Ok(false);
             };
-            store(row, k, self.sensations, v);
-        }
-        Ok(true)
+            row.line = line;
+            row.sensation.clear();
+            row.time = None;
+            if std::str::from_utf8(&self.record).is_err() {
+                return Err(row_error(line, None, "not valid UTF-8".into()));
+            }
+            self.values.iter_mut().for_each(|v| *v = None);
+            let mut de = serde_json::Deserializer::from_slice(&self.record);
+            let parsed = serde::de::DeserializeSeed::deserialize(
+                Wanted {
+                    names: &self.names,
+                    values: &mut self.values,
+                },
+                &mut de,
+            )
+            .and_then(|()| de.end());
+            if let Err(e) = parsed {
+                let shift = u64::from(line == 1 && self.lines.bom_on_line_1);
+                // serde_json gives column 0 where it has none (a line that is not an object):
+                // the line alone, then.
+                let place = (e.column() > 0).then(|| Place::Char(e.column() as u64 + shift));
+                return Err(row_error(
+                    line,
+                    place,
+                    format!("malformed JSON: {}", json_message(&e)),
+                ));
+            }
+            for (k, (name, value)) in self.names.iter().zip(&self.values).enumerate() {
+                let bad =
+                    |message: String| row_error(line, Some(Place::Field(name.clone())), message);
+                let v = match value {
+                    None => return Err(bad("missing".into())),
+                    Some(serde_json::Value::Number(n)) => match n.as_f64() {
+                        Some(v) if v.is_finite() => v,
+                        _ => return Err(bad(format!("{n}: expected a finite number"))),
+                    },
+                    Some(other) => {
+                        let text = other.to_string();
+                        let mut shown: String = text.chars().take(40).collect();
+                        if shown.len() < text.len() {
+                            shown.push('…');
+                        }
+                        return Err(bad(format!("{shown}: expected a number")));
+                    }
+                };
+                store(row, k, self.sensations, v);
+            }
+            Ok(true)
+        })();
+        read.map_err(|e| {
+            give_back_unfinished(
+                &mut self.lines,
+                &mut self.records,
+                &mut self.last_line,
+                before,
+                e,
+            )
+        })
     }
 
     fn skip_records(&mut self, n: u64) -> Result<u64, InputError> {
@@ -1255,6 +1295,27 @@ fn next_record<R: BufRead>(
         Got::TooLong(_) => Err(too_long(line)),
         _ => Ok(Some(line)),
     }
+}
+
+/// `error`, about the record just read; if that record ends the input without a line ending
+/// (a writer may finish it later), it is given back: not counted, not in the fingerprint, so
+/// that [`Rows::position`] is as before it and a rerun reads it again once it is whole (a
+/// cold test: skipped, it was counted as read, and the grown log could not be resumed).
+fn give_back_unfinished<R: BufRead>(
+    lines: &mut Lines<R>,
+    records: &mut u64,
+    last_line: &mut u64,
+    before: (u64, u64),
+    mut error: InputError,
+) -> InputError {
+    if error.row_error && lines.unfinished && *records > before.0 {
+        (*records, *last_line) = before;
+        lines.fingerprint = lines.before_last;
+        error.message.push_str(
+            "; it ends the input without a line ending, so it is left unread: a rerun reads it once it is whole",
+        );
+    }
+    error
 }
 
 /// Skips up to `n` records (CSV when `quoted`, else JSON Lines), counting them and the line
@@ -1377,9 +1438,10 @@ mod tests {
         let rows = all(&mut CsvRows::new(text.as_bytes(), &cols(false)).unwrap());
         assert_eq!(rows[0].as_ref().unwrap().sensation, [1.0, 2.0]);
         assert_eq!(rows[0].as_ref().unwrap().line, 2);
+        // Open at the end of the input: its writer may close it yet.
         assert_eq!(
             rows[1].clone().unwrap_err().to_string(),
-            "line 4: unterminated quoted field"
+            "line 4: unterminated quoted field; it ends the input without a line ending, so it is left unread: a rerun reads it once it is whole"
         );
     }
 

@@ -1822,3 +1822,69 @@ fn a_log_cut_between_cr_and_lf_resumes() {
         (&150.into(), &300.into())
     );
 }
+
+/// Regression (cold test): with --skip-invalid, a last row the log's writer had not finished
+/// was skipped and counted as read, so the grown log could not be resumed. It is left unread
+/// now (said on standard error), and read once it is whole; a bad row that has its line
+/// ending is skipped and counted as before.
+#[test]
+fn an_unfinished_last_row_is_left_for_the_rerun() {
+    let dir = tempfile::tempdir().unwrap();
+    for jsonl in [false, true] {
+        let text = if jsonl {
+            log(300, true)
+                .lines()
+                .skip(1)
+                .map(|l| {
+                    let v: Vec<&str> = l.split(',').collect();
+                    format!(
+                        "{{\"t\":{},\"x\":{},\"y\":{},\"reward\":{}}}\n",
+                        v[0], v[1], v[2], v[3]
+                    )
+                })
+                .collect::<String>()
+        } else {
+            log(300, true)
+        };
+        let rows_before = 200;
+        let cut = text
+            .match_indices('\n')
+            .nth(rows_before - usize::from(jsonl))
+            .unwrap()
+            .0
+            + 1;
+        let half = cut + 7;
+        let name = if jsonl { "grow.jsonl" } else { "grow.csv" };
+        let grow = write(dir.path(), name, &text[..half]);
+        let state = dir.path().join(format!("s{jsonl}.json"));
+        let st = state.to_str().unwrap();
+        let args = ["--state", st, "--time", "t", "--skip-invalid"];
+        let (ok, out, err) = learn(&robot_args(&grow, &args));
+        assert!(ok, "{err}");
+        assert!(
+            err.contains("not read") && err.contains("left unread"),
+            "{err}"
+        );
+        let summary = json(&out);
+        assert_eq!(
+            (&summary["rows_total"], &summary["skipped_total"]),
+            (&(rows_before as u64).into(), &0.into()),
+            "{jsonl}"
+        );
+        std::fs::write(&grow, &text).unwrap();
+        let (ok, out, err) = learn(&robot_args(&grow, &args));
+        assert!(ok, "{err}");
+        let summary = json(&out);
+        assert_eq!(
+            (&summary["resumed_after"], &summary["rows_total"]),
+            (&(rows_before as u64).into(), &300.into()),
+            "{jsonl}"
+        );
+    }
+    // With its line ending, a bad last row is a bad row: skipped and counted.
+    let text = log(100, false) + "oops\n";
+    let bad = write(dir.path(), "bad.csv", &text);
+    let (ok, out, err) = learn(&robot_args(&bad, &["--skip-invalid"]));
+    assert!(ok && !err.contains("not read"), "{err}");
+    assert_eq!(json(&out)["rows_skipped"], 1);
+}

@@ -359,6 +359,14 @@ impl Core {
                 });
             }
         };
+        // The reader gave back an unfinished last line (`Rows::position` did not move): not
+        // a row of this run, and not counted as read.
+        if let (Some(e), Some(m)) = (&skipped, &self.state.input) {
+            if m.rows == position.records {
+                note!("not read {}: {e}", self.name);
+                return Ok(true);
+            }
+        }
         self.rows_read += 1;
         self.state.rows_total += 1;
         if let Some(m) = self.state.input.as_mut() {

@@ -169,6 +169,14 @@ impl TryFrom<LearnArgs> for session::Options {
         if args.checkpoint_every == Some(0) {
             anyhow::bail!("invalid --checkpoint-every = 0: expected a number of rows ≥ 1");
         }
+        // `-` is standard input to --input; as a state it made a file named `-` (a cold test).
+        for (flag, path) in [("--state", &args.state), ("--trace", &args.trace)] {
+            if path.as_ref().is_some_and(|p| p.as_os_str() == "-") {
+                anyhow::bail!(
+                    "invalid {flag} -: it names a file, and `-` is no file's name here (write ./- for a file of that name)"
+                );
+            }
+        }
         if args.checkpoint_every.is_some() && args.state.is_none() {
             anyhow::bail!("--checkpoint-every needs --state PATH");
         }

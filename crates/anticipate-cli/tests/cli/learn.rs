@@ -1888,3 +1888,21 @@ fn an_unfinished_last_row_is_left_for_the_rerun() {
     assert!(ok && !err.contains("not read"), "{err}");
     assert_eq!(json(&out)["rows_skipped"], 1);
 }
+
+/// Regression (cold test): `--state -` wrote a file named `-`; `-` is standard input to
+/// --input, and names no file of --state or --trace.
+#[test]
+fn a_dash_is_no_state_or_trace() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "log.csv", &log(20, false));
+    for flag in ["--state", "--trace"] {
+        let (ok, out, err) = learn(&robot_args(&input, &[flag, "-"]));
+        assert!(!ok && out.is_empty());
+        assert!(err.contains(&format!("invalid {flag} -")), "{err}");
+    }
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "only the log"
+    );
+}

@@ -833,9 +833,13 @@ fn split_csv(record: &[u8], out: &mut Vec<u8>, fields: &mut Vec<(usize, usize)>)
 fn split_plain(record: &[u8], fields: &mut Vec<(usize, usize)>) {
     fields.clear();
     let mut begin = 0;
-    for i in memchr::memchr_iter(b',', record) {
-        fields.push((begin, i));
-        begin = i + 1;
+    // A plain loop: a log's record is a few dozen bytes, where each of memchr's searches
+    // costs more to set up than this costs to run (measured: BENCHMARKS.md).
+    for (i, &b) in record.iter().enumerate() {
+        if b == b',' {
+            fields.push((begin, i));
+            begin = i + 1;
+        }
     }
     fields.push((begin, record.len()));
 }

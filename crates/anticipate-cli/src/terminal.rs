@@ -134,7 +134,7 @@ fn learn_error_alone(e: &Error, options: &Options) -> String {
             }
             if !error.row_error {
                 m.push_str("\n(the input cannot be read on; --skip-invalid skips only bad rows)");
-            } else if !options.skip_invalid {
+            } else if !options.skip_invalid && !error.message.contains("left unread") {
                 m.push_str("\n(--skip-invalid skips such rows)");
             }
             m

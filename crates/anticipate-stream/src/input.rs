@@ -598,9 +598,9 @@ impl<R: BufRead> Lines<R> {
                 }
             }
             if buf.last() != Some(&b'\n') && buf.len() > MAX_RECORD {
-                // Too long to be a row, finished or not.
-                self.unfinished = false;
-                self.discard_line(buf, before_read)?;
+                // Too long to be a row; unfinished if the input ends before its newline (a
+                // cold test: skipped and counted, the grown log was refused).
+                self.unfinished = !self.discard_line(buf, before_read)?;
                 buf.clear();
                 return Ok(Got::TooLong(start));
             }
@@ -652,7 +652,12 @@ impl<R: BufRead> Lines<R> {
     /// Reads on to the end of the current physical line, of which `head` was read: the
     /// record too long to keep, hashed whole all the same (a cold test: only its first MiB
     /// was, so a change past it went unseen on resuming), without its line ending.
-    fn discard_line(&mut self, head: &[u8], before_read: &mut dyn FnMut()) -> std::io::Result<()> {
+    /// Whether it ended with a newline (not with the input).
+    fn discard_line(
+        &mut self,
+        head: &[u8],
+        before_read: &mut dyn FnMut(),
+    ) -> std::io::Result<bool> {
         let hashing = self.hashing;
         let mut f = self.fingerprint;
         // A CR held back: dropped if the line (or the input) ends after it, as `next` drops
@@ -675,8 +680,10 @@ impl<R: BufRead> Lines<R> {
             }
         };
         hash(head);
+        let mut ended = false;
         self.scan_line(
             |bytes| {
+                ended = bytes.last() == Some(&b'\n');
                 if hashing {
                     hash(bytes)
                 }
@@ -688,7 +695,7 @@ impl<R: BufRead> Lines<R> {
             f.write(b"\n");
             self.fingerprint = f;
         }
-        Ok(())
+        Ok(ended)
     }
 
     /// Consumes the input up to and including the next newline, at most `limit` bytes,
@@ -784,6 +791,13 @@ pub trait Rows {
     /// CSV reader spends on a row of 21 bytes (BENCHMARKS.md). The provided method does
     /// nothing.
     fn stop_fingerprinting(&mut self) {}
+    /// Whether the last record read ends the input without a line ending: whatever writes
+    /// the log may not have finished it. A caller that refuses such a row (for what it
+    /// holds, not for how it is written) may leave it for a rerun, as the readers leave a
+    /// record that is not a row. The provided method says no.
+    fn last_unfinished(&self) -> bool {
+        false
+    }
     /// The fingerprint of the header alone (of nothing, for JSON Lines).
     fn header_fingerprint(&self) -> Fingerprint;
     /// Where the time stamp is, for messages about it.
@@ -1056,6 +1070,10 @@ impl<R: BufRead> Rows for CsvRows<R> {
         self.lines.hashing = false;
     }
 
+    fn last_unfinished(&self) -> bool {
+        self.lines.unfinished
+    }
+
     fn header_fingerprint(&self) -> Fingerprint {
         self.header
     }
@@ -1251,6 +1269,10 @@ impl<R: BufRead> Rows for JsonlRows<R> {
 
     fn stop_fingerprinting(&mut self) {
         self.lines.hashing = false;
+    }
+
+    fn last_unfinished(&self) -> bool {
+        self.lines.unfinished
     }
 
     fn header_fingerprint(&self) -> Fingerprint {

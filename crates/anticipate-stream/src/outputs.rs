@@ -177,12 +177,24 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 
 /// Gives `new` (the temporary that will replace `path`) the permissions of the regular file
 /// at `path`, if there is one: a rename carries over no mode, so a private state file had
-/// become world-readable, a read-only one writable (a cold test).
+/// become world-readable, a read-only one writable (a cold test). Its group too (and its
+/// owner, for a process that may give files away), where that is allowed: a state shared
+/// through a group had left it on a save (a cold test).
 fn keep_mode(path: &Path, new: &std::fs::File) -> std::io::Result<()> {
-    match std::fs::metadata(path) {
-        Ok(m) if m.is_file() => new.set_permissions(m.permissions()),
-        _ => Ok(()),
+    let Some(old) = std::fs::metadata(path).ok().filter(|m| m.is_file()) else {
+        return Ok(());
+    };
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        let ours = new.metadata()?;
+        if (ours.uid(), ours.gid()) != (old.uid(), old.gid()) {
+            // Not ours to give: keep what the system allows, and the mode below.
+            let _ = std::os::unix::fs::fchown(new, Some(old.uid()), Some(old.gid()))
+                .or_else(|_| std::os::unix::fs::fchown(new, None, Some(old.gid())));
+        }
     }
+    new.set_permissions(old.permissions())
 }
 
 /// Removes the temporaries `.<name>.tmp-<pid>` that processes no longer running (killed

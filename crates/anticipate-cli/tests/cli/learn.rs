@@ -1906,3 +1906,180 @@ fn a_dash_is_no_state_or_trace() {
         "only the log"
     );
 }
+
+/// A run on a pipe that waits for rows after `rows` lines of `text` were sent, with each of
+/// its --online answers read: standard input still open.
+fn waiting_run(
+    args: &[&str],
+    text: &str,
+    rows: usize,
+) -> (std::process::Child, std::process::ChildStdin) {
+    let mut all = vec!["learn", "--online"];
+    all.extend_from_slice(args);
+    let mut child = spawn_piped(&all);
+    let mut stdin = child.stdin.take().unwrap();
+    let mut out = BufReader::new(child.stdout.take().unwrap());
+    for l in text.lines().take(rows + 1) {
+        writeln!(stdin, "{l}").unwrap();
+    }
+    stdin.flush().unwrap();
+    let mut line = String::new();
+    for _ in 0..rows {
+        line.clear();
+        out.read_line(&mut line).unwrap();
+    }
+    (child, stdin)
+}
+
+/// Regression (second cold test): interrupted, a `--from-start` run said only "state saved",
+/// and rerun as it was it learned its rows again; and two runs writing one trace mixed their
+/// rows, even into one line.
+#[test]
+fn an_interrupted_from_start_run_says_to_rerun_without_it_and_a_trace_has_one_writer() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = log(100, false);
+    let full = write(dir.path(), "full.csv", &text);
+    let state = dir.path().join("s.json");
+    let trace = dir.path().join("t.csv");
+    let (st, tr) = (state.to_str().unwrap(), trace.to_str().unwrap());
+    assert!(learn(&robot_args(&full, &["--state", st])).0);
+    let args = [
+        "--sensation",
+        "x,y",
+        "--reward",
+        "reward",
+        "--state",
+        st,
+        "--from-start",
+        "--trace",
+        tr,
+    ];
+    let (child, stdin) = waiting_run(&args, &text, 30);
+    // A second run on the same trace, with a state of its own, is refused while it runs.
+    let other = dir.path().join("other.json");
+    let (ok, out, err) = learn(&robot_args(
+        &full,
+        &["--state", other.to_str().unwrap(), "--trace", tr],
+    ));
+    assert!(!ok && out.is_empty());
+    assert!(err.contains("another run is writing it"), "{err}");
+    assert!(!other.exists());
+    let kill = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let output = child.wait_with_output().unwrap();
+    drop(stdin);
+    let err = String::from_utf8(output.stderr).unwrap();
+    assert!(
+        err.contains("state saved after 130 rows")
+            && err.contains("they include 30 rows of this input: rerunning without asking to start at the first row goes on after them"),
+        "{err}"
+    );
+}
+
+/// Regression (second cold test): `s.json/.` got past the checks and failed at the save;
+/// the state's own lock was taken as a trace; a run without --trace ended the state's trace
+/// without a word; a half-written last line too long to be a row, or whose time stamp was
+/// cut short, was skipped and counted.
+#[test]
+fn more_ways_in_are_refused_or_said() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = log(200, true);
+    let input = write(dir.path(), "log.csv", &text);
+    let state = dir.path().join("s.json");
+    let st = state.to_str().unwrap();
+    for bad in [
+        format!("{st}/."),
+        format!("{st}/.."),
+        format!("{}/x/.", dir.path().display()),
+    ] {
+        let (ok, out, err) = learn(&robot_args(&input, &["--state", &bad]));
+        // Refused before reading, by this check or the folder's.
+        assert!(!ok && out.is_empty(), "{bad}: {err}");
+        assert!(
+            err.contains("ends in .") || err.contains("does not exist"),
+            "{bad}: {err}"
+        );
+    }
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "only the log"
+    );
+    assert!(learn(&robot_args(&input, &["--state", st, "--time", "t"])).0);
+    let lock = dir.path().join(".s.json.lock");
+    assert!(lock.exists());
+    let (ok, _, err) = learn(&robot_args(
+        &input,
+        &[
+            "--state",
+            st,
+            "--time",
+            "t",
+            "--trace",
+            lock.to_str().unwrap(),
+        ],
+    ));
+    assert!(
+        !ok && err.contains("it is the lock of the state file"),
+        "{err}"
+    );
+    // With a trace, then without one: said.
+    let traced = dir.path().join("traced.json");
+    let trace = dir.path().join("t.csv");
+    let cut = text.match_indices('\n').nth(100).unwrap().0 + 1;
+    let grow = write(dir.path(), "grow.csv", &text[..cut]);
+    let targs = ["--state", traced.to_str().unwrap(), "--time", "t"];
+    let with_trace = [&targs[..], &["--trace", trace.to_str().unwrap()]].concat();
+    assert!(learn(&robot_args(&grow, &with_trace)).0);
+    let more = text.match_indices('\n').nth(150).unwrap().0 + 1;
+    std::fs::write(&grow, &text[..more]).unwrap();
+    let (ok, _, err) = learn(&robot_args(&grow, &targs));
+    assert!(ok && err.contains("no longer continues its trace"), "{err}");
+    // A last line over 1 MiB without its newline, then a time stamp cut short (the time
+    // column last): left unread, then read once whole.
+    let long = format!("{}0,{},1,0.5", &text[..cut], "1".repeat(2 << 20));
+    let reordered: String = text
+        .lines()
+        .map(|l| {
+            let v: Vec<&str> = l.split(',').collect();
+            format!("{},{},{},{}\n", v[1], v[2], v[3], v[0])
+        })
+        .collect();
+    let rcut = reordered.match_indices('\n').nth(100).unwrap().0 + 1;
+    let whole_row = &reordered[rcut..reordered[rcut..].find('\n').unwrap() + rcut + 1];
+    let cut_time = format!(
+        "{}{}",
+        &reordered[..rcut],
+        &whole_row[..whole_row.len() - 3]
+    );
+    for (i, (partial, whole)) in [
+        (long.clone(), format!("{long}\n{}", &text[cut..])),
+        (cut_time, reordered.clone()),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let f = write(dir.path(), &format!("cut{i}.csv"), &partial);
+        let s = dir.path().join(format!("cut{i}.json"));
+        let args = [
+            "--state",
+            s.to_str().unwrap(),
+            "--time",
+            "t",
+            "--skip-invalid",
+        ];
+        let (ok, out, err) = learn(&robot_args(&f, &args));
+        assert!(
+            ok && err.contains("not read") && err.contains("left unread"),
+            "{i}: {err}"
+        );
+        assert_eq!(json(&out)["rows_total"], 100, "{i}");
+        std::fs::write(&f, &whole).unwrap();
+        let (ok, out, err) = learn(&robot_args(&f, &args));
+        assert!(ok, "{i}: {err}");
+        assert_eq!(json(&out)["resumed_after"], 100, "{i}");
+    }
+}

@@ -21,6 +21,8 @@ pub(super) struct RowView<'a> {
     pub(super) sensation: &'a [f64],
     pub(super) reward: f64,
     pub(super) time: Option<f64>,
+    /// It ends the input without a line ending ([`Rows::last_unfinished`](crate::input::Rows::last_unfinished)).
+    pub(super) unfinished: bool,
 }
 
 impl<'a> From<&'a Row> for RowView<'a> {
@@ -30,6 +32,7 @@ impl<'a> From<&'a Row> for RowView<'a> {
             sensation: &row.sensation,
             reward: row.reward,
             time: row.time,
+            unfinished: false,
         }
     }
 }
@@ -359,11 +362,16 @@ impl Core {
                 });
             }
         };
-        // The reader gave back an unfinished last line (`Rows::position` did not move): not
-        // a row of this run, and not counted as read.
+        // The reader gave back an unfinished last line (`Rows::position` did not move), or
+        // the learner refused one (a time cut short, say, that does not increase: a cold
+        // test): not a row of this run, and not counted as read.
         if let (Some(e), Some(m)) = (&skipped, &self.state.input) {
             if m.rows == position.records {
                 note!("not read {}: {e}", self.name);
+                return Ok(true);
+            }
+            if row.unfinished {
+                note!("not read {}: {e}; it ends the input without a line ending, so it is left unread: a rerun reads it once it is whole", self.name);
                 return Ok(true);
             }
         }

@@ -176,6 +176,24 @@ fn check_files(options: &Options) -> Result<(), Error> {
             }
         }
     }
+    // The state's lock taken as the trace would be written over while it is held (a cold
+    // test).
+    if let (Some(trace), Some(state)) = (&options.trace, &options.state) {
+        let name = state.file_name().map(|n| n.to_string_lossy().into_owned());
+        let lock = through_links(state)
+            .ok()
+            .zip(name)
+            .map(|(target, name)| folder(&target).join(lock_name(&name)));
+        if lock.is_some_and(|lock| same_file(&lock, trace)) {
+            return Err(Error::OtherTrace {
+                path: trace.clone(),
+                message: format!(
+                    "it is the lock of the state file {}, held while the run lasts",
+                    state.display()
+                ),
+            });
+        }
+    }
     let input = match &options.input {
         Some(p) if p.as_os_str() != "-" => Some(p.clone()),
         // Standard input redirected from a file (`< log.csv`) is that file.
@@ -294,6 +312,39 @@ fn resume(
     }
 }
 
+/// The lock of a trace that is a file (or none yet), held for the run as a state's is
+/// (`.<name>.lock` beside it): two runs writing one trace had mixed their rows, even into
+/// one line (a cold test). A pipe or a device is not locked. `None` then.
+fn lock_trace(path: &Path) -> Result<Option<std::fs::File>, Error> {
+    let other = |message: String| Error::OtherTrace {
+        path: path.to_path_buf(),
+        message,
+    };
+    let target = match through_links(path) {
+        Ok(t) => t,
+        // Opening it says why, as before.
+        Err(_) => return Ok(None),
+    };
+    if std::fs::metadata(&target).is_ok_and(|m| !m.is_file()) {
+        return Ok(None);
+    }
+    let Some(name) = target.file_name().map(|n| n.to_string_lossy().into_owned()) else {
+        return Ok(None);
+    };
+    let lock = folder(&target).join(lock_name(&name));
+    match try_lock_file(&lock) {
+        Ok(Some(file)) => Ok(Some(file)),
+        Ok(None) => Err(other(format!(
+            "another run is writing it (it holds {}): two runs would mix their rows",
+            lock.display()
+        ))),
+        Err(e) => Err(other(format!(
+            "its lock {} cannot be made: {e}",
+            lock.display()
+        ))),
+    }
+}
+
 /// Opens the trace: a resumed state's own trace is cut back to the rows the state holds and
 /// appended to; a new run's trace is created (replacing any file of that name).
 fn open_trace(
@@ -303,7 +354,13 @@ fn open_trace(
 ) -> Result<Option<Trace>, Error> {
     let Some(path) = &options.trace else {
         // A later run's trace would miss this run's rows: it cannot resume a trace.
-        state.trace = None;
+        if let (true, Some(mark)) = (resuming, state.trace.take()) {
+            // Said: a run that forgot the trace ended it without a word (a cold test).
+            note!(
+                "note: this run has no trace, so the state no longer continues its trace {}",
+                mark.path.display()
+            );
+        }
         return Ok(None);
     };
     let header = trace_header(&options.columns, options.many.is_some());
@@ -456,6 +513,7 @@ fn run_on_with(
     // One run at a time on a state file, and a folder that takes it, known before anything
     // is learnt (a cold test learnt a whole input, then could not save it in /proc).
     let _lock = options.state.as_deref().map(StateLock::take).transpose()?;
+    let _trace_lock = options.trace.as_deref().map(lock_trace).transpose()?;
     // Signals are caught from here, before the scale-free pass and a resume's reading up to
     // where the state stands (both may take seconds): until the session exists there is
     // nothing to save, and a signal exits saying so.
@@ -598,7 +656,11 @@ fn save_on_signal(
         };
         match c.save() {
             Ok(()) if c.state_path.is_some() => {
-                note!("interrupted: state saved after {} rows", c.state.rows_total)
+                note!("interrupted: state saved after {} rows", c.state.rows_total);
+                if c.from_start && c.rows_read > 0 {
+                    // Rerun as it was, it would learn this run's rows again (a cold test).
+                    note!("(they include {} rows of this input: rerunning without asking to start at the first row goes on after them)", c.rows_read);
+                }
             }
             Ok(()) => note!("interrupted: the trace holds the rows learned, each whole"),
             Err(f) => note!("interrupted, and writing {} failed: {}", f.what, f.error),

@@ -37,6 +37,8 @@ struct Batch {
     /// fewer values than the columns).
     sensation_end: Vec<u32>,
     sensation: Vec<f64>,
+    /// The row that ends the input without a line ending, if this batch has it.
+    unfinished_at: Option<usize>,
 }
 
 impl Batch {
@@ -49,6 +51,7 @@ impl Batch {
             position: Vec::with_capacity(BATCH),
             sensation_end: Vec::with_capacity(BATCH),
             sensation: Vec::new(),
+            unfinished_at: None,
         }
     }
 
@@ -56,7 +59,16 @@ impl Batch {
         self.next.len()
     }
 
-    fn push(&mut self, next: Result<bool, InputError>, row: &Row, position: Position) {
+    fn push(
+        &mut self,
+        next: Result<bool, InputError>,
+        row: &Row,
+        position: Position,
+        unfinished: bool,
+    ) {
+        if unfinished {
+            self.unfinished_at = Some(self.next.len());
+        }
         self.next.push(next.map_err(Box::new));
         self.line.push(row.line);
         self.reward.push(row.reward);
@@ -84,6 +96,7 @@ impl Batch {
             sensation: &self.sensation[start..self.sensation_end[i] as usize],
             reward: self.reward[i],
             time: self.time[i],
+            unfinished: self.unfinished_at == Some(i),
         }
     }
 
@@ -95,6 +108,7 @@ impl Batch {
         self.position.clear();
         self.sensation_end.clear();
         self.sensation.clear();
+        self.unfinished_at = None;
     }
 }
 
@@ -266,7 +280,7 @@ fn read_ahead(
             Ok(more) => !more,
             Err(e) => !(e.row_error && skip_invalid),
         };
-        batch.push(next, &row, rows.position());
+        batch.push(next, &row, rows.position(), rows.last_unfinished());
         if batch.len() == BATCH || last {
             if full.send(batch).is_err() || last {
                 return;
@@ -297,7 +311,11 @@ pub(super) fn learn_serially(
         let position = rows.position();
         let more = {
             let mut c = lock();
-            let more = c.step(next, (&row).into(), position, options, &time_place)?;
+            let view = RowView {
+                unfinished: rows.last_unfinished(),
+                ..(&row).into()
+            };
+            let more = c.step(next, view, position, options, &time_place)?;
             if let Some(o) = c.online.as_mut() {
                 std::mem::swap(o, &mut line);
             }

@@ -672,14 +672,16 @@ impl StateLock {
         };
         // `s.json/` was taken as `s.json` until the save, after the whole input, failed on
         // it (a cold test).
-        if path
-            .as_os_str()
-            .to_string_lossy()
-            .ends_with(['/', std::path::MAIN_SEPARATOR])
-        {
-            return Err(unusable(std::io::Error::other(
-                "its name ends in a slash, as a folder's does",
-            )));
+        let text = path.as_os_str().to_string_lossy();
+        let last = text
+            .rsplit(['/', std::path::MAIN_SEPARATOR])
+            .next()
+            .unwrap_or("");
+        if matches!(last, "" | "." | "..") {
+            return Err(unusable(std::io::Error::other(format!(
+                "its name ends in {}, as a folder's does",
+                if last.is_empty() { "a slash" } else { last }
+            ))));
         }
         let target = through_links(path).map_err(unusable)?;
         // A name too long to save under was refused only when the state was saved, after

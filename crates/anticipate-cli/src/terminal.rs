@@ -113,7 +113,7 @@ fn learn_error_alone(e: &Error, options: &Options) -> String {
             problem: StateProblem::Parameters | StateProblem::Columns,
             ..
         } => format!("{e}\n(give the flags it was saved with, or another --state PATH)"),
-        Error::Spreads(SpreadError::Stdin(missing)) => format!(
+        Error::Spreads(SpreadError::Stdin(missing) | SpreadError::NoRows(missing)) => format!(
             "{e}\n(give them with --scale, e.g. --scale {})",
             missing
                 .iter()

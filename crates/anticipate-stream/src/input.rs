@@ -568,7 +568,12 @@ impl<R: BufRead> Lines<R> {
     ) -> std::io::Result<Got> {
         buf.clear();
         self.quoted = false;
-        self.unfinished = false;
+        if self.unfinished {
+            // A record without its line ending ends the input for this run: read on, after
+            // its writer has added to the file, the rest of its line was taken for another
+            // record (a cold test).
+            return Ok(Got::End);
+        }
         self.before_last = self.fingerprint;
         let mut start = 0;
         loop {
@@ -1323,6 +1328,11 @@ fn next_record<R: BufRead>(
     }
 }
 
+/// What a message adds about a last line without its line ending that is not taken as a row
+/// (here, for a record that is not one; in the session, for a row the learner refuses).
+pub(crate) const LEFT_UNREAD: &str =
+    "it ends the input without a line ending, so it is left unread: a rerun reads it once it is whole";
+
 /// `error`, about the record just read; if that record ends the input without a line ending
 /// (a writer may finish it later), it is given back: not counted, not in the fingerprint, so
 /// that [`Rows::position`] is as before it and a rerun reads it again once it is whole (a
@@ -1337,9 +1347,8 @@ fn give_back_unfinished<R: BufRead>(
     if error.row_error && lines.unfinished && *records > before.0 {
         (*records, *last_line) = before;
         lines.fingerprint = lines.before_last;
-        error.message.push_str(
-            "; it ends the input without a line ending, so it is left unread: a rerun reads it once it is whole",
-        );
+        error.message.push_str("; ");
+        error.message.push_str(LEFT_UNREAD);
     }
     error
 }
@@ -1818,6 +1827,49 @@ mod tests {
         let mut inner = text(b'1', "\n");
         inner[20] = b'\r';
         assert_ne!(read(&inner).1.fingerprint, lf.fingerprint);
+    }
+
+    /// A record without its line ending ends the input for the run, even if the file grows
+    /// after it: read on, the rest of its line was taken for another record (a cold test).
+    #[test]
+    fn nothing_is_read_after_an_unfinished_record() {
+        /// Gives its chunks one read at a time, an empty one as the end of the input then.
+        struct Growing(std::collections::VecDeque<&'static [u8]>);
+        impl std::io::Read for Growing {
+            fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+                let Some(chunk) = self.0.pop_front() else {
+                    return Ok(0);
+                };
+                buf[..chunk.len()].copy_from_slice(chunk);
+                Ok(chunk.len())
+            }
+        }
+        for (chunks, rows) in [
+            // Not a row: left unread, and what comes after is not read.
+            (vec![&b"x,y,r\n1,2,3\n4,5"[..], b"", b",6\n7,8,9\n"], 1),
+            // A row: learned as it is, and then the input has ended for this run too.
+            (vec![&b"x,y,r\n1,2,3\n4,5,6"[..], b"", b"6\n7,8,9\n"], 2),
+        ] {
+            let mut c = CsvRows::new(
+                std::io::BufReader::new(Growing(chunks.into())),
+                &cols(false),
+            )
+            .unwrap();
+            let mut answers = Vec::new();
+            loop {
+                match c.next_row(&mut Row::default()) {
+                    Ok(false) => break,
+                    Ok(true) => answers.push(true),
+                    Err(e) => {
+                        assert!(e.message.contains(LEFT_UNREAD), "{}", e.message);
+                        answers.push(false);
+                    }
+                }
+            }
+            assert_eq!(answers.iter().filter(|&&a| a).count(), rows, "{answers:?}");
+            assert_eq!(c.position().records, rows as u64);
+            assert!(c.last_unfinished());
+        }
     }
 
     #[test]

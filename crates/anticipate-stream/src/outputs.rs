@@ -66,7 +66,14 @@ pub fn try_lock_file(lock: &Path) -> std::io::Result<Option<std::fs::File>> {
         use std::os::unix::fs::OpenOptionsExt;
         options.custom_flags(libc::O_NOFOLLOW | libc::O_NONBLOCK);
     }
-    let file = options.open(lock)?;
+    let file = match options.open(lock) {
+        // Another user's lock, left by an earlier run: read is enough to lock it (a cold
+        // test: refused, as if the folder could not take the state).
+        Err(e) if e.kind() == std::io::ErrorKind::PermissionDenied && lock.is_file() => {
+            options.create(false).write(false).read(true).open(lock)?
+        }
+        other => other?,
+    };
     match file.try_lock() {
         Ok(()) => Ok(Some(file)),
         Err(std::fs::TryLockError::WouldBlock) => Ok(None),
@@ -210,13 +217,11 @@ pub fn remove_stale_partials(path: &Path) -> usize {
     remove_stale(path, "partial")
 }
 
-fn remove_stale(path: &Path, marker: &str) -> usize {
-    let Ok(path) = &through_links(path) else {
-        return 0;
-    };
-    let Some(name) = path.file_name().map(|n| n.to_string_lossy().into_owned()) else {
-        return 0;
-    };
+/// The prefixes of the temporaries of `path` (a file, its links followed) that carry
+/// `marker`, and `path`'s folder.
+fn temporary_prefixes(path: &Path, marker: &str) -> Option<(Vec<String>, PathBuf)> {
+    let path = through_links(path).ok()?;
+    let name = path.file_name()?.to_string_lossy().into_owned();
     // A partial output may keep its extension, which changes where a long name is cut.
     let extension = path
         .extension()
@@ -225,7 +230,42 @@ fn remove_stale(path: &Path, marker: &str) -> usize {
     if marker == "partial" {
         prefixes.push(temporary_prefix(&name, marker, &extension));
     }
-    let Ok(entries) = std::fs::read_dir(folder(path)) else {
+    Some((prefixes, folder(&path).to_path_buf()))
+}
+
+/// The pid in `file`, a name of a temporary with one of `prefixes` and `marker`.
+fn temporary_pid(file: &str, prefixes: &[String], marker: &str) -> Option<u32> {
+    prefixes
+        .iter()
+        .find_map(|p| file.strip_prefix(p.as_str()))
+        // A partial output keeps its extension after the pid (`.map.png.partial-7.png`).
+        .map(|p| match p.split_once('.') {
+            Some((pid, _)) if marker == "partial" => pid,
+            _ => p,
+        })
+        .and_then(|p| p.parse::<u32>().ok())
+}
+
+/// Whether `candidate` is named as a temporary of `path` (`.<name>.tmp-<pid>` for the
+/// `tmp` marker) in `path`'s folder: a file that cleaning after killed runs would remove
+/// (a cold test: a trace, or the input, named so was removed by the run's own save).
+pub fn named_as_temporary_of(candidate: &Path, path: &Path, marker: &str) -> bool {
+    let Some((prefixes, dir)) = temporary_prefixes(path, marker) else {
+        return false;
+    };
+    let in_dir = std::fs::canonicalize(folder(candidate))
+        .ok()
+        .zip(std::fs::canonicalize(&dir).ok())
+        .is_some_and(|(a, b)| a == b);
+    let name = candidate.file_name().and_then(|n| n.to_str());
+    in_dir && name.is_some_and(|n| temporary_pid(n, &prefixes, marker).is_some())
+}
+
+fn remove_stale(path: &Path, marker: &str) -> usize {
+    let Some((prefixes, dir)) = temporary_prefixes(path, marker) else {
+        return 0;
+    };
+    let Ok(entries) = std::fs::read_dir(dir) else {
         return 0;
     };
     let mut removed = 0;
@@ -233,13 +273,7 @@ fn remove_stale(path: &Path, marker: &str) -> usize {
         let file = entry.file_name();
         let Some(pid) = file
             .to_str()
-            .and_then(|f| prefixes.iter().find_map(|p| f.strip_prefix(p.as_str())))
-            // A partial output keeps its extension after the pid (`.map.png.partial-7.png`).
-            .map(|p| match p.split_once('.') {
-                Some((pid, _)) if marker == "partial" => pid,
-                _ => p,
-            })
-            .and_then(|p| p.parse::<u32>().ok())
+            .and_then(|f| temporary_pid(f, &prefixes, marker))
         else {
             continue;
         };

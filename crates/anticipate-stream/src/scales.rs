@@ -67,6 +67,8 @@ pub enum SpreadError {
     Read(String),
     /// A measured range too large for a double (±1e308 both ways).
     Overflow(String),
+    /// The input has no row to measure these spreads on (a header alone, or bad rows only).
+    NoRows(Vec<String>),
 }
 
 impl std::fmt::Display for SpreadError {
@@ -92,6 +94,11 @@ impl std::fmt::Display for SpreadError {
                 missing.join(", ")
             ),
             SpreadError::Read(m) => write!(f, "measuring the spreads: {m}"),
+            SpreadError::NoRows(missing) => write!(
+                f,
+                "the input has no row that can be learned, so the spreads of {} cannot be measured on it: give them",
+                missing.join(", ")
+            ),
             SpreadError::Overflow(n) => write!(
                 f,
                 "the spread of {} is too large for a double (its values span more than 1.8e308): rescale it, or give its spread",
@@ -152,7 +159,10 @@ impl ScaleFreeOptions {
             let file = input.filter(|p| p.as_os_str() != "-" && !is_pipe(p));
             match file {
                 None => return Err(SpreadError::Stdin(missing)),
-                Some(path) => Some((path.display().to_string(), measure(path, format, columns)?)),
+                Some(path) => match measure(path, format, columns)? {
+                    Some(ranges) => Some((path.display().to_string(), ranges)),
+                    None => return Err(SpreadError::NoRows(missing)),
+                },
             }
         };
         let mut constant = Vec::new();
@@ -271,7 +281,13 @@ fn is_pipe(path: &Path) -> bool {
 /// Reads the whole file once and returns the range of each column and of the reward over
 /// the rows the learning pass would learn: finite values and, with a time column, a time
 /// that increases (bad rows are left to the learning pass to report or skip).
-fn measure(path: &Path, format: Option<Format>, columns: &Columns) -> Result<Ranges, SpreadError> {
+/// The ranges of `columns` over the rows of `path` that can be learned; `None` if there are
+/// none.
+fn measure(
+    path: &Path,
+    format: Option<Format>,
+    columns: &Columns,
+) -> Result<Option<Ranges>, SpreadError> {
     let name = path.display().to_string();
     let file = std::fs::File::open(path).map_err(|e| SpreadError::Read(format!("{name}: {e}")))?;
     let (format, file): (Format, Box<dyn std::io::Read>) =
@@ -294,6 +310,7 @@ fn measure(path: &Path, format: Option<Format>, columns: &Columns) -> Result<Ran
     let mut reward = Spread::default();
     let mut row = Row::default();
     let mut last_time: Option<f64> = None;
+    let mut usable = 0_u64;
     loop {
         match rows.next_row(&mut row) {
             Ok(false) => break,
@@ -315,16 +332,21 @@ fn measure(path: &Path, format: Option<Format>, columns: &Columns) -> Result<Ran
                     hi[j] = hi[j].max(v);
                 }
                 reward.push(row.reward);
+                usable += 1;
             }
             // A row error: the learning pass reports it (or skips it, if asked).
             Err(e) if e.row_error => continue,
             Err(e) => return Err(SpreadError::Read(format!("{name}: {e}"))),
         }
     }
-    Ok(Ranges {
+    if usable == 0 {
+        // Its ranges would be −∞, taken for a span too large (a cold test).
+        return Ok(None);
+    }
+    Ok(Some(Ranges {
         columns: lo.iter().zip(&hi).map(|(a, b)| b - a).collect(),
         reward: reward.value(),
-    })
+    }))
 }
 
 impl Spreads {

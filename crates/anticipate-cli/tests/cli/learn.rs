@@ -2083,3 +2083,122 @@ fn more_ways_in_are_refused_or_said() {
         assert_eq!(json(&out)["resumed_after"], 100, "{i}");
     }
 }
+
+/// Regression (third cold test): the cleaning of a state's stale temporaries removed the
+/// run's own input or trace named like them; a hard link to a trace being written had a
+/// lock of its own; a link to the state's lock, not made yet, was taken as the trace; a
+/// `--from-start` run that left its last line unread did not say to rerun
+/// without it; `--scale-free` on a header alone blamed a spread too large; a refused time
+/// stamp at the end of the input, without `--skip-invalid`, suggested it.
+#[test]
+fn a_third_round_of_ways_in() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = |name: &str| dir.path().join(name);
+    let text = log(100, true);
+    let input = write(dir.path(), "log.csv", &text);
+    let st = d("s.json");
+    let s = st.to_str().unwrap();
+    // Named as the state's temporaries (of a process that is gone): refused.
+    let named = write(dir.path(), ".s.json.tmp-4000000001", &text);
+    let (ok, _, err) = learn(&robot_args(&named, &["--state", s, "--format", "csv"]));
+    assert!(
+        !ok && err.contains("that of the state file's temporaries"),
+        "{err}"
+    );
+    let trace = d(".s.json.tmp-4000000002");
+    let (ok, _, err) = learn(&robot_args(
+        &input,
+        &["--state", s, "--trace", trace.to_str().unwrap()],
+    ));
+    assert!(
+        !ok && err.contains("that of the state file's temporaries"),
+        "{err}"
+    );
+    assert!(Path::new(&named).exists() && !trace.exists() && !st.exists());
+    // A link to the state's lock, which the run makes: refused, and the lock left empty.
+    std::os::unix::fs::symlink(".s.json.lock", d("tl.csv")).unwrap();
+    let (ok, _, err) = learn(&robot_args(
+        &input,
+        &["--state", s, "--trace", d("tl.csv").to_str().unwrap()],
+    ));
+    assert!(
+        !ok && err.contains("it is the lock of the state file"),
+        "{err}"
+    );
+    assert_eq!(std::fs::metadata(d(".s.json.lock")).unwrap().len(), 0);
+    // A hard link to a trace another run writes is the same trace.
+    let real = d("real.csv");
+    let args = [
+        "--sensation",
+        "x,y",
+        "--reward",
+        "reward",
+        "--trace",
+        real.to_str().unwrap(),
+    ];
+    let (child, stdin) = waiting_run(&args, &log(100, false), 10);
+    std::fs::hard_link(&real, d("hard.csv")).unwrap();
+    let (ok, _, err) = learn(&robot_args(
+        &input,
+        &["--trace", d("hard.csv").to_str().unwrap()],
+    ));
+    assert!(!ok && err.contains("another run is writing it"), "{err}");
+    let kill = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let done = child.wait_with_output().unwrap();
+    drop(stdin);
+    assert_eq!(done.status.code(), Some(143));
+    // The trace holds the first run's rows only, each whole.
+    let kept = std::fs::read_to_string(&real).unwrap();
+    assert_eq!(kept.lines().count(), 1 + 10, "{kept}");
+    assert!(kept.ends_with('\n'));
+    // --from-start leaving its last line unread says how to go on.
+    assert!(learn(&robot_args(&input, &["--state", s, "--time", "t"])).0);
+    let cut = text.match_indices('\n').nth(50).unwrap().0 + 4;
+    let half = write(dir.path(), "half.csv", &text[..cut]);
+    let (ok, _, err) = learn(&robot_args(
+        &half,
+        &[
+            "--state",
+            s,
+            "--time",
+            "t",
+            "--from-start",
+            "--skip-invalid",
+        ],
+    ));
+    assert!(
+        ok && err.contains("left unread")
+            && err.contains("rerunning without asking to start at the first row"),
+        "{err}"
+    );
+    // --scale-free on a header alone, or on bad rows only.
+    for body in ["", "0,abc,1,1\n"] {
+        let f = write(dir.path(), "h.csv", &format!("t,x,y,reward\n{body}"));
+        let (ok, _, err) = learn(&robot_args(
+            &f,
+            &["--time", "t", "--scale-free", "--skip-invalid"],
+        ));
+        assert!(
+            !ok && err.contains("no row that can be learned") && err.contains("--scale"),
+            "{err}"
+        );
+    }
+    // A time stamp at the end of the input that does not increase: left unread, no hint.
+    let f = write(
+        dir.path(),
+        "t.csv",
+        "x,y,reward,t\n0,0,0,0\n1,0,0,19\n3,0,1,2",
+    );
+    let (ok, _, err) = learn(&robot_args(
+        &f,
+        &["--time", "t", "--state", d("t.json").to_str().unwrap()],
+    ));
+    assert!(
+        !ok && err.contains("left unread") && !err.contains("--skip-invalid skips"),
+        "{err}"
+    );
+}

@@ -5,7 +5,7 @@ use super::options::Options;
 use super::state::{Pending, State, LEARNED_NAMES};
 use super::summary::{learned_json, summary};
 use crate::error::{Error, Saved};
-use crate::input::{short, Columns, InputError, Place, Position, Row};
+use crate::input::{short, Columns, InputError, Place, Position, Row, LEFT_UNREAD};
 use crate::outputs::remove_stale_temporaries;
 use std::io::Write;
 use std::path::PathBuf;
@@ -350,6 +350,15 @@ impl Core {
             Ok(true) => self.learn(row, time_place),
             Err(e) => Err(e),
         };
+        // A row the learner refuses at the end of the input, without its line ending, is
+        // left for the rerun as the reader leaves a record that is not a row (a cold test).
+        let learned = learned.map_err(|mut e| {
+            if e.row_error && row.unfinished && !e.message.contains(LEFT_UNREAD) {
+                e.message.push_str("; ");
+                e.message.push_str(LEFT_UNREAD);
+            }
+            e
+        });
         let skipped = match learned {
             Ok(()) => None,
             Err(e) if e.row_error && options.skip_invalid => Some(e),
@@ -366,12 +375,12 @@ impl Core {
         // the learner refused one (a time cut short, say, that does not increase: a cold
         // test): not a row of this run, and not counted as read.
         if let (Some(e), Some(m)) = (&skipped, &self.state.input) {
-            if m.rows == position.records {
+            if m.rows == position.records || row.unfinished {
                 note!("not read {}: {e}", self.name);
-                return Ok(true);
-            }
-            if row.unfinished {
-                note!("not read {}: {e}; it ends the input without a line ending, so it is left unread: a rerun reads it once it is whole", self.name);
+                if self.from_start {
+                    // As it was, the rerun would learn this run's rows again (a cold test).
+                    note!("(rerunning without asking to start at the first row reads it, after the {} rows of this run)", self.rows_read);
+                }
                 return Ok(true);
             }
         }

@@ -176,22 +176,25 @@ fn check_files(options: &Options) -> Result<(), Error> {
             }
         }
     }
-    // The state's lock taken as the trace would be written over while it is held (a cold
-    // test).
-    if let (Some(trace), Some(state)) = (&options.trace, &options.state) {
-        let name = state.file_name().map(|n| n.to_string_lossy().into_owned());
-        let lock = through_links(state)
-            .ok()
-            .zip(name)
-            .map(|(target, name)| folder(&target).join(lock_name(&name)));
-        if lock.is_some_and(|lock| same_file(&lock, trace)) {
-            return Err(Error::OtherTrace {
-                path: trace.clone(),
-                message: format!(
-                    "it is the lock of the state file {}, held while the run lasts",
-                    state.display()
-                ),
-            });
+    // A save removes the temporaries that killed runs left beside the state: never the
+    // run's own input or trace (a cold test lost both so).
+    if let Some(state) = &options.state {
+        const WHY: &str = "its name is that of the state file's temporaries (.NAME.tmp-PID), which a save removes when their run is gone";
+        if let Some(p) = options.input.as_ref().filter(|p| p.as_os_str() != "-") {
+            if crate::outputs::named_as_temporary_of(p, state, "tmp") {
+                return Err(Error::Open {
+                    path: p.clone(),
+                    error: std::io::Error::other(WHY),
+                });
+            }
+        }
+        if let Some(p) = &options.trace {
+            if crate::outputs::named_as_temporary_of(p, state, "tmp") {
+                return Err(Error::OtherTrace {
+                    path: p.clone(),
+                    message: WHY.into(),
+                });
+            }
         }
     }
     let input = match &options.input {
@@ -218,6 +221,28 @@ fn check_files(options: &Options) -> Result<(), Error> {
                     });
                 }
             }
+        }
+    }
+    Ok(())
+}
+
+/// The state's lock taken as the trace would be written over while it is held (a cold
+/// test); checked once the lock is there, so that a link to it is known too.
+fn check_trace_is_not_the_state_lock(options: &Options) -> Result<(), Error> {
+    if let (Some(trace), Some(state)) = (&options.trace, &options.state) {
+        let name = state.file_name().map(|n| n.to_string_lossy().into_owned());
+        let lock = through_links(state)
+            .ok()
+            .zip(name)
+            .map(|(target, name)| folder(&target).join(lock_name(&name)));
+        if lock.is_some_and(|lock| same_file(&lock, trace)) {
+            return Err(Error::OtherTrace {
+                path: trace.clone(),
+                message: format!(
+                    "it is the lock of the state file {}, held while the run lasts",
+                    state.display()
+                ),
+            });
         }
     }
     Ok(())
@@ -312,39 +337,6 @@ fn resume(
     }
 }
 
-/// The lock of a trace that is a file (or none yet), held for the run as a state's is
-/// (`.<name>.lock` beside it): two runs writing one trace had mixed their rows, even into
-/// one line (a cold test). A pipe or a device is not locked. `None` then.
-fn lock_trace(path: &Path) -> Result<Option<std::fs::File>, Error> {
-    let other = |message: String| Error::OtherTrace {
-        path: path.to_path_buf(),
-        message,
-    };
-    let target = match through_links(path) {
-        Ok(t) => t,
-        // Opening it says why, as before.
-        Err(_) => return Ok(None),
-    };
-    if std::fs::metadata(&target).is_ok_and(|m| !m.is_file()) {
-        return Ok(None);
-    }
-    let Some(name) = target.file_name().map(|n| n.to_string_lossy().into_owned()) else {
-        return Ok(None);
-    };
-    let lock = folder(&target).join(lock_name(&name));
-    match try_lock_file(&lock) {
-        Ok(Some(file)) => Ok(Some(file)),
-        Ok(None) => Err(other(format!(
-            "another run is writing it (it holds {}): two runs would mix their rows",
-            lock.display()
-        ))),
-        Err(e) => Err(other(format!(
-            "its lock {} cannot be made: {e}",
-            lock.display()
-        ))),
-    }
-}
-
 /// Opens the trace: a resumed state's own trace is cut back to the rows the state holds and
 /// appended to; a new run's trace is created (replacing any file of that name).
 fn open_trace(
@@ -374,6 +366,18 @@ fn open_trace(
         path: path.clone(),
         message,
     };
+    // One writer to a trace: the file itself is locked (`flock`, held while the run lasts,
+    // released however it ends), so a hard link or another name of it is the same lock
+    // (a cold test: two runs had mixed their rows, even into one line). A pipe or a device
+    // is not locked, nor a file where the system has no such lock.
+    let lock = |file: &std::fs::File| match file.try_lock() {
+        Err(std::fs::TryLockError::WouldBlock) if file.metadata().is_ok_and(|m| m.is_file()) => {
+            Err(other(
+                "another run is writing it: two runs would mix their rows".into(),
+            ))
+        }
+        _ => Ok(()),
+    };
     if let (true, Some(meta)) = (resuming, meta.as_ref().filter(|m| m.is_file())) {
         let here = canonical(path);
         let Some(mark) = state
@@ -401,6 +405,7 @@ fn open_trace(
             .write(true)
             .open(path)
             .map_err(fail)?;
+        lock(&file)?;
         let mut first = Vec::new();
         BufReader::new(&mut file)
             .take(header.len() as u64)
@@ -448,8 +453,18 @@ fn open_trace(
             )));
         }
     }
-    let file = std::fs::File::create(path).map_err(fail)?;
+    // Not truncated before it is locked: another run may be writing it.
+    let file = std::fs::OpenOptions::new()
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(path)
+        .map_err(fail)?;
+    lock(&file)?;
     let regular = file.metadata().is_ok_and(|m| m.is_file());
+    if regular {
+        file.set_len(0).map_err(fail)?;
+    }
     state.trace = regular
         .then(|| canonical(path))
         .flatten()
@@ -513,7 +528,7 @@ fn run_on_with(
     // One run at a time on a state file, and a folder that takes it, known before anything
     // is learnt (a cold test learnt a whole input, then could not save it in /proc).
     let _lock = options.state.as_deref().map(StateLock::take).transpose()?;
-    let _trace_lock = options.trace.as_deref().map(lock_trace).transpose()?;
+    check_trace_is_not_the_state_lock(options)?;
     // Signals are caught from here, before the scale-free pass and a resume's reading up to
     // where the state stands (both may take seconds): until the session exists there is
     // nothing to save, and a signal exits saying so.

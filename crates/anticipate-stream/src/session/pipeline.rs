@@ -66,7 +66,9 @@ impl Batch {
         position: Position,
         unfinished: bool,
     ) {
-        if unfinished {
+        // The record's, not the end's that follows it (which the reader also says is
+        // after an unfinished record).
+        if unfinished && !matches!(next, Ok(false)) {
             self.unfinished_at = Some(self.next.len());
         }
         self.next.push(next.map_err(Box::new));

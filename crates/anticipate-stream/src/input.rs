@@ -621,8 +621,10 @@ impl<R: BufRead> Lines<R> {
             }
             // Counted only on a line with a quote: most have none, and one search finds that.
             self.quoted |= csv && memchr::memchr(b'"', &buf[before..]).is_some();
-            if self.quoted && memchr::memchr_iter(b'"', buf).count() % 2 == 1 {
-                // An open quoted field: the record goes on on the next line.
+            // An open quoted field: the record goes on on the next line, if this one ended
+            // (at the end of the input, read on, it took bytes written since for its rest,
+            // with a newline the file does not have: a cold test).
+            if self.quoted && !self.unfinished && memchr::memchr_iter(b'"', buf).count() % 2 == 1 {
                 buf.push(b'\n');
                 continue;
             }
@@ -1849,6 +1851,9 @@ mod tests {
             (vec![&b"x,y,r\n1,2,3\n4,5"[..], b"", b",6\n7,8,9\n"], 1),
             // A row: learned as it is, and then the input has ended for this run too.
             (vec![&b"x,y,r\n1,2,3\n4,5,6"[..], b"", b"6\n7,8,9\n"], 2),
+            // A quote open at the end: not taken on to the bytes written since (a cold test
+            // read on, and gave the record a newline the file does not have).
+            (vec![&b"x,y,r\n1,2,3\n4,5,\"6"[..], b"", b"6\"\n7,8,9\n"], 1),
         ] {
             let mut c = CsvRows::new(
                 std::io::BufReader::new(Growing(chunks.into())),

@@ -1802,18 +1802,40 @@ fn a_deleted_trace_is_refused_as_an_emptied_one_is() {
     );
 }
 
+/// `learn` with `args`, `text` through a pipe on standard input.
+fn learn_piped(args: &[&str], text: &str) -> (bool, String, String) {
+    let mut all = vec!["learn", "--input", "-"];
+    all.extend_from_slice(args);
+    let mut child = spawn_piped(&all);
+    let mut stdin = child.stdin.take().unwrap();
+    let text = text.to_string();
+    // Written from a thread, so that a child that stops reading does not block the test.
+    let writer = std::thread::spawn(move || {
+        let _ = stdin.write_all(text.as_bytes());
+    });
+    let o = child.wait_with_output().unwrap();
+    writer.join().unwrap();
+    (
+        o.status.success(),
+        String::from_utf8(o.stdout).unwrap(),
+        String::from_utf8(o.stderr).unwrap(),
+    )
+}
+
 /// Regression (cold test): a CRLF log learned while its last row's LF was not yet written
-/// could not be resumed once it was: the CR had been hashed with the row.
+/// could not be resumed once it was: the CR had been hashed with the row. (Through a pipe,
+/// whose end is the end: the last line of a file without its line ending is left unread.)
 #[test]
 fn a_log_cut_between_cr_and_lf_resumes() {
     let dir = tempfile::tempdir().unwrap();
     let text = log(300, false).replace('\n', "\r\n");
     let cut = text.match_indices('\n').nth(150).unwrap().0;
-    let grow = write(dir.path(), "grow.csv", &text[..cut]);
+    let grow = write(dir.path(), "grow.csv", &text);
     let state = dir.path().join("s.json");
     let st = state.to_str().unwrap();
-    assert!(learn(&robot_args(&grow, &["--state", st])).0);
-    std::fs::write(&grow, &text).unwrap();
+    let args = ["--sensation", "x,y", "--reward", "reward", "--state", st];
+    let (ok, out, err) = learn_piped(&args, &text[..cut]);
+    assert!(ok && json(&out)["rows_total"] == 150, "{err}");
     let (ok, out, err) = learn(&robot_args(&grow, &["--state", st]));
     assert!(ok, "{err}");
     let summary = json(&out);
@@ -2193,12 +2215,84 @@ fn a_third_round_of_ways_in() {
         "t.csv",
         "x,y,reward,t\n0,0,0,0\n1,0,0,19\n3,0,1,2",
     );
+    // From a file: not learned at all, its writer may be half-way through it.
     let (ok, _, err) = learn(&robot_args(
         &f,
         &["--time", "t", "--state", d("t.json").to_str().unwrap()],
     ));
+    assert!(ok && err.contains("may still be being written"), "{err}");
+    // From a pipe, whose end is the end: refused by the learner, and left unread all the same.
+    let (ok, _, err) = learn_piped(
+        &["--sensation", "x,y", "--reward", "reward", "--time", "t"],
+        &std::fs::read_to_string(&f).unwrap(),
+    );
     assert!(
         !ok && err.contains("left unread") && !err.contains("--skip-invalid skips"),
         "{err}"
     );
+}
+
+/// Regression (fourth cold test): the last line of a file, cut in a number by its writer
+/// (`0.` of `0.5`), was learned as it was, and the grown log refused for good; and a file
+/// named as the trace that is a state file was written over, a running run's included.
+#[test]
+fn a_files_unfinished_last_line_waits_and_no_state_becomes_a_trace() {
+    let dir = tempfile::tempdir().unwrap();
+    let g = write(dir.path(), "g.csv", "t,x,r\n0,1,0\n1,2,0.");
+    let st = dir.path().join("s.json");
+    let args = [
+        "--sensation",
+        "x",
+        "--reward",
+        "r",
+        "--time",
+        "t",
+        "--state",
+        st.to_str().unwrap(),
+    ];
+    let with = |input: &str| {
+        let mut a = vec!["--input", input];
+        a.extend_from_slice(&args);
+        learn(&a)
+    };
+    let (ok, out, err) = with(&g);
+    assert!(ok && err.contains("line 3 has no line ending"), "{err}");
+    assert_eq!(json(&out)["rows_total"], 1);
+    std::fs::write(&g, "t,x,r\n0,1,0\n1,2,0.5\n2,3,0\n").unwrap();
+    let (ok, out, err) = with(&g);
+    assert!(ok, "{err}");
+    let summary = json(&out);
+    assert_eq!(
+        (&summary["resumed_after"], &summary["rows_total"]),
+        (&1.into(), &3.into())
+    );
+    // The same rows in one go give the same learner.
+    let one = dir.path().join("one.json");
+    let mut a = vec![
+        "--input",
+        g.as_str(),
+        "--sensation",
+        "x",
+        "--reward",
+        "r",
+        "--time",
+        "t",
+    ];
+    a.extend(["--state", one.to_str().unwrap()]);
+    assert!(learn(&a).0);
+    assert_eq!(learning(&st)["learner"], learning(&one)["learner"]);
+    // A state file as a trace: refused, and left as it was.
+    let kept = std::fs::read(&one).unwrap();
+    let (ok, _, err) = learn(&[
+        "--input",
+        &g,
+        "--sensation",
+        "x",
+        "--reward",
+        "r",
+        "--trace",
+        one.to_str().unwrap(),
+    ]);
+    assert!(!ok && err.contains("it is a state file"), "{err}");
+    assert_eq!(std::fs::read(&one).unwrap(), kept);
 }

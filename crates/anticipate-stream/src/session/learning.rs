@@ -100,6 +100,8 @@ pub(super) struct Core {
     /// The run learns its input from the first row on top of the state
     /// ([`Options::from_start`]).
     pub(super) from_start: bool,
+    /// The input is a regular file: its writer may not have finished its last line.
+    pub(super) input_is_file: bool,
 }
 
 /// Which write failed first in [`Core::save`], and why the state was not saved, if it was not.
@@ -347,6 +349,19 @@ impl Core {
         }
         let learned = match next {
             Ok(false) => return Ok(false),
+            // The last line of a file, without its line ending: its writer may be half-way
+            // through it (a cold test: cut in a number, `0.` of `0.5`, it was learned, and
+            // the grown log refused for good). Left for the rerun; a pipe's end is its end.
+            Ok(true) if row.unfinished && self.input_is_file => {
+                note!(
+                    "not read {}: line {} has no line ending, and the file may still be being written: it is left unread, and a rerun reads it once it is whole (if the file is complete, end it with a newline, or pipe it in)",
+                    self.name, row.line
+                );
+                if self.from_start {
+                    note!("(rerunning without asking to start at the first row reads it, after the {} rows of this run)", self.rows_read);
+                }
+                return Ok(true);
+            }
             Ok(true) => self.learn(row, time_place),
             Err(e) => Err(e),
         };

@@ -337,6 +337,39 @@ fn resume(
     }
 }
 
+/// Whether the input is a regular file (named, or standard input redirected from one),
+/// which its writer may still be adding to; a pipe that ends has ended.
+fn input_is_file(options: &Options) -> bool {
+    let path = match options.input.as_deref() {
+        Some(p) if p.as_os_str() != "-" => p,
+        _ if cfg!(unix) => Path::new("/dev/stdin"),
+        _ => return false,
+    };
+    std::fs::metadata(path).is_ok_and(|m| m.is_file())
+}
+
+/// Whether a trace can be locked: a file, or a pipe (two runs writing one pipe tore each
+/// other's rows: a cold test).
+fn lockable(m: std::fs::Metadata) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if m.file_type().is_fifo() {
+            return true;
+        }
+    }
+    m.is_file()
+}
+
+/// Whether the file at `path` begins as a state file does.
+fn is_state_file(path: &Path) -> bool {
+    let start = format!("{{\"format\":\"{STATE_FORMAT}\"");
+    let mut first = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(start.len() as u64).read_to_end(&mut first))
+        .is_ok_and(|_| first == start.as_bytes())
+}
+
 /// Opens the trace: a resumed state's own trace is cut back to the rows the state holds and
 /// appended to; a new run's trace is created (replacing any file of that name).
 fn open_trace(
@@ -371,13 +404,18 @@ fn open_trace(
     // (a cold test: two runs had mixed their rows, even into one line). A pipe or a device
     // is not locked, nor a file where the system has no such lock.
     let lock = |file: &std::fs::File| match file.try_lock() {
-        Err(std::fs::TryLockError::WouldBlock) if file.metadata().is_ok_and(|m| m.is_file()) => {
-            Err(other(
-                "another run is writing it: two runs would mix their rows".into(),
-            ))
-        }
+        Err(std::fs::TryLockError::WouldBlock) if file.metadata().is_ok_and(lockable) => Err(
+            other("another run is writing it: two runs would mix their rows".into()),
+        ),
         _ => Ok(()),
     };
+    // A state file named as the trace would be written over, another run's included (a cold
+    // test lost a running run's state so): refused, whatever the state of this run.
+    if meta.as_ref().is_some_and(|m| m.is_file()) && is_state_file(path) {
+        return Err(other(
+            "it is a state file: a trace would write over what it learned".into(),
+        ));
+    }
     if let (true, Some(meta)) = (resuming, meta.as_ref().filter(|m| m.is_file())) {
         let here = canonical(path);
         let Some(mark) = state
@@ -611,6 +649,7 @@ fn run_on_with(
         line_buf: String::new(),
         existed,
         from_start: options.from_start,
+        input_is_file: input_is_file(options),
     }));
     let _ = session.set(Arc::clone(&core));
     if pipelined {

@@ -150,6 +150,20 @@ impl ScaleFreeOptions {
         input: Option<&Path>,
         format: Option<Format>,
     ) -> Result<Spreads, SpreadError> {
+        self.spreads_and_extent(columns, input, format)
+            .map(|(s, _)| s)
+    }
+
+    /// [`ScaleFreeOptions::spreads`], and how many bytes of `input` they were measured on, if
+    /// any were: a run that learns the file should stop there, since rows added after were
+    /// not measured (a cold test learned a file that grew between the two passes, its rows
+    /// in the second half ten times the spread measured on the first).
+    pub fn spreads_and_extent(
+        &self,
+        columns: &Columns,
+        input: Option<&Path>,
+        format: Option<Format>,
+    ) -> Result<(Spreads, Option<u64>), SpreadError> {
         self.check(columns)?;
         let missing = self.missing(columns);
         let measured = if missing.is_empty() {
@@ -160,8 +174,8 @@ impl ScaleFreeOptions {
             match file {
                 None => return Err(SpreadError::Stdin(missing)),
                 Some(path) => match measure(path, format, columns)? {
-                    Some(ranges) => Some((path.display().to_string(), ranges)),
-                    None => return Err(SpreadError::NoRows(missing)),
+                    (Some(ranges), bytes) => Some((path.display().to_string(), ranges, bytes)),
+                    (None, _) => return Err(SpreadError::NoRows(missing)),
                 },
             }
         };
@@ -196,15 +210,19 @@ impl ScaleFreeOptions {
         if let Some(name) = overflow {
             return Err(SpreadError::Overflow(name));
         }
-        Ok(Spreads {
-            k_range: self.spec.k_range,
-            l_range: self.spec.l_range,
-            reward,
-            columns: cols,
-            given: self.given.iter().map(|(n, _)| n.clone()).collect(),
-            constant,
-            measured_on: measured.map(|(name, _)| name),
-        })
+        let extent = measured.as_ref().map(|m| m.2);
+        Ok((
+            Spreads {
+                k_range: self.spec.k_range,
+                l_range: self.spec.l_range,
+                reward,
+                columns: cols,
+                given: self.given.iter().map(|(n, _)| n.clone()).collect(),
+                constant,
+                measured_on: measured.map(|(name, _, _)| name),
+            },
+            extent,
+        ))
     }
 }
 
@@ -281,15 +299,34 @@ fn is_pipe(path: &Path) -> bool {
 /// Reads the whole file once and returns the range of each column and of the reward over
 /// the rows the learning pass would learn: finite values and, with a time column, a time
 /// that increases (bad rows are left to the learning pass to report or skip).
-/// The ranges of `columns` over the rows of `path` that can be learned; `None` if there are
-/// none.
+/// Counts the bytes read through it.
+struct Counted<R> {
+    inner: R,
+    bytes: std::rc::Rc<std::cell::Cell<u64>>,
+}
+
+impl<R: std::io::Read> std::io::Read for Counted<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        self.bytes.set(self.bytes.get() + n as u64);
+        Ok(n)
+    }
+}
+
+/// The ranges of `columns` over the rows of `path` that can be learned (`None` if there are
+/// none), and how many bytes of it were read.
 fn measure(
     path: &Path,
     format: Option<Format>,
     columns: &Columns,
-) -> Result<Option<Ranges>, SpreadError> {
+) -> Result<(Option<Ranges>, u64), SpreadError> {
     let name = path.display().to_string();
     let file = std::fs::File::open(path).map_err(|e| SpreadError::Read(format!("{name}: {e}")))?;
+    let read = std::rc::Rc::new(std::cell::Cell::new(0));
+    let file = Counted {
+        inner: file,
+        bytes: std::rc::Rc::clone(&read),
+    };
     let (format, file): (Format, Box<dyn std::io::Read>) =
         match format.or_else(|| Format::from_name(&name)) {
             Some(f) => (f, Box::new(file)),
@@ -339,14 +376,18 @@ fn measure(
             Err(e) => return Err(SpreadError::Read(format!("{name}: {e}"))),
         }
     }
+    drop(rows);
     if usable == 0 {
         // Its ranges would be −∞, taken for a span too large (a cold test).
-        return Ok(None);
+        return Ok((None, read.get()));
     }
-    Ok(Some(Ranges {
-        columns: lo.iter().zip(&hi).map(|(a, b)| b - a).collect(),
-        reward: reward.value(),
-    }))
+    Ok((
+        Some(Ranges {
+            columns: lo.iter().zip(&hi).map(|(a, b)| b - a).collect(),
+            reward: reward.value(),
+        }),
+        read.get(),
+    ))
 }
 
 impl Spreads {

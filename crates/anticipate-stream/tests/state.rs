@@ -200,3 +200,34 @@ mod resume_law {
         }
     }
 }
+
+/// Regression (cold test): a file that grew between the scale-free measuring pass and the
+/// learning pass had its new rows learned with spreads measured without them. The learning
+/// pass stops where the measuring one did: here the file on disk holds 3 rows when
+/// measured, and the reader given to the run (as the file later) 6.
+#[test]
+fn scale_free_learning_stops_where_the_spreads_were_measured() {
+    let dir = tempfile::tempdir().unwrap();
+    let early = "x,r\n1,0\n2,1\n3,0\n";
+    let later = format!("{early}300,0\n400,5\n500,0\n");
+    let path = dir.path().join("log.csv");
+    std::fs::write(&path, early).unwrap();
+    let options = Options {
+        input: Some(path.clone()),
+        scale_free: Some(anticipate_stream::scales::ScaleFreeOptions {
+            spec: anticipate::ScaleFree::new(),
+            given: Vec::new(),
+        }),
+        ..Options::new(Columns {
+            sensation: vec!["x".into()],
+            reward: "r".into(),
+            time: None,
+        })
+    };
+    let summary = run(&options, &later).unwrap();
+    assert_eq!(summary["rows_read"], 3, "{summary}");
+    assert_eq!(
+        summary["scales"]["columns"]["x"]["spread"], 2.0,
+        "{summary}"
+    );
+}

@@ -593,14 +593,23 @@ fn run_on_with(
     };
     let resuming = loaded.as_ref().is_some_and(|s| s.rows_total > 0);
     let existed = loaded.is_some();
+    // The bytes the spreads were measured on: learned, and no more.
+    let mut measured = None;
     let mut state = match loaded {
         Some(s) => s,
         None => {
             let spreads = match &options.scale_free {
-                Some(sf) => Some(
-                    sf.spreads(&options.columns, options.input.as_deref(), options.format)
-                        .map_err(Error::Spreads)?,
-                ),
+                Some(sf) => {
+                    let (spreads, extent) = sf
+                        .spreads_and_extent(
+                            &options.columns,
+                            options.input.as_deref(),
+                            options.format,
+                        )
+                        .map_err(Error::Spreads)?;
+                    measured = extent;
+                    Some(spreads)
+                }
                 None => None,
             };
             State::new(
@@ -611,6 +620,13 @@ fn run_on_with(
                 spreads,
             )?
         }
+    };
+    // Rows written after the measuring pass were not measured: left for a rerun, which
+    // learns them with the spreads kept in the state (a cold test learned them with spreads
+    // a tenth of theirs).
+    let reader: Box<dyn Read + Send> = match measured {
+        Some(bytes) => Box::new(reader.take(bytes)),
+        None => reader,
     };
     let (format, reader): (Format, Box<dyn Read + Send>) =
         match options.format.or_else(|| Format::from_name(name)) {
@@ -652,11 +668,30 @@ fn run_on_with(
         input_is_file: input_is_file(options),
     }));
     let _ = session.set(Arc::clone(&core));
-    if pipelined {
+    let summary = if pipelined {
         learn_all(&core, rows, options, stdout, &interrupted)
     } else {
         learn_serially(&core, rows.as_mut(), options, stdout)
+    };
+    let grown = options
+        .input
+        .as_deref()
+        .filter(|p| p.as_os_str() != "-")
+        .and_then(|p| std::fs::metadata(p).ok())
+        .zip(measured)
+        .is_some_and(|(m, bytes)| m.is_file() && m.len() > bytes);
+    if summary.is_ok() && grown {
+        note!(
+            "note: {name} grew after its spreads were measured, on its first {} bytes: the rows after them are left for a rerun{}",
+            measured.unwrap_or(0),
+            if options.state.is_some() {
+                ", which learns them with the spreads kept in the state"
+            } else {
+                " (with a state file, a rerun goes on after them)"
+            }
+        );
     }
+    summary
 }
 
 /// The signal handler of a run ([`save_on_signal`]), closed when the run returns, whatever

@@ -2296,3 +2296,34 @@ fn a_files_unfinished_last_line_waits_and_no_state_becomes_a_trace() {
     assert!(!ok && err.contains("it is a state file"), "{err}");
     assert_eq!(std::fs::read(&one).unwrap(), kept);
 }
+
+/// Regression (fourth cold test): resuming with a hard link to the state's trace was refused
+/// as another trace, though links of other kinds were taken.
+#[test]
+fn a_hard_link_to_the_trace_is_the_trace() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = log(200, false);
+    let cut = text.match_indices('\n').nth(100).unwrap().0 + 1;
+    let grow = write(dir.path(), "grow.csv", &text[..cut]);
+    let state = dir.path().join("s.json");
+    let (t, h) = (dir.path().join("t.csv"), dir.path().join("h.csv"));
+    let st = state.to_str().unwrap();
+    assert!(
+        learn(&robot_args(
+            &grow,
+            &["--state", st, "--trace", t.to_str().unwrap()]
+        ))
+        .0
+    );
+    std::fs::hard_link(&t, &h).unwrap();
+    std::fs::write(&grow, &text).unwrap();
+    let (ok, _, err) = learn(&robot_args(
+        &grow,
+        &["--state", st, "--trace", h.to_str().unwrap()],
+    ));
+    assert!(ok, "{err}");
+    assert_eq!(
+        std::fs::read_to_string(&t).unwrap().lines().count(),
+        1 + 200
+    );
+}

@@ -421,7 +421,8 @@ fn open_trace(
         let Some(mark) = state
             .trace
             .as_ref()
-            .filter(|m| Some(&m.path) == here.as_ref())
+            // By its name, or as the same file under another (a hard link: a cold test).
+            .filter(|m| Some(&m.path) == here.as_ref() || same_file(&m.path, path))
         else {
             return Err(other(format!(
                 "it exists, and it is not the trace this state was writing ({}): resuming would mix two runs; name a new trace file, or remove this one",

@@ -2327,3 +2327,23 @@ fn a_hard_link_to_the_trace_is_the_trace() {
         1 + 200
     );
 }
+
+/// Regression (fifth cold test): the last line of a file, half-written so that it is not a
+/// row (`9,22`), stopped the run with an error and no summary, where one that parsed was
+/// left unread: both are left unread now, and the run ends as usual.
+#[test]
+fn a_files_half_written_last_line_ends_the_run_as_usual() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = log(10, true);
+    let g = write(dir.path(), "g.csv", &(text.clone() + "9,22"));
+    let st = dir.path().join("s.json");
+    let args = ["--time", "t", "--state", st.to_str().unwrap(), "--online"];
+    let (ok, out, err) = learn(&robot_args(&g, &args));
+    assert!(
+        ok && err.contains("not read") && err.contains("left unread"),
+        "{err}"
+    );
+    let last = out.lines().last().unwrap();
+    assert_eq!(json(last)["summary"]["rows_total"], 10, "{out}");
+    assert_eq!(out.lines().count(), 10 + 1);
+}

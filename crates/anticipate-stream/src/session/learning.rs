@@ -335,7 +335,8 @@ impl Core {
         Ok(())
     }
 
-    /// Handles the reader's answer for one row; `Ok(false)` at the end of the input.
+    /// Handles the reader's answer for one row; `Ok(false)` where the run ends: at the end of
+    /// the input, or at a last line left unread.
     pub(super) fn step(
         &mut self,
         next: Result<bool, InputError>,
@@ -360,9 +361,19 @@ impl Core {
                 if self.from_start {
                     note!("(rerunning without asking to start at the first row reads it, after the {} rows of this run)", self.rows_read);
                 }
-                return Ok(true);
+                return Ok(false);
             }
             Ok(true) => self.learn(row, time_place),
+            // Not a row yet, at the end of a file: left unread, as a last line that is one
+            // (a cold test: it stopped the run with an error, where a line that parsed did
+            // not).
+            Err(e) if e.row_error && row.unfinished && self.input_is_file => {
+                note!("not read {}: {e}", self.name);
+                if self.from_start {
+                    note!("(rerunning without asking to start at the first row reads it, after the {} rows of this run)", self.rows_read);
+                }
+                return Ok(false);
+            }
             Err(e) => Err(e),
         };
         // A row the learner refuses at the end of the input, without its line ending, is
@@ -388,7 +399,9 @@ impl Core {
         };
         // The reader gave back an unfinished last line (`Rows::position` did not move), or
         // the learner refused one (a time cut short, say, that does not increase: a cold
-        // test): not a row of this run, and not counted as read.
+        // test): not a row of this run, and not counted as read. Each such line ends the
+        // run (`Ok(false)`): nothing after it is read, and the reading thread, which stops at
+        // a row error when it is not skipped, sends nothing more.
         if let (Some(e), Some(m)) = (&skipped, &self.state.input) {
             if m.rows == position.records || row.unfinished {
                 note!("not read {}: {e}", self.name);
@@ -396,7 +409,7 @@ impl Core {
                     // As it was, the rerun would learn this run's rows again (a cold test).
                     note!("(rerunning without asking to start at the first row reads it, after the {} rows of this run)", self.rows_read);
                 }
-                return Ok(true);
+                return Ok(false);
             }
         }
         self.rows_read += 1;

@@ -2347,3 +2347,29 @@ fn a_files_half_written_last_line_ends_the_run_as_usual() {
     assert_eq!(json(last)["summary"]["rows_total"], 10, "{out}");
     assert_eq!(out.lines().count(), 10 + 1);
 }
+
+/// The lock of a state reached through a link is beside the file it leads to, under that
+/// file's name: given as the trace, refused (the check had named the lock after the link).
+#[test]
+fn the_lock_of_a_linked_state_is_no_trace() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "log.csv", &log(20, false));
+    std::fs::create_dir(dir.path().join("d")).unwrap();
+    let link = dir.path().join("link.json");
+    std::os::unix::fs::symlink("d/real.json", &link).unwrap();
+    let lock = dir.path().join("d/.real.json.lock");
+    let (ok, _, err) = learn(&robot_args(
+        &input,
+        &[
+            "--state",
+            link.to_str().unwrap(),
+            "--trace",
+            lock.to_str().unwrap(),
+        ],
+    ));
+    assert!(
+        !ok && err.contains("it is the lock of the state file"),
+        "{err}"
+    );
+    assert_eq!(std::fs::metadata(&lock).unwrap().len(), 0);
+}

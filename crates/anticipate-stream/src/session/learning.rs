@@ -335,6 +335,21 @@ impl Core {
         Ok(())
     }
 
+    /// Says that the last line is left unread, and why; `false`: the line ends the run, since
+    /// nothing after it is read (and the reading thread, which stops at a row error not
+    /// skipped, sends nothing more).
+    fn leave_unread(&self, why: std::fmt::Arguments<'_>) -> bool {
+        note!("not read {}: {why}", self.name);
+        if self.from_start {
+            // As it was, the rerun would learn this run's rows again (a cold test).
+            note!(
+                "(rerunning without asking to start at the first row reads it, after the {} rows of this run)",
+                self.rows_read
+            );
+        }
+        false
+    }
+
     /// Handles the reader's answer for one row; `Ok(false)` where the run ends: at the end of
     /// the input, or at a last line left unread.
     pub(super) fn step(
@@ -354,25 +369,17 @@ impl Core {
             // through it (a cold test: cut in a number, `0.` of `0.5`, it was learned, and
             // the grown log refused for good). Left for the rerun; a pipe's end is its end.
             Ok(true) if row.unfinished && self.input_is_file => {
-                note!(
-                    "not read {}: line {} has no line ending, and the file may still be being written: it is left unread, and a rerun reads it once it is whole (if the file is complete, end it with a newline, or pipe it in)",
-                    self.name, row.line
-                );
-                if self.from_start {
-                    note!("(rerunning without asking to start at the first row reads it, after the {} rows of this run)", self.rows_read);
-                }
-                return Ok(false);
+                return Ok(self.leave_unread(format_args!(
+                    "line {} has no line ending, and the file may still be being written: it is left unread, and a rerun reads it once it is whole (if the file is complete, end it with a newline, or pipe it in)",
+                    row.line
+                )));
             }
             Ok(true) => self.learn(row, time_place),
             // Not a row yet, at the end of a file: left unread, as a last line that is one
             // (a cold test: it stopped the run with an error, where a line that parsed did
             // not).
             Err(e) if e.row_error && row.unfinished && self.input_is_file => {
-                note!("not read {}: {e}", self.name);
-                if self.from_start {
-                    note!("(rerunning without asking to start at the first row reads it, after the {} rows of this run)", self.rows_read);
-                }
-                return Ok(false);
+                return Ok(self.leave_unread(format_args!("{e}")));
             }
             Err(e) => Err(e),
         };
@@ -397,20 +404,11 @@ impl Core {
                 });
             }
         };
-        // The reader gave back an unfinished last line (`Rows::position` did not move), or
-        // the learner refused one (a time cut short, say, that does not increase: a cold
-        // test): not a row of this run, and not counted as read. Each such line ends the
-        // run (`Ok(false)`): nothing after it is read, and the reading thread, which stops at
-        // a row error when it is not skipped, sends nothing more.
-        if let (Some(e), Some(m)) = (&skipped, &self.state.input) {
-            if m.rows == position.records || row.unfinished {
-                note!("not read {}: {e}", self.name);
-                if self.from_start {
-                    // As it was, the rerun would learn this run's rows again (a cold test).
-                    note!("(rerunning without asking to start at the first row reads it, after the {} rows of this run)", self.rows_read);
-                }
-                return Ok(false);
-            }
+        // An unfinished last line the reader gave back (not counted by `Rows::position`), or
+        // one the learner refused (a time cut short, say, that does not increase: a cold
+        // test): not a row of this run, and not counted as read.
+        if let (Some(e), true) = (&skipped, row.unfinished) {
+            return Ok(self.leave_unread(format_args!("{e}")));
         }
         self.rows_read += 1;
         self.state.rows_total += 1;

@@ -230,12 +230,7 @@ fn check_files(options: &Options) -> Result<(), Error> {
 /// test); checked once the lock is there, so that a link to it is known too.
 fn check_trace_is_not_the_state_lock(options: &Options) -> Result<(), Error> {
     if let (Some(trace), Some(state)) = (&options.trace, &options.state) {
-        let name = state.file_name().map(|n| n.to_string_lossy().into_owned());
-        let lock = through_links(state)
-            .ok()
-            .zip(name)
-            .map(|(target, name)| folder(&target).join(lock_name(&name)));
-        if lock.is_some_and(|lock| same_file(&lock, trace)) {
+        if StateLock::path_of(state).is_some_and(|lock| same_file(&lock, trace)) {
             return Err(Error::OtherTrace {
                 path: trace.clone(),
                 message: format!(

@@ -664,6 +664,21 @@ pub struct StateLock {
 }
 
 impl StateLock {
+    /// The lock of the state file whose links lead to `target`: `.<name>.lock` beside it.
+    fn beside(target: &Path) -> PathBuf {
+        let name = target
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "state".into());
+        folder(target).join(lock_name(&name))
+    }
+
+    /// The lock [`StateLock::take`] takes for the state file `path`, if its links can be
+    /// followed.
+    pub(super) fn path_of(path: &Path) -> Option<PathBuf> {
+        through_links(path).ok().map(|target| Self::beside(&target))
+    }
+
     /// Takes the lock of the state file `path`, or says why not.
     pub fn take(path: &Path) -> Result<StateLock, Error> {
         let unusable = |error| Error::StateUnusable {
@@ -697,11 +712,7 @@ impl StateLock {
                 ))));
             }
         }
-        let name = target
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "state".into());
-        let lock = folder(&target).join(lock_name(&name));
+        let lock = Self::beside(&target);
         let failed = |error| Error::StateLock {
             path: path.to_path_buf(),
             lock: lock.clone(),
